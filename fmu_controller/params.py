@@ -1,0 +1,136 @@
+"""Controller parameters: gains, approach angle, adaptation, what it is told.
+
+Defaults are the slope scenario's values (scenarios/slope.toml): the printed
+gains of section 4.1 except k5 (ERRATA E17, docs/EQUATIONS.md section 8).
+Standard library only (bundled into the controller FMU).
+"""
+from dataclasses import dataclass
+
+from fmu_plant.spec import ParameterError, param
+
+__all__ = ["ControllerParams", "THETA_NAMES", "THETA_REGRESSOR_TEXT", "CONTROLLER_INPUTS",
+           "CONTROLLER_OUTPUTS", "DIAGNOSTICS", "ESTIMATE_OUTPUTS"]
+
+#: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
+THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq", "M_wabsq",
+               "M_qabsq", "X_uu", "X_ww", "X_qq")
+#: Regressor of each adapted parameter (docs/EQUATIONS.md section 6, eq 15).
+THETA_REGRESSOR_TEXT = ("-u_d_dot z1", "-q_d_dot z2", "w q z1", "u w z2", "u|w| z2", "w^2 z2",
+                        "w|w| z2", "u q z2", "w|q| z2", "q|q| z2", "u|u| z1", "w^2 z1", "q^2 z1")
+
+#: Controller input ports: the plant outputs of the same names.
+CONTROLLER_INPUTS = ("x", "z", "theta", "u", "w", "q")
+#: Controller output ports read by the plant inputs of the same names.
+CONTROLLER_OUTPUTS = ("X", "M")
+#: Diagnostic outputs (docs/EQUATIONS.md section 9).
+DIAGNOSTICS = ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err", "theta_rel",
+               "q_d", "q_d_dot", "sigma", "z1", "z2", "V", "path_complete")
+#: Parameter-estimate outputs, one per adapted parameter.
+ESTIMATE_OUTPUTS = tuple(n + "_hat" for n in THETA_NAMES)
+
+_H_SLOPE = (500.0, 500.0, 500.0, 300.0, 100.0, 1000.0, 500.0, 1000.0, 100.0, 200.0, 200.0, 200.0, 200.0)
+_TABLE2 = (190.64, 100.0, -216.35, -2.3, -3.47, 7.51, -53.71, -21.4, -12.87, -54.21, 100.0, 120.0, 100.0)
+_UNITS = ("kg", "kg.m2", "kg", "kg", "kg", "kg", "kg", "kg.m", "kg.m", "kg.m2", "kg/m", "kg/m", "kg.m")
+
+
+def _est(i, what):
+    name = THETA_NAMES[i]
+    if what == "hat0":
+        return param(_TABLE2[i], _UNITS[i], f"Initial estimate of {name} (Table 2).", "Table 2, E13")
+    return param(_H_SLOPE[i], "1", f"Adaptation gain r for {name} (diagonal of H, first 13 of 17 printed).",
+                 "eq 15, E11", min=0.0, min_exclusive=True)
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Parameters of the adaptive bottom-following controller (eqs 8-15)."""
+
+    # --- approach angle (eq 8, E4) --------------------------------------------
+    k0: float = param(50.0, "1", "Approach-angle gain k0 of delta = atan(-k0 z_F/(z_F^2 + eps)).", "eq 8, E4",
+                      min=0.0, min_exclusive=True)
+    eps: float = param(100.0, "m2", "Approach-angle constant epsilon.", "eq 8, E4", min=0.0, min_exclusive=True)
+    # --- kinematic and dynamic gains (eqs 9, 11) -----------------------------
+    k1: float = param(10.0, "m2", "Weight k1 of the angle error in V1.", "eq 9", min=0.0, min_exclusive=True)
+    k2: float = param(30.0, "1/s", "Virtual-target gain k2 in s_dot.", "eq 9", min=0.0, min_exclusive=True)
+    k3: float = param(1.0, "1/s", "Angle-error gain k3 in q_d.", "eq 9, 12", min=0.0, min_exclusive=True)
+    k4: float = param(10.0, "kg/s", "Surge-error gain k4 in X.", "eq 11", min=0.0, min_exclusive=True)
+    k5: float = param(300.0, "kg.m2/s", "Pitch-rate-error gain k5 in M (paper: 1, E17).", "eq 11, E17",
+                      min=0.0, min_exclusive=True)
+    u_d: float = param(1.0, "m/s", "Desired surge speed.", "section 4", min=0.0, min_exclusive=True)
+    u_d_dot: float = param(0.0, "m/s2", "Time derivative of the desired surge speed (constant profile).",
+                           "eq 11")
+    u_min: float = param(0.1, "m/s", "Lower bound u_min that u_d must exceed (problem statement).",
+                         "section 2.2", min=0.0, min_exclusive=True)
+    # --- what the controller is told about the current (eq 7) ----------------
+    V_c: float = param(0.1, "m/s", "Current speed the controller is told.", "eq 7, section 4", min=0.0, max=5.0)
+    theta_c: float = param(0.7853981633974483, "rad", "Current direction the controller is told (x towards z).",
+                           "eq 7, section 4")
+    # --- heave model, treated as known (E8, E11) -----------------------------
+    m_w: float = param(411.6, "kg", "Heave mass m - Z_wdot known to the controller (Table 1).", "Table 1, E8",
+                       min=0.0, min_exclusive=True)
+    m_uq: float = param(132.5984, "kg", "Heave u*q coefficient known to the controller.", "E8, E11",
+                        min=0.0, min_exclusive=True)
+    Z_uw: float = param(-86.3845, "kg/m", "Heave lift coefficient known to the controller.", "E8, E12")
+    Z_wabsw: float = param(-395.6775, "kg/m", "Heave drag coefficient of w|w| known to the controller.",
+                           "E8, E12", max=0.0)
+    sigma_min: float = param(0.05, "1", "Floor on the pitch-rate gain sigma of q in d(chi)/dt.",
+                             "docs/EQUATIONS.md section 5.3", min=0.0, min_exclusive=True, max=1.0)
+    # --- path ----------------------------------------------------------------
+    path: str = param("slope", "", "Desired path: 'slope', 'sine' or a bottom-profile CSV file name.",
+                      "section 4, docs/EQUATIONS.md section 4", kind="string")
+    altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom (profiles only).",
+                            "section 4", min=0.0)
+    path_smoothing: float = param(2.0, "m", "Softplus fillet width w_s at polyline corners.", "E15",
+                                  min=0.0, min_exclusive=True, max=50.0)
+    sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)
+    s0: float = param(0.0, "m", "Initial arc length of the virtual target.", "E16")
+    # --- adaptation (eqs 14-15, E10, E11, E13) ------------------------------
+    adapt: bool = param(True, "", "Adapt the 13 parameters (false: hold the initial estimates).", "eq 15",
+                        kind="boolean")
+    m_min: float = param(1.0, "kg", "Projection floor for the estimates of m_u and m_q (E13).", "E13",
+                         min=0.0, min_exclusive=True)
+    m_u_hat0: float = _est(0, "hat0")
+    m_q_hat0: float = _est(1, "hat0")
+    m_wq_hat0: float = _est(2, "hat0")
+    M_uw_hat0: float = _est(3, "hat0")
+    M_uabsw_hat0: float = _est(4, "hat0")
+    M_ww_hat0: float = _est(5, "hat0")
+    M_wabsw_hat0: float = _est(6, "hat0")
+    M_uq_hat0: float = _est(7, "hat0")
+    M_wabsq_hat0: float = _est(8, "hat0")
+    M_qabsq_hat0: float = _est(9, "hat0")
+    X_uu_hat0: float = _est(10, "hat0")
+    X_ww_hat0: float = _est(11, "hat0")
+    X_qq_hat0: float = _est(12, "hat0")
+    H_m_u: float = _est(0, "H")
+    H_m_q: float = _est(1, "H")
+    H_m_wq: float = _est(2, "H")
+    H_M_uw: float = _est(3, "H")
+    H_M_uabsw: float = _est(4, "H")
+    H_M_ww: float = _est(5, "H")
+    H_M_wabsw: float = _est(6, "H")
+    H_M_uq: float = _est(7, "H")
+    H_M_wabsq: float = _est(8, "H")
+    H_M_qabsq: float = _est(9, "H")
+    H_X_uu: float = _est(10, "H")
+    H_X_ww: float = _est(11, "H")
+    H_X_qq: float = _est(12, "H")
+
+    def check_relations(self):
+        if not self.u_d > self.u_min:
+            raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", type(self).__name__)
+        if not self.u_d > self.V_c:
+            raise ParameterError("u_d", self.u_d, f"> V_c = {self.V_c!r} (ground speed must stay positive)",
+                                 type(self).__name__)
+        for name in ("m_u_hat0", "m_q_hat0"):
+            if getattr(self, name) < self.m_min:
+                raise ParameterError(name, getattr(self, name), f">= m_min = {self.m_min!r}",
+                                     type(self).__name__)
+
+    def theta_hat0(self):
+        """Initial estimates as a tuple in THETA_NAMES order."""
+        return tuple(getattr(self, n + "_hat0") for n in THETA_NAMES)
+
+    def gains_H(self):
+        """Adaptation gains (diagonal of H) in THETA_NAMES order."""
+        return tuple(getattr(self, "H_" + n) for n in THETA_NAMES)

@@ -1,0 +1,314 @@
+"""Desired paths parameterised by arc length s (standard library only).
+
+A path gives, at curvilinear abscissa s (m), the point (x_p, z_p), the angle
+theta_F of the Serret-Frenet frame {F} (paper's R matrix: theta_F > 0 where the
+path rises, i.e. where z decreases), the curvature c_c = d theta_F / ds and its
+derivative g_c = d c_c / ds (eq 4).  docs/EQUATIONS.md section 4.
+
+All paths here are graphs z = f(x) reparameterised by arc length with a
+Gauss-Legendre table and Newton inversion.  Past the ends the path continues
+with its own formula for ``EXTENSION`` metres, then along the end tangent; the
+controller reports ``path_complete`` once s exceeds :attr:`Path.length`.
+"""
+import bisect
+import math
+
+__all__ = ["Path", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
+           "slope_path", "sine_path", "profile_path", "read_profile", "make_path",
+           "SLOPE_POINTS", "SLOPE_POINTS_PRINTED"]
+
+#: Slope path of section 4.1 with the last segment at z = 30 m (E15, one-typo reading).
+SLOPE_POINTS = ((0.0, 35.0), (20.0, 35.0), (60.0, 15.0), (100.0, 15.0), (150.0, 30.0), (200.0, 30.0))
+#: The printed last segment z = 45 m jumps 15 m at x = 150 (E15); kept for reference only.
+SLOPE_POINTS_PRINTED = ((150.0, 45.0), (200.0, 45.0))
+
+# 5-point Gauss-Legendre nodes and weights on [0, 1].
+_GL_T = (0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842, 0.953089922969332)
+_GL_W = (0.118463442528095, 0.239314335249683, 0.284444444444444, 0.239314335249683,
+         0.118463442528095)
+
+#: Metres past each end over which the path formula itself is continued.
+EXTENSION = 60.0
+
+
+class ProfileError(ValueError):
+    """A bottom-profile file that cannot be read; names the file and the line."""
+
+    def __init__(self, path, line, reason):
+        self.path = path
+        self.line = line
+        self.reason = reason
+        where = f"{path}:{line}" if line else f"{path}"
+        super().__init__(f"profile {where}: {reason}")
+
+
+class Path:
+    """Arc-length parameterised planar path (interface)."""
+
+    name = "path"
+    length = 0.0
+
+    def frame(self, s):
+        """Return ``(x_p, z_p, theta_F, c_c, g_c)`` at arc length s (eq 4)."""
+        raise NotImplementedError  # interface; every concrete path overrides it
+
+    def point(self, s):
+        x, z, _, _, _ = self.frame(s)
+        return x, z
+
+
+class GraphPath(Path):
+    """Path z = f(x) for x in [x_start, x_end], reparameterised by arc length.
+
+    Subclasses implement :meth:`zfun` returning ``(z, z', z'', z''')``.  With
+    t = z' the frame angle is theta_F = -atan(t), the curvature
+    c_c = -z'' / (1 + t^2)^(3/2) and g_c = -(z''' (1 + t^2) - 3 t z''^2) / (1 + t^2)^3.
+    """
+
+    cell = 0.25  # m, arc-length table spacing in x
+
+    def __init__(self, x_start, x_end, name):
+        if not x_end > x_start:
+            raise ValueError(f"path {name}: x_end = {x_end!r} must exceed x_start = {x_start!r}")
+        self.name = name
+        self.x_start = float(x_start)
+        self.x_end = float(x_end)
+        lo, hi = self.x_start - EXTENSION, self.x_end + EXTENSION
+        n = int(math.ceil((hi - lo) / self.cell))
+        dx = (hi - lo) / n
+        xs = [lo + i * dx for i in range(n + 1)]
+        ss = [0.0]
+        for i in range(n):
+            ss.append(ss[-1] + self._integral(xs[i], xs[i + 1]))
+        i0 = round((self.x_start - lo) / dx)
+        s0 = ss[i0] + self._integral(xs[i0], self.x_start)
+        self._xs = xs
+        self._ss = [v - s0 for v in ss]
+        self.length = self.arc_length(self.x_end)
+
+    def zfun(self, x):
+        raise NotImplementedError  # interface; every concrete graph overrides it
+
+    def _speed(self, x):
+        t = self.zfun(x)[1]
+        return math.sqrt(1.0 + t * t)
+
+    def _integral(self, a, b):
+        h = b - a
+        return h * sum(w * self._speed(a + t * h) for t, w in zip(_GL_T, _GL_W))
+
+    def arc_length(self, x):
+        """Arc length from x_start to x (negative before x_start)."""
+        xs = self._xs
+        if x <= xs[0]:
+            return self._ss[0] - (xs[0] - x) * self._speed(xs[0])
+        if x >= xs[-1]:
+            return self._ss[-1] + (x - xs[-1]) * self._speed(xs[-1])
+        k = min(bisect.bisect_right(xs, x) - 1, len(xs) - 2)
+        return self._ss[k] + self._integral(xs[k], x)
+
+    def x_of_s(self, s):
+        """Invert the arc length: the x at which the arc length equals s."""
+        ss, xs = self._ss, self._xs
+        if s <= ss[0] or s >= ss[-1]:
+            end = 0 if s <= ss[0] else -1
+            t = self.zfun(xs[end])[1]
+            return xs[end] + (s - ss[end]) / math.sqrt(1.0 + t * t)
+        k = min(bisect.bisect_right(ss, s) - 1, len(ss) - 2)
+        xk = xs[k]
+        x = xk + (s - ss[k]) / (ss[k + 1] - ss[k]) * (xs[k + 1] - xk)
+        for _ in range(8):
+            f = ss[k] + self._integral(xk, x) - s
+            x_new = x - f / self._speed(x)
+            if abs(x_new - x) < 1e-13:
+                return x_new
+            x = x_new
+        return x
+
+    def frame(self, s):
+        x = self.x_of_s(s)
+        if x < self._xs[0] or x > self._xs[-1]:
+            end = self._xs[0] if x < self._xs[0] else self._xs[-1]
+            z, t, _, _ = self.zfun(end)
+            return x, z + t * (x - end), -math.atan(t), 0.0, 0.0
+        z, t, z2, z3 = self.zfun(x)
+        g = 1.0 + t * t
+        return (x, z, -math.atan(t), -z2 / (g * math.sqrt(g)),
+                -(z3 * g - 3.0 * t * z2 * z2) / (g * g * g))
+
+
+class SmoothedPolyline(GraphPath):
+    """Polyline through (x_i, z_i) with every corner rounded by a softplus fillet.
+
+    z(x) = z_0 + a_0 (x - x_0) + sum_i da_i w softplus((x - x_i)/w), with a_j the
+    segment slopes and da_i the slope change at interior vertex i (ERRATA E15).
+    Infinitely smooth; where corners are more than ~10 w apart it departs from
+    the polyline by at most |da_i| w ln 2, at the corner itself.
+    """
+
+    WINDOW = 40.0  # corners farther than WINDOW*w contribute below 1e-17 relative
+
+    def __init__(self, points, w, name="polyline"):
+        pts = [(float(x), float(z)) for x, z in points]
+        if len(pts) < 2:
+            raise ValueError(f"path {name}: needs at least 2 points, got {len(pts)}")
+        for (x1, _), (x2, _) in zip(pts, pts[1:]):
+            if not x2 > x1:
+                raise ValueError(f"path {name}: x must increase, got {x1!r} then {x2!r}")
+        if not (w > 0.0 and math.isfinite(w)):
+            raise ValueError(f"path {name}: smoothing width w = {w!r} must be > 0")
+        self.points = tuple(pts)
+        self.w = float(w)
+        self._px = [p[0] for p in pts]
+        self._pz = [p[1] for p in pts]
+        self._a = [(z2 - z1) / (x2 - x1) for (x1, z1), (x2, z2) in zip(pts, pts[1:])]
+        self._cx = self._px[1:-1]
+        self._da = [a2 - a1 for a1, a2 in zip(self._a, self._a[1:])]
+        super().__init__(pts[0][0], pts[-1][0], name)
+
+    def max_departure(self):
+        """Bound |da_i| w ln 2 on the distance from the printed polyline (isolated corners)."""
+        return max((abs(d) * self.w * math.log(2.0) for d in self._da), default=0.0)
+
+    def polyline(self, x):
+        """The unsmoothed polyline (extended along its end slopes)."""
+        j = min(max(bisect.bisect_right(self._px, x) - 1, 0), len(self._a) - 1)
+        return self._pz[j] + self._a[j] * (x - self._px[j])
+
+    def zfun(self, x):
+        px, w = self._px, self.w
+        j = min(max(bisect.bisect_right(px, x) - 1, 0), len(self._a) - 1)
+        z = self._pz[j] + self._a[j] * (x - px[j])
+        z1 = self._a[j]
+        z2 = z3 = 0.0
+        cx = self._cx
+        lo = bisect.bisect_left(cx, x - self.WINDOW * w)
+        hi = bisect.bisect_right(cx, x + self.WINDOW * w)
+        for i in range(lo, hi):
+            t = (x - cx[i]) / w
+            d = self._da[i]
+            e = math.exp(-abs(t))
+            sig_far = e / (1.0 + e)          # logistic(-|t|)
+            z += d * w * math.log1p(e)       # softplus(t) - max(t, 0)
+            # polyline slope already contains d for t >= 0 (vertex at x_i belongs right)
+            z1 += d * (sig_far if t < 0.0 else -sig_far)
+            sp = e / ((1.0 + e) * (1.0 + e))  # logistic'(t)
+            z2 += d * sp / w
+            z3 += -d * sp * math.tanh(0.5 * t) / (w * w)
+        return z, z1, z2, z3
+
+
+class SinePath(GraphPath):
+    """z(x) = z_off + A sin(k x), x in [x_start, x_end] (section 4.2)."""
+
+    def __init__(self, A=10.0, k=0.02, z_off=0.0, x_start=0.0, x_end=300.0, name="sine"):
+        self.A, self.k, self.z_off = float(A), float(k), float(z_off)
+        super().__init__(x_start, x_end, name)
+
+    def zfun(self, x):
+        A, k = self.A, self.k
+        s, c = math.sin(k * x), math.cos(k * x)
+        return self.z_off + A * s, A * k * c, -A * k * k * s, -A * k ** 3 * c
+
+
+def slope_path(w=2.0):
+    """Section 4.1 slope path, corners rounded with softplus fillets of width w (E15)."""
+    return SmoothedPolyline(SLOPE_POINTS, w, name="slope")
+
+
+def sine_path(x_end=300.0):
+    """Section 4.2 sine path z = 10 sin(0.02 x), 0 <= x <= x_end (E16)."""
+    return SinePath(10.0, 0.02, 0.0, 0.0, x_end, name="sine")
+
+
+def read_profile(filename):
+    """Read a bottom profile CSV of (x, depth) pairs, depth positive down, in m.
+
+    Lines starting with ``#`` and blank lines are ignored.  The first other
+    line may be a header naming the columns; it must then contain ``x`` and
+    ``depth`` (or ``z``).  Without a header the first two columns are x and
+    depth.  Raises :class:`ProfileError` naming the file and line for a missing
+    or empty file, wrong columns, non-numeric or non-finite cells, x not
+    strictly increasing, or fewer than 2 points.
+    """
+    try:
+        with open(filename, "r", encoding="utf-8") as fh:
+            lines = fh.read().splitlines()
+    except OSError as exc:
+        raise ProfileError(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ProfileError(filename, 0, "is not UTF-8 text") from None
+    ix, iz = 0, 1
+    header_done = False
+    pts = []
+    for lineno, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        cells = [c.strip() for c in line.replace(";", ",").split(",")]
+        if not header_done:
+            header_done = True
+            try:
+                float(cells[0])
+            except ValueError:
+                names = [c.lower() for c in cells]
+                if "x" not in names or not ("depth" in names or "z" in names):
+                    raise ProfileError(filename, lineno,
+                                       f"header {cells!r} must name columns 'x' and 'depth'") from None
+                ix = names.index("x")
+                iz = names.index("depth") if "depth" in names else names.index("z")
+                continue
+        need = max(ix, iz) + 1
+        if len(cells) < need:
+            raise ProfileError(filename, lineno, f"expected at least {need} columns, got {len(cells)}")
+        vals = []
+        for col, label in ((ix, "x"), (iz, "depth")):
+            try:
+                v = float(cells[col])
+            except ValueError:
+                raise ProfileError(filename, lineno, f"{label} cell {cells[col]!r} is not a number") from None
+            if not math.isfinite(v):
+                raise ProfileError(filename, lineno, f"{label} cell {cells[col]!r} is not finite")
+            vals.append(v)
+        if pts and not vals[0] > pts[-1][0]:
+            raise ProfileError(filename, lineno,
+                               f"x = {vals[0]!r} does not increase (previous x = {pts[-1][0]!r}); "
+                               "the profile folds back or repeats a point")
+        pts.append((vals[0], vals[1]))
+    if not pts:
+        raise ProfileError(filename, 0, "holds no data rows")
+    if len(pts) < 2:
+        raise ProfileError(filename, 0, f"holds {len(pts)} point; the smoothing needs at least 2")
+    return pts
+
+
+def profile_path(filename, altitude, w=2.0):
+    """Desired path at constant altitude h above a sampled bottom (vertical offset).
+
+    z_path(x) = depth(x) - h, the polyline through the samples with softplus
+    fillets of width w (docs/EQUATIONS.md section 4.3).
+    """
+    pts = read_profile(filename)
+    if not (altitude >= 0.0 and math.isfinite(altitude)):
+        raise ValueError(f"altitude = {altitude!r} must be >= 0")
+    return SmoothedPolyline([(x, d - altitude) for x, d in pts], w, name=f"profile:{filename}")
+
+
+_CACHE = {}
+
+
+def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
+    """Path from a controller parameter string: ``slope``, ``sine`` or a CSV file name."""
+    key = (spec, float(altitude), float(w), float(sine_end))
+    path = _CACHE.get(key)
+    if path is None:
+        if spec == "slope":
+            path = slope_path(w)
+        elif spec == "sine":
+            path = sine_path(sine_end)
+        else:
+            path = profile_path(spec, altitude, w)
+        if len(_CACHE) > 32:
+            _CACHE.clear()
+        _CACHE[key] = path
+    return path

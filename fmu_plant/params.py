@@ -1,0 +1,85 @@
+"""True plant parameters of the vertical-plane AUV (standard library only).
+
+Convention (docs/EQUATIONS.md, section 1): x forward-horizontal, z down, pitch
+theta, pitch rate q and pitch moment M positive nose-down (every angle measured
+from x towards z).  Coefficients are given in this convention; the NED values
+they come from and the sign flips are tabulated in docs/EQUATIONS.md, section 3.
+
+Source of the true values (ERRATA E14, docs/EQUATIONS.md section 3): the REMUS 100
+coefficients of Prestero (2001, MIT/WHOI thesis), scaled by geometric
+similarity from 30.48 kg to 160 kg with length factor
+lambda = (160/30.48)**(1/3) = 1.7383, and Table 1 of the paper kept exactly
+(m = 160 kg, Z_wdot = -251.6 kg, m_w = 411.6 kg).
+"""
+from dataclasses import dataclass
+
+from .spec import param
+
+__all__ = ["PlantParams", "PLANT_INPUTS", "PLANT_OUTPUTS", "PLANT_STATES", "LAMBDA"]
+
+#: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
+LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
+
+#: Plant input ports, read from the controller outputs of the same names.
+PLANT_INPUTS = ("X", "M")
+#: Plant state, in the order of the state vector.
+PLANT_STATES = ("x", "z", "theta", "u", "w", "q")
+#: Plant output ports (the measured state), read by controller inputs of the same names.
+PLANT_OUTPUTS = PLANT_STATES
+
+
+def _s(value, power):
+    """Prestero value scaled by lambda**power (geometric similarity)."""
+    return round(value * LAMBDA ** power, 4)
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """True physical constants of the 160 kg AUV, ocean current and initial state."""
+
+    # --- inertia (eq 3) -------------------------------------------------------
+    m_u: float = param(round(160.0 + 0.93 * LAMBDA ** 3, 4), "kg",
+                       "Surge mass m - X_udot (rigid body plus added mass).", "eq 3", min=0.0, min_exclusive=True)
+    m_w: float = param(411.6, "kg", "Heave mass m - Z_wdot (Table 1, known exactly).", "eq 3, Table 1",
+                       min=0.0, min_exclusive=True)
+    m_q: float = param(_s(3.45 + 4.88, 5), "kg.m2",
+                       "Pitch inertia I_y - M_qdot (rigid body plus added inertia).", "eq 3",
+                       min=0.0, min_exclusive=True)
+    m_wq: float = param(411.6, "kg",
+                        "Surge coefficient of w*q, nose-down convention (m - X_wq_NED with X_wq_NED = Z_wdot).",
+                        "eq 3, E3")
+    m_uq: float = param(round(160.0 - 5.22 * LAMBDA ** 3, 4), "kg",
+                        "Heave coefficient of u*q, m + Z_uq (nose-down heave equation of eq 3).",
+                        "eq 3, E8", min=0.0, min_exclusive=True)
+    # --- surge damping d_u (eq 3, E3) ---------------------------------------
+    X_uu: float = param(_s(-1.62, 2), "kg/m", "Surge drag coefficient of u*|u|.", "eq 3, E3", max=0.0)
+    X_ww: float = param(0.0, "kg/m", "Surge coefficient of w^2.", "eq 3")
+    X_qq: float = param(_s(-1.93, 4), "kg.m", "Surge coefficient of q^2.", "eq 3")
+    # --- heave damping d_w (eq 3, E12) ---------------------------------------
+    Z_uw: float = param(_s(-28.6, 2), "kg/m", "Heave lift coefficient of u*w.", "eq 3, E12")
+    Z_wabsw: float = param(_s(-131.0, 2), "kg/m", "Heave cross-flow drag coefficient of w*|w|.",
+                           "eq 3, E12", max=0.0)
+    # --- pitch damping d_q (eq 3, E3: even-in-q terms flipped from NED) ------
+    M_qabsq: float = param(_s(-9.40, 5), "kg.m2", "Pitch damping coefficient of q*|q|.", "eq 3", max=0.0)
+    M_uq: float = param(_s(-2.0, 4), "kg.m", "Pitch coefficient of u*q.", "eq 3")
+    M_ww: float = param(0.0, "kg", "Pitch coefficient of w^2 (zero on a symmetric hull, E13).", "eq 3")
+    M_uw: float = param(_s(-24.0, 3), "kg", "Pitch coefficient of u*w (Munk moment, body and fin lift).", "eq 3")
+    M_uabsw: float = param(0.0, "kg", "Pitch coefficient of u*|w| (zero on a symmetric hull, E13).", "eq 3")
+    M_wabsq: float = param(0.0, "kg.m", "Pitch coefficient of w*|q|.", "eq 3")
+    M_wabsw: float = param(_s(-3.18, 3), "kg", "Pitch coefficient of w*|w|.", "eq 3")
+    # --- true ocean current (eq 1) ------------------------------------------
+    V_c: float = param(0.1, "m/s", "True ocean current speed in the inertial frame.", "eq 1, section 4",
+                       min=0.0, max=5.0)
+    theta_c: float = param(0.7853981633974483, "rad",
+                           "True current direction, from x towards z (pi/4: forward and down).", "eq 1, section 4")
+    # --- initial state (section 4.1) ----------------------------------------
+    x0: float = param(0.0, "m", "Initial horizontal position.", "section 4.1")
+    z0: float = param(40.0, "m", "Initial depth (z down).", "section 4.1")
+    theta0: float = param(1.0471975511965976, "rad", "Initial pitch, nose-down positive (pi/3, E16).",
+                          "section 4.1, E16", min=-3.141592653589793, max=3.141592653589793)
+    u0: float = param(0.3, "m/s", "Initial surge speed relative to the water.", "section 4.1")
+    w0: float = param(0.0, "m/s", "Initial heave speed relative to the water.", "section 4.1")
+    q0: float = param(0.0, "rad/s", "Initial pitch rate, nose-down positive.", "section 4.1")
+    # --- integration ---------------------------------------------------------
+    max_substep: float = param(0.005, "s", "Largest internal RK4 step inside one communication step.",
+                               "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)

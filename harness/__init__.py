@@ -1,0 +1,1 @@
+"""Harness of the AUV bottom-following co-simulation: scenarios, engines, analysis."""

@@ -1,0 +1,103 @@
+"""Scenarios as data: TOML files holding every number of a run.
+
+A scenario file has three tables: ``[scenario]`` (name, description, t_end,
+optional step_s, and ``changes``, the list of departures from the paper),
+``[plant]`` (overrides of :class:`fmu_plant.params.PlantParams`) and
+``[controller]`` (overrides of :class:`fmu_controller.params.ControllerParams`).
+Unknown keys and out-of-bounds values are refused with an error naming the
+file, the table, the key, the value and the bound.
+"""
+import dataclasses
+import math
+import pathlib
+import tomllib
+
+from fmu_controller.params import ControllerParams
+from fmu_plant.params import PlantParams
+from fmu_plant.spec import ParameterError, check
+
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "SCENARIO_DIR",
+           "DEFAULT_STEP_S"]
+
+SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
+
+#: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
+DEFAULT_STEP_S = 0.005
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message names the file and the key."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A complete run specification."""
+
+    name: str
+    description: str
+    plant: PlantParams
+    controller: ControllerParams
+    t_end: float
+    step_s: float
+    changes: tuple
+    source: str
+
+    def replace(self, plant=None, controller=None, **kw):
+        """Copy with plant/controller field overrides (checked) and scenario fields."""
+        pp = self.plant if not plant else _apply(PlantParams, self.plant, plant, self.source, "plant")
+        cp = (self.controller if not controller
+              else _apply(ControllerParams, self.controller, controller, self.source, "controller"))
+        return dataclasses.replace(self, plant=pp, controller=cp, **kw)
+
+
+def scenario_names():
+    """Names of the scenarios shipped with the harness."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def _apply(cls, base, table, source, section):
+    names = {f.name: f for f in dataclasses.fields(cls)}
+    changes = {}
+    for key, value in table.items():
+        if key not in names:
+            raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}; known: {', '.join(sorted(names))}")
+        kind = names[key].metadata.get("kind", "real")
+        if kind == "real" and isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = float(value)
+        changes[key] = value
+    obj = dataclasses.replace(base, **changes)
+    try:
+        return check(obj, owner=f"{source} [{section}]")
+    except ParameterError:
+        raise
+
+
+def load_scenario(name_or_file):
+    """Load a shipped scenario by name (``slope``, ``sine``, ...) or a TOML file."""
+    p = pathlib.Path(name_or_file)
+    if not p.suffix and not p.exists():
+        p = SCENARIO_DIR / f"{name_or_file}.toml"
+        if not p.exists():
+            raise ScenarioError(f"unknown scenario {name_or_file!r}; shipped: {', '.join(scenario_names())}, "
+                                "or give a .toml file")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ScenarioError(f"scenario file {p}: cannot be read ({exc.strerror or exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"scenario file {p}: not valid TOML ({exc})") from None
+    src = str(p)
+    head = data.get("scenario", {})
+    unknown = set(data) - {"scenario", "plant", "controller"}
+    if unknown:
+        raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], [plant], [controller]")
+    pp = _apply(PlantParams, PlantParams(), data.get("plant", {}), src, "plant")
+    cp = _apply(ControllerParams, ControllerParams(), data.get("controller", {}), src, "controller")
+    t_end = head.get("t_end", 200.0)
+    step = head.get("step_s", DEFAULT_STEP_S)
+    for key, val in (("t_end", t_end), ("step_s", step)):
+        if not isinstance(val, (int, float)) or isinstance(val, bool) or not math.isfinite(val) or val <= 0:
+            raise ParameterError(key, val, "> 0", f"{src} [scenario]")
+    return Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=pp,
+                    controller=cp, t_end=float(t_end), step_s=float(step),
+                    changes=tuple(head.get("changes", ())), source=src)
