@@ -76,7 +76,7 @@ class ControllerParams:
     sigma_min: float = param(0.05, "1", "Floor on the pitch-rate gain sigma of q in d(chi)/dt.",
                              "docs/EQUATIONS.md section 5.3", min=0.0, min_exclusive=True, max=1.0)
     # --- path ----------------------------------------------------------------
-    path: str = param("slope", "", "Desired path: 'slope', 'sine' or a bottom-profile CSV file name.",
+    path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
                       "section 4, docs/EQUATIONS.md section 4", kind="string")
     altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom (profiles only).",
                             "section 4", min=0.0)
@@ -116,16 +116,16 @@ class ControllerParams:
     H_X_ww: float = _est(11, "H")
     H_X_qq: float = _est(12, "H")
 
-    def check_relations(self):
+    def check_relations(self, owner=None):
+        owner = owner or type(self).__name__
         if not self.u_d > self.u_min:
-            raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", type(self).__name__)
+            raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:
             raise ParameterError("u_d", self.u_d, f"> V_c = {self.V_c!r} (ground speed must stay positive)",
-                                 type(self).__name__)
+                                 owner)
         for name in ("m_u_hat0", "m_q_hat0"):
             if getattr(self, name) < self.m_min:
-                raise ParameterError(name, getattr(self, name), f">= m_min = {self.m_min!r}",
-                                     type(self).__name__)
+                raise ParameterError(name, getattr(self, name), f">= m_min = {self.m_min!r}", owner)
 
     def theta_hat0(self):
         """Initial estimates as a tuple in THETA_NAMES order."""

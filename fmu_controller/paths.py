@@ -14,7 +14,7 @@ import bisect
 import math
 
 __all__ = ["Path", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
-           "slope_path", "sine_path", "profile_path", "read_profile", "make_path",
+           "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
            "SLOPE_POINTS", "SLOPE_POINTS_PRINTED"]
 
 #: Slope path of section 4.1 with the last segment at z = 30 m (E15, one-typo reading).
@@ -221,6 +221,11 @@ def sine_path(x_end=300.0):
     return SinePath(10.0, 0.02, 0.0, 0.0, x_end, name="sine")
 
 
+def straight_path(z=0.0, length=1000.0):
+    """Horizontal straight path z = const (linearisation and step-response studies)."""
+    return SmoothedPolyline(((0.0, z), (length, z)), 1.0, name="straight")
+
+
 def read_profile(filename):
     """Read a bottom profile CSV of (x, depth) pairs, depth positive down, in m.
 
@@ -298,7 +303,7 @@ _CACHE = {}
 
 
 def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
-    """Path from a controller parameter string: ``slope``, ``sine`` or a CSV file name."""
+    """Path from a controller parameter string: ``slope``, ``sine``, ``straight`` or a CSV file name."""
     key = (spec, float(altitude), float(w), float(sine_end))
     path = _CACHE.get(key)
     if path is None:
@@ -306,6 +311,8 @@ def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
             path = slope_path(w)
         elif spec == "sine":
             path = sine_path(sine_end)
+        elif spec == "straight":
+            path = straight_path()
         else:
             path = profile_path(spec, altitude, w)
         if len(_CACHE) > 32:

@@ -110,7 +110,7 @@ def check_value(name, value, meta, owner=""):
 def check(obj, owner=None):
     """Check every field of a parameter dataclass instance against its bounds.
 
-    Also calls ``obj.check_relations()`` when the class defines it (bounds
+    Also calls ``obj.check_relations(owner)`` when the class defines it (bounds
     between parameters, e.g. ``u_d > u_min``).  Returns ``obj``.
     """
     owner = owner if owner is not None else type(obj).__name__
@@ -118,7 +118,7 @@ def check(obj, owner=None):
         check_value(name, value, meta, owner)
     rel = getattr(obj, "check_relations", None)
     if rel is not None:
-        rel()
+        rel(owner)
     return obj
 
 

@@ -22,7 +22,7 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "SCEN
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 
 #: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
-DEFAULT_STEP_S = 0.005
+DEFAULT_STEP_S = 0.0025
 
 
 class ScenarioError(ValueError):

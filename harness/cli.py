@@ -1,0 +1,145 @@
+"""The ``auvbf`` command line.
+
+    auvbf build [--out DIR]
+    auvbf simulate SCENARIO [--engine fmu|monolithic] [--master gauss-seidel|jacobi]
+                            [--step H] [--out DIR] [--no-plots] [--fmu-dir DIR]
+    auvbf stability SCENARIO [--out DIR]
+    auvbf scenarios
+
+Errors in the user's input (a parameter out of bounds, an unknown scenario, a
+broken profile file) end with a one-line message on stderr and exit code 2;
+a run that does not complete exits 1 after writing what it computed.
+"""
+import argparse
+import pathlib
+import sys
+import time
+
+__all__ = ["main"]
+
+
+def _cmd_build(args):
+    from harness.fmubuild import build_all
+    for p in build_all(args.out):
+        print(f"built {p}")
+    return 0
+
+
+def _ensure_fmus(fmu_dir, rebuild=False):
+    from harness.cosim import fmu_paths
+    from harness.fmubuild import build_all
+    if rebuild or not all(p.exists() for p in fmu_paths(fmu_dir)):
+        build_all(fmu_dir)
+
+
+def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir="out/run", plots=True,
+             fmu_dir="dist", progress=False):
+    """Run one scenario and write results.csv, summary.json and figures to ``out_dir``.
+
+    Returns the summary dict (``status`` "ok" or "failed").
+    """
+    from harness.metrics import summarize
+    from harness.results import write_csv, write_json
+    from harness.sampled import RESULT_COLUMNS
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    h = scenario.step_s if step_s is None else step_s
+    if engine == "fmu":
+        from harness.cosim import run_cosim
+        _ensure_fmus(fmu_dir)
+        r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress)
+        columns, status, reason, steps = r.columns, r.status, r.reason, r.steps
+        names = RESULT_COLUMNS
+    elif engine == "monolithic":
+        from harness.monolithic import simulate_monolithic
+        r = simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
+        columns, status, reason, steps = r.columns, r.status, ("" if r.status == "ok" else r.message), len(r.t) - 1
+        names = [c for c in RESULT_COLUMNS if c in columns] + ["V3"]
+        master, h = None, None
+    else:
+        raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
+    wall = time.perf_counter() - t0
+    write_csv(out / "results.csv", columns, names)
+    summary = {"status": status, "reason": reason, "scenario": scenario.name, "engine": engine,
+               "master": master, "step_s": h, "steps": steps, "wall_s": wall,
+               "changes_from_paper": list(scenario.changes)}
+    summary.update(summarize(columns, scenario.controller.u_d))
+    if status != "ok":
+        summary["failed_at_s"] = summary.get("t_end")
+    if plots and len(columns["time"]) > 1:
+        from fmu_controller.paths import make_path
+        from harness.plots import plot_run
+        cp = scenario.controller
+        path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+        figs = plot_run(columns, path, out, title=f"{scenario.name} ({engine}"
+                        + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"))
+        summary["figures"] = [str(p.name) for p in figs]
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def _cmd_simulate(args):
+    from harness.scenario import load_scenario
+    sc = load_scenario(args.scenario)
+    s = simulate(sc, args.engine, args.master, args.step, args.out or f"out/{sc.name}", not args.no_plots,
+                 args.fmu_dir, progress=sys.stderr.isatty())
+    out = args.out or f"out/{sc.name}"
+    if s["status"] == "ok":
+        print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
+              f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
+        return 0
+    print(f"auvbf: {sc.name} failed: {s['reason']}; results up to t = {s.get('t_end')} s in {out}/",
+          file=sys.stderr)
+    return 1
+
+
+def _cmd_scenarios(args):
+    from harness.scenario import load_scenario, scenario_names
+    for n in scenario_names():
+        print(f"{n:14s} {load_scenario(n).description}")
+    return 0
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).")
+    sub = ap.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="build both FMUs")
+    b.add_argument("--out", default="dist", help="output folder (default: dist)")
+    b.set_defaults(func=_cmd_build)
+    s = sub.add_parser("simulate", help="run a scenario")
+    s.add_argument("scenario", help="slope, sine, slope-paper, sine-paper, ... or a scenario .toml file")
+    s.add_argument("--engine", choices=("fmu", "monolithic"), default="fmu")
+    s.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
+    s.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
+    s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO)")
+    s.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
+    s.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    s.set_defaults(func=_cmd_simulate)
+    ls = sub.add_parser("scenarios", help="list the shipped scenarios")
+    ls.set_defaults(func=_cmd_scenarios)
+    try:
+        from harness import stability
+        stability.add_cli(sub)
+    except ImportError:
+        pass
+    return ap
+
+
+def main(argv=None):
+    from fmu_controller.paths import ProfileError
+    from fmu_plant.spec import ParameterError
+    from harness.scenario import ScenarioError
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ParameterError, ScenarioError, ProfileError, FileNotFoundError) as exc:
+        print(f"auvbf: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("auvbf: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

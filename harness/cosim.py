@@ -1,0 +1,366 @@
+"""The fmpy master: an explicit fixed-step co-simulation of the two FMUs.
+
+Loop (FMPy's style, STYLE.md): time is ``start + n * h`` from an integer step
+count; every get/set is one batched FMI call per FMU and direction through
+preallocated ctypes arrays; every FMI call's status is checked and a failure
+raises :class:`FMUError` naming the instance, the function, the time and the
+FMU's own log message; the instances are always terminated and freed.
+
+Orders (docs/EQUATIONS.md section 7): ``gauss-seidel`` steps the plant first
+and hands its new outputs to the controller before the controller steps;
+``jacobi`` steps both on the values exchanged at t_n.
+
+Connections come from a system description file (``harness/systems/
+closed_loop.toml``), resolved by port name through each modelDescription.xml.
+"""
+import ctypes
+import dataclasses
+import math
+import pathlib
+import shutil
+import tempfile
+import time
+import tomllib
+
+import numpy as np
+
+from fmu_controller.params import ControllerParams
+from fmu_plant.params import PlantParams
+from fmu_plant.spec import describe
+
+__all__ = ["run_cosim", "CosimResult", "FMUError", "SystemError_", "load_system", "DEFAULT_SYSTEM",
+           "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths"]
+
+MASTERS = ("gauss-seidel", "jacobi")
+DEFAULT_SYSTEM = pathlib.Path(__file__).resolve().parent / "systems" / "closed_loop.toml"
+#: |z_F| beyond which a run is stopped as diverged (m).
+DIVERGENCE_LIMIT_M = 100.0
+
+
+class FMUError(RuntimeError):
+    """An FMI call that did not return fmi2OK/fmi2Warning, or an FMU-side refusal."""
+
+    def __init__(self, instance, function, status, t, messages=()):
+        self.instance, self.function, self.status, self.t = instance, function, status, t
+        self.messages = tuple(messages)
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(status))
+        msg = f"{instance}: {function} returned {label} at t = {t:.6g} s"
+        if self.messages:
+            msg += ": " + self.messages[-1]
+        super().__init__(msg)
+
+
+class SystemError_(ValueError):
+    """A system description that cannot be resolved (unknown FMU or port)."""
+
+
+@dataclasses.dataclass
+class CosimResult:
+    """Outcome of :func:`run_cosim`; ``columns`` holds every row up to the last good step."""
+
+    columns: dict
+    status: str
+    reason: str
+    t_end: float
+    steps: int
+    step_s: float
+    master: str
+    wall_s: float
+    log: list
+
+
+def fmu_paths(fmu_dir):
+    """``(plant_fmu, controller_fmu)`` paths inside ``fmu_dir`` (default ``dist``)."""
+    from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
+    d = pathlib.Path(fmu_dir or "dist")
+    return d / PLANT_FMU, d / CONTROLLER_FMU
+
+
+def load_system(path=None):
+    """Read a system description: ``{"fmus": {name: file}, "connections": [(src, dst), ...]}``."""
+    path = pathlib.Path(path or DEFAULT_SYSTEM)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise SystemError_(f"system description {path}: {exc}") from None
+    fmus = data.get("fmus", {})
+    if set(fmus) != {"plant", "controller"}:
+        raise SystemError_(f"system description {path}: [fmus] must name 'plant' and 'controller', got {sorted(fmus)}")
+    conns = []
+    for c in data.get("connections", []):
+        try:
+            src, dst = c["from"], c["to"]
+            s_inst, s_port = src.split(".", 1)
+            d_inst, d_port = dst.split(".", 1)
+        except (KeyError, ValueError):
+            raise SystemError_(f"system description {path}: connection {c!r} needs from = 'fmu.port', "
+                               "to = 'fmu.port'") from None
+        conns.append(((s_inst, s_port), (d_inst, d_port)))
+    return {"fmus": fmus, "connections": conns, "source": str(path)}
+
+
+class _Instance:
+    """One FMU instance with raw, status-checked, batched FMI calls."""
+
+    def __init__(self, fmu_file, instance_name, unzip_root, log):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+        self.name = instance_name
+        self.md = read_model_description(str(fmu_file))
+        self.unzip = extract(str(fmu_file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.log = log
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self.fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
+        self.live = True
+        f = self.fmu._functions
+        self._get = f["fmi2GetReal"]
+        self._set = f["fmi2SetReal"]
+        self._step = f["fmi2DoStep"]
+        self.c = self.fmu.component
+        self.t = 0.0
+
+    def vr(self, name):
+        v = self.vars.get(name)
+        if v is None:
+            raise SystemError_(f"{self.name} has no variable {name!r}")
+        return v.valueReference
+
+    def check(self, function, status):
+        if status > 1:
+            msgs = [m for (inst, _, m) in self.log if inst == self.name]
+            raise FMUError(self.name, function, status, self.t, msgs[-3:])
+
+    def call(self, function, *args):
+        try:
+            getattr(self.fmu, function)(*args)
+        except Exception as exc:  # fmpy raises FMICallException (a bare Exception subclass)
+            status = getattr(exc, "status", 3)
+            self.check(function, status if status > 1 else 3)
+            raise
+
+    def reals(self, names):
+        n = len(names)
+        vrs = (ctypes.c_uint * n)(*[self.vr(x) for x in names])
+        vals = (ctypes.c_double * n)()
+        return vrs, vals, n
+
+    def get(self, batch):
+        vrs, vals, n = batch
+        self.check("fmi2GetReal", self._get(self.c, vrs, n, vals))
+        return vals
+
+    def set(self, batch):
+        vrs, vals, n = batch
+        self.check("fmi2SetReal", self._set(self.c, vrs, n, vals))
+
+    def step(self, t, h):
+        self.t = t
+        self.check("fmi2DoStep", self._step(self.c, t, h, 1))
+
+    def set_parameters(self, values):
+        reals, strings, bools = [], [], []
+        for name, value in values.items():
+            v = self.vars.get(name)
+            if v is None:
+                raise SystemError_(f"{self.name} has no parameter {name!r}")
+            (strings if v.type == "String" else bools if v.type == "Boolean" else reals).append((v, value))
+        if reals:
+            self.call("setReal", [v.valueReference for v, _ in reals], [float(x) for _, x in reals])
+        if strings:
+            self.call("setString", [v.valueReference for v, _ in strings], [str(x) for _, x in strings])
+        if bools:
+            self.call("setBoolean", [v.valueReference for v, _ in bools], [bool(x) for _, x in bools])
+
+    def close(self):
+        if not self.live:
+            return
+        self.live = False
+        try:
+            self.fmu.terminate()
+        except Exception:  # terminating after a fatal error may itself fail; freeing must still happen
+            pass
+        try:
+            self.fmu.freeInstance()
+        except Exception:
+            pass
+
+
+def _callbacks(log):
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy import calloc, free
+
+    def logger(env, instance, status, category, message):
+        log.append(((instance or b"").decode("utf-8", "replace"), int(status),
+                    (message or b"").decode("utf-8", "replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb._keep = logger  # keep the Python callable alive as long as the structure
+    return cb
+
+
+def _param_values(obj):
+    return {name: getattr(obj, name) for name, _, _ in describe(type(obj))}
+
+
+def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
+              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None):
+    """Co-simulate the plant and controller FMUs.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+        Parameters of both FMUs (every field is set, so the FMU defaults do not matter).
+    step_s : float, optional
+        Communication step h (s); default ``scenario.step_s``.
+    master : {"gauss-seidel", "jacobi"}
+    fmu_dir : path, optional
+        Folder holding the FMUs named in the system description (default ``dist``).
+    t_end : float, optional
+        End time (s); default ``scenario.t_end``.
+    system : path, optional
+        System description file (default ``harness/systems/closed_loop.toml``).
+    progress : bool
+        Show a progress bar (only after the run has lasted 2 s).
+    divergence_limit_m : float
+        Stop with status "failed" once |z_F| exceeds this (m).
+    step_finished : callable, optional
+        ``step_finished(n, t)`` after every macro step (e.g. to cancel).
+
+    Returns
+    -------
+    CosimResult
+        ``status`` "ok" or "failed" (with ``reason``); ``columns`` always holds
+        every completed step, including on failure.
+    """
+    from harness.sampled import RESULT_COLUMNS
+    if master not in MASTERS:
+        raise ValueError(f"master = {master!r} is not one of {MASTERS}")
+    h = scenario.step_s if step_s is None else float(step_s)
+    if not (h > 0.0 and math.isfinite(h)):
+        from fmu_plant.spec import ParameterError
+        raise ParameterError("step_s", step_s, "> 0 and finite", "master")
+    t_end = scenario.t_end if t_end is None else float(t_end)
+    n_steps = int(round(t_end / h))
+    sysd = load_system(system)
+    fmu_dir = pathlib.Path(fmu_dir or "dist")
+    log = []
+    unzip_root = tempfile.mkdtemp(prefix="auvbf_cosim_")
+    insts = {}
+    rows = np.full((n_steps + 1, len(RESULT_COLUMNS)), np.nan)
+    done = 0
+    status, reason = "ok", ""
+    t0 = time.perf_counter()
+    bar = None
+    try:
+        for role in ("plant", "controller"):
+            f = fmu_dir / sysd["fmus"][role]
+            if not f.exists():
+                raise FileNotFoundError(f"FMU {f} not found; build it with 'auvbf build --out {fmu_dir}'")
+            insts[role] = _Instance(f, role, unzip_root, log)
+        plant, ctrl = insts["plant"], insts["controller"]
+        # Connections by name.
+        p2c_src, p2c_dst, c2p_src, c2p_dst = [], [], [], []
+        for (si, sp), (di, dp) in sysd["connections"]:
+            if si not in insts or di not in insts:
+                raise SystemError_(f"{sysd['source']}: connection {si}.{sp} -> {di}.{dp} names an unknown FMU")
+            insts[si].vr(sp), insts[di].vr(dp)
+            if si == "plant" and di == "controller":
+                p2c_src.append(sp), p2c_dst.append(dp)
+            elif si == "controller" and di == "plant":
+                c2p_src.append(sp), c2p_dst.append(dp)
+            else:
+                raise SystemError_(f"{sysd['source']}: connection {si}.{sp} -> {di}.{dp} is not between the two FMUs")
+        p_out_names = [v.name for v in plant.md.modelVariables if v.causality == "output"]
+        c_out_names = [v.name for v in ctrl.md.modelVariables if v.causality == "output"]
+        p_out = plant.reals(p_out_names)
+        c_out = ctrl.reals(c_out_names)
+        p_in = plant.reals(c2p_dst)
+        c_in = ctrl.reals(p2c_dst)
+        p_idx = [p_out_names.index(n) for n in p2c_src]       # plant outputs feeding the controller
+        c_idx = [c_out_names.index(n) for n in c2p_src]       # controller outputs feeding the plant
+        col_of = {name: i for i, name in enumerate(RESULT_COLUMNS)}
+        p_cols = np.array([col_of[n] for n in p_out_names])
+        c_cols = np.array([col_of[n] for n in c_out_names])
+
+        for inst, obj in ((plant, scenario.plant), (ctrl, scenario.controller)):
+            inst.set_parameters(_param_values(obj))
+            inst.call("setupExperiment", None, 0.0, t_end)
+            inst.call("enterInitializationMode")
+        plant.call("exitInitializationMode")
+        y = plant.get(p_out)
+        cin_vals = c_in[1]
+        for k, j in enumerate(p_idx):
+            cin_vals[k] = y[j]
+        ctrl.set(c_in)
+        ctrl.call("exitInitializationMode")
+        u = ctrl.get(c_out)
+        rows[0, 0] = 0.0
+        rows[0, p_cols] = y[:]
+        rows[0, c_cols] = u[:]
+        pin_vals = p_in[1]
+        zf_col = c_out_names.index("z_F")
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=n_steps, unit="step", delay=2.0, mininterval=0.5, leave=False)
+        gauss_seidel = master == "gauss-seidel"
+        for n in range(n_steps):
+            t = n * h                                   # start + n * h, start = 0
+            for k, j in enumerate(c_idx):
+                pin_vals[k] = u[j]
+            plant.set(p_in)
+            if gauss_seidel:
+                plant.step(t, h)
+                y = plant.get(p_out)
+                for k, j in enumerate(p_idx):
+                    cin_vals[k] = y[j]
+                ctrl.set(c_in)
+                ctrl.step(t, h)
+            else:
+                for k, j in enumerate(p_idx):
+                    cin_vals[k] = y[j]
+                ctrl.set(c_in)
+                plant.step(t, h)
+                ctrl.step(t, h)
+                y = plant.get(p_out)
+            u = ctrl.get(c_out)
+            row = rows[n + 1]
+            row[0] = (n + 1) * h
+            row[p_cols] = y[:]
+            row[c_cols] = u[:]
+            done = n + 1
+            zf = u[zf_col]
+            if not abs(zf) <= divergence_limit_m:
+                raise _Diverged(f"|z_F| = {abs(zf):.4g} m exceeds the divergence limit "
+                                f"{divergence_limit_m:g} m at t = {(n + 1) * h:.6g} s")
+            if bar is not None and (n & 1023) == 0:
+                bar.update(1024 if n else 1)
+            if step_finished is not None:
+                step_finished(n + 1, (n + 1) * h)
+    except _Diverged as exc:
+        status, reason = "failed", str(exc)
+    except FMUError as exc:
+        status, reason = "failed", str(exc)
+    except KeyboardInterrupt:
+        status, reason = "failed", f"interrupted by the user (Ctrl-C) at t = {done * h:.6g} s"
+    finally:
+        if bar is not None:
+            bar.close()
+        for inst in insts.values():
+            inst.close()
+        shutil.rmtree(unzip_root, ignore_errors=True)
+    wall = time.perf_counter() - t0
+    kept = rows[: done + 1] if (insts and status == "ok") or done else rows[:0]
+    if status == "ok" and not insts:
+        kept = rows[:0]
+    columns = {name: kept[:, i].copy() for i, name in enumerate(RESULT_COLUMNS)}
+    return CosimResult(columns, status, reason, done * h, done, h, master, wall, log)
+
+
+class _Diverged(Exception):
+    """Internal: the run left the divergence limit."""

@@ -1,0 +1,57 @@
+"""Summary metrics of a run, shared by every engine (co-simulation, sampled, monolithic)."""
+import math
+
+import numpy as np
+
+__all__ = ["summarize", "settle_time", "TUBE_M"]
+
+#: Half-width of the tube around the virtual target used for the settle time (m).
+TUBE_M = 0.1
+
+
+def settle_time(t, x_F, z_F, tube=TUBE_M):
+    """Time after which |x_F| and |z_F| stay below ``tube`` to the end; None if never."""
+    inside = (np.abs(x_F) < tube) & (np.abs(z_F) < tube)
+    if len(inside) == 0 or not inside[-1]:
+        return None
+    outside = np.nonzero(~inside)[0]
+    return float(t[0]) if len(outside) == 0 else float(t[outside[-1] + 1])
+
+
+def _f(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def summarize(columns, u_d):
+    """Metrics of issue 3 (summary.json) from a results table.
+
+    Returns a dict with ``t_end``, ``final`` (x_F, z_F, theta_err, u_err),
+    ``settle_time_s``, ``rms_z_F_settled``, ``max_abs_z_F_settled``,
+    ``last_quarter_max_abs_x_F``, ``last_quarter_max_abs_z_F``, ``max_abs_X``,
+    ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``.
+    """
+    t = columns["time"]
+    if len(t) == 0:
+        return {"t_end": 0.0, "final": None, "settle_time_s": None}
+    x_F, z_F, X, M = columns["x_F"], columns["z_F"], columns["X"], columns["M"]
+    ts = settle_time(t, x_F, z_F)
+    settled = t >= ts if ts is not None else np.zeros(len(t), bool)
+    q = t >= t[0] + 0.75 * (t[-1] - t[0])
+    last20 = t >= t[-1] - 20.0
+    dt = np.diff(t)
+    return {
+        "t_end": _f(t[-1]),
+        "final": {"x_F": _f(x_F[-1]), "z_F": _f(z_F[-1]), "theta_err": _f(columns["theta_err"][-1]),
+                  "u_err": _f(columns["u"][-1] - u_d)},
+        "settle_time_s": ts,
+        "rms_z_F_settled": _f(np.sqrt(np.mean(z_F[settled] ** 2))) if settled.any() else None,
+        "max_abs_z_F_settled": _f(np.max(np.abs(z_F[settled]))) if settled.any() else None,
+        "last_quarter_max_abs_x_F": _f(np.max(np.abs(x_F[q]))),
+        "last_quarter_max_abs_z_F": _f(np.max(np.abs(z_F[q]))),
+        "max_abs_X": _f(np.max(np.abs(X))),
+        "max_abs_M": _f(np.max(np.abs(M))),
+        "mean_abs_M_last_20s": _f(np.mean(np.abs(M[last20]))),
+        "int_abs_M": _f(np.sum(0.5 * (np.abs(M[1:]) + np.abs(M[:-1])) * dt)),
+        "int_abs_X": _f(np.sum(0.5 * (np.abs(X[1:]) + np.abs(X[:-1])) * dt)),
+    }
