@@ -26,6 +26,11 @@ SLOPE_POINTS_PRINTED = ((150.0, 45.0), (200.0, 45.0))
 _GL_T = (0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842, 0.953089922969332)
 _GL_W = (0.118463442528095, 0.239314335249683, 0.284444444444444, 0.239314335249683,
          0.118463442528095)
+_T0, _T1, _T2, _T3, _T4 = _GL_T
+_W0, _W1, _W2, _W3, _W4 = _GL_W
+_GL_NODES = tuple(zip(_GL_T, _GL_W))
+_sqrt = math.sqrt
+_exp = math.exp
 
 #: Metres past each end over which the path formula itself is continued.
 EXTENSION = 60.0
@@ -89,13 +94,33 @@ class GraphPath(Path):
     def zfun(self, x):
         raise NotImplementedError  # interface; every concrete graph overrides it
 
+    def dzdx(self, x):
+        """z'(x) alone, equal to ``zfun(x)[1]`` (subclasses skip the other derivatives)."""
+        return self.zfun(x)[1]
+
     def _speed(self, x):
-        t = self.zfun(x)[1]
-        return math.sqrt(1.0 + t * t)
+        t = self.dzdx(x)
+        return _sqrt(1.0 + t * t)
 
     def _integral(self, a, b):
+        """5-point Gauss-Legendre integral of sqrt(1 + z'^2) over [a, b].
+
+        Written out term by term in the order ``sum`` adds them, so the value is
+        the same as ``h * sum(w_i * speed(a + t_i h))`` bit for bit.
+        """
         h = b - a
-        return h * sum(w * self._speed(a + t * h) for t, w in zip(_GL_T, _GL_W))
+        sl = self.dzdx
+        t = sl(a + _T0 * h)
+        acc = _W0 * _sqrt(1.0 + t * t)
+        t = sl(a + _T1 * h)
+        acc += _W1 * _sqrt(1.0 + t * t)
+        t = sl(a + _T2 * h)
+        acc += _W2 * _sqrt(1.0 + t * t)
+        t = sl(a + _T3 * h)
+        acc += _W3 * _sqrt(1.0 + t * t)
+        t = sl(a + _T4 * h)
+        acc += _W4 * _sqrt(1.0 + t * t)
+        return h * acc
 
     def arc_length(self, x):
         """Arc length from x_start to x (negative before x_start)."""
@@ -115,11 +140,13 @@ class GraphPath(Path):
             t = self.zfun(xs[end])[1]
             return xs[end] + (s - ss[end]) / math.sqrt(1.0 + t * t)
         k = min(bisect.bisect_right(ss, s) - 1, len(ss) - 2)
-        xk = xs[k]
-        x = xk + (s - ss[k]) / (ss[k + 1] - ss[k]) * (xs[k + 1] - xk)
+        xk, sk = xs[k], ss[k]
+        x = xk + (s - sk) / (ss[k + 1] - sk) * (xs[k + 1] - xk)
+        integral, dzdx = self._integral, self.dzdx
         for _ in range(8):
-            f = ss[k] + self._integral(xk, x) - s
-            x_new = x - f / self._speed(x)
+            f = sk + integral(xk, x) - s
+            t = dzdx(x)
+            x_new = x - f / _sqrt(1.0 + t * t)
             if abs(x_new - x) < 1e-13:
                 return x_new
             x = x_new
@@ -164,6 +191,7 @@ class SmoothedPolyline(GraphPath):
         self._a = [(z2 - z1) / (x2 - x1) for (x1, z1), (x2, z2) in zip(pts, pts[1:])]
         self._cx = self._px[1:-1]
         self._da = [a2 - a1 for a1, a2 in zip(self._a, self._a[1:])]
+        self._last = len(self._a) - 1
         super().__init__(pts[0][0], pts[-1][0], name)
 
     def max_departure(self):
@@ -174,6 +202,55 @@ class SmoothedPolyline(GraphPath):
         """The unsmoothed polyline (extended along its end slopes)."""
         j = min(max(bisect.bisect_right(self._px, x) - 1, 0), len(self._a) - 1)
         return self._pz[j] + self._a[j] * (x - self._px[j])
+
+    def dzdx(self, x):
+        """z'(x) by the operations :meth:`zfun` uses for it (same value), without the others."""
+        px, w = self._px, self.w
+        j = min(max(bisect.bisect_right(px, x) - 1, 0), self._last)
+        z1 = self._a[j]
+        cx = self._cx
+        lo = bisect.bisect_left(cx, x - self.WINDOW * w)
+        hi = bisect.bisect_right(cx, x + self.WINDOW * w)
+        da = self._da
+        for i in range(lo, hi):
+            t = (x - cx[i]) / w
+            e = _exp(-abs(t))
+            sig_far = e / (1.0 + e)
+            z1 += da[i] * (sig_far if t < 0.0 else -sig_far)
+        return z1
+
+    def _integral(self, a, b):
+        """The Gauss-Legendre arc-length integral of :meth:`GraphPath._integral`, faster.
+
+        When the five nodes share one polyline segment and one window of
+        corners (the usual case: [a, b] lies inside one 0.25 m table cell) the
+        segment and the window are looked up once; every term is still formed
+        by the operations of :meth:`dzdx`, so the value is the same bit for bit.
+        """
+        h = b - a
+        lo_x, hi_x = (a + _T0 * h, a + _T4 * h) if h >= 0.0 else (a + _T4 * h, a + _T0 * h)
+        px, w, cx, last = self._px, self.w, self._cx, self._last
+        ww = self.WINDOW * w
+        j = min(max(bisect.bisect_right(px, lo_x) - 1, 0), last)
+        lo = bisect.bisect_left(cx, lo_x - ww)
+        hi = bisect.bisect_right(cx, lo_x + ww)
+        if (j != min(max(bisect.bisect_right(px, hi_x) - 1, 0), last)
+                or lo != bisect.bisect_left(cx, hi_x - ww) or hi != bisect.bisect_right(cx, hi_x + ww)):
+            return GraphPath._integral(self, a, b)
+        a_j, da = self._a[j], self._da
+        corners = [(cx[i], da[i]) for i in range(lo, hi)]
+        acc = None
+        for tn, wn in _GL_NODES:
+            x = a + tn * h
+            z1 = a_j
+            for c, d in corners:
+                t = (x - c) / w
+                e = _exp(-abs(t))
+                sig_far = e / (1.0 + e)
+                z1 += d * (sig_far if t < 0.0 else -sig_far)
+            term = wn * _sqrt(1.0 + z1 * z1)
+            acc = term if acc is None else acc + term
+        return h * acc
 
     def zfun(self, x):
         px, w = self._px, self.w
@@ -204,6 +281,10 @@ class SinePath(GraphPath):
     def __init__(self, A=10.0, k=0.02, z_off=0.0, x_start=0.0, x_end=300.0, name="sine"):
         self.A, self.k, self.z_off = float(A), float(k), float(z_off)
         super().__init__(x_start, x_end, name)
+
+    def dzdx(self, x):
+        """z'(x) = A k cos(k x), as in :meth:`zfun`."""
+        return self.A * self.k * math.cos(self.k * x)
 
     def zfun(self, x):
         A, k = self.A, self.k
