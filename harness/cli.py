@@ -4,11 +4,18 @@
     auvbf simulate SCENARIO [--engine fmu|monolithic] [--master gauss-seidel|jacobi]
                             [--step H] [--out DIR] [--no-plots] [--fmu-dir DIR]
     auvbf stability SCENARIO [--out DIR]
+    auvbf export osp|ssp ...
+    auvbf sweep SCENARIO --runs N ...
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
-broken profile file) end with a one-line message on stderr and exit code 2;
-a run that does not complete exits 1 after writing what it computed.
+broken profile file, a communication step that is not finite and > 0, an
+output folder that cannot be written) end with a one-line message on stderr
+and exit code 2, before any FMU is instantiated; a run that does not complete
+(an FMU refusal or fault, divergence, Ctrl-C) exits 1 after writing the rows
+it computed to results.csv and ``status: "failed"``, the reason and the time
+to summary.json.  Every file is written through a temporary file and a rename
+(:mod:`harness.results`).  docs/RELIABILITY.md tabulates each case.
 """
 import argparse
 import pathlib
@@ -36,25 +43,30 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
              fmu_dir="dist", progress=False):
     """Run one scenario and write results.csv, summary.json and figures to ``out_dir``.
 
-    Returns the summary dict (``status`` "ok" or "failed").
+    Returns the summary dict (``status`` "ok" or "failed").  The inputs are
+    checked first (:func:`check_inputs`), so a ParameterError or ProfileError
+    is raised before anything is run or written.  results.csv and summary.json
+    are written before the figures, so a failure while drawing loses neither
+    (the summary then carries ``plot_error``).
     """
     from harness.metrics import summarize
     from harness.results import write_csv, write_json
     from harness.sampled import RESULT_COLUMNS
+    h = check_inputs(scenario, step_s)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    h = scenario.step_s if step_s is None else step_s
     if engine == "fmu":
         from harness.cosim import run_cosim
         _ensure_fmus(fmu_dir)
         r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress)
-        columns, status, reason, steps = r.columns, r.status, r.reason, r.steps
+        columns, status, reason, steps, phase = r.columns, r.status, r.reason, r.steps, r.phase
         names = RESULT_COLUMNS
     elif engine == "monolithic":
         from harness.monolithic import simulate_monolithic
         r = simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
         columns, status, reason, steps = r.columns, r.status, ("" if r.status == "ok" else r.message), len(r.t) - 1
+        phase = "" if r.status == "ok" else "integration"
         names = [c for c in RESULT_COLUMNS if c in columns] + ["V3"]
         master, h = None, None
     else:
@@ -66,17 +78,50 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                "changes_from_paper": list(scenario.changes)}
     summary.update(summarize(columns, scenario.controller.u_d))
     if status != "ok":
-        summary["failed_at_s"] = summary.get("t_end")
+        summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
+        summary["failed_phase"] = phase
+        summary["rows_kept"] = len(columns["time"])
+    write_json(out / "summary.json", summary)           # results are safe before any figure
     if plots and len(columns["time"]) > 1:
-        from fmu_controller.paths import make_path
-        from harness.plots import plot_run
-        cp = scenario.controller
-        path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
-        figs = plot_run(columns, path, out, title=f"{scenario.name} ({engine}"
-                        + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"))
-        summary["figures"] = [str(p.name) for p in figs]
-    write_json(out / "summary.json", summary)
+        try:
+            from fmu_controller.paths import make_path
+            from harness.plots import plot_run
+            cp = scenario.controller
+            path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+            figs = plot_run(columns, path, out, title=f"{scenario.name} ({engine}"
+                            + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"))
+            summary["figures"] = [str(p.name) for p in figs]
+        except Exception as exc:  # a figure must not cost the run: results and summary are written
+            summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+        write_json(out / "summary.json", summary)
     return summary
+
+
+BUILTIN_PATHS = ("slope", "sine", "straight")
+
+
+def check_inputs(scenario, step_s=None):
+    """Check what a run is given before anything runs; return the communication step h (s).
+
+    The parameters against the bounds their dataclass fields carry (as the
+    scenario loader and the FMUs do), the step (finite and > 0) and a profile
+    file named by the controller's ``path`` (read in full, so a broken file is
+    reported with its file name and line, not as an FMU initialization failure).
+
+    Raises
+    ------
+    ParameterError, ProfileError
+    """
+    from fmu_controller.paths import read_profile
+    from fmu_plant.spec import check
+    from harness.cosim import check_time
+    src = getattr(scenario, "source", "") or scenario.name
+    check(scenario.plant, owner=f"{src} [plant]")
+    check(scenario.controller, owner=f"{src} [controller]")
+    h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
+    if scenario.controller.path not in BUILTIN_PATHS:
+        read_profile(scenario.controller.path)
+    return h
 
 
 def _cmd_simulate(args):
@@ -88,9 +133,14 @@ def _cmd_simulate(args):
     if s["status"] == "ok":
         print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
               f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
+    if s.get("plot_error"):
+        print(f"auvbf: warning: figures not drawn: {s['plot_error']}", file=sys.stderr)
+    if s["status"] == "ok":
         return 0
-    print(f"auvbf: {sc.name} failed: {s['reason']}; results up to t = {s.get('t_end')} s in {out}/",
-          file=sys.stderr)
+    reason = " ".join(str(s["reason"]).split())
+    kept = (f"results up to t = {s['failed_at_s']:.6g} s in {out}/" if s.get("rows_kept")
+            else f"no results; summary in {out}/")
+    print(f"auvbf: {sc.name} failed: {reason}; {kept}", file=sys.stderr)
     return 1
 
 
@@ -118,11 +168,17 @@ def build_parser():
     s.set_defaults(func=_cmd_simulate)
     ls = sub.add_parser("scenarios", help="list the shipped scenarios")
     ls.set_defaults(func=_cmd_scenarios)
-    try:
-        from harness import stability
-        stability.add_cli(sub)
-    except ImportError:
-        pass
+    # Subcommands contributed by their own modules: each module defines
+    # add_cli(subparsers), which registers a parser whose func returns the exit code.
+    import importlib
+    for mod in ("harness.stability", "harness.export", "harness.sweep", "harness.animate"):
+        try:
+            m = importlib.import_module(mod)
+        except ModuleNotFoundError as exc:
+            if exc.name != mod:
+                raise
+            continue
+        m.add_cli(sub)
     return ap
 
 
@@ -133,8 +189,8 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, ScenarioError, ProfileError, FileNotFoundError) as exc:
-        print(f"auvbf: error: {exc}", file=sys.stderr)
+    except (ParameterError, ScenarioError, ProfileError, OSError) as exc:
+        print(f"auvbf: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("auvbf: interrupted", file=sys.stderr)
