@@ -1,0 +1,175 @@
+"""Saved and restored FMU state (canGetAndSetFMUstate, canSerializeFMUstate) through fmpy.
+
+Save both FMUs of the closed loop at t1, run to t2, restore, run to t2 again:
+the outputs are byte-identical, for the state kept in memory, for the state
+serialized to bytes and deserialized, and for that state restored into other
+instances initialized with other parameters.  The stretch t1..t2 moves every
+internal state (plant states, the arc length s, the 13 adaptation estimates),
+so a state left out of the saved state would show.  There is no filter in
+either FMU.
+"""
+import json
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+from fmu_controller.params import CONTROLLER_INPUTS, ESTIMATE_OUTPUTS
+from fmu_plant.params import PLANT_OUTPUTS
+from fmu_plant.spec import describe
+from harness.scenario import load_scenario
+
+H = 0.01
+N1, N2 = 150, 450          # t1 = 1.5 s (inside the slope transient), t2 = 4.5 s
+
+
+class _Loop:
+    """Both FMUs through fmpy's FMU2Slave, Gauss-Seidel (plant first), all outputs recorded."""
+
+    def __init__(self, plant_fmu, controller_fmu, tmp, tag, scenario=None):
+        self.slaves, self.out_names = {}, {}
+        for role, fmu in (("plant", plant_fmu), ("controller", controller_fmu)):
+            md = read_model_description(str(fmu))
+            s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp / f"{tag}_{role}")),
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"{tag}_{role}")
+            s.instantiate()
+            var = {v.name: v for v in md.modelVariables}
+            outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+            self.slaves[role] = (s, var, outs)
+            self.out_names[role] = [v.name for v in md.modelVariables if v.causality == "output"]
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            if scenario is not None:
+                obj = scenario.plant if role == "plant" else scenario.controller
+                for name, _, _ in describe(type(obj)):
+                    v, value = var[name], getattr(obj, name)
+                    if v.type == "String":
+                        s.setString([v.valueReference], [value])
+                    elif v.type == "Boolean":
+                        s.setBoolean([v.valueReference], [value])
+                    else:
+                        s.setReal([v.valueReference], [float(value)])
+        (p, pv, _), (c, cv, _) = self.slaves["plant"], self.slaves["controller"]
+        self.y_p = [pv[k].valueReference for k in PLANT_OUTPUTS]
+        self.y_c = [cv[k].valueReference for k in CONTROLLER_INPUTS]
+        self.u_c = [cv[k].valueReference for k in ("X", "M")]
+        self.u_p = [pv[k].valueReference for k in ("X", "M")]
+        p.exitInitializationMode()
+        c.setReal(self.y_c, p.getReal(self.y_p))
+        c.exitInitializationMode()
+
+    def step(self, n):
+        (p, _, po), (c, _, co) = self.slaves["plant"], self.slaves["controller"]
+        p.setReal(self.u_p, c.getReal(self.u_c))
+        p.doStep(n * H, H)
+        c.setReal(self.y_c, p.getReal(self.y_p))
+        c.doStep(n * H, H)
+        return p.getReal(po) + c.getReal(co)
+
+    def run(self, n_from, n_to):
+        return np.array([self.step(n) for n in range(n_from, n_to)])
+
+    def get(self):
+        return {r: s.getFMUstate() for r, (s, _, _) in self.slaves.items()}
+
+    def set(self, states):
+        for r, (s, _, _) in self.slaves.items():
+            s.setFMUstate(states[r])
+
+    def serialize(self, states):
+        return {r: bytes(s.serializeFMUstate(states[r])) for r, (s, _, _) in self.slaves.items()}
+
+    def deserialize(self, blobs):
+        return {r: s.deSerializeFMUstate(blobs[r]) for r, (s, _, _) in self.slaves.items()}
+
+    def close(self):
+        for s, _, _ in self.slaves.values():
+            s.terminate()
+            s.freeInstance()
+
+
+@pytest.fixture
+def loop(plant_fmu, controller_fmu, tmp_path):
+    made = []
+
+    def make(tag, scenario=None):
+        lp = _Loop(plant_fmu, controller_fmu, tmp_path, tag, scenario)
+        made.append(lp)
+        return lp
+    yield make
+    for lp in made:
+        lp.close()
+
+
+@pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
+def test_state_flags_are_declared(which, request):
+    cs = read_model_description(str(request.getfixturevalue(which))).coSimulation
+    assert cs.canGetAndSetFMUstate is True and cs.canSerializeFMUstate is True
+
+
+def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop):
+    lp = loop("a")
+    lp.run(0, N1)
+    saved = lp.get()
+    blobs = lp.serialize(saved)
+    first = lp.run(N1, N2)
+    lp.set(saved)
+    again = lp.run(N1, N2)
+    assert first.tobytes() == again.tobytes()
+    lp.set(lp.deserialize(blobs))
+    from_bytes = lp.run(N1, N2)
+    assert first.tobytes() == from_bytes.tobytes()
+    # the stretch moved every internal state, so none can be missing from the saved state unnoticed
+    c_outs = lp.out_names["controller"]
+    n_p = len(lp.out_names["plant"])
+    for k in ("s", *(e for e in ESTIMATE_OUTPUTS if e != "m_u_hat")):   # m_u's regressor -u_d_dot z1 is 0
+        col = first[:, n_p + c_outs.index(k)]
+        assert col[0] != col[-1], f"{k} did not move over t1..t2"
+    for i, k in enumerate(PLANT_OUTPUTS):
+        assert first[0, i] != first[-1, i], k
+
+
+def test_serialized_state_holds_every_internal_state(loop):
+    lp = loop("b")
+    lp.run(0, N1)
+    blobs = lp.serialize(lp.get())
+    plant = json.loads(blobs["plant"])
+    ctrl = json.loads(blobs["controller"])
+    assert set(PLANT_OUTPUTS) | {"X", "M", "x0", "V_c", "_vehicle"} <= set(plant)
+    assert {"s", *ESTIMATE_OUTPUTS, *CONTROLLER_INPUTS, "path", "adapt", "_meas_eval", "_dirty"} <= set(ctrl)
+    assert len(ctrl["_meas_eval"]) == len(CONTROLLER_INPUTS)
+
+
+def test_state_restored_into_other_instances_with_other_parameters(loop):
+    """Bytes saved in one pair, deserialized into a pair initialized with the FMU defaults (slope)."""
+    sc = load_scenario("slope").replace(plant={"V_c": 0.3, "M_uw": -100.0}, controller={"k2": 20.0, "adapt": False})
+    a = loop("c", sc)
+    a.run(0, N1)
+    blobs = a.serialize(a.get())
+    first = a.run(N1, N2)
+    b = loop("d")                                           # defaults: other parameters everywhere
+    b.set(b.deserialize(blobs))
+    assert first.tobytes() == b.run(N1, N2).tobytes()
+
+
+def test_state_saved_between_setting_inputs_and_stepping(loop):
+    """Saved with the controller's inputs set but its outputs not yet recomputed (lazy feedthrough)."""
+    lp = loop("e")
+    lp.run(0, N1)
+    (p, _, _), (c, _, _) = lp.slaves["plant"], lp.slaves["controller"]
+    p.setReal(lp.u_p, c.getReal(lp.u_c))
+    p.doStep(N1 * H, H)
+    c.setReal(lp.y_c, p.getReal(lp.y_p))               # the controller is now "dirty"
+    saved = lp.get()
+    blobs = lp.serialize(saved)
+
+    def finish():
+        c.doStep(N1 * H, H)
+        rows = [p.getReal(lp.slaves["plant"][2]) + c.getReal(lp.slaves["controller"][2])]
+        return np.array(rows + [lp.step(n) for n in range(N1 + 1, N2)])
+    first = finish()
+    lp.set(saved)
+    assert first.tobytes() == finish().tobytes()
+    lp.set(lp.deserialize(blobs))
+    assert first.tobytes() == finish().tobytes()
