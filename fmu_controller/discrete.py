@@ -13,12 +13,24 @@ Semantics of one communication step from t_n to t_n + h:
   explicit Euler step with that derivative: xi_{n+1} = xi_n + h f(y_n, xi_n);
 * ``evaluate(y)`` then computes the outputs for t_n + h from the inputs now
   present.
+
+Beyond the paper (docs/EQUATIONS.md section 13): with ``estimate_current`` the
+law uses the current estimated by :class:`CurrentObserver` (advanced with the
+same Euler step); the adaptation of the surge (pitch) parameters is gated off
+while the surge force (pitch moment) is saturated, i.e. while the command
+exceeds the told limit ``X_max`` (``M_max``) or the applied value read from the
+plant sits at it.
 """
 from fmu_controller import law
+from fmu_controller.current_observer import CurrentObserver
 from fmu_controller.paths import make_path
 from fmu_controller.params import THETA_NAMES
 
 __all__ = ["DiscreteController"]
+
+#: Adapted parameters of the surge equation and of the pitch equation (THETA_NAMES indices).
+_SURGE = tuple(THETA_NAMES.index(n) for n in ("m_u", "m_wq", "X_uu", "X_ww", "X_qq"))
+_PITCH = tuple(i for i in range(len(THETA_NAMES)) if i not in _SURGE)
 
 
 class DiscreteController:
@@ -31,26 +43,49 @@ class DiscreteController:
         self.s = cp.s0
         self.theta_hat = list(cp.theta_hat0())
         self.last = None
+        self.observer = None
+        self.gated = (False, False)
 
     def evaluate(self, meas):
-        """Evaluate the law at the measurement ``meas`` and the current state."""
-        self.last = law.evaluate(meas, self.s, self.theta_hat, self.cp, self.path)
-        return self.last
+        """Evaluate the law at the measurement ``meas`` (x, z, theta, u, w, q[, X_applied, M_applied])."""
+        cp = self.cp
+        current = None
+        if cp.estimate_current:
+            if self.observer is None:                  # starts at the first measured position
+                self.observer = CurrentObserver(cp.L1, cp.L2, meas[0], meas[1])
+            self.observer.evaluate(meas)
+            current = self.observer.polar()
+        out = law.evaluate(meas[:6], self.s, self.theta_hat, cp, self.path, current)
+        applied = meas[6:8] if len(meas) >= 8 else (0.0, 0.0)
+        gx = abs(out.X) > cp.X_max or abs(applied[0]) >= cp.X_max * (1.0 - 1e-9)
+        gm = abs(out.M) > cp.M_max or abs(applied[1]) >= cp.M_max * (1.0 - 1e-9)
+        if gx or gm:
+            r = list(out.theta_hat_dot)
+            for i in (_SURGE if gx else ()) + (_PITCH if gm else ()):
+                r[i] = 0.0
+            out = out._replace(theta_hat_dot=tuple(r))
+        self.gated = (gx, gm)
+        self.last = out
+        return out
 
     def advance(self, h):
         """One explicit Euler step of s and the estimates with the last evaluation's rates."""
         out = self.last
         self.s += h * out.s_dot
         th = self.theta_hat
-        for i, r in enumerate(out.theta_hat_dot):
-            th[i] += h * r
+        th[:] = [a + h * r for a, r in zip(th, out.theta_hat_dot)]    # in place: same list object
         m_min = self.cp.m_min
-        for i in (0, 1):                       # projection keeps the mass estimates >= m_min (E13)
-            if th[i] < m_min:
-                th[i] = m_min
+        if th[0] < m_min:                      # projection keeps the mass estimates >= m_min (E13)
+            th[0] = m_min
+        if th[1] < m_min:
+            th[1] = m_min
+        if self.observer is not None:
+            self.observer.advance(h)
 
     def state(self):
         """Internal state as a dict (saved and restored with the FMU state)."""
         d = {"s": self.s}
         d.update({n + "_hat": v for n, v in zip(THETA_NAMES, self.theta_hat)})
+        if self.observer is not None:
+            d.update(self.observer.state())
         return d

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from fmu_plant.spec import ParameterError, param
 
-__all__ = ["ControllerParams", "THETA_NAMES", "THETA_REGRESSOR_TEXT", "CONTROLLER_INPUTS",
+__all__ = ["ControllerParams", "THETA_NAMES", "THETA_REGRESSOR_TEXT", "CONTROLLER_INPUTS", "CONTROLLER_MEASURED",
            "CONTROLLER_OUTPUTS", "DIAGNOSTICS", "ESTIMATE_OUTPUTS"]
 
 #: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
@@ -18,8 +18,12 @@ THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq
 THETA_REGRESSOR_TEXT = ("-u_d_dot z1", "-q_d_dot z2", "w q z1", "u w z2", "u|w| z2", "w^2 z2",
                         "w|w| z2", "u q z2", "w|q| z2", "q|q| z2", "u|u| z1", "w^2 z1", "q^2 z1")
 
-#: Controller input ports: the plant outputs of the same names.
-CONTROLLER_INPUTS = ("x", "z", "theta", "u", "w", "q")
+#: Controller input ports: the plant outputs of the same names (the measured state, then
+#: the applied force and torque, which gate the adaptation: docs/EQUATIONS.md 13.1).
+CONTROLLER_INPUTS = ("x", "z", "theta", "u", "w", "q", "X_applied", "M_applied")
+#: The measured state among them: the law's direct-feedthrough inputs (and the
+#: python-control controller's inputs; the limits are inactive at an operating point).
+CONTROLLER_MEASURED = CONTROLLER_INPUTS[:6]
 #: Controller output ports read by the plant inputs of the same names.
 CONTROLLER_OUTPUTS = ("X", "M")
 #: Diagnostic outputs (docs/EQUATIONS.md section 9).
@@ -65,6 +69,17 @@ class ControllerParams:
     V_c: float = param(0.1, "m/s", "Current speed the controller is told.", "eq 7, section 4", min=0.0, max=5.0)
     theta_c: float = param(0.7853981633974483, "rad", "Current direction the controller is told (x towards z).",
                            "eq 7, section 4")
+    # --- beyond the paper (docs/EQUATIONS.md section 13) ----------------------
+    estimate_current: bool = param(False, "", "Estimate the current with an observer instead of reading V_c, theta_c.",
+                                   "EQUATIONS 13.2", kind="boolean")
+    L1: float = param(0.4, "1/s", "Current observer gain on the position error (poles of s^2 + L1 s + L2).",
+                      "EQUATIONS 13.2", min=0.0, min_exclusive=True)
+    L2: float = param(0.04, "1/s2", "Current observer gain of the current estimate.", "EQUATIONS 13.2",
+                      min=0.0, min_exclusive=True)
+    X_max: float = param(1.0e6, "N", "Surge force limit the controller is told (adaptation gating).",
+                         "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    M_max: float = param(1.0e7, "N.m", "Pitch moment limit the controller is told (adaptation gating).",
+                         "EQUATIONS 13.1", min=0.0, min_exclusive=True)
     # --- heave model, treated as known (E8, E11) -----------------------------
     m_w: float = param(411.6, "kg", "Heave mass m - Z_wdot known to the controller (Table 1).", "Table 1, E8",
                        min=0.0, min_exclusive=True)

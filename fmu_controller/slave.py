@@ -10,30 +10,24 @@ are recomputed lazily when an input has been set and an output is read, and
 at the end of every ``do_step``.  ``do_step`` first advances the internal
 state (s and the 13 estimates) by one explicit Euler step with the rates of
 the evaluation that produced the latest outputs, then evaluates the law once
-at the new state with the inputs present.
+at the new state with the inputs present.  That glue (ports, lazy
+feedthrough, input and parameter checks, refusals, saved state) is
+:class:`fmu_controller.slaveglue.ControllerSlave`, shared with the baseline
+controller; this script defines the one concrete slave class of this FMU.
 """
-import math
+import copy
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
-from pythonfmu.enums import Fmi2Status
-
+from fmu_controller import slaveglue
+from fmu_controller.current_observer import CurrentObserver
 from fmu_controller.discrete import DiscreteController
-from fmu_controller.params import (CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS,
-                                   THETA_NAMES, ControllerParams)
-from fmu_controller.paths import ProfileError
-from fmu_plant import spec
+from fmu_controller.params import (CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS,
+                                   ControllerParams)
+from fmu_controller.slaveglue import INPUT_DESCRIPTIONS, INPUT_LIMITS, input_problem  # noqa: F401 (re-exported)
 
-#: Largest |input| accepted per port (m, m, rad, m/s, m/s, rad/s); beyond it do_step refuses the step.
-INPUT_LIMITS = {"x": 1.0e6, "z": 1.0e5, "theta": 1.0e3, "u": 50.0, "w": 50.0, "q": 100.0}
+#: The measured state among the inputs (the law's direct feedthrough); the applied
+#: force and torque only gate the adaptation rates (docs/EQUATIONS.md 13.1).
+_MEASURED = CONTROLLER_MEASURED
 
-INPUT_DESCRIPTIONS = {
-    "x": "Measured horizontal position (read from the plant output x).",
-    "z": "Measured depth, positive down (read from the plant output z).",
-    "theta": "Measured pitch angle, positive nose-down (read from the plant output theta).",
-    "u": "Measured surge speed relative to the water (read from the plant output u).",
-    "w": "Measured heave speed relative to the water (read from the plant output w).",
-    "q": "Measured pitch rate, positive nose-down (read from the plant output q).",
-}
 OUTPUT_DESCRIPTIONS = {
     "X": "Commanded surge force (eq 11/14 corrected; read by the plant input X).",
     "M": "Commanded pitch moment, positive nose-down (eq 11/14 corrected; read by the plant input M).",
@@ -61,88 +55,34 @@ OUTPUT_UNITS = {"X": "N", "M": "N.m", "s": "m", "s_dot": "m/s", "x_F": "m", "z_F
                 "path_complete": "1"}
 #: Inputs each output depends on directly (FMI output dependencies); checked by a test.
 OUTPUT_DEPENDENCIES = {
-    "X": CONTROLLER_INPUTS, "M": CONTROLLER_INPUTS, "s": (), "s_dot": ("x", "z", "theta", "w"),
+    "X": _MEASURED, "M": _MEASURED, "s": (), "s_dot": ("x", "z", "theta", "w"),
     "x_F": ("x", "z"), "z_F": ("x", "z"), "theta_F": (), "c_c": (), "delta": ("x", "z"),
     "chi": ("theta", "w"), "theta_err": ("x", "z", "theta", "w"), "theta_rel": ("theta",),
-    "q_d": ("x", "z", "theta", "w"), "q_d_dot": CONTROLLER_INPUTS, "sigma": ("theta", "w"),
-    "z1": ("u",), "z2": ("x", "z", "theta", "w", "q"), "V": CONTROLLER_INPUTS, "path_complete": (),
+    "q_d": ("x", "z", "theta", "w"), "q_d_dot": _MEASURED, "sigma": ("theta", "w"),
+    "z1": ("u",), "z2": ("x", "z", "theta", "w", "q"), "V": _MEASURED, "path_complete": (),
 }
 for _n in ESTIMATE_OUTPUTS:
     OUTPUT_DESCRIPTIONS[_n] = f"Adapted estimate of {_n[:-4]} (eq 15)."
     OUTPUT_DEPENDENCIES[_n] = ()
 
 
-class BottomFollowingController(Fmi2Slave):
+class BottomFollowingController(slaveglue.ControllerSlave):
     """Adaptive bottom-following law of Yang, made consistent (docs/EQUATIONS.md sections 4-6)."""
 
     author = "AUV bottom-following co-simulation developers"
     description = ("Nonlinear adaptive bottom-following controller (Yang, eqs 8-15, made consistent: "
                    "docs/EQUATIONS.md).")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self._ctrl = None
-        self._dirty = True
-        self._meas_eval = None
-        makers = {"real": Real, "string": String, "boolean": Boolean}
-        for name, default, meta in spec.describe(ControllerParams):
-            setattr(self, name, default)
-            self.register_variable(makers[meta["kind"]](name, causality=Fmi2Causality.parameter,
-                                                        variability=Fmi2Variability.fixed,
-                                                        description=meta["desc"]))
-        self._input_vrs = set()
-        for name in CONTROLLER_INPUTS:
-            setattr(self, name, 0.0)
-            self.register_variable(Real(name, causality=Fmi2Causality.input,
-                                        variability=Fmi2Variability.continuous,
-                                        description=INPUT_DESCRIPTIONS[name]))
-            self._input_vrs.add(len(self.vars) - 1)
-        for name in CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS:
-            setattr(self, name, 0.0)
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        variability=Fmi2Variability.continuous,
-                                        description=OUTPUT_DESCRIPTIONS[name]))
+    PARAMS = ControllerParams
+    OUTPUTS = CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS
+    OUTPUT_DESCRIPTIONS = OUTPUT_DESCRIPTIONS
+    EXTRA_STATE_KEYS = ("_observer",)
 
-    # -- initialization -------------------------------------------------------
-    def _params(self):
-        values = {name: getattr(self, name) for name, _, _ in spec.describe(ControllerParams)}
-        values["adapt"] = bool(values["adapt"])
-        return spec.check(ControllerParams(**values), owner=self.instance_name)
+    def _make_controller(self, params):
+        return DiscreteController(params)
 
-    def exit_initialization_mode(self):
-        try:
-            cp = self._params()
-            self._ctrl = DiscreteController(cp)
-        except (spec.ParameterError, ProfileError, ValueError) as exc:
-            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
-            raise
-        self._evaluate()
-
-    # -- direct feedthrough ---------------------------------------------------
-    def set_real(self, vrs, values):
-        super().set_real(vrs, values)
-        if not self._dirty and not self._input_vrs.isdisjoint(vrs):
-            self._dirty = True
-
-    def get_real(self, vrs):
-        if self._dirty and self._ctrl is not None and self._inputs_ok(None) is None:
-            self._evaluate()
-        return super().get_real(vrs)
-
-    def _inputs_ok(self, t):
-        for name in CONTROLLER_INPUTS:
-            v = getattr(self, name)
-            if not (isinstance(v, float) and math.isfinite(v)) or abs(v) > INPUT_LIMITS[name]:
-                return (f"{self.instance_name}: input {name} = {v!r}"
-                        + (f" at t = {t!r} s" if t is not None else "")
-                        + f" is not finite or exceeds |{name}| <= {INPUT_LIMITS[name]:g}")
-        return None
-
-    def _evaluate(self):
-        meas = (self.x, self.z, self.theta, self.u, self.w, self.q)
+    def _publish_outputs(self, out):
         ctrl = self._ctrl
-        out = ctrl.evaluate(meas)
-        self._meas_eval = meas
         self.X, self.M = out.X, out.M
         self.s, self.s_dot, self.x_F, self.z_F = ctrl.s, out.s_dot, out.x_F, out.z_F
         self.theta_F, self.c_c, self.delta, self.chi = out.theta_F, out.c_c, out.delta, out.chi
@@ -151,52 +91,27 @@ class BottomFollowingController(Fmi2Slave):
         self.path_complete = out.path_complete
         for name, v in zip(ESTIMATE_OUTPUTS, ctrl.theta_hat):
             setattr(self, name, v)
-        self._dirty = False
 
-    # -- stepping -------------------------------------------------------------
-    def do_step(self, current_time, step_size):
-        if not (step_size > 0.0 and math.isfinite(step_size)):
-            self.log(f"{self.instance_name}: communication step {step_size!r} at t = {current_time!r} s "
-                     "must be finite and > 0", Fmi2Status.error)
-            return False
-        problem = self._inputs_ok(current_time)
-        if problem is not None:
-            self.log(problem + "; step refused, state kept", Fmi2Status.discard)
-            return False
+    def _snapshot(self):
         ctrl = self._ctrl
-        saved = (ctrl.s, list(ctrl.theta_hat), ctrl.last, self._meas_eval)
-        ctrl.advance(step_size)
-        try:
-            self._evaluate()
-        except (ValueError, ZeroDivisionError, OverflowError) as exc:
-            ctrl.s, ctrl.theta_hat, ctrl.last, self._meas_eval = saved
-            self.log(f"{self.instance_name}: law undefined after the step from t = {current_time!r} s "
-                     f"({exc}); step refused, state kept", Fmi2Status.discard)
-            return False
-        if not (math.isfinite(self.X) and math.isfinite(self.M)):
-            ctrl.s, ctrl.theta_hat, ctrl.last, self._meas_eval = saved
-            self.log(f"{self.instance_name}: commands not finite after the step from t = {current_time!r} s "
-                     f"(X = {self.X!r}, M = {self.M!r}); step refused, state kept", Fmi2Status.discard)
-            return False
-        return True
+        obs = ctrl.observer
+        return ctrl.s, list(ctrl.theta_hat), None if obs is None else copy.deepcopy(obs)
 
-    # -- saved state (canGetAndSetFMUstate, canSerializeFMUstate) -------------
-    def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["_meas_eval"] = list(self._meas_eval) if self._meas_eval is not None else None
-        state["_dirty"] = self._dirty
-        return state
+    def _rollback(self, snap):
+        ctrl = self._ctrl
+        ctrl.s, ctrl.theta_hat, obs = snap
+        if obs is not None:                    # the current observer's Euler step undone too
+            ctrl.observer = obs
 
-    def _set_fmu_state(self, state):
-        super()._set_fmu_state(state)
-        if self._ctrl is None:
-            return
-        self._ctrl.s = self.s
-        self._ctrl.theta_hat = [getattr(self, n) for n in ESTIMATE_OUTPUTS]
-        meas = self._meas_eval
-        if meas is not None:
-            dirty, cur = self._dirty, (self.x, self.z, self.theta, self.u, self.w, self.q)
-            self.x, self.z, self.theta, self.u, self.w, self.q = meas
-            self._evaluate()                           # recompute the rates of the saved evaluation
-            self.x, self.z, self.theta, self.u, self.w, self.q = cur
-            self._dirty = dirty
+    def _extra_state(self):
+        obs = self._ctrl.observer
+        return {"_observer": obs.state() if obs is not None else None}
+
+    def _restore_internal(self, extra):
+        ctrl = self._ctrl
+        ctrl.s = self.s
+        ctrl.theta_hat = [getattr(self, n) for n in ESTIMATE_OUTPUTS]
+        observer = extra.get("_observer")
+        if observer is not None and self._meas_eval is not None:   # the current observer's saved state
+            cp = ctrl.cp
+            ctrl.observer = CurrentObserver(cp.L1, cp.L2, *observer["p_hat"], observer["c_hat"])

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 from .spec import param
 
-__all__ = ["PlantParams", "PLANT_INPUTS", "PLANT_OUTPUTS", "PLANT_STATES", "LAMBDA"]
+__all__ = ["PlantParams", "PLANT_INPUTS", "PLANT_OUTPUTS", "PLANT_STATES", "PLANT_EXTRA_OUTPUTS", "PLANT_ALL_OUTPUTS",
+           "LAMBDA"]
 
 #: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
 LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
@@ -24,8 +25,12 @@ LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
 PLANT_INPUTS = ("X", "M")
 #: Plant state, in the order of the state vector.
 PLANT_STATES = ("x", "z", "theta", "u", "w", "q")
-#: Plant output ports (the measured state), read by controller inputs of the same names.
+#: Outputs beyond the measured state (docs/EQUATIONS.md section 13).
+PLANT_EXTRA_OUTPUTS = ("X_applied", "M_applied", "altitude", "x_true", "z_true", "V_c_true", "theta_c_true")
+#: Plant output ports of the measured state, read by controller inputs of the same names.
 PLANT_OUTPUTS = PLANT_STATES
+#: Every plant output port: the measured state, then the extras.
+PLANT_ALL_OUTPUTS = PLANT_OUTPUTS + PLANT_EXTRA_OUTPUTS
 
 
 def _s(value, power):
@@ -47,7 +52,7 @@ class PlantParams:
                        min=0.0, min_exclusive=True)
     m_wq: float = param(411.6, "kg",
                         "Surge coefficient of w*q, nose-down convention (m - X_wq_NED with X_wq_NED = Z_wdot).",
-                        "eq 3, E3")
+                        "eq 3, E3", min=0.0, min_exclusive=True)
     m_uq: float = param(round(160.0 - 5.22 * LAMBDA ** 3, 4), "kg",
                         "Heave coefficient of u*q, m + Z_uq (nose-down heave equation of eq 3).",
                         "eq 3, E8", min=0.0, min_exclusive=True)
@@ -80,6 +85,37 @@ class PlantParams:
     u0: float = param(0.3, "m/s", "Initial surge speed relative to the water.", "section 4.1")
     w0: float = param(0.0, "m/s", "Initial heave speed relative to the water.", "section 4.1")
     q0: float = param(0.0, "rad/s", "Initial pitch rate, nose-down positive.", "section 4.1")
+    # --- beyond the paper: actuators (docs/EQUATIONS.md section 13.1) ---------
+    X_max: float = param(1.0e6, "N", "Saturation of the applied surge force (default: no limit).",
+                         "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    M_max: float = param(1.0e7, "N.m", "Saturation of the applied pitch moment (default: no limit).",
+                         "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    X_rate_max: float = param(1.0e12, "N/s", "Rate limit of the applied surge force (default: no limit).",
+                              "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    M_rate_max: float = param(1.0e12, "N.m/s", "Rate limit of the applied pitch moment (default: no limit).",
+                              "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    # --- beyond the paper: drifting current (section 13.2) -----------------
+    current_sigma: float = param(0.0, "m/s", "Standard deviation of each Gauss-Markov current component (0: constant).",
+                                 "EQUATIONS 13.2", min=0.0, max=5.0)
+    current_tau: float = param(300.0, "s", "Correlation time of the Gauss-Markov current.", "EQUATIONS 13.2",
+                               min=0.0, min_exclusive=True)
+    current_seed: float = param(1.0, "1", "Seed of the current's random drift (an integer value).",
+                                "EQUATIONS 13.2", min=0.0)
+    # --- beyond the paper: sensing (section 13.3) --------------------------
+    sigma_x: float = param(0.0, "m", "Standard deviation of the noise on the x output.", "EQUATIONS 13.3", min=0.0)
+    sigma_z: float = param(0.0, "m", "Standard deviation of the noise on the z output.", "EQUATIONS 13.3", min=0.0)
+    sigma_theta: float = param(0.0, "rad", "Standard deviation of the noise on the theta output.", "EQUATIONS 13.3",
+                               min=0.0)
+    sigma_u: float = param(0.0, "m/s", "Standard deviation of the noise on the u output.", "EQUATIONS 13.3", min=0.0)
+    sigma_w: float = param(0.0, "m/s", "Standard deviation of the noise on the w output.", "EQUATIONS 13.3", min=0.0)
+    sigma_q: float = param(0.0, "rad/s", "Standard deviation of the noise on the q output.", "EQUATIONS 13.3", min=0.0)
+    sigma_altitude: float = param(0.0, "m", "Standard deviation of the altimeter noise.", "EQUATIONS 13.3", min=0.0)
+    noise_seed: float = param(2.0, "1", "Seed of the measurement noise (an integer value).", "EQUATIONS 13.3",
+                              min=0.0)
+    bottom: str = param("slope", "", "Bottom for the altimeter: 'slope', 'sine', 'straight' or a profile CSV file.",
+                        "EQUATIONS 13.3", kind="string")
+    bottom_offset: float = param(8.0, "m", "Depth of the bottom below that path (0 for a profile file's own bottom).",
+                                 "EQUATIONS 13.3")
     # --- integration ---------------------------------------------------------
     max_substep: float = param(0.005, "s", "Largest internal RK4 step inside one communication step.",
                                "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)

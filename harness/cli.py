@@ -1,8 +1,10 @@
 """The ``auvbf`` command line.
 
     auvbf build [--out DIR]
-    auvbf simulate SCENARIO [--engine fmu|monolithic] [--master gauss-seidel|jacobi]
-                            [--step H] [--out DIR] [--no-plots] [--fmu-dir DIR]
+    auvbf simulate SCENARIO [--controller adaptive|baseline] [--engine fmu|monolithic]
+                            [--master gauss-seidel|jacobi] [--step H] [--out DIR] [--no-plots]
+                            [--fmu-dir DIR]
+    auvbf compare SCENARIO [--out DIR] [--step H] [--fmu-dir DIR]
     auvbf stability SCENARIO [--out DIR]
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
@@ -32,16 +34,38 @@ def _cmd_build(args):
     return 0
 
 
-def _ensure_fmus(fmu_dir, rebuild=False):
-    from harness.cosim import fmu_paths
-    from harness.fmubuild import build_all
-    if rebuild or not all(p.exists() for p in fmu_paths(fmu_dir)):
-        build_all(fmu_dir)
+def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",)):
+    """Build into ``fmu_dir`` the FMUs a run with ``controllers`` needs that are missing (all: ``rebuild``)."""
+    from harness.fmubuild import FMU_KINDS, build, build_all
+    d = pathlib.Path(fmu_dir or "dist")
+    if rebuild:
+        build_all(d)
+        return
+    from harness.fmubuild import is_current
+    kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
+    for kind in kinds:
+        f = d / FMU_KINDS[kind]
+        if not f.exists():
+            build(kind, d)
+        elif not is_current(f, kind):   # a user's FMU is never overwritten silently
+            print(f"auvbf: warning: {f} was not built from the sources in this tree; "
+                  f"run 'auvbf build --out {d}' to rebuild it", file=sys.stderr)
+
+
+#: Controllers ``simulate`` and ``compare`` can put in the loop.
+CONTROLLERS = ("adaptive", "baseline")
+#: Figures of a baseline run (it has no angle error, Lyapunov value or estimates).
+BASELINE_FIGURES = ("track.png", "velocities.png", "controls.png", "overview.png")
 
 
 def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir="out/run", plots=True,
-             fmu_dir="dist", progress=False):
+             fmu_dir="dist", progress=False, controller="adaptive"):
     """Run one scenario and write results.csv, summary.json and figures to ``out_dir``.
+
+    ``controller`` is ``"adaptive"`` (the BottomFollowingController FMU with
+    ``scenario.controller``) or ``"baseline"`` (the BaselineController FMU in
+    the same loop, ``harness/systems/closed_loop_baseline.toml``, with
+    ``scenario.baseline_params()``; FMU engine only).
 
     Returns the summary dict (``status`` "ok" or "failed").  The inputs are
     checked first (:func:`check_inputs`), so a ParameterError or ProfileError
@@ -52,14 +76,22 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     from harness.metrics import summarize
     from harness.results import write_csv, write_json
     from harness.sampled import RESULT_COLUMNS
-    h = check_inputs(scenario, step_s)
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller = {controller!r} is not one of {CONTROLLERS}")
+    if controller == "baseline" and engine != "fmu":
+        raise ValueError("the baseline controller runs on the fmu engine only (the monolithic engine "
+                         "integrates the adaptive law)")
+    h = check_inputs(scenario, step_s, controller)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    bp = scenario.baseline_params() if controller == "baseline" else None
+    u_d = bp.u_d if bp is not None else scenario.controller.u_d
     if engine == "fmu":
-        from harness.cosim import run_cosim
-        _ensure_fmus(fmu_dir)
-        r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress)
+        from harness.cosim import BASELINE_SYSTEM, run_cosim
+        _ensure_fmus(fmu_dir, controllers=(controller,))
+        r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress,
+                      system=BASELINE_SYSTEM if bp is not None else None, controller_params=bp)
         columns, status, reason, steps, phase = r.columns, r.status, r.reason, r.steps, r.phase
         names = RESULT_COLUMNS
     elif engine == "monolithic":
@@ -73,10 +105,10 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
     wall = time.perf_counter() - t0
     write_csv(out / "results.csv", columns, names)
-    summary = {"status": status, "reason": reason, "scenario": scenario.name, "engine": engine,
-               "master": master, "step_s": h, "steps": steps, "wall_s": wall,
+    summary = {"status": status, "reason": reason, "scenario": scenario.name, "controller": controller,
+               "engine": engine, "master": master, "step_s": h, "steps": steps, "wall_s": wall,
                "changes_from_paper": list(scenario.changes)}
-    summary.update(summarize(columns, scenario.controller.u_d))
+    summary.update(summarize(columns, u_d))
     if status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
         summary["failed_phase"] = phase
@@ -86,10 +118,12 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         try:
             from fmu_controller.paths import make_path
             from harness.plots import plot_run
-            cp = scenario.controller
+            cp = bp if bp is not None else scenario.controller
             path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
             figs = plot_run(columns, path, out, title=f"{scenario.name} ({engine}"
-                            + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"))
+                            + (", baseline" if bp is not None else "")
+                            + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"),
+                            u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -100,11 +134,12 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
 BUILTIN_PATHS = ("slope", "sine", "straight")
 
 
-def check_inputs(scenario, step_s=None):
+def check_inputs(scenario, step_s=None, controller="adaptive"):
     """Check what a run is given before anything runs; return the communication step h (s).
 
     The parameters against the bounds their dataclass fields carry (as the
-    scenario loader and the FMUs do), the step (finite and > 0) and a profile
+    scenario loader and the FMUs do; with ``controller="baseline"`` the
+    baseline's parameters too), the step (finite and > 0) and a profile
     file named by the controller's ``path`` (read in full, so a broken file is
     reported with its file name and line, not as an FMU initialization failure).
 
@@ -119,17 +154,25 @@ def check_inputs(scenario, step_s=None):
     check(scenario.plant, owner=f"{src} [plant]")
     check(scenario.controller, owner=f"{src} [controller]")
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
-    if scenario.controller.path not in BUILTIN_PATHS:
-        read_profile(scenario.controller.path)
+    paths = [scenario.controller.path]
+    if controller == "baseline":
+        paths.append(check(scenario.baseline_params(), owner=f"{src} [baseline]").path)
+    for p in dict.fromkeys(paths):
+        if p not in BUILTIN_PATHS:
+            read_profile(p)
     return h
 
 
 def _cmd_simulate(args):
     from harness.scenario import load_scenario
     sc = load_scenario(args.scenario)
-    s = simulate(sc, args.engine, args.master, args.step, args.out or f"out/{sc.name}", not args.no_plots,
-                 args.fmu_dir, progress=sys.stderr.isatty())
-    out = args.out or f"out/{sc.name}"
+    if args.controller == "baseline" and args.engine != "fmu":
+        print("auvbf: error: --controller baseline needs --engine fmu (the monolithic engine integrates the "
+              "adaptive law)", file=sys.stderr)
+        return 2
+    out = args.out or (f"out/{sc.name}" if args.controller == "adaptive" else f"out/{sc.name}-{args.controller}")
+    s = simulate(sc, args.engine, args.master, args.step, out, not args.no_plots,
+                 args.fmu_dir, progress=sys.stderr.isatty(), controller=args.controller)
     if s["status"] == "ok":
         print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
               f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
@@ -154,15 +197,18 @@ def _cmd_scenarios(args):
 def build_parser():
     ap = argparse.ArgumentParser(prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).")
     sub = ap.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("build", help="build both FMUs")
+    b = sub.add_parser("build", help="build the FMUs (plant, adaptive controller, baseline controller)")
     b.add_argument("--out", default="dist", help="output folder (default: dist)")
     b.set_defaults(func=_cmd_build)
     s = sub.add_parser("simulate", help="run a scenario")
     s.add_argument("scenario", help="slope, sine, slope-paper, sine-paper, ... or a scenario .toml file")
+    s.add_argument("--controller", choices=CONTROLLERS, default="adaptive",
+                   help="adaptive (default) or baseline: line-of-sight guidance with pitch PID, same ports "
+                        "(parameters: the scenario's path and u_d, its optional [baseline] table)")
     s.add_argument("--engine", choices=("fmu", "monolithic"), default="fmu")
     s.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
     s.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
-    s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO)")
+    s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO, out/SCENARIO-baseline)")
     s.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
     s.add_argument("--no-plots", action="store_true", help="do not draw figures")
     s.set_defaults(func=_cmd_simulate)
@@ -171,7 +217,7 @@ def build_parser():
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.stability", "harness.export", "harness.sweep", "harness.animate"):
+    for mod in ("harness.stability", "harness.export", "harness.sweep", "harness.animate", "harness.compare"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

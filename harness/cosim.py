@@ -12,7 +12,9 @@ and hands its new outputs to the controller before the controller steps;
 ``jacobi`` steps both on the values exchanged at t_n.
 
 Connections come from a system description file (``harness/systems/
-closed_loop.toml``), resolved by port name through each modelDescription.xml.
+closed_loop.toml``; ``closed_loop_baseline.toml`` puts the baseline controller
+in the controller's place), resolved by port name through each
+modelDescription.xml.
 
 Faults (docs/RELIABILITY.md): an FMU that returns discard, error or fatal, an
 exception inside a slave (pythonfmu reports it as fatal), a run whose |z_F|
@@ -42,10 +44,12 @@ from fmu_plant.params import PlantParams
 from fmu_plant.spec import describe
 
 __all__ = ["run_cosim", "CosimResult", "FMUError", "SystemError_", "load_system", "DEFAULT_SYSTEM",
-           "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
+           "BASELINE_SYSTEM", "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
 
 MASTERS = ("gauss-seidel", "jacobi")
 DEFAULT_SYSTEM = pathlib.Path(__file__).resolve().parent / "systems" / "closed_loop.toml"
+#: The same loop with the baseline controller FMU (same ports, same connections).
+BASELINE_SYSTEM = DEFAULT_SYSTEM.with_name("closed_loop_baseline.toml")
 #: |z_F| beyond which a run is stopped as diverged (m).
 DIVERGENCE_LIMIT_M = 100.0
 
@@ -282,7 +286,7 @@ def _param_values(obj):
 
 
 def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
-              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None):
+              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None):
     """Co-simulate the plant and controller FMUs.
 
     Parameters
@@ -304,6 +308,10 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         Stop with status "failed" once |z_F| exceeds this (m).
     step_finished : callable, optional
         ``step_finished(n, t)`` after every macro step (e.g. to cancel).
+    controller_params : dataclass instance, optional
+        Parameters of the controller FMU, every field set by name (default
+        ``scenario.controller``); e.g. ``scenario.baseline_params()`` with
+        ``system=BASELINE_SYSTEM``.
 
     Returns
     -------
@@ -382,7 +390,8 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         p_cols = np.array([col_of[n] for n in p_out_names])
         c_cols = np.array([col_of[n] for n in c_out_names])
 
-        for inst, obj in ((plant, scenario.plant), (ctrl, scenario.controller)):
+        cparams = scenario.controller if controller_params is None else controller_params
+        for inst, obj in ((plant, scenario.plant), (ctrl, cparams)):
             inst.set_parameters(_param_values(obj))
             inst.call("setupExperiment", None, 0.0, t_end)
             inst.call("enterInitializationMode")

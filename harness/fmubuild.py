@@ -1,12 +1,17 @@
-"""Build the two FMUs with pythonfmu and complete their model descriptions.
+"""Build the three FMUs with pythonfmu and complete their model descriptions.
 
-What ``build.py`` and ``auvbf build`` run.  For each FMU:
+What ``build.py`` and ``auvbf build`` run: the plant (``AUVPlant.fmu``), the
+adaptive controller (``BottomFollowingController.fmu``) and the baseline
+controller (``BaselineController.fmu``, same ports).  For each FMU:
 
 1. **Bundle under a unique name.**  The pure modules the slave needs are copied
    into a package named after the FMU and a hash of the bundled sources
    (``auvplant_<hash>``; the controller gets ``bfctrl_<hash>`` and
-   ``bfctrl_<hash>_plant``), and the ``fmu_plant``/``fmu_controller`` imports
-   in them and in the slave script are rewritten to those names.  An FMU
+   ``bfctrl_<hash>_plant``; the baseline ``blctrl_<hash>`` with the modules of
+   ``fmu_controller`` and ``fmu_plant`` it imports, found by following its
+   imports, in ``blctrl_<hash>_ctrl`` and ``blctrl_<hash>_plant``), and the
+   ``fmu_plant``/``fmu_controller``/``fmu_baseline`` imports in them and in
+   the slave script are rewritten to those names.  An FMU
    runs inside its host's interpreter and shares its ``sys.modules``
    (FMI-FACTS.md): without the rename, an FMU loaded by a master that itself
    imports this project would silently run the master's copy of the
@@ -32,15 +37,86 @@ from fmu_controller.params import ControllerParams
 from fmu_plant import spec
 from fmu_plant.params import PlantParams
 
-__all__ = ["build_all", "build_plant", "build_controller", "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU",
-           "BuildError"]
+__all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
+           "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError"]
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANT_FMU = "AUVPlant.fmu"
 CONTROLLER_FMU = "BottomFollowingController.fmu"
+BASELINE_FMU = "BaselineController.fmu"
+#: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
+FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU}
 
-_PLANT_MODULES = ("__init__.py", "spec.py", "params.py", "dynamics.py")
-_CONTROLLER_MODULES = ("__init__.py", "params.py", "dual.py", "paths.py", "law.py", "discrete.py")
+def _pure_modules(package):
+    """Every module of a package but its slave (the FMU's script, which defines its one Fmi2Slave class).
+
+    The shared FMI glue (``fmu_controller/slaveglue.py``) is such a module: it is
+    bundled like the pure modules and imported by the slave script.
+    """
+    return tuple(sorted(p.name for p in (ROOT / package).glob("*.py") if p.name != "slave.py"))
+
+
+_PLANT_MODULES = _pure_modules("fmu_plant")
+_PATH_MODULES = ("paths.py",)          # the plant's altimeter needs the bottom profile
+_CONTROLLER_MODULES = _pure_modules("fmu_controller")
+#: Project packages whose imports are rewritten to bundled names.
+_PACKAGES = ("fmu_plant", "fmu_controller", "fmu_baseline")
+
+
+def _imported_modules(path, package):
+    """``{(package, module file)}`` of the project modules that the file ``path`` imports.
+
+    Absolute (``from fmu_controller.law import ...``, ``from fmu_plant import spec``,
+    ``import fmu_plant.spec``) and relative (``from .dual import ...``, ``from . import
+    dynamics``) imports; a name imported from a package itself (``from fmu_plant import
+    PlantParams``) needs its ``__init__.py``.
+    """
+    import ast
+    found = set()
+
+    def add(pkg, names):
+        for name in names:
+            mod = f"{name}.py"
+            found.add((pkg, mod if (ROOT / pkg / mod).exists() else "__init__.py"))
+
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                head, _, rest = alias.name.partition(".")
+                if head in _PACKAGES:
+                    add(head, [rest.split(".")[0]] if rest else ["__init__"])
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                pkg, mod = package, node.module
+            else:
+                pkg, _, mod = (node.module or "").partition(".")
+                if pkg not in _PACKAGES:
+                    continue
+            if mod:
+                add(pkg, [mod.split(".")[0]])
+            else:
+                add(pkg, [a.name for a in node.names])
+    return found
+
+
+def _import_closure(entries):
+    """Every project module that the files ``entries`` (``(package, path)``) import, transitively.
+
+    Returns ``{package: tuple of module file names}`` (sorted); a package whose
+    ``__init__.py`` is not needed is bundled with a stub one (see ``_copy_package``).
+    """
+    todo = [(pkg, p) for pkg, p in entries]
+    seen = set()
+    while todo:
+        pkg, p = todo.pop()
+        for dep in _imported_modules(p, pkg):
+            if dep not in seen:
+                seen.add(dep)
+                todo.append((dep[0], ROOT / dep[0] / dep[1]))
+    out = {}
+    for pkg, mod in seen:
+        out.setdefault(pkg, set()).add(mod)
+    return {pkg: tuple(sorted(mods)) for pkg, mods in out.items()}
 
 #: SI base-unit exponents of every unit string the FMUs use (kg, m, s, rad).
 UNIT_BASES = {
@@ -49,7 +125,9 @@ UNIT_BASES = {
     "rad/s2": {"rad": 1, "s": -2}, "1/s": {"s": -1}, "1/m": {"m": -1}, "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1},
     "kg.m2": {"kg": 1, "m": 2}, "kg/m": {"kg": 1, "m": -1}, "kg/s": {"kg": 1, "s": -1},
-    "kg.m2/s": {"kg": 1, "m": 2, "s": -1},
+    "kg.m2/s": {"kg": 1, "m": 2, "s": -1}, "N/s": {"kg": 1, "m": 1, "s": -3},
+    "N.m/s": {"kg": 1, "m": 2, "s": -3}, "kg/s2": {"kg": 1, "s": -2}, "1/s2": {"s": -2}, "N.m.s": {"kg": 1, "m": 2, "s": -1},
+"m.s": {"m": 1, "s": 1}, "rad.s": {"rad": 1, "s": 1},
 }
 
 
@@ -75,6 +153,9 @@ def _rewrite(text, renames):
 
 def _copy_package(src_dir, modules, dest_dir, renames):
     dest_dir.mkdir(parents=True)
+    if "__init__.py" not in modules:   # a partial copy of a package: no package-level imports
+        (dest_dir / "__init__.py").write_text(f'"""Modules of {src_dir.name} bundled into this FMU."""\n',
+                                              encoding="utf-8")
     for name in modules:
         (dest_dir / name).write_text(_rewrite((src_dir / name).read_text(encoding="utf-8"), renames),
                                      encoding="utf-8")
@@ -193,37 +274,115 @@ def _complete_model_description(fmu, param_cls, output_units, input_units, outpu
     tmp.replace(fmu)
 
 
+def _layout(kind):
+    """``(script, packages, renames, tag_prefix)`` of the FMU of ``kind`` (``FMU_KINDS``).
+
+    ``packages`` lists ``(source folder, module files, bundled package name)``;
+    the names and ``renames`` hold ``{tag}``, the hash of every bundled source.
+    """
+    psrc, csrc, bsrc = ROOT / "fmu_plant", ROOT / "fmu_controller", ROOT / "fmu_baseline"
+    if kind == "plant":
+        return (psrc / "slave.py",
+                [(psrc, _PLANT_MODULES, "auvplant_{tag}"), (csrc, _PATH_MODULES, "auvplant_{tag}_paths")],
+                {"fmu_plant": "auvplant_{tag}", "fmu_controller": "auvplant_{tag}_paths"}, "auvplant")
+    if kind == "controller":
+        return (csrc / "slave.py",
+                [(csrc, _CONTROLLER_MODULES, "bfctrl_{tag}"), (psrc, _PLANT_MODULES, "bfctrl_{tag}_plant")],
+                {"fmu_controller": "bfctrl_{tag}", "fmu_plant": "bfctrl_{tag}_plant"}, "bfctrl")
+    if kind == "baseline":
+        script, own = bsrc / "slave.py", _pure_modules("fmu_baseline")
+        deps = _import_closure([("fmu_baseline", script)] + [("fmu_baseline", bsrc / m) for m in own])
+        return (script,
+                [(bsrc, own, "blctrl_{tag}"), (csrc, deps.get("fmu_controller", ()), "blctrl_{tag}_ctrl"),
+                 (psrc, deps.get("fmu_plant", ()), "blctrl_{tag}_plant")],
+                {"fmu_baseline": "blctrl_{tag}", "fmu_controller": "blctrl_{tag}_ctrl",
+                 "fmu_plant": "blctrl_{tag}_plant"}, "blctrl")
+    raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
+
+
 def build_plant(out_dir):
     """Build ``AUVPlant.fmu`` into ``out_dir``; return its path."""
-    from fmu_plant.params import PLANT_OUTPUTS
+    from fmu_plant.params import PLANT_ALL_OUTPUTS
     from harness.scenario import DEFAULT_STEP_S
-    src = ROOT / "fmu_plant"
-    slave_units = {"x": "m", "z": "m", "theta": "rad", "u": "m/s", "w": "m/s", "q": "rad/s"}
-    init_deps = dict(zip(PLANT_OUTPUTS, (("x0",), ("z0",), ("theta0",), ("u0",), ("w0",), ("q0",))))
-    path, _ = _build(src / "slave.py", [(src, _PLANT_MODULES, "auvplant_{tag}")],
-                     {"fmu_plant": "auvplant_{tag}"}, "auvplant", pathlib.Path(out_dir) / PLANT_FMU,
-                     PlantParams, slave_units, {"X": "N", "M": "N.m"},
-                     {n: () for n in PLANT_OUTPUTS}, init_deps, 200.0, DEFAULT_STEP_S)
+    from fmu_plant.slave import OUTPUT_UNITS
+    init_deps = {"x": ("x0",), "z": ("z0",), "theta": ("theta0",), "u": ("u0",), "w": ("w0",), "q": ("q0",),
+                 "x_true": ("x0",), "z_true": ("z0",), "V_c_true": ("V_c",), "theta_c_true": ("theta_c",)}
+    path, _ = _build(*_layout("plant"),
+                     pathlib.Path(out_dir) / PLANT_FMU, PlantParams, OUTPUT_UNITS, {"X": "N", "M": "N.m"},
+                     {n: () for n in PLANT_ALL_OUTPUTS}, init_deps, 200.0, DEFAULT_STEP_S)
     return path
 
 
 def build_controller(out_dir):
     """Build ``BottomFollowingController.fmu`` into ``out_dir``; return its path."""
     from fmu_controller.slave import OUTPUT_DEPENDENCIES, OUTPUT_UNITS
+    from fmu_controller.slaveglue import INPUT_UNITS
     from harness.scenario import DEFAULT_STEP_S
-    csrc, psrc = ROOT / "fmu_controller", ROOT / "fmu_plant"
-    in_units = {"x": "m", "z": "m", "theta": "rad", "u": "m/s", "w": "m/s", "q": "rad/s"}
     out_units = dict(OUTPUT_UNITS)
     out_units.update({n + "_hat": metas["unit"] for n, metas in
                       ((n[:-5], m) for n, _, m in spec.describe(ControllerParams) if n.endswith("_hat0"))})
-    path, _ = _build(csrc / "slave.py",
-                     [(csrc, _CONTROLLER_MODULES, "bfctrl_{tag}"), (psrc, _PLANT_MODULES, "bfctrl_{tag}_plant")],
-                     {"fmu_controller": "bfctrl_{tag}", "fmu_plant": "bfctrl_{tag}_plant"}, "bfctrl",
-                     pathlib.Path(out_dir) / CONTROLLER_FMU, ControllerParams, out_units, in_units,
+    path, _ = _build(*_layout("controller"),
+                     pathlib.Path(out_dir) / CONTROLLER_FMU, ControllerParams, out_units, INPUT_UNITS,
                      OUTPUT_DEPENDENCIES, {}, 200.0, DEFAULT_STEP_S)
     return path
 
 
+def build_baseline(out_dir):
+    """Build ``BaselineController.fmu`` (same ports as the adaptive controller) into ``out_dir``; return its path."""
+    from fmu_baseline.params import BaselineParams
+    from fmu_baseline.slave import OUTPUT_DEPENDENCIES, OUTPUT_UNITS
+    from fmu_controller.slaveglue import INPUT_UNITS
+    from harness.scenario import DEFAULT_STEP_S
+    path, _ = _build(*_layout("baseline"),
+                     pathlib.Path(out_dir) / BASELINE_FMU, BaselineParams, OUTPUT_UNITS, INPUT_UNITS,
+                     OUTPUT_DEPENDENCIES, {}, 200.0, DEFAULT_STEP_S)
+    return path
+
+
+_BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline}
+
+
+def build(kind, out_dir="dist"):
+    """Build the FMU of ``kind`` (a key of ``FMU_KINDS``) into ``out_dir``; return its path."""
+    if kind not in _BUILDERS:
+        raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
+    return _BUILDERS[kind](out_dir)
+
+
+def _expected_slave(kind):
+    """Name of the slave script a current build of ``kind`` carries (it embeds the source hash)."""
+    script, packages, _, prefix = _layout(kind)
+    files = [script] + [src / m for src, mods, _ in packages for m in mods]
+    return f"resources/{prefix}_{_source_hash(files)}_slave.py"
+
+
+def is_current(fmu_path, kind):
+    """True when ``fmu_path`` exists and was built from the sources now in the tree."""
+    fmu_path = pathlib.Path(fmu_path)
+    if not fmu_path.exists():
+        return False
+    try:
+        with zipfile.ZipFile(fmu_path) as z:
+            return _expected_slave(kind) in z.namelist()
+    except zipfile.BadZipFile:
+        return False
+
+
+def ensure_built(out_dir="dist"):
+    """Build whichever FMU in ``out_dir`` is missing or older than the sources.
+
+    Returns the paths ``(plant, controller, baseline)``.
+    """
+    out_dir = pathlib.Path(out_dir)
+    paths = []
+    for kind, name in FMU_KINDS.items():
+        path = out_dir / name
+        if not is_current(path, kind):
+            _BUILDERS[kind](out_dir)
+        paths.append(path)
+    return tuple(paths)
+
+
 def build_all(out_dir="dist"):
-    """Build both FMUs into ``out_dir``; return ``(plant_path, controller_path)``."""
-    return build_plant(out_dir), build_controller(out_dir)
+    """Build the three FMUs into ``out_dir``; return ``(plant_path, controller_path, baseline_path)``."""
+    return build_plant(out_dir), build_controller(out_dir), build_baseline(out_dir)

@@ -352,7 +352,7 @@ def _fig_overview(columns, path, out, title, reference, u_d):
 # ----------------------------------------------------------------------------- public API
 
 @_closes_on_error
-def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=None, u_d=U_D):
+def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=None, u_d=U_D, figures=RUN_FIGURES):
     """Write the figures of one run as PNG files in ``out_dir``.
 
     Parameters
@@ -376,14 +376,21 @@ def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=Non
         :func:`harness.monolithic.true_theta`), drawn dashed on ``estimates.png``.
     u_d : float, optional
         Desired surge speed (m/s) drawn dashed on the u panels.
+    figures : sequence of str, optional
+        Which of :data:`RUN_FIGURES` to draw (default all); e.g. without
+        ``errors.png`` and ``estimates.png`` for the baseline controller, which
+        has no angle error, Lyapunov value or estimates.
 
     Returns
     -------
     list of pathlib.Path
         The files written, in the order of :data:`RUN_FIGURES`: ``track.png``,
         ``velocities.png``, ``controls.png``, ``errors.png``, ``estimates.png``,
-        ``overview.png``.
+        ``overview.png`` (those asked for).
     """
+    unknown = sorted(set(figures) - set(RUN_FIGURES))
+    if unknown:
+        raise ValueError(f"unknown figure(s) {unknown}; known: {', '.join(RUN_FIGURES)}")
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t_div = _divergence_time(columns)
@@ -391,14 +398,16 @@ def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=Non
         title = f"{title} (diverged at t = {t_div:.4g} s)".strip()
     f = dict(zip(("track", "velocities", "controls", "errors", "estimates", "overview"),
                  (out_dir / n for n in RUN_FIGURES)))
-    return [
-        _fig_track(columns, path, f["track"], title, reference),
-        _fig_velocities(columns, f["velocities"], title, u_d),
-        _fig_controls(columns, f["controls"], title),
-        _fig_errors(columns, f["errors"], title),
-        _fig_estimates(columns, f["estimates"], title, true_theta),
-        _fig_overview(columns, path, f["overview"], title, reference, u_d),
-    ]
+    draw = {
+        "track": lambda: _fig_track(columns, path, f["track"], title, reference),
+        "velocities": lambda: _fig_velocities(columns, f["velocities"], title, u_d),
+        "controls": lambda: _fig_controls(columns, f["controls"], title),
+        "errors": lambda: _fig_errors(columns, f["errors"], title),
+        "estimates": lambda: _fig_estimates(columns, f["estimates"], title, true_theta),
+        "overview": lambda: _fig_overview(columns, path, f["overview"], title, reference, u_d),
+    }
+    wanted = set(figures)
+    return [draw[key]() for key, name in zip(draw, RUN_FIGURES) if name in wanted]
 
 
 @_closes_on_error

@@ -2,7 +2,7 @@
 
 Runs exactly the computation of the two FMUs under the master
 (docs/EQUATIONS.md section 7) by calling the same pure classes directly:
-the plant's :func:`fmu_plant.dynamics.integrate` and
+the plant's :class:`fmu_plant.vehicle.Vehicle` and
 :class:`fmu_controller.discrete.DiscreteController`.  It is the bit-exact
 cross-check of the FMU co-simulation and the "no FMI" side of the benchmarks.
 
@@ -18,24 +18,27 @@ import time
 import numpy as np
 
 from fmu_controller.discrete import DiscreteController
-from fmu_controller.params import DIAGNOSTICS, ESTIMATE_OUTPUTS
-from fmu_plant import dynamics
-from fmu_plant.params import PLANT_OUTPUTS
+from fmu_controller.params import CONTROLLER_INPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS
+from fmu_plant.vehicle import Vehicle
+from fmu_plant.params import PLANT_ALL_OUTPUTS
 
 __all__ = ["run_sampled", "RESULT_COLUMNS", "MASTERS", "law_row"]
 
 MASTERS = ("gauss-seidel", "jacobi")
 #: Columns of every results table (co-simulation, sampled loop and CSV files).
-RESULT_COLUMNS = ("time",) + PLANT_OUTPUTS + ("X", "M") + DIAGNOSTICS + ESTIMATE_OUTPUTS
+RESULT_COLUMNS = ("time",) + PLANT_ALL_OUTPUTS + ("X", "M") + DIAGNOSTICS + ESTIMATE_OUTPUTS
 
 
 def law_row(out, ctrl):
-    """Controller outputs in RESULT_COLUMNS order (after the plant outputs)."""
-    d = {"s": ctrl.s, "s_dot": out.s_dot, "x_F": out.x_F, "z_F": out.z_F, "theta_F": out.theta_F,
-         "c_c": out.c_c, "delta": out.delta, "chi": out.chi, "theta_err": out.e, "theta_rel": out.phi,
-         "q_d": out.q_d, "q_d_dot": out.q_d_dot, "sigma": out.sigma, "z1": out.z1, "z2": out.z2,
-         "V": out.V, "path_complete": out.path_complete}
-    return [out.X, out.M] + [d[k] for k in DIAGNOSTICS] + list(ctrl.theta_hat)
+    """Controller outputs in RESULT_COLUMNS order (after the plant outputs), as a list."""
+    return [out.X, out.M, ctrl.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.delta, out.chi,
+            out.e, out.phi, out.q_d, out.q_d_dot, out.sigma, out.z1, out.z2, out.V, out.path_complete,
+            *ctrl.theta_hat]
+
+
+# law_row lists the diagnostics by hand (no per-step dict); it must follow DIAGNOSTICS.
+assert DIAGNOSTICS == ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err",
+                       "theta_rel", "q_d", "q_d_dot", "sigma", "z1", "z2", "V", "path_complete"), DIAGNOSTICS
 
 
 class SampledResult:
@@ -68,28 +71,35 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     pp, cp = scenario.plant, scenario.controller
     t_end = scenario.t_end if t_end is None else t_end
     n_steps = int(round(t_end / step_s))
-    y = (pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0)
+    plant = Vehicle(pp)
+    y = plant.outputs
     ctrl = DiscreteController(cp)
-    out = ctrl.evaluate(y)
-    rows = [[0.0, *y, *law_row(out, ctrl)]] if record else []
+    pick = [PLANT_ALL_OUTPUTS.index(n) for n in CONTROLLER_INPUTS]   # the wiring by name
+    sel = (lambda v: tuple(v[i] for i in pick)) if pick != list(range(len(pick))) else (lambda v: v[:len(pick)])
+    out = ctrl.evaluate(sel(y))
+    # Rows go into a preallocated array, as in the FMU master (no per-step list or dict).
+    rows = np.empty((n_steps + 1 if record else 1, len(RESULT_COLUMNS)))
+    rows[0] = (0.0, *y, *law_row(out, ctrl))
+    step, advance, evaluate = plant.step, ctrl.advance, ctrl.evaluate
+    gauss_seidel = master == "gauss-seidel"
     t0 = time.perf_counter()
+    status, reason = "ok", ""
     for n in range(n_steps):
-        X, M = out.X, out.M
-        if master == "gauss-seidel":
-            y = dynamics.integrate(y, X, M, pp, step_s)
-            ctrl.advance(step_s)
-            out = ctrl.evaluate(y)
-        else:
-            y_old = y
-            y = dynamics.integrate(y, X, M, pp, step_s)
-            ctrl.advance(step_s)
-            out = ctrl.evaluate(y_old)
+        try:
+            y_next = step(out.X, out.M, step_s)              # plant: X, M held over the step
+            advance(step_s)                                  # controller state: explicit Euler
+            out = evaluate(sel(y_next if gauss_seidel else y))   # Jacobi: the plant one step late
+        except (ArithmeticError, ValueError) as exc:         # the loop has diverged (e.g. cos(inf))
+            status, reason = "failed", f"{type(exc).__name__} at t = {(n + 1) * step_s:.6g} s: {exc}"
+            if record:
+                rows[n + 1:] = np.nan
+                rows[n + 1:, 0] = np.arange(n + 1, n_steps + 1) * step_s
+            break
+        y = y_next
         if record:
-            rows.append([(n + 1) * step_s, *y, *law_row(out, ctrl)])
+            rows[n + 1] = ((n + 1) * step_s, *y, *law_row(out, ctrl))
     wall = time.perf_counter() - t0
     if not record:
-        rows = [[n_steps * step_s, *y, *law_row(out, ctrl)]]
-    arr = np.array(rows, dtype=float)
-    cols = {name: arr[:, i] for i, name in enumerate(RESULT_COLUMNS)}
-    cols["s"] = cols["s"]
-    return SampledResult(cols, wall, n_steps)
+        rows[0] = (n_steps * step_s, *y, *law_row(out, ctrl))
+    cols = {name: rows[:, i] for i, name in enumerate(RESULT_COLUMNS)}
+    return SampledResult(cols, wall, n_steps, status, reason)

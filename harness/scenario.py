@@ -3,7 +3,11 @@
 A scenario file has three tables: ``[scenario]`` (name, description, t_end,
 optional step_s, and ``changes``, the list of departures from the paper),
 ``[plant]`` (overrides of :class:`fmu_plant.params.PlantParams`) and
-``[controller]`` (overrides of :class:`fmu_controller.params.ControllerParams`).
+``[controller]`` (overrides of :class:`fmu_controller.params.ControllerParams`),
+and an optional fourth, ``[baseline]`` (overrides of
+:class:`fmu_baseline.params.BaselineParams` for the baseline controller, whose
+path, path_smoothing, sine_end, altitude, s0 and u_d otherwise come from the
+``[controller]`` table: :meth:`Scenario.baseline_params`).
 Unknown keys and out-of-bounds values are refused with an error naming the
 file, the table, the key, the value and the bound.
 """
@@ -12,17 +16,20 @@ import math
 import pathlib
 import tomllib
 
+from fmu_baseline.params import BaselineParams
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
 from fmu_plant.spec import ParameterError, check
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "SCENARIO_DIR",
-           "DEFAULT_STEP_S"]
+           "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER"]
 
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 
 #: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
 DEFAULT_STEP_S = 0.0025
+#: Fields of the baseline's parameters taken from the scenario's controller (the task, not the gains).
+BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude", "s0", "u_d")
 
 
 class ScenarioError(ValueError):
@@ -41,13 +48,29 @@ class Scenario:
     step_s: float
     changes: tuple
     source: str
+    #: The ``[baseline]`` table: ``((key, value), ...)`` overrides of BaselineParams (checked at load).
+    baseline: tuple = ()
 
-    def replace(self, plant=None, controller=None, **kw):
-        """Copy with plant/controller field overrides (checked) and scenario fields."""
+    def replace(self, plant=None, controller=None, baseline=None, **kw):
+        """Copy with plant/controller/baseline field overrides (checked) and scenario fields."""
         pp = self.plant if not plant else _apply(PlantParams, self.plant, plant, self.source, "plant")
         cp = (self.controller if not controller
               else _apply(ControllerParams, self.controller, controller, self.source, "controller"))
-        return dataclasses.replace(self, plant=pp, controller=cp, **kw)
+        bl = self.baseline if not baseline else tuple({**dict(self.baseline), **baseline}.items())
+        new = dataclasses.replace(self, plant=pp, controller=cp, baseline=bl, **kw)
+        if baseline:
+            new.baseline_params()          # checked now, like the other tables
+        return new
+
+    def baseline_params(self):
+        """Parameters of the baseline controller for this scenario.
+
+        :data:`BASELINE_FROM_CONTROLLER` (the path and the speed) from the
+        controller's parameters, every other field the BaselineParams default,
+        then the ``[baseline]`` table's overrides; checked against the bounds.
+        """
+        base = BaselineParams(**{k: getattr(self.controller, k) for k in BASELINE_FROM_CONTROLLER})
+        return _apply(BaselineParams, base, dict(self.baseline), self.source, "baseline")
 
 
 def scenario_names():
@@ -88,9 +111,10 @@ def load_scenario(name_or_file):
         raise ScenarioError(f"scenario file {p}: not valid TOML ({exc})") from None
     src = str(p)
     head = data.get("scenario", {})
-    unknown = set(data) - {"scenario", "plant", "controller"}
+    unknown = set(data) - {"scenario", "plant", "controller", "baseline"}
     if unknown:
-        raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], [plant], [controller]")
+        raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], [plant], [controller]"
+                            " and optionally [baseline]")
     pp = _apply(PlantParams, PlantParams(), data.get("plant", {}), src, "plant")
     cp = _apply(ControllerParams, ControllerParams(), data.get("controller", {}), src, "controller")
     t_end = head.get("t_end", 200.0)
@@ -98,6 +122,9 @@ def load_scenario(name_or_file):
     for key, val in (("t_end", t_end), ("step_s", step)):
         if not isinstance(val, (int, float)) or isinstance(val, bool) or not math.isfinite(val) or val <= 0:
             raise ParameterError(key, val, "> 0", f"{src} [scenario]")
-    return Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=pp,
-                    controller=cp, t_end=float(t_end), step_s=float(step),
-                    changes=tuple(head.get("changes", ())), source=src)
+    sc = Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=pp,
+                  controller=cp, t_end=float(t_end), step_s=float(step),
+                  changes=tuple(head.get("changes", ())), source=src,
+                  baseline=tuple(data.get("baseline", {}).items()))
+    sc.baseline_params()                   # a bad [baseline] table is refused at load, naming file and key
+    return sc

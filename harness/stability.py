@@ -97,7 +97,7 @@ import control as ct
 import numpy as np
 
 from fmu_controller import law
-from fmu_controller.params import (CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS, THETA_NAMES,
+from fmu_controller.params import (CONTROLLER_INPUTS, CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS, THETA_NAMES,
                                    ControllerParams)
 from fmu_controller.paths import Path, make_path
 from fmu_plant import dynamics
@@ -229,7 +229,7 @@ def controller_system(cp, path, name="controller"):
         out = _eval(x, u, params)
         return (out.X, out.M)
 
-    return ct.nlsys(updfcn, outfcn, inputs=CONTROLLER_INPUTS, outputs=CONTROLLER_OUTPUTS, states=states,
+    return ct.nlsys(updfcn, outfcn, inputs=CONTROLLER_MEASURED, outputs=CONTROLLER_OUTPUTS, states=states,
                     params=as_dict(cp), name=name)
 
 

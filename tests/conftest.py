@@ -6,7 +6,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
-    """Folder with AUVPlant.fmu and BottomFollowingController.fmu built by build.py's code."""
+    """Folder with AUVPlant.fmu, BottomFollowingController.fmu and BaselineController.fmu built by build.py's code."""
     from harness.fmubuild import build_all
     d = tmp_path_factory.mktemp("fmus")
     build_all(d)

@@ -10,7 +10,7 @@ from fmpy.validation import validate_fmu
 
 from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS
 from fmu_controller.slave import OUTPUT_DEPENDENCIES
-from fmu_plant.params import PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
+from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
 from fmu_plant.spec import describe
 from harness.cosim import load_system, run_cosim
 from harness.sampled import RESULT_COLUMNS, run_sampled
@@ -48,10 +48,10 @@ def test_model_description_units_descriptions_bounds(which, request):
 
 def test_ports_wire_by_name():
     """Each controller input reads the plant output of the same name and vice versa."""
-    assert CONTROLLER_INPUTS == PLANT_OUTPUTS
-    assert CONTROLLER_OUTPUTS == PLANT_INPUTS
+    assert set(CONTROLLER_INPUTS) <= set(PLANT_ALL_OUTPUTS)
+    assert set(PLANT_INPUTS) <= set(CONTROLLER_OUTPUTS)
     conns = load_system()["connections"]
-    assert sorted((s[1], d[1]) for s, d in conns) == sorted((n, n) for n in PLANT_OUTPUTS + PLANT_INPUTS)
+    assert sorted((s[1], d[1]) for s, d in conns) == sorted((n, n) for n in CONTROLLER_INPUTS + PLANT_INPUTS)
     assert all(s[1] == d[1] for s, d in conns)
 
 
@@ -72,7 +72,7 @@ def test_declared_output_dependencies_match_perturbation(controller_fmu, plant_f
     try:
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
-        base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2)
+        base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
         fmu.setReal([vr[n] for n in base_in], list(base_in.values()))
         fmu.exitInitializationMode()
         outs = list(declared)

@@ -87,7 +87,8 @@ def scenario_file(tmp_path, t_end=None, fname="case.toml", **tables):
 
 
 def one_line(text):
-    lines = text.strip().splitlines()
+    # warnings (e.g. an FMU folder built from other sources) are not part of the error
+    lines = [ln for ln in text.strip().splitlines() if not ln.startswith("auvbf: warning:")]
     assert len(lines) == 1, f"expected one line, got {lines!r}"
     assert "Traceback" not in text
     return lines[0]

@@ -29,7 +29,7 @@ import pytest
 import scipy.linalg
 
 from fmu_controller import law
-from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS
+from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS
 from fmu_controller.paths import make_path
 from fmu_plant import dynamics
 from fmu_plant.params import PLANT_INPUTS, PLANT_OUTPUTS
@@ -89,7 +89,7 @@ def test_controller_system_is_law_evaluate(adapt):
     cp = dataclasses.replace(sc.controller, adapt=adapt)
     path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
     sysd = st.controller_system(cp, path)
-    assert tuple(sysd.input_labels) == CONTROLLER_INPUTS
+    assert tuple(sysd.input_labels) == CONTROLLER_MEASURED
     assert tuple(sysd.output_labels) == CONTROLLER_OUTPUTS
     assert tuple(sysd.state_labels) == ("s",) + (ESTIMATE_OUTPUTS if adapt else ())
     y = (10.0, -3.0, 0.3, 0.8, 0.05, -0.02)

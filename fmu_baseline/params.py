@@ -1,0 +1,42 @@
+"""Parameters of the baseline controller (docs/EQUATIONS.md section 12)."""
+from dataclasses import dataclass
+
+from fmu_plant.spec import param
+
+__all__ = ["BaselineParams", "BASELINE_DIAGNOSTICS"]
+
+#: Diagnostic outputs (a subset of the adaptive controller's, same names and meaning).
+BASELINE_DIAGNOSTICS = ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "theta_rel", "z1", "path_complete")
+
+
+@dataclass(frozen=True)
+class BaselineParams:
+    """ILOS guidance, pitch PID and surge PI; the defaults suit the 160 kg vehicle."""
+
+    u_d: float = param(1.0, "m/s", "Desired surge speed.", "section 4", min=0.0, min_exclusive=True)
+    lookahead: float = param(4.0, "m", "Line-of-sight look-ahead distance Delta.", "EQUATIONS 12",
+                             min=0.0, min_exclusive=True)
+    k_iz: float = param(0.1, "1/s", "Integral gain of the cross-track error in the ILOS law.", "EQUATIONS 12",
+                        min=0.0)
+    z_int_max: float = param(20.0, "m.s", "Anti-windup bound on the cross-track integral.", "EQUATIONS 12",
+                             min=0.0)
+    k_s: float = param(2.0, "1/s", "Gain of the along-track error in the target speed.", "EQUATIONS 12",
+                       min=0.0, min_exclusive=True)
+    Kp_theta: float = param(1500.0, "N.m", "Pitch PID proportional gain (N.m per rad).", "EQUATIONS 12", min=0.0)
+    Ki_theta: float = param(300.0, "N.m/s", "Pitch PID integral gain (N.m per rad.s).", "EQUATIONS 12", min=0.0)
+    Kd_theta: float = param(900.0, "N.m.s", "Pitch PID derivative gain on q (N.m per rad/s).", "EQUATIONS 12",
+                            min=0.0)
+    theta_int_max: float = param(5.0, "rad.s", "Anti-windup bound on the pitch-error integral.", "EQUATIONS 12",
+                                 min=0.0)
+    Kp_u: float = param(200.0, "kg/s", "Surge PI proportional gain.", "EQUATIONS 12", min=0.0)
+    Ki_u: float = param(20.0, "kg/s2", "Surge PI integral gain.", "EQUATIONS 12", min=0.0)
+    u_int_max: float = param(10.0, "m", "Anti-windup bound on the surge-error integral.", "EQUATIONS 12", min=0.0)
+    X_uu_nom: float = param(-4.8931, "kg/m", "Nominal surge drag coefficient for the feed-forward -X_uu u_d|u_d|.",
+                            "EQUATIONS 12", max=0.0)
+    path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
+                      "section 4", kind="string")
+    altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
+    path_smoothing: float = param(2.0, "m", "Softplus fillet width w_s at polyline corners.", "E15",
+                                  min=0.0, min_exclusive=True, max=50.0)
+    sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)
+    s0: float = param(0.0, "m", "Initial arc length of the virtual target.", "E16")

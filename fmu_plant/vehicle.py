@@ -1,0 +1,81 @@
+"""The plant as a sampled system: the exact computation of the plant FMU.
+
+Used by the plant slave and by the plain-Python twin of the co-simulation
+(``harness/sampled.py``), so the two agree bit for bit.  One communication
+step advances the true state with RK4 substeps through the actuators
+(saturation and rate limit), then the drifting current, and forms the outputs:
+the measured state (true state plus seeded noise), the applied force and
+torque, the altimeter reading and the true position (docs/EQUATIONS.md 13).
+With the default parameters (no limits, no drift, no noise) it is exactly
+:func:`fmu_plant.dynamics.integrate` with X, M held.
+"""
+import math
+
+from fmu_controller.paths import make_path
+
+from . import dynamics
+from .environment import GaussMarkovCurrent, Noise, integrate_actuated
+from .params import PLANT_EXTRA_OUTPUTS as VEHICLE_OUTPUTS  # outputs beyond the measured state
+
+__all__ = ["Vehicle", "VEHICLE_OUTPUTS"]
+
+
+class Vehicle:
+    """State of the plant and its step."""
+
+    def __init__(self, pp):
+        self.pp = pp
+        self.state = (pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0)
+        self.applied = (0.0, 0.0)
+        self.current = GaussMarkovCurrent(pp.V_c, pp.theta_c, pp.current_sigma, pp.current_tau,
+                                          int(pp.current_seed))
+        self.noise = Noise((pp.sigma_x, pp.sigma_z, pp.sigma_theta, pp.sigma_u, pp.sigma_w, pp.sigma_q,
+                            pp.sigma_altitude), int(pp.noise_seed))
+        self.bottom = make_path(pp.bottom) if pp.bottom else None
+        self.limited = not (pp.X_max >= 1.0e6 and pp.M_max >= 1.0e7 and pp.X_rate_max >= 1.0e12
+                            and pp.M_rate_max >= 1.0e12)
+        self.outputs = None
+        self.measure()
+
+    def altitude(self, x, z):
+        """Vertical distance from the vehicle down to the bottom (m)."""
+        if self.bottom is None:
+            return math.nan
+        return self.bottom.zfun(x)[0] + self.pp.bottom_offset - z
+
+    def propose(self, X, M, h):
+        """The state and applied commands after one step of h with X, M held (nothing changed yet)."""
+        pp = self.pp
+        vc, tc = self.current.polar() if pp.current_sigma > 0.0 else (pp.V_c, pp.theta_c)
+        if self.limited:
+            return integrate_actuated(self.state, X, M, self.applied, pp, h, vc, tc)
+        return dynamics.integrate(self.state, X, M, pp, h, vc, tc), (X, M)
+
+    def commit(self, proposal, h):
+        """Accept a proposal: move the state, drift the current, draw the noise; return the outputs."""
+        self.state, self.applied = proposal
+        self.current.advance(h)
+        return self.measure()
+
+    def step(self, X, M, h):
+        """Advance over one communication step with the commands X, M held; return the outputs."""
+        return self.commit(self.propose(X, M, h), h)
+
+    def measure(self):
+        """Outputs: the measured state, then VEHICLE_OUTPUTS."""
+        x, z = self.state[0], self.state[1]
+        meas = self.noise.apply(self.state + (self.altitude(x, z),))
+        vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)
+        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc)
+        return self.outputs
+
+    def save(self):
+        return {"state": list(self.state), "applied": list(self.applied), "current": self.current.state(),
+                "noise": self.noise.state(), "outputs": list(self.outputs)}
+
+    def restore(self, d):
+        self.state = tuple(d["state"])
+        self.applied = tuple(d["applied"])
+        self.current.restore(d["current"])
+        self.noise.restore(d["noise"])
+        self.outputs = tuple(d["outputs"])

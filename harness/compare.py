@@ -1,0 +1,151 @@
+"""The adaptive controller against the baseline controller, on one scenario.
+
+    auvbf compare SCENARIO [--out DIR] [--step H] [--master gauss-seidel|jacobi] [--fmu-dir DIR]
+
+Runs the same plant twice through the fmpy master: with the adaptive
+``BottomFollowingController.fmu`` (``harness/systems/closed_loop.toml``, the
+scenario's ``[controller]`` parameters) and with ``BaselineController.fmu``
+(``closed_loop_baseline.toml``: the same ports and connections; parameters
+:meth:`harness.scenario.Scenario.baseline_params`, i.e. the scenario's path and
+u_d, the baseline's default gains and the optional ``[baseline]`` table).
+Writes to DIR (default ``out/compare-SCENARIO``):
+
+* ``compare.json``: the scenario, the step, the master and, per controller, the
+  run's status and the metrics of :func:`harness.metrics.summarize`:
+  ``settle_time_s`` (last entry into the 0.1 m tube for good, None if never),
+  ``rms_z_F_settled``, ``max_abs_z_F_settled``, ``max_abs_M``, ``int_abs_M``
+  and ``int_abs_X`` (the integrals of |M| and |X| over the run, N.m.s and
+  N.s), and a few more; plus the baseline's parameters;
+* ``compare.png``: both tracks over the desired path, both z_F(t) and both
+  pitch torques M(t) (:func:`harness.plots.plot_comparison`).
+
+Exit code 0 when both runs completed, 1 when one did not (its rows up to the
+fault are still compared), 2 for an error in the input.
+"""
+import dataclasses
+import pathlib
+import sys
+import time
+
+__all__ = ["compare", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS"]
+
+#: The metrics compare.json carries for every controller (from harness.metrics.summarize).
+METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X",
+               "max_abs_X", "last_quarter_max_abs_z_F", "last_quarter_max_abs_x_F", "mean_abs_M_last_20s")
+#: Controllers in the order they are run and drawn.
+CONTROLLER_KEYS = ("adaptive", "baseline")
+
+
+def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel", t_end=None, progress=False):
+    """Run ``scenario`` with both controllers; write compare.json and compare.png to ``out_dir``.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario or str
+        A scenario, or a name / .toml file for :func:`harness.scenario.load_scenario`.
+    out_dir : path
+        Output folder (created).
+    step_s : float, optional
+        Communication step h (s); default the scenario's.
+    fmu_dir : path
+        Folder with the three FMUs (built there if one is missing).
+    master : {"gauss-seidel", "jacobi"}
+    t_end : float, optional
+        End time (s); default the scenario's.
+
+    Returns
+    -------
+    dict
+        The content of compare.json: ``scenario``, ``step_s``, ``master``,
+        ``t_end``, ``controllers`` (``{"adaptive": {...}, "baseline": {...}}``
+        with ``status``, ``reason``, ``steps``, ``wall_s`` and
+        :data:`METRIC_KEYS`), ``baseline_params`` and ``figure`` (the PNG's
+        file name, or ``plot_error``).
+
+    Raises
+    ------
+    ParameterError, ProfileError, ScenarioError
+        Before anything is run or written.
+    """
+    from fmu_controller.paths import make_path
+    from harness.cli import _ensure_fmus, check_inputs
+    from harness.cosim import BASELINE_SYSTEM, run_cosim
+    from harness.metrics import summarize
+    from harness.results import write_json
+    from harness.scenario import load_scenario
+    if isinstance(scenario, (str, pathlib.Path)):
+        scenario = load_scenario(scenario)
+    h = check_inputs(scenario, step_s, "baseline")
+    bp = scenario.baseline_params()
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    _ensure_fmus(fmu_dir, controllers=CONTROLLER_KEYS)
+    setups = {"adaptive": (None, None, scenario.controller.u_d),
+              "baseline": (BASELINE_SYSTEM, bp, bp.u_d)}
+    runs, report = {}, {}
+    for key in CONTROLLER_KEYS:
+        system, params, u_d = setups[key]
+        t0 = time.perf_counter()
+        r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, t_end=t_end, system=system, controller_params=params,
+                      progress=progress)
+        m = summarize(r.columns, u_d)
+        runs[key] = r.columns
+        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps,
+                       "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS}}
+    result = {"scenario": scenario.name, "step_s": h, "master": master,
+              "t_end": scenario.t_end if t_end is None else float(t_end),
+              "controllers": report, "baseline_params": dataclasses.asdict(bp)}
+    write_json(out / "compare.json", result)            # the numbers are safe before the figure
+    try:
+        from harness.plots import plot_comparison
+        cp = scenario.controller
+        path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+        drawn = {k: c for k, c in runs.items() if len(c["time"]) > 1}
+        if drawn:
+            plot_comparison(drawn, path, out / "compare.png",
+                            title=f"{scenario.name}: adaptive vs baseline controller ({master}, h = {h:g} s)")
+            result["figure"] = "compare.png"
+    except Exception as exc:  # a figure must not cost the comparison: compare.json is written
+        result["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+    write_json(out / "compare.json", result)
+    return result
+
+
+def _fmt(v, spec):
+    return "-" if v is None else format(v, spec)
+
+
+def _cmd_compare(args):
+    from harness.scenario import load_scenario
+    sc = load_scenario(args.scenario)
+    out = args.out or f"out/compare-{sc.name}"
+    res = compare(sc, out, args.step, args.fmu_dir, args.master, progress=sys.stderr.isatty())
+    rows = [("", "settle s", "rms z_F", "max z_F", "max |M|", "int |M|", "int |X|")]
+    for key, c in res["controllers"].items():
+        rows.append((key, _fmt(c["settle_time_s"], ".2f"), _fmt(c["rms_z_F_settled"], ".4f"),
+                     _fmt(c["max_abs_z_F_settled"], ".4f"), _fmt(c["max_abs_M"], ".1f"),
+                     _fmt(c["int_abs_M"], ".1f"), _fmt(c["int_abs_X"], ".1f")))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    print(f"{sc.name}: adaptive vs baseline, h = {res['step_s']:g} s; results in {out}/")
+    for r in rows:
+        print("  " + "  ".join(x.rjust(w) for x, w in zip(r, widths)))
+    if res.get("plot_error"):
+        print(f"auvbf: warning: figure not drawn: {res['plot_error']}", file=sys.stderr)
+    failed = [k for k, c in res["controllers"].items() if c["status"] != "ok"]
+    for k in failed:
+        print(f"auvbf: {sc.name} with the {k} controller failed: {' '.join(str(res['controllers'][k]['reason']).split())}",
+              file=sys.stderr)
+    return 1 if failed else 0
+
+
+def add_cli(subparsers):
+    """Register ``auvbf compare``."""
+    p = subparsers.add_parser("compare", help="run a scenario with the adaptive and the baseline controller",
+                              description=__doc__.split("\n\n")[2].strip())
+    p.add_argument("scenario", help="slope, sine, ... or a scenario .toml file")
+    p.add_argument("--out", default=None, help="output folder (default: out/compare-SCENARIO)")
+    p.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
+    p.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
+    p.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
+    p.set_defaults(func=_cmd_compare)
+    return p

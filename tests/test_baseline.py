@@ -1,0 +1,428 @@
+"""The baseline controller: its pure law, its FMU, the loop with the plant, the comparison.
+
+* the law's formulas checked by hand (ILOS course, pitch PID, surge PI, target
+  speed) and the anti-windup clamps of the integrators;
+* the FMU validates, has the adaptive controller's input ports, declares its
+  direct feedthrough truthfully, checks its inputs and parameters and restores
+  its saved state byte-identically (integrators included);
+* it plugs into the plant by name (``closed_loop_baseline.toml``), the
+  co-simulation equals a plain-Python loop of DiscreteBaseline and the plant's
+  Vehicle bit for bit, converges on the sine path, and on the slope path leaves
+  the 0.1 m tube at the corners (what it does, asserted as such);
+* ``auvbf compare`` and ``auvbf simulate --controller baseline``.
+
+h = 0.01 s throughout (the default step is 0.0025 s) to keep the runtime short.
+"""
+import dataclasses
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from fmu_baseline import law
+from fmu_baseline.discrete import DiscreteBaseline
+from fmu_baseline.params import BASELINE_DIAGNOSTICS, BaselineParams
+from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
+from fmu_controller.paths import make_path
+from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_OUTPUTS
+from fmu_plant.spec import ParameterError, describe
+from fmu_plant.vehicle import Vehicle
+from harness.cli import main
+from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, load_system, run_cosim
+from harness.metrics import TUBE_M, summarize
+from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+
+H = 0.01
+#: Columns the baseline FMU fills (the plant's outputs and the controller's).
+BASELINE_COLUMNS = PLANT_ALL_OUTPUTS + CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS
+
+
+@pytest.fixture(scope="session")
+def baseline_fmu(fmu_dir):
+    from harness.fmubuild import BASELINE_FMU
+    return fmu_dir / BASELINE_FMU
+
+
+def _short(tmp_path, name, t_end, extra=""):
+    text = (SCENARIO_DIR / f"{name}.toml").read_text()
+    old = {"sine": "t_end = 280.0", "slope": "t_end = 200.0"}[name]
+    assert old in text
+    p = tmp_path / f"{name}-short.toml"
+    p.write_text(text.replace(old, f"t_end = {t_end}") + extra)
+    return p
+
+
+# ----------------------------------------------------------------------------- the pure law
+
+def test_law_formulas_by_hand_on_a_straight_path():
+    """Straight path z = 0 (theta_F = 0): every output from the formulas of fmu_baseline/law.py."""
+    bp = BaselineParams(path="straight")
+    path = make_path("straight")
+    x, z, theta, u, w, q = 10.5, 2.0, 0.1, 0.8, 0.05, -0.2
+    s, ints = 10.0, (3.0, 0.5, 1.5)
+    out = law.evaluate((x, z, theta, u, w, q), s, ints, bp, path)
+    x_F, z_F = 0.5, 2.0                                       # target at (10, 0); 2 m below the path
+    chi_d = -math.atan((z_F + 0.1 * 3.0) / 4.0)               # ILOS: k_iz = 0.1, Delta = 4 m
+    e_th = chi_d - 0.0 - theta                                # theta_d = chi_d - theta_F
+    assert (out.x_F, out.z_F) == pytest.approx((x_F, z_F), abs=1e-15)
+    assert out.theta_F == 0.0 and out.c_c == 0.0 and out.phi == pytest.approx(theta, abs=1e-15)
+    assert out.M == pytest.approx(1500.0 * e_th + 300.0 * 0.5 - 900.0 * q, rel=1e-13)
+    assert out.X == pytest.approx(4.8931 * 1.0 * 1.0 + 200.0 * (1.0 - u) + 20.0 * 1.5, rel=1e-13)
+    assert out.X == pytest.approx(74.8931, rel=1e-13)
+    assert out.s_dot == pytest.approx(u * math.cos(theta) - w * math.sin(theta) + 2.0 * x_F, rel=1e-13)
+    assert out.int_dot == pytest.approx((z_F, e_th, 1.0 - u), rel=1e-13)
+    assert out.z1 == pytest.approx(u - 1.0, abs=1e-15) and out.path_complete == 0.0
+
+
+def test_law_signs_wrap_and_rest_on_a_sloped_path():
+    bp = BaselineParams()                                     # slope path
+    path = make_path("slope")
+    s = 40.0
+    xp, zp, th_f, _, _ = path.frame(s)
+    assert abs(th_f) > 0.4                                    # on the rising segment
+    # On the path, aligned with it, at the desired speed, no integral: no torque, drag feed-forward only.
+    rest = law.evaluate((xp, zp, -th_f, 1.0, 0.0, 0.0), s, (0.0, 0.0, 0.0), bp, path)
+    assert rest.z_F == pytest.approx(0.0, abs=1e-12) and rest.M == pytest.approx(0.0, abs=1e-9)
+    assert rest.X == pytest.approx(-bp.X_uu_nom * 1.0, rel=1e-15)
+    # Below the path (z_F > 0): the line of sight asks for a nose-up pitch, M < 0 (positive nose-down).
+    n = (math.sin(th_f), math.cos(th_f))                      # unit vector of +z_F in {I}
+    below = law.evaluate((xp + 2.0 * n[0], zp + 2.0 * n[1], -th_f, 1.0, 0.0, 0.0), s, (0.0, 0.0, 0.0), bp, path)
+    assert below.z_F == pytest.approx(2.0, rel=1e-12) and below.M < 0.0
+    assert below.M == pytest.approx(1500.0 * -math.atan(2.0 / 4.0), rel=1e-9)
+    # The pitch error is wrapped: a pitch 2 pi further gives the same torque.
+    again = law.evaluate((xp + 2.0 * n[0], zp + 2.0 * n[1], -th_f + 2.0 * math.pi, 1.0, 0.0, 0.0), s,
+                         (0.0, 0.0, 0.0), bp, path)
+    assert again.M == pytest.approx(below.M, rel=1e-9)
+    end = law.evaluate((xp, zp, -th_f, 1.0, 0.0, 0.0), path.length + 1.0, (0.0, 0.0, 0.0), bp, path)
+    assert end.path_complete == 1.0
+
+
+def test_integrators_are_clamped_and_the_target_advances_by_euler():
+    bp = BaselineParams(path="straight", z_int_max=1.0, theta_int_max=0.25, u_int_max=0.5)
+    c = DiscreteBaseline(bp)
+    far = (0.0, 50.0, 0.0, 0.2, 0.0, 0.0)                     # 50 m below, nose level, slow
+    out = c.evaluate(far)
+    assert out.int_dot[0] > 0 and out.int_dot[1] < 0 and out.int_dot[2] > 0   # z_F, pitch-up error, u_d - u
+    s0 = c.s
+    c.advance(0.01)                                           # within the bounds: plain Euler
+    assert c.s == s0 + 0.01 * out.s_dot
+    assert c.integrals == [0.01 * out.int_dot[0], 0.01 * out.int_dot[1], 0.01 * out.int_dot[2]]
+    for _ in range(100):
+        c.evaluate(far)
+        c.advance(0.1)
+    assert c.integrals == [1.0, -0.25, 0.5]                   # held at the bounds (anti-windup)
+    above = (0.0, -50.0, 0.0, 3.0, 0.0, 0.0)                  # above the path and fast: every error reversed
+    for _ in range(200):
+        c.evaluate(above)
+        c.advance(0.1)
+    assert c.integrals == [-1.0, 0.25, -0.5]
+    # Bounds of 0 switch the integral actions off (a PD pitch loop, a P surge loop).
+    p = DiscreteBaseline(dataclasses.replace(bp, z_int_max=0.0, theta_int_max=0.0, u_int_max=0.0))
+    for _ in range(10):
+        p.evaluate(far)
+        p.advance(0.1)
+    assert p.integrals == [0.0, 0.0, 0.0]
+
+
+# ----------------------------------------------------------------------------- the FMU
+
+def test_fmpy_validate_reports_no_problems(baseline_fmu):
+    assert validate_fmu(str(baseline_fmu)) == []
+
+
+@pytest.mark.parametrize("which", ["baseline_fmu", "controller_fmu"])
+def test_slave_script_defines_exactly_one_slave_class(which, request):
+    """Both controller slaves share fmu_controller/slaveglue.py (bundled as a module); each FMU's
+    script defines one class, the model, and imports the glue module, not its base class."""
+    import ast
+    import zipfile
+    fmu = request.getfixturevalue(which)
+    md = read_model_description(str(fmu))
+    with zipfile.ZipFile(fmu) as z:
+        module = z.read("resources/slavemodule.txt").decode().strip()
+        tree = ast.parse(z.read(f"resources/{module}.py").decode())
+        names = z.namelist()
+    classes = [n for n in tree.body if isinstance(n, ast.ClassDef)]
+    assert [c.name for c in classes] == [md.coSimulation.modelIdentifier]
+    assert ast.unparse(classes[0].bases[0]) == "slaveglue.ControllerSlave"
+    imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom) for a in n.names}
+    assert "ControllerSlave" not in imported and "Fmi2Slave" not in imported
+    assert any(n.endswith("/slaveglue.py") for n in names)
+
+
+def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
+    md = read_model_description(str(baseline_fmu))
+    assert md.coSimulation.modelIdentifier == "BaselineController"
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    byc = {c: [v.name for v in md.modelVariables if v.causality == c] for c in ("parameter", "input", "output")}
+    adaptive = read_model_description(str(controller_fmu))
+    assert byc["input"] == [v.name for v in adaptive.modelVariables if v.causality == "input"]
+    assert byc["input"] == list(CONTROLLER_INPUTS)
+    assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS)
+    assert byc["parameter"] == [n for n, _, _ in describe(BaselineParams)]
+    units = {u.name for u in md.unitDefinitions}
+    a_units = {v.name: v.unit for v in adaptive.modelVariables}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit in units, v.name
+        if v.causality in ("input", "output"):             # same names, same meaning, same unit
+            assert v.unit == a_units[v.name], v.name
+    byname = {v.name: v for v in md.modelVariables}
+    assert byname["lookahead"].min == "0.0" and byname["Kd_theta"].unit == "N.m.s"
+
+
+def test_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
+    """Perturb each input of an initialised baseline controller; see which outputs move."""
+    from fmu_baseline.slave import OUTPUT_DEPENDENCIES
+    md = read_model_description(str(baseline_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    declared = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
+    assert declared == {k: set(v) for k, v in OUTPUT_DEPENDENCIES.items()}
+    assert not any({"X_applied", "M_applied"} & d for d in declared.values())   # read, not used
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(baseline_fmu), unzipdir=str(tmp_path / "b")),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="dep")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([vr["s0"]], [40.0])                     # on the slope's rising segment (theta_F != 0)
+        base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+        fmu.setReal([vr[n] for n in base_in], list(base_in.values()))
+        fmu.exitInitializationMode()
+        outs = list(declared)
+        y0 = fmu.getReal([vr[n] for n in outs])
+        for name in CONTROLLER_INPUTS:
+            fmu.setReal([vr[name]], [base_in[name] + 1e-3])
+            y1 = fmu.getReal([vr[n] for n in outs])
+            fmu.setReal([vr[name]], [base_in[name]])
+            moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
+            expected = {n for n in outs if name in declared[n]}
+            assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+
+
+def test_slave_refuses_bad_inputs_and_keeps_its_state():
+    """The shared glue, on the baseline slave object itself: a NaN input refuses the step, state kept."""
+    from fmu_baseline.slave import BaselineController
+    sl = BaselineController(instance_name="bl")
+    vr = {v.name: k for k, v in sl.vars.items()}
+    good = dict(x=1.0, z=36.0, theta=0.2, u=0.5, w=0.0, q=0.0, X_applied=0.0, M_applied=0.0)
+    sl.set_real([vr[n] for n in good], list(good.values()))
+    sl.exit_initialization_mode()
+    assert sl.do_step(0.0, H)
+    before = (sl._ctrl.s, list(sl._ctrl.integrals), sl.get_real([vr["X"], vr["M"]]))
+    sl.set_real([vr["w"]], [math.nan])
+    assert sl.do_step(H, H) is False
+    msg = sl._get_log_queue()[-1].msg
+    assert f"input w = nan is not finite at t = {H!r} s; step refused, state kept" in msg
+    assert (sl._ctrl.s, list(sl._ctrl.integrals), sl.get_real([vr["X"], vr["M"]])) == before
+    sl.set_real([vr["w"]], [0.0])
+    assert sl.do_step(H, H)
+
+
+def test_parameter_out_of_bounds_ends_initialization(fmu_dir):
+    sc = load_scenario("sine")
+    bp = dataclasses.replace(sc.baseline_params(), lookahead=-1.0)
+    r = run_cosim(sc, H, fmu_dir=fmu_dir, t_end=0.1, system=BASELINE_SYSTEM, controller_params=bp)
+    assert r.status == "failed" and r.phase == "initialization"
+    assert "parameter controller.lookahead = -1.0 violates bound > 0.0" in r.reason
+
+
+def test_saved_state_restores_byte_identically_with_the_integrators(baseline_fmu, plant_fmu, tmp_path):
+    sc = load_scenario("slope")
+    slaves = {}
+    for role, fmu, obj in (("plant", plant_fmu, sc.plant), ("controller", baseline_fmu, sc.baseline_params())):
+        md = read_model_description(str(fmu))
+        s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / role)),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=role)
+        s.instantiate()
+        var = {v.name: v for v in md.modelVariables}
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        for name, _, _ in describe(type(obj)):
+            v, value = var[name], getattr(obj, name)
+            (s.setString if v.type == "String" else s.setReal)([v.valueReference],
+                                                               [value if v.type == "String" else float(value)])
+        outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+        slaves[role] = (s, var, outs)
+    (p, pv, po), (c, cv, co) = slaves["plant"], slaves["controller"]
+    y_p, y_c = [pv[k].valueReference for k in CONTROLLER_INPUTS], [cv[k].valueReference for k in CONTROLLER_INPUTS]
+    u_c, u_p = [cv[k].valueReference for k in ("X", "M")], [pv[k].valueReference for k in ("X", "M")]
+    p.exitInitializationMode()
+    c.setReal(y_c, p.getReal(y_p))
+    c.exitInitializationMode()
+
+    def run(n0, n1):
+        rows = []
+        for n in range(n0, n1):
+            p.setReal(u_p, c.getReal(u_c))
+            p.doStep(n * H, H)
+            c.setReal(y_c, p.getReal(y_p))
+            c.doStep(n * H, H)
+            rows.append(p.getReal(po) + c.getReal(co))
+        return np.array(rows)
+    try:
+        run(0, 150)
+        saved = {"p": p.getFMUstate(), "c": c.getFMUstate()}
+        blob = bytes(c.serializeFMUstate(saved["c"]))
+        state = json.loads(blob)
+        assert {"s", "_integrals", "_meas_eval", "_dirty", *CONTROLLER_INPUTS} <= set(state)
+        first = run(150, 450)
+        p.setFMUstate(saved["p"])
+        c.setFMUstate(saved["c"])
+        assert first.tobytes() == run(150, 450).tobytes()
+        p.setFMUstate(saved["p"])
+        c.setFMUstate(c.deSerializeFMUstate(blob))
+        assert first.tobytes() == run(150, 450).tobytes()
+        ints = json.loads(bytes(c.serializeFMUstate(c.getFMUstate())))["_integrals"]
+        assert all(a != b for a, b in zip(ints, state["_integrals"]))   # the integrators moved: they were restored
+    finally:
+        for s, _, _ in slaves.values():
+            s.terminate()
+            s.freeInstance()
+
+
+# ----------------------------------------------------------------------------- in the loop
+
+def test_plugs_into_the_plant_by_name_with_the_same_connections():
+    a, b = load_system(DEFAULT_SYSTEM), load_system(BASELINE_SYSTEM)
+    assert a["connections"] == b["connections"]
+    assert a["fmus"]["plant"] == b["fmus"]["plant"] == "AUVPlant.fmu"
+    assert b["fmus"]["controller"] == "BaselineController.fmu"
+
+
+def _plain_loop(sc, bp, h, n_steps, master):
+    """DiscreteBaseline and the plant's Vehicle in plain Python, in the master's order (EQUATIONS 7)."""
+    v, c = Vehicle(sc.plant), DiscreteBaseline(bp)
+    y = v.outputs
+    out = c.evaluate(y[:6])
+    rows = []
+
+    def row(y, out):
+        return (*y, out.X, out.M, c.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.phi, out.z1,
+                out.path_complete)
+    rows.append(row(y, out))
+    for _ in range(n_steps):
+        y_next = v.step(out.X, out.M, h)
+        c.advance(h)
+        out = c.evaluate((y_next if master == "gauss-seidel" else y)[:6])
+        y = y_next
+        rows.append(row(y, out))
+    a = np.array(rows)
+    return {name: a[:, i] for i, name in enumerate(BASELINE_COLUMNS)}
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_cosim_equals_plain_python_loop_bit_for_bit(fmu_dir, master):
+    sc = load_scenario("slope")
+    bp = sc.baseline_params()
+    r = run_cosim(sc, H, master, fmu_dir=fmu_dir, t_end=25.0, system=BASELINE_SYSTEM, controller_params=bp)
+    assert r.status == "ok" and r.steps == 2500, r.reason
+    ref = _plain_loop(sc, bp, H, 2500, master)
+    for k in BASELINE_COLUMNS:
+        np.testing.assert_array_equal(r.columns[k], ref[k], err_msg=k)
+    assert np.isnan(r.columns["theta_err"]).all()          # the adaptive law's diagnostics: not there
+    # the FMU ran its own bundled copies, not the master's fmu_baseline / fmu_controller
+    assert any(n.startswith("blctrl_") and n.endswith("_ctrl.slaveglue") for n in sys.modules)
+    assert any(n.startswith("blctrl_") and n.endswith(".law") and "_ctrl" not in n for n in sys.modules)
+
+
+def test_converges_on_the_sine_path(fmu_dir):
+    sc = load_scenario("sine")
+    bp = sc.baseline_params()
+    r = run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp)
+    assert r.status == "ok", r.reason
+    m = summarize(r.columns, bp.u_d)
+    assert m["settle_time_s"] is not None and 30.0 < m["settle_time_s"] < 50.0      # ~39.6 s
+    assert m["last_quarter_max_abs_z_F"] < 0.05
+    assert m["max_abs_z_F_settled"] < TUBE_M
+
+
+def test_on_the_slope_path_it_leaves_the_tube_at_the_corners(fmu_dir):
+    """What the baseline does on the slope (h = 0.01 s): on the path by 30 s, then out of the 0.1 m
+    tube for a few seconds after each of the corners at x = 60, 100 and 150 m (peaks 0.17-0.22 m),
+    and settled for good only after the last one (~157.6 s)."""
+    sc = load_scenario("slope")
+    bp = sc.baseline_params()
+    r = run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp)
+    assert r.status == "ok", r.reason
+    c = r.columns
+    t, zf, x = c["time"], c["z_F"], c["x"]
+    assert np.all(np.abs(zf[(t >= 30.0) & (t <= 60.0)]) < TUBE_M)
+    out = (t > 40.0) & (np.abs(zf) >= TUBE_M)
+    edges = np.flatnonzero(np.diff(out.astype(int)))
+    starts, ends = edges[::2] + 1, edges[1::2] + 1
+    assert len(starts) == len(ends) == 3
+    corners = (60.0, 100.0, 150.0)
+    for a, b, corner in zip(starts, ends, corners):
+        i = a + int(np.argmax(np.abs(zf[a:b])))
+        assert 0.0 < x[i] - corner < 10.0, (x[i], corner)     # just after the corner
+        assert 0.1 < abs(zf[i]) < 0.3
+    m = summarize(c, bp.u_d)
+    assert 150.0 < m["settle_time_s"] < 165.0
+    assert np.abs(zf[t >= 180.0]).max() < 0.05
+
+
+# ----------------------------------------------------------------------------- command line
+
+def test_compare_writes_both_controllers_and_the_figure(tmp_path, fmu_dir):
+    sc = _short(tmp_path, "sine", 60.0)
+    out = tmp_path / "cmp"
+    rc = main(["compare", str(sc), "--out", str(out), "--step", str(H), "--fmu-dir", str(fmu_dir)])
+    assert rc == 0
+    res = json.loads((out / "compare.json").read_text())
+    assert set(res["controllers"]) == {"adaptive", "baseline"}
+    keys = {"settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X"}
+    for name, m in res["controllers"].items():
+        assert m["status"] == "ok" and m["steps"] == 6000, name
+        assert keys <= set(m), name
+        assert m["int_abs_M"] > 0.0 and m["int_abs_X"] > 0.0 and m["settle_time_s"] is not None
+    assert res["controllers"]["adaptive"] != res["controllers"]["baseline"]
+    assert res["step_s"] == H and res["figure"] == "compare.png"
+    assert res["baseline_params"]["path"] == "sine"
+    assert (out / "compare.png").stat().st_size > 20_000
+
+
+def test_compare_function_runs_what_the_cli_runs(tmp_path, fmu_dir):
+    from harness.compare import compare
+    sc = load_scenario(_short(tmp_path, "sine", 5.0))
+    res = compare(sc, tmp_path / "c", step_s=H, fmu_dir=fmu_dir)
+    bp = sc.baseline_params()
+    r = run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp)
+    assert res["controllers"]["baseline"]["max_abs_M"] == summarize(r.columns, bp.u_d)["max_abs_M"]
+
+
+def test_simulate_with_the_baseline_controller(tmp_path, fmu_dir):
+    sc = _short(tmp_path, "sine", 10.0, "\n[baseline]\nKp_theta = 1200.0\n")
+    out = tmp_path / "run"
+    rc = main(["simulate", str(sc), "--controller", "baseline", "--step", str(H), "--out", str(out),
+               "--fmu-dir", str(fmu_dir)])
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "ok" and s["controller"] == "baseline" and s["steps"] == 1000
+    assert s["figures"] == ["track.png", "velocities.png", "controls.png", "overview.png"]
+    assert load_scenario(sc).baseline_params().Kp_theta == 1200.0
+    assert main(["simulate", str(sc), "--controller", "baseline", "--engine", "monolithic",
+                 "--out", str(tmp_path / "m")]) == 2
+
+
+def test_baseline_table_is_checked(tmp_path, capsys):
+    bad = _short(tmp_path, "sine", 1.0, "\n[baseline]\nlook_ahead = 3.0\n")
+    with pytest.raises(ScenarioError, match=r"\[baseline\] has unknown key 'look_ahead'"):
+        load_scenario(bad)
+    bad.write_text(bad.read_text().replace("look_ahead = 3.0", "lookahead = 0.0"))
+    with pytest.raises(ParameterError, match=r"\[baseline\]\.lookahead = 0\.0 violates bound > 0\.0"):
+        load_scenario(bad)
+    assert main(["compare", str(bad), "--out", str(tmp_path / "x")]) == 2
+    assert "lookahead" in capsys.readouterr().err and not (tmp_path / "x").exists()
+    # Without a [baseline] table: the scenario's path and speed, the default gains.
+    sc = load_scenario("sine")
+    assert sc.baseline_params() == BaselineParams(path="sine", u_d=1.0, sine_end=300.0, s0=0.0)
