@@ -1,0 +1,495 @@
+"""Monte Carlo campaigns: N co-simulations through the FMUs, run on Dask.
+
+    auvbf sweep SCENARIO --runs N [--seed S] [--workers W | --scheduler ADDRESS] [--out DIR]
+                         [--t-end T] [--step H] [--master gauss-seidel|jacobi] [--fmu-dir DIR]
+
+Each run is one co-simulation of the two real FMUs under the fmpy master
+(:func:`harness.cosim.run_cosim`), with values drawn around the scenario's
+own.  Run ``i`` draws from ``numpy.random.Generator(PCG64(SeedSequence(seed,
+spawn_key=(i,))))``, its own stream, in the fixed order below, so the values
+of a run depend only on ``(seed, i)`` and never on which worker runs it or
+when.  The draws are made in the client before submission, so a run that
+fails still has its values in the table.
+
+Distributions (``U(a, b)`` uniform; every factor multiplies the scenario's value):
+
+* **plant parameters**, each an independent factor ``U(0.7, 1.3)`` (+-30 %) on the
+  true value of ``PARAMETERS``: the inertias m_u, m_w, m_q, the cross terms
+  m_wq, m_uq and the damping coefficients X_uu, X_qq, Z_uw, Z_wabsw, M_qabsq,
+  M_uq, M_uw, M_wabsw.  (The coefficients that are zero for the symmetric hull,
+  X_ww, M_ww, M_uabsw, M_wabsq, stay zero.)  Only the plant changes: the
+  controller keeps its initial estimates and its nominal heave model
+  (m_w, m_uq, Z_uw, Z_wabsw, E8), which are now off by the drawn factors.
+* **current**: speed ``V_c ~ U(0, 0.3)`` m/s, direction ``theta_c ~ U(-pi, pi)`` rad
+  (from x towards z).  The controller is told the drawn current (the paper's
+  known-current assumption, eq 7); ``V_c < u_d`` keeps its ground speed positive.
+* **initial offsets** from the scenario's initial state: ``dx0 ~ U(-5, 5)`` m,
+  ``dz0 ~ U(-5, 5)`` m, ``dtheta0 ~ U(-0.3, 0.3)`` rad (about +-17 deg).
+
+Execution: a Dask ``LocalCluster`` with ``workers`` worker processes of one
+thread each (an FMU runs inside its host's interpreter, so each co-simulation
+has a process of its own), or an existing scheduler at ``scheduler`` (its
+workers should run one thread each, ``dask worker ADDRESS --nthreads 1``;
+the FMU folder must be reachable at the same path from every worker, e.g. on a
+shared file system).  The FMUs are built once, before the campaign, into
+``out_dir/fmus`` unless ``fmu_dir`` is given.  A run whose co-simulation ends
+with status "failed", or that raises, or whose worker dies, is a row with its
+reason; the campaign goes on.
+
+Output in ``out_dir``: ``sweep.csv`` (one row per run: the drawn values and
+the summary metrics; its ``#`` header lines describe every column),
+``sweep.json`` (the campaign: arguments, counts, wall time), ``histograms.png``
+(settle time, settled RMS z_F, peak |M|) and ``failures.png`` (the runs over
+their drawn values, failures marked).
+"""
+import argparse
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+__all__ = ["run_sweep", "add_cli", "draw_run", "run_one", "read_sweep", "convergence", "PARAMETERS",
+           "DRAWN", "SWEEP_COLUMNS", "SweepResult", "SPREAD"]
+
+#: Relative half-width of the uniform factor on each drawn plant parameter.
+SPREAD = 0.30
+#: Plant parameters drawn as factor U(1 - SPREAD, 1 + SPREAD) times the scenario's true value.
+PARAMETERS = ("m_u", "m_w", "m_q", "m_wq", "m_uq", "X_uu", "X_qq", "Z_uw", "Z_wabsw", "M_qabsq", "M_uq",
+              "M_uw", "M_wabsw")
+
+#: Every drawn column: (name, unit, distribution text).  Draw order = this order.
+DRAWN = tuple([(f"f_{p}", "1", f"U({1 - SPREAD:g}, {1 + SPREAD:g}); plant {p} = f_{p} x its true value")
+               for p in PARAMETERS]
+              + [("V_c", "m/s", "U(0, 0.3); true and told current speed"),
+                 ("theta_c", "rad", "U(-pi, pi); true and told current direction, from x towards z"),
+                 ("dx0", "m", "U(-5, 5); added to the scenario's x0"),
+                 ("dz0", "m", "U(-5, 5); added to the scenario's z0"),
+                 ("dtheta0", "rad", "U(-0.3, 0.3); added to the scenario's theta0")])
+
+#: Summary columns of each run (harness.metrics.summarize and :func:`convergence`).
+METRICS = (("settle_time_s", "s", "time after which |x_F| and |z_F| stay below 0.1 m (empty: never)"),
+           ("rms_z_F_settled", "m", "RMS of z_F after the settle time"),
+           ("max_abs_z_F_settled", "m", "largest |z_F| after the settle time"),
+           ("last_quarter_max_abs_x_F", "m", "largest |x_F| over the last quarter of the run"),
+           ("last_quarter_max_abs_z_F", "m", "largest |z_F| over the last quarter of the run"),
+           ("final_u_err", "m/s", "u - u_d at the end"),
+           ("final_z_F", "m", "z_F at the end"),
+           ("max_abs_M", "N.m", "peak |M|"),
+           ("max_abs_X", "N", "peak |X|"),
+           ("mean_abs_M_last_20s", "N.m", "mean |M| over the last 20 s"),
+           ("converged", "1", "1 if the run stays in the 0.1 m tube after first entering it, "
+                              "last-quarter |x_F|, |z_F| < 0.05 m and |u - u_d| < 0.01 m/s at the end"))
+
+#: Columns of sweep.csv, in order: (name, unit, description).
+SWEEP_COLUMNS = ((("run", "1", "run index i (its draws come from SeedSequence(seed, spawn_key=(i,)))"),
+                  ("status", "", "ok, or failed (the co-simulation failed, raised, or its worker died)"),
+                  ("reason", "", "why the run failed (empty when ok)"),
+                  ("t_reached_s", "s", "simulated time reached"))
+                 + tuple((n, u, d) for n, u, d in DRAWN) + METRICS
+                 + (("wall_s", "s", "wall time of the run in its worker (timing; varies between runs)"),
+                    ("worker", "", "the worker that ran it (scheduling; varies between runs)")))
+TIMING_COLUMNS = ("wall_s", "worker")
+
+
+@dataclasses.dataclass
+class SweepResult:
+    """What :func:`run_sweep` returns: one dict per run (sweep.csv's rows) and the campaign facts."""
+
+    rows: list
+    out_dir: pathlib.Path
+    wall_s: float
+    compute_s: float
+    figures: list
+
+    @property
+    def n_ok(self):
+        return sum(1 for r in self.rows if r["status"] == "ok")
+
+    @property
+    def n_converged(self):
+        return sum(1 for r in self.rows if r["status"] == "ok" and r["converged"] == 1)
+
+
+# --------------------------------------------------------------------------- draws
+def draw_run(seed, index):
+    """The drawn values of run ``index`` of a campaign with ``seed`` (a dict, DRAWN order)."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(int(seed), spawn_key=(int(index),))))
+    out = {}
+    for p in PARAMETERS:
+        out[f"f_{p}"] = float(rng.uniform(1.0 - SPREAD, 1.0 + SPREAD))
+    out["V_c"] = float(rng.uniform(0.0, 0.3))
+    out["theta_c"] = float(rng.uniform(-math.pi, math.pi))
+    out["dx0"] = float(rng.uniform(-5.0, 5.0))
+    out["dz0"] = float(rng.uniform(-5.0, 5.0))
+    out["dtheta0"] = float(rng.uniform(-0.3, 0.3))
+    return out
+
+
+def drawn_scenario(scenario, draws):
+    """The scenario with one run's draws applied (bounds checked by ``Scenario.replace``)."""
+    pp = scenario.plant
+    plant = {p: getattr(pp, p) * draws[f"f_{p}"] for p in PARAMETERS}
+    plant.update(V_c=draws["V_c"], theta_c=draws["theta_c"], x0=pp.x0 + draws["dx0"], z0=pp.z0 + draws["dz0"],
+                 theta0=pp.theta0 + draws["dtheta0"])
+    return scenario.replace(plant=plant, controller={"V_c": draws["V_c"], "theta_c": draws["theta_c"]})
+
+
+# --------------------------------------------------------------------------- one run
+def convergence(columns, u_d, tube=0.1, last_quarter_m=0.05, u_tol=0.01):
+    """The convergence numbers of docs/EQUATIONS.md section 10 for one results table.
+
+    Returns a dict: ``first_entry_s`` (first time inside the ``tube``), ``settle_time_s``,
+    ``stays`` (never leaves the tube after first entering it), ``last_quarter_ok``,
+    ``u_ok`` and ``converged`` (all three).
+    """
+    from harness.metrics import settle_time
+    t = np.asarray(columns["time"])
+    if len(t) == 0:
+        return {"first_entry_s": None, "settle_time_s": None, "stays": False, "last_quarter_ok": False,
+                "u_ok": False, "converged": False}
+    x_F, z_F = np.asarray(columns["x_F"]), np.asarray(columns["z_F"])
+    inside = (np.abs(x_F) < tube) & (np.abs(z_F) < tube)
+    first = float(t[np.argmax(inside)]) if inside.any() else None
+    ts = settle_time(t, x_F, z_F, tube)
+    q = t >= t[0] + 0.75 * (t[-1] - t[0])
+    lq = bool(np.max(np.abs(x_F[q])) < last_quarter_m and np.max(np.abs(z_F[q])) < last_quarter_m)
+    u_ok = bool(abs(float(columns["u"][-1]) - u_d) < u_tol)
+    stays = first is not None and ts is not None and ts == first
+    return {"first_entry_s": first, "settle_time_s": ts, "stays": bool(stays), "last_quarter_ok": lq,
+            "u_ok": u_ok, "converged": bool(stays and lq and u_ok)}
+
+
+def run_one(task):
+    """One campaign run, in a worker process: the co-simulation and its summary row.
+
+    ``task`` holds ``run``, ``draws``, ``scenario``, ``fmu_dir``, ``step_s``,
+    ``master``, ``t_end`` and ``overrides`` (a dict with optional ``plant`` and
+    ``controller`` field overrides applied after the draws, and ``run``
+    keyword arguments for :func:`harness.cosim.run_cosim`; used to provoke a
+    failure on purpose).  Never raises: an exception becomes the row's reason.
+    """
+    import socket
+    row = {"run": task["run"], "status": "failed", "reason": "", "t_reached_s": 0.0, **task["draws"]}
+    row.update({name: None for name, _, _ in METRICS})
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    t0 = time.perf_counter()
+    try:
+        from harness.cosim import run_cosim
+        from harness.metrics import summarize
+        ov = task.get("overrides") or {}
+        sc = drawn_scenario(task["scenario"], task["draws"])
+        if ov.get("plant") or ov.get("controller"):
+            sc = sc.replace(plant=ov.get("plant"), controller=ov.get("controller"))
+        r = run_cosim(sc, task["step_s"], task["master"], fmu_dir=task["fmu_dir"], t_end=task["t_end"],
+                      **(ov.get("run") or {}))
+        row["status"], row["reason"], row["t_reached_s"] = r.status, r.reason, float(r.t_end)
+        if len(r.columns["time"]):
+            u_d = sc.controller.u_d
+            s = summarize(r.columns, u_d)
+            c = convergence(r.columns, u_d)
+            row.update({k: s.get(k) for k in ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled",
+                                              "last_quarter_max_abs_x_F", "last_quarter_max_abs_z_F",
+                                              "max_abs_M", "max_abs_X", "mean_abs_M_last_20s")})
+            row["final_u_err"] = s["final"]["u_err"]
+            row["final_z_F"] = s["final"]["z_F"]
+            row["converged"] = 1 if (c["converged"] and r.status == "ok") else 0
+    except Exception as exc:  # a run's failure is data: record it, the campaign goes on
+        row["status"], row["reason"] = "failed", f"{type(exc).__name__}: {exc}"
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+# --------------------------------------------------------------------------- campaign
+def _client(workers, scheduler):
+    from dask.distributed import Client, LocalCluster
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                           dashboard_address=":0", silence_logs=40)   # a free port, no clash
+    return Client(cluster), cluster
+
+
+def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/sweep", fmu_dir=None, t_end=None,
+              step_s=None, master="gauss-seidel", progress=True, overrides=None, plots=True):
+    """Run a Monte Carlo campaign of ``runs`` co-simulations through the FMUs on Dask.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario or str
+        The scenario the draws perturb (a name is loaded).
+    runs : int
+        Number of runs N (>= 1).
+    seed : int
+        Campaign seed; run i draws from ``SeedSequence(seed, spawn_key=(i,))``.
+    workers : int, optional
+        Worker processes of a local Dask cluster (default: the number of CPUs).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:port``); excludes ``workers``.
+    out_dir : path
+        Folder for sweep.csv, sweep.json and the figures.
+    fmu_dir : path, optional
+        Folder with both FMUs, reachable by every worker; default: built into ``out_dir/fmus``.
+    t_end : float, optional
+        Simulated time of each run (s); default the scenario's.
+    step_s : float, optional
+        Communication step (s); default the scenario's.
+    master : {"gauss-seidel", "jacobi"}
+    progress : bool
+        Show a progress bar (tqdm) while the runs complete.
+    overrides : dict, optional
+        ``{run index: {"plant": {...}, "controller": {...}, "run": {...}}}`` applied in
+        that run's worker after the draws (see :func:`run_one`).
+    plots : bool
+        Draw histograms.png and failures.png.
+
+    Returns
+    -------
+    SweepResult
+    """
+    from harness.scenario import load_scenario
+    if workers is not None and scheduler is not None:
+        raise ValueError("give workers or scheduler, not both")
+    if isinstance(scenario, str):
+        scenario = load_scenario(scenario)
+    runs = int(runs)
+    if runs < 1:
+        raise ValueError(f"runs = {runs!r} must be >= 1")
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    if fmu_dir is None:
+        from harness.fmubuild import build_all
+        fmu_dir = out / "fmus"
+        build_all(fmu_dir)
+    fmu_dir = str(pathlib.Path(fmu_dir).resolve())
+    h = scenario.step_s if step_s is None else float(step_s)
+    t_end = scenario.t_end if t_end is None else float(t_end)
+    overrides = overrides or {}
+    tasks = [{"run": i, "draws": draw_run(seed, i), "scenario": scenario, "fmu_dir": fmu_dir, "step_s": h,
+              "master": master, "t_end": t_end, "overrides": overrides.get(i)} for i in range(runs)]
+    if workers is None and scheduler is None:
+        workers = os.cpu_count() or 1
+    client, cluster = _client(workers, scheduler)
+    rows = {}
+    try:
+        from dask.distributed import as_completed
+        n_workers = len(client.nthreads())              # worker processes the scheduler knows
+        t_compute = time.perf_counter()
+        futures = {client.submit(run_one, task, key=f"auvbf-run-{seed}-{task['run']}-{time.time_ns()}",
+                                 pure=False, retries=0): task for task in tasks}
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=runs, unit="run", desc=f"sweep {scenario.name}", file=sys.stderr)
+        for fut in as_completed(futures):
+            task = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:  # the worker died (KilledWorker) or the task could not run
+                row = {"run": task["run"], "status": "failed", "reason": f"{type(exc).__name__}: {exc}",
+                       "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS},
+                       "wall_s": None, "worker": ""}
+            rows[row["run"]] = row
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(failed=sum(1 for r in rows.values() if r["status"] != "ok"), refresh=False)
+        if bar is not None:
+            bar.close()
+        compute_s = time.perf_counter() - t_compute
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    ordered = [rows[i] for i in range(runs)]
+    write_sweep_csv(out / "sweep.csv", ordered, scenario.name, runs, seed, h, master, t_end)
+    figures = plot_sweep(ordered, out, scenario.name) if plots else []
+    wall = time.perf_counter() - t_start
+    res = SweepResult(ordered, out, wall, compute_s, figures)
+    from harness.results import write_json
+    write_json(out / "sweep.json", {
+        "scenario": scenario.name, "runs": runs, "seed": seed, "step_s": h, "master": master, "t_end_s": t_end,
+        "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
+        "ok": res.n_ok, "converged": res.n_converged, "failed": runs - res.n_ok,
+        "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
+        "distributions": {n: d for n, _, d in DRAWN}})
+    return res
+
+
+# --------------------------------------------------------------------------- files
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    return str(v)
+
+
+def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end):
+    """sweep.csv: ``#`` lines naming the campaign and describing every column, a header, one row per run."""
+    from harness.results import atomic_write_bytes
+    buf = io.StringIO()
+    buf.write(f"# auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, "
+              f"t_end = {t_end:g} s\n")
+    for name, unit, desc in SWEEP_COLUMNS:
+        buf.write(f"# {name}" + (f" [{unit}]" if unit else "") + f": {desc}\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([n for n, _, _ in SWEEP_COLUMNS])
+    for r in rows:
+        w.writerow([_cell(r.get(n)) for n, _, _ in SWEEP_COLUMNS])
+    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+
+
+def read_sweep(path):
+    """Rows of a sweep.csv as dicts (numbers as floats, empty cells as None)."""
+    with open(path, encoding="utf-8") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
+    out = []
+    for r in csv.DictReader(lines):
+        row = {}
+        for k, v in r.items():
+            if k in ("status", "reason", "worker"):
+                row[k] = v
+            elif v == "":
+                row[k] = None
+            else:
+                try:
+                    row[k] = float(v)
+                except ValueError:
+                    row[k] = v
+        out.append(row)
+    return out
+
+
+# --------------------------------------------------------------------------- figures
+def plot_sweep(rows, out_dir, name):
+    """histograms.png and failures.png; returns their paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out_dir = pathlib.Path(out_dir)
+    ok = [r for r in rows if r["status"] == "ok"]
+    n, n_ok = len(rows), len(ok)
+    n_conv = sum(1 for r in ok if r["converged"] == 1)
+    figs = []
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for ax, key, label in zip(axes, ("settle_time_s", "rms_z_F_settled", "max_abs_M"),
+                              ("settle time (s)", "settled RMS z_F (m)", "peak |M| (N.m)")):
+        vals = np.array([r[key] for r in ok if r[key] is not None], dtype=float)
+        if len(vals):
+            ax.hist(vals, bins=min(30, max(5, len(vals) // 4)), color="tab:blue", edgecolor="white")
+            ax.axvline(np.median(vals), color="k", lw=1, ls="--", label=f"median {np.median(vals):.3g}")
+            ax.legend(fontsize=8)
+        else:
+            ax.text(0.5, 0.5, "no value", ha="center", va="center", transform=ax.transAxes)
+        ax.set_xlabel(label)
+        ax.set_ylabel("runs")
+        missing = n_ok - len(vals)
+        ax.set_title(f"{len(vals)} of {n} runs" + (f" ({missing} completed runs never settled)" if missing else ""),
+                     fontsize=9)
+    fig.suptitle(f"sweep {name}: {n} runs, {n_ok} completed, {n_conv} converged, {n - n_ok} failed")
+    fig.tight_layout()
+    p = out_dir / "histograms.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    figs.append(p)
+
+    # Failures over the drawn values: every drawn variable scaled to its range [0, 1].
+    ranges = {f"f_{q}": (1 - SPREAD, 1 + SPREAD) for q in PARAMETERS}
+    ranges.update(V_c=(0.0, 0.3), theta_c=(-math.pi, math.pi), dx0=(-5.0, 5.0), dz0=(-5.0, 5.0),
+                  dtheta0=(-0.3, 0.3))
+    names = [d[0] for d in DRAWN]
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.6, 1]})
+    groups = ((lambda r: r["status"] == "ok" and r["converged"] == 1, "converged", "0.6", "o", 12),
+              (lambda r: r["status"] == "ok" and r["converged"] != 1, "completed, not converged", "tab:orange",
+               "s", 22),
+              (lambda r: r["status"] != "ok", "failed", "tab:red", "x", 40))
+    jitter = np.random.default_rng(0)
+    for pick, label, color, marker, size in groups:
+        sel = [r for r in rows if pick(r)]
+        if not sel:
+            continue
+        for j, nm in enumerate(names):
+            lo, hi = ranges[nm]
+            xs = [(r[nm] - lo) / (hi - lo) for r in sel]
+            ys = j + jitter.uniform(-0.18, 0.18, len(xs))
+            ax.scatter(xs, ys, s=size, c=color, marker=marker, label=label if j == 0 else None, lw=1)
+        ax2.scatter([r["theta_c"] for r in sel], [r["V_c"] for r in sel], s=size, c=color, marker=marker,
+                    label=f"{label} ({len(sel)})", lw=1)
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels(names, fontsize=8)
+    ax.set_xlim(-0.03, 1.03)
+    ax.set_xlabel("drawn value, as a fraction of its range (0 = low end, 1 = high end)")
+    ax.set_title("runs over their drawn values")
+    ax.legend(fontsize=8, loc="upper right")
+    ax2.set_xlim(-math.pi, math.pi)
+    ax2.set_ylim(0.0, 0.3)
+    ax2.set_xlabel("current direction theta_c (rad, from x towards z)")
+    ax2.set_ylabel("current speed V_c (m/s)")
+    ax2.set_title("current of each run")
+    ax2.legend(fontsize=8)
+    fig.suptitle(f"sweep {name}: failures over the drawn values ({n - n_ok} failed, "
+                 f"{n_ok - n_conv} completed without converging)")
+    fig.tight_layout()
+    p = out_dir / "failures.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    figs.append(p)
+    return figs
+
+
+# --------------------------------------------------------------------------- CLI
+def _cmd_sweep(args):
+    from harness.scenario import load_scenario
+    sc = load_scenario(args.scenario)
+    out = args.out or f"out/sweep-{sc.name}"
+    res = run_sweep(sc, args.runs, args.seed, workers=args.workers, scheduler=args.scheduler, out_dir=out,
+                    fmu_dir=args.fmu_dir, t_end=args.t_end, step_s=args.step, master=args.master,
+                    progress=sys.stderr.isatty() or args.progress)
+    n = len(res.rows)
+    print(f"{sc.name}: {n} runs in {res.wall_s:.1f} s wall ({res.compute_s:.1f} s computing): {res.n_ok} completed "
+          f"({100 * res.n_ok / n:.1f} %), {res.n_converged} converged ({100 * res.n_converged / n:.1f} %), "
+          f"{n - res.n_ok} failed; {out}/sweep.csv")
+    return 0 if res.n_ok else 1
+
+
+def add_cli(subparsers):
+    """Register ``auvbf sweep``."""
+    p = subparsers.add_parser("sweep", help="Monte Carlo campaign of co-simulations on Dask",
+                              description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", help="slope, sine, ... or a scenario .toml file")
+    p.add_argument("--runs", type=int, required=True, help="number of runs N")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, help="local Dask worker processes (default: CPUs)")
+    g.add_argument("--scheduler", default=None, help="address of a running Dask scheduler, tcp://host:port")
+    p.add_argument("--out", default=None, help="output folder (default out/sweep-SCENARIO)")
+    p.add_argument("--t-end", type=float, default=None, help="simulated time per run (s; default: the scenario's)")
+    p.add_argument("--step", type=float, default=None, help="communication step h (s; default: the scenario's)")
+    p.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
+    p.add_argument("--fmu-dir", default=None, help="folder with both FMUs, seen by every worker "
+                                                    "(default: built into OUT/fmus)")
+    p.add_argument("--progress", action="store_true", help="show the progress bar even without a terminal")
+    p.set_defaults(func=_cmd_sweep)
+    return p
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m harness.sweep")
+    sub = ap.add_subparsers(dest="command", required=True)
+    add_cli(sub)
+    args = ap.parse_args(["sweep", *(argv if argv is not None else sys.argv[1:])])
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
