@@ -24,7 +24,6 @@ the selected step and at DEFAULT_STEP_S and their results asserted equal bit
 for bit.  Pinned to one CPU (the wall times are single-core).
 """
 import math
-import sys
 import time
 
 import numpy as np

@@ -37,7 +37,6 @@ results of their reference forms (Dual-number law, RK4 through
 ``derivatives``, generic arc-length integral) over slope and sine runs.
 """
 import inspect
-import sys
 import time
 
 import numpy as np

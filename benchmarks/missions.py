@@ -19,7 +19,6 @@ Real-time factor = simulated time / wall time.  Each is the best of
 target is checked on the first row: slope through the FMUs at h = 0.01 s in
 under 1 s (real-time factor above 200).
 """
-import sys
 import time
 
 from _common import base_parser, build_fmus, exit_now, machine, median, pin_one_core, table, write_json
@@ -67,17 +66,20 @@ def main(argv=None):
                    "best_wall_s": best, "median_wall_s": median(walls), "rtf": sc.t_end / best,
                    ("steps" if engine != "monolithic" else "nfev"): steps}
             res["runs"].append(rec)
-            rows.append([name, label, f"{sc.t_end:g}", f"{steps}" + (" rhs evals" if engine == "monolithic" else ""),
+            rows.append([name, label, f"{sc.t_end:g}",
+                         f"{steps}" + (" rhs evals" if engine == "monolithic" else ""),
                          f"{best:.2f}", f"{sc.t_end / best:.0f}",
                          f"{best / steps * 1e6:.1f}" if engine != "monolithic" else ""])
     table("Missions, one core (wall = best of the repeats; RTF = simulated time / wall)",
           ["scenario", "engine", "simulated (s)", "macro steps", "wall (s)", "RTF", "us per step"], rows)
-    first = next(r for r in res["runs"] if r["scenario"] == "slope" and r["engine"] == "fmu" and r["step_s"] == 0.01)
-    met = first["best_wall_s"] < TARGET_WALL_S
-    res["target"] = {"slope_fmu_h0.01_wall_s": first["best_wall_s"], "rtf": first["rtf"], "target_wall_s": TARGET_WALL_S,
-                     "met": met}
-    print(f"\ntarget (slope through both FMUs at h = 0.01 s in < {TARGET_WALL_S:g} s, RTF > 200): "
-          f"{first['best_wall_s']:.2f} s, RTF {first['rtf']:.0f}: {'MET' if met else 'NOT MET'}")
+    first = [r for r in res["runs"] if r["scenario"] == "slope" and r["engine"] == "fmu" and r["step_s"] == 0.01]
+    if first:
+        first = first[0]
+        met = first["best_wall_s"] < TARGET_WALL_S
+        res["target"] = {"slope_fmu_h0.01_wall_s": first["best_wall_s"], "rtf": first["rtf"],
+                         "target_wall_s": TARGET_WALL_S, "met": met}
+        print(f"\ntarget (slope through both FMUs at h = 0.01 s in < {TARGET_WALL_S:g} s, RTF > 200): "
+              f"{first['best_wall_s']:.2f} s, RTF {first['rtf']:.0f}: {'MET' if met else 'NOT MET'}")
     write_json(args.out, res)
     return 0
 

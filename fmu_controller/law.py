@@ -161,7 +161,7 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
     feeds a tangent back into a value, so the code is in four blocks: (1) the
     values of the kinematic law, (2) the tangents (q_d_dot and its u
     sensitivity), (3) the commands, (4) the adaptation rates; the profile of
-    ``benchmarks/macro_step.py`` attributes time to them.  About 3x faster
+    ``benchmarks/macro_step.py`` attributes time to them.  About 2.5x faster
     than the Dual form: the law runs once per macro step inside the
     controller FMU.
     """

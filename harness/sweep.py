@@ -46,7 +46,6 @@ import argparse
 import csv
 import dataclasses
 import io
-import json
 import math
 import os
 import pathlib
@@ -465,7 +464,8 @@ def _cmd_sweep(args):
 def add_cli(subparsers):
     """Register ``auvbf sweep``."""
     p = subparsers.add_parser("sweep", help="Monte Carlo campaign of co-simulations on Dask",
-                              description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+                              description=__doc__.split("\n\n")[1],
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", help="slope, sine, ... or a scenario .toml file")
     p.add_argument("--runs", type=int, required=True, help="number of runs N")
     p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")

@@ -866,7 +866,15 @@ def test_fmi2_error_status_mid_run(fmu_dir, lifecycle, monkeypatch):
     assert_freed(lifecycle, terminated=("controller",), freed_only=("plant",))
 
 
-def test_keyboard_interrupt_in_the_loop_keeps_rows(fmu_dir, lifecycle, reference_run):
+@pytest.fixture
+def default_sigint():
+    """SIGINT at Python's default handler for the test (a CI runner may start us with it ignored)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def test_keyboard_interrupt_in_the_loop_keeps_rows(fmu_dir, lifecycle, reference_run, default_sigint):
     def hook(n, t):
         if n == 7:
             raise KeyboardInterrupt
@@ -880,7 +888,7 @@ def test_keyboard_interrupt_in_the_loop_keeps_rows(fmu_dir, lifecycle, reference
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-def test_sigint_during_a_run_stops_between_steps(fmu_dir, lifecycle):
+def test_sigint_during_a_run_stops_between_steps(fmu_dir, lifecycle, default_sigint):
     """A real SIGINT while the loop runs (in this process): the run stops cleanly, handler restored."""
     def hook(n, t):
         if n == 5:
