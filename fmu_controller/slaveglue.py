@@ -63,13 +63,7 @@ INPUT_UNITS = {"x": "m", "z": "m", "theta": "rad", "u": "m/s", "w": "m/s", "q": 
 _MAKERS = {"real": Real, "string": String, "boolean": Boolean}
 
 
-def input_problem(name, value, limit):
-    """Why ``value`` is not acceptable on input port ``name`` (None when it is)."""
-    if not isinstance(value, float) or not math.isfinite(value):
-        return f"input {name} = {value!r} is not finite"
-    if abs(value) > limit:
-        return f"input {name} = {value!r} exceeds the limit |{name}| <= {limit:g}"
-    return None
+input_problem = spec.input_problem   # one definition for every FMU (fmu_plant/spec.py)
 
 
 def _non_finite(out):

@@ -31,13 +31,7 @@ INPUT_LIMITS = {"X": 1.0e6, "M": 1.0e7}
 MAX_SUBSTEPS = 1_000_000
 
 
-def input_problem(name, value, limit):
-    """Why ``value`` is not acceptable on input port ``name`` (None when it is)."""
-    if not isinstance(value, float) or not math.isfinite(value):
-        return f"input {name} = {value!r} is not finite"
-    if abs(value) > limit:
-        return f"input {name} = {value!r} exceeds the limit |{name}| <= {limit:g}"
-    return None
+input_problem = spec.input_problem   # one definition for every FMU (fmu_plant/spec.py)
 
 OUTPUT_DESCRIPTIONS = {
     "x": "Horizontal position of the vehicle (inertial frame).",

@@ -16,7 +16,7 @@ library.
 import dataclasses
 import math
 
-__all__ = ["ParameterError", "param", "describe", "check", "as_dict", "replace_checked"]
+__all__ = ["ParameterError", "param", "describe", "check", "as_dict", "replace_checked", "input_problem"]
 
 
 class ParameterError(ValueError):
@@ -134,3 +134,16 @@ def replace_checked(obj, **changes):
     if unknown:
         raise KeyError(f"{type(obj).__name__} has no parameter(s) {unknown}; known: {sorted(names)}")
     return check(dataclasses.replace(obj, **changes))
+
+
+def input_problem(name, value, limit):
+    """Why ``value`` is not acceptable on input port ``name`` (None when it is).
+
+    Used by every FMU's ``do_step``: a value must be a finite float with
+    ``|value| <= limit`` (docs/EQUATIONS.md section 7).
+    """
+    if not isinstance(value, float) or not math.isfinite(value):
+        return f"input {name} = {value!r} is not finite"
+    if abs(value) > limit:
+        return f"input {name} = {value!r} exceeds the limit |{name}| <= {limit:g}"
+    return None

@@ -267,8 +267,7 @@ def _libpython():
 def c_host(tmp_path_factory):
     """host.c compiled with the machine's gcc against the FMI 2.0 headers fmpy ships."""
     gcc = shutil.which("gcc")
-    if gcc is None:
-        pytest.skip("gcc not found")
+    assert gcc is not None, "the C-host test needs gcc on PATH (Debian: apt-get install gcc)"
     import fmpy
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
     exe = tmp_path_factory.mktemp("c_host") / "host"
