@@ -107,7 +107,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     write_csv(out / "results.csv", columns, names)
     summary = {"status": status, "reason": reason, "scenario": scenario.name, "controller": controller,
                "engine": engine, "master": master, "step_s": h, "steps": steps, "wall_s": wall,
-               "changes_from_paper": list(scenario.changes)}
+               "changes_from_paper": list(scenario.changes),
+               "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
+                             for k in ("path", "altitude", "path_smoothing", "sine_end")}}
     summary.update(summarize(columns, u_d))
     if status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
