@@ -119,24 +119,21 @@ def reference_implementations():
     """Swap the fast pure functions for their reference forms (for bit-for-bit checks).
 
     * ``law.evaluate`` -> ``law.evaluate_reference`` (Dual numbers, section 5.4),
-    * ``dynamics.rk4_step`` -> ``dynamics._rk4_generic`` (through ``derivatives``),
     * the paths' arc-length integral and z' -> the generic ``sum`` over ``zfun(x)[1]``
       (``GraphPath.dzdx``; the path tables are rebuilt).
     """
     from fmu_controller import law, paths
-    from fmu_plant import dynamics
 
     def generic_integral(self, a, b):
         h = b - a
         return h * sum(w * self._speed(a + t * h) for t, w in zip(paths._GL_T, paths._GL_W))
 
-    saved = [(law, "evaluate", law.evaluate), (dynamics, "rk4_step", dynamics.rk4_step),
+    saved = [(law, "evaluate", law.evaluate),
              (paths.GraphPath, "_integral", paths.GraphPath.__dict__["_integral"]),
              (paths.SmoothedPolyline, "_integral", paths.SmoothedPolyline.__dict__["_integral"]),
              (paths.SmoothedPolyline, "dzdx", paths.SmoothedPolyline.__dict__["dzdx"]),
              (paths.SinePath, "dzdx", paths.SinePath.__dict__["dzdx"])]
     law.evaluate = law.evaluate_reference
-    dynamics.rk4_step = dynamics._rk4_generic
     paths.GraphPath._integral = generic_integral
     del paths.SmoothedPolyline._integral
     del paths.SmoothedPolyline.dzdx

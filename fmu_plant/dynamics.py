@@ -9,8 +9,6 @@ inputs ``X`` (N) and ``M`` (N.m).
 """
 import math
 
-_cos, _sin = math.cos, math.sin
-
 __all__ = ["kinematics", "heave_terms", "surge_accel", "heave_accel", "pitch_accel",
            "derivatives", "rk4_step", "integrate"]
 
@@ -103,22 +101,7 @@ def derivatives(state, X, M, p, V_c=None, theta_c=None):
 
 
 def rk4_step(state, X, M, p, h, V_c=None, theta_c=None):
-    """One classical Runge-Kutta step of length h with X, M held (zero-order hold).
-
-    For float arguments the four stages are evaluated by :func:`_rk4_floats`, the
-    same arithmetic as :func:`_rk4_generic` (which calls :func:`derivatives`)
-    written out on local variables: the result is identical bit for bit
-    (docs/PERFORMANCE.md); any other number type (e.g. a Dual) takes the generic
-    path.
-    """
-    try:
-        return _rk4_floats(state, X, M, p, h, V_c, theta_c)
-    except TypeError:                    # math.cos/sin of a non-float: use the generic stages
-        return _rk4_generic(state, X, M, p, h, V_c, theta_c)
-
-
-def _rk4_generic(state, X, M, p, h, V_c=None, theta_c=None):
-    """RK4 through :func:`derivatives` (the reference form of :func:`rk4_step`)."""
+    """One classical Runge-Kutta step of length h with X, M held (zero-order hold)."""
     k1 = derivatives(state, X, M, p, V_c, theta_c)
     s2 = [a + 0.5 * h * b for a, b in zip(state, k1)]
     k2 = derivatives(s2, X, M, p, V_c, theta_c)
@@ -129,73 +112,6 @@ def _rk4_generic(state, X, M, p, h, V_c=None, theta_c=None):
     h6 = h / 6.0
     return tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
                  for a, b1, b2, b3, b4 in zip(state, k1, k2, k3, k4))
-
-
-def _rk4_floats(state, X, M, p, h, V_c=None, theta_c=None):
-    """:func:`_rk4_generic` written out on floats, operation for operation.
-
-    Every expression keeps the association order of :func:`kinematics`,
-    :func:`surge_accel`, :func:`heave_terms` and :func:`pitch_damping`, so the
-    result is bit-identical.  Stage values of x and z are not formed: no
-    derivative depends on them.
-    """
-    x, z, theta, u, w, q = state
-    vc = p.V_c if V_c is None else V_c
-    tc = p.theta_c if theta_c is None else theta_c
-    cx = vc * _cos(tc)                                   # current in {I} (eq 1)
-    cz = vc * _sin(tc)
-    X_uu, X_ww, X_qq, m_wq, m_u = p.X_uu, p.X_ww, p.X_qq, p.m_wq, p.m_u
-    Z_uw, Z_wabsw, m_w, nm_uq = p.Z_uw, p.Z_wabsw, p.m_w, -p.m_uq
-    M_qabsq, M_uq, M_ww, M_uw = p.M_qabsq, p.M_uq, p.M_ww, p.M_uw
-    M_uabsw, M_wabsq, M_wabsw, m_q = p.M_uabsw, p.M_wabsq, p.M_wabsw, p.m_q
-    hh = 0.5 * h
-    # stage k: derivatives (x_k, z_k, theta_k = q, u_k, w_k, q_k) of eqs (1), (3)
-    c, s = _cos(theta), _sin(theta)
-    au, aw, aq = abs(u), abs(w), abs(q)
-    x1 = u * c - w * s + cx
-    z1 = u * s + w * c + cz
-    u1 = (X + (X_uu * u * au + X_ww * w * w + X_qq * q * q + m_wq * w * q)) / m_u
-    w1 = (Z_uw * u * w + Z_wabsw * w * aw) / m_w + nm_uq * u / m_w * q
-    q1 = (M + (M_qabsq * q * aq + M_uq * u * q + M_ww * w * w + M_uw * u * w
-               + M_uabsw * u * aw + M_wabsq * w * aq + M_wabsw * w * aw)) / m_q
-    t1 = q
-    th, uu, ww, qq = theta + hh * t1, u + hh * u1, w + hh * w1, q + hh * q1
-    c, s = _cos(th), _sin(th)
-    au, aw, aq = abs(uu), abs(ww), abs(qq)
-    x2 = uu * c - ww * s + cx
-    z2 = uu * s + ww * c + cz
-    u2 = (X + (X_uu * uu * au + X_ww * ww * ww + X_qq * qq * qq + m_wq * ww * qq)) / m_u
-    w2 = (Z_uw * uu * ww + Z_wabsw * ww * aw) / m_w + nm_uq * uu / m_w * qq
-    q2 = (M + (M_qabsq * qq * aq + M_uq * uu * qq + M_ww * ww * ww + M_uw * uu * ww
-               + M_uabsw * uu * aw + M_wabsq * ww * aq + M_wabsw * ww * aw)) / m_q
-    t2 = qq
-    th, uu, ww, qq = theta + hh * t2, u + hh * u2, w + hh * w2, q + hh * q2
-    c, s = _cos(th), _sin(th)
-    au, aw, aq = abs(uu), abs(ww), abs(qq)
-    x3 = uu * c - ww * s + cx
-    z3 = uu * s + ww * c + cz
-    u3 = (X + (X_uu * uu * au + X_ww * ww * ww + X_qq * qq * qq + m_wq * ww * qq)) / m_u
-    w3 = (Z_uw * uu * ww + Z_wabsw * ww * aw) / m_w + nm_uq * uu / m_w * qq
-    q3 = (M + (M_qabsq * qq * aq + M_uq * uu * qq + M_ww * ww * ww + M_uw * uu * ww
-               + M_uabsw * uu * aw + M_wabsq * ww * aq + M_wabsw * ww * aw)) / m_q
-    t3 = qq
-    th, uu, ww, qq = theta + h * t3, u + h * u3, w + h * w3, q + h * q3
-    c, s = _cos(th), _sin(th)
-    au, aw, aq = abs(uu), abs(ww), abs(qq)
-    x4 = uu * c - ww * s + cx
-    z4 = uu * s + ww * c + cz
-    u4 = (X + (X_uu * uu * au + X_ww * ww * ww + X_qq * qq * qq + m_wq * ww * qq)) / m_u
-    w4 = (Z_uw * uu * ww + Z_wabsw * ww * aw) / m_w + nm_uq * uu / m_w * qq
-    q4 = (M + (M_qabsq * qq * aq + M_uq * uu * qq + M_ww * ww * ww + M_uw * uu * ww
-               + M_uabsw * uu * aw + M_wabsq * ww * aq + M_wabsw * ww * aw)) / m_q
-    t4 = qq
-    h6 = h / 6.0
-    return (x + h6 * (x1 + 2.0 * x2 + 2.0 * x3 + x4),
-            z + h6 * (z1 + 2.0 * z2 + 2.0 * z3 + z4),
-            theta + h6 * (t1 + 2.0 * t2 + 2.0 * t3 + t4),
-            u + h6 * (u1 + 2.0 * u2 + 2.0 * u3 + u4),
-            w + h6 * (w1 + 2.0 * w2 + 2.0 * w3 + w4),
-            q + h6 * (q1 + 2.0 * q2 + 2.0 * q3 + q4))
 
 
 def integrate(state, X, M, p, h, V_c=None, theta_c=None):

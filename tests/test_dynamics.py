@@ -184,20 +184,6 @@ def test_rk4_step_zero_length_is_identity():
     y = dynamics.rk4_step(Y0, X0, M0, PlantParams(), 0.0)
     assert y == Y0
 
-
-@pytest.mark.parametrize("state, X, M, h, current", [
-    (Y0, X0, M0, 0.005, {}),
-    ((3.0, -2.0, -0.7, -0.4, -0.3, 0.8), -20.0, -150.0, 0.01, {}),        # every sign reversed
-    ((0.0, 40.0, math.pi / 3, 0.3, 0.0, 0.0), 50.0, -900.0, 0.0025, {}),  # the slope start, w = q = 0
-    ((1.0, 2.0, 2.5, 1.2, 0.05, -0.02), 0.0, 0.0, 0.05, dict(V_c=0.3, theta_c=-1.0)),
-])
-def test_rk4_fast_path_is_bit_identical_to_generic(state, X, M, h, current):
-    """rk4_step's unrolled float stages promise the same arithmetic as the generic RK4 through
-    derivatives() (docstring of rk4_step): compared with ==, not with a tolerance."""
-    p = PlantParams()
-    assert dynamics.rk4_step(state, X, M, p, h, **current) == dynamics._rk4_generic(state, X, M, p, h, **current)
-
-
 def _fd_state(fun, y, i, h=1e-6):
     yp, ym = list(y), list(y)
     yp[i] += h
