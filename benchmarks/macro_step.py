@@ -62,7 +62,7 @@ def check_fast_equals_reference(scenario, h, t_end):
 
 # --------------------------------------------------------------------------- slaves called directly
 def _param_values(obj):
-    from fmu_plant.spec import describe
+    from auvcore.spec import describe
     return {name: getattr(obj, name) for name, _, _ in describe(type(obj))}
 
 

@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from fmu_controller.paths import make_path  # noqa: E402
+from auvcore.paths import make_path  # noqa: E402
 from harness.cosim import fmu_paths, run_cosim  # noqa: E402
 from harness.fmubuild import build_all  # noqa: E402
 from harness.metrics import summarize  # noqa: E402

@@ -2,8 +2,8 @@
 
 A conventional autopilot of the kind Fossen's MSS toolbox ships, with the same
 ports as the adaptive controller, so that it plugs into the same plant by name.
-The pure modules import only the standard library, :mod:`fmu_plant` (parameter
-machinery) and :mod:`fmu_controller` (paths); ``build.py`` bundles them.
+The pure modules import only the standard library and :mod:`auvcore`;
+``build.py`` bundles them with the core into ``BaselineController.fmu``.
 """
 from .params import BaselineParams
 

@@ -1,6 +1,12 @@
 """The baseline controller as a sampled-data system (same semantics as fmu_controller.discrete)."""
+from operator import itemgetter
+
+from auvcore.paths import make_path
 from fmu_baseline import law
-from fmu_controller.paths import make_path
+from fmu_baseline.ports import DIAGNOSTICS
+
+#: The diagnostics after s, picked from the law's output by their port names.
+_PICK = itemgetter(*(law.BaselineOutput._fields.index(n) for n in DIAGNOSTICS[1:]))
 
 __all__ = ["DiscreteBaseline"]
 
@@ -16,8 +22,20 @@ class DiscreteBaseline:
         self.last = None
 
     def evaluate(self, meas):
-        self.last = law.evaluate(meas, self.s, self.integrals, self.cp, self.path)
+        """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused."""
+        self.last = law.evaluate(meas[:6], self.s, self.integrals, self.cp, self.path)
         return self.last
+
+    def outputs(self):
+        """The output values in port order (fmu_baseline.ports.OUTPUTS)."""
+        o = self.last
+        return (o.X, o.M, self.s) + _PICK(o)
+
+    def snapshot(self):
+        return self.s, list(self.integrals)
+
+    def rollback(self, snap):
+        self.s, self.integrals = snap[0], list(snap[1])
 
     def advance(self, h):
         """Explicit Euler step with the last evaluation's rates; integrators clamped (anti-windup)."""

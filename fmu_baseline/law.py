@@ -13,12 +13,12 @@ the current; the integral terms absorb it).
 import math
 from collections import namedtuple
 
-from fmu_controller.law import errors_in_frame, wrap_angle
+from auvcore.frame import errors_in_frame, wrap_angle
 
 __all__ = ["BaselineOutput", "evaluate"]
 
 BaselineOutput = namedtuple("BaselineOutput", ["X", "M", "s_dot", "int_dot", "x_F", "z_F", "theta_F", "c_c",
-                                               "phi", "z1", "path_complete"])
+                                               "theta_rel", "z1", "path_complete"])
 
 
 def evaluate(meas, s, integrals, bp, path):

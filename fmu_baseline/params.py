@@ -1,12 +1,10 @@
 """Parameters of the baseline controller (docs/EQUATIONS.md section 12)."""
 from dataclasses import dataclass
 
-from fmu_plant.spec import param
+from auvcore.spec import param
 
-__all__ = ["BaselineParams", "BASELINE_DIAGNOSTICS"]
+__all__ = ["BaselineParams"]
 
-#: Diagnostic outputs (a subset of the adaptive controller's, same names and meaning).
-BASELINE_DIAGNOSTICS = ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "theta_rel", "z1", "path_complete")
 
 
 @dataclass(frozen=True)

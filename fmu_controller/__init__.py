@@ -1,10 +1,10 @@
-"""Adaptive bottom-following controller: pure law, paths and its FMU slave.
+"""Adaptive bottom-following controller: its law and its FMU slave.
 
-The pure modules (:mod:`.dual`, :mod:`.paths`, :mod:`.params`, :mod:`.law`)
-import only the standard library and :mod:`fmu_plant` (the heave model the
-controller treats as known, and the parameter machinery); ``build.py`` bundles
-them into ``BottomFollowingController.fmu``.
+The pure modules (:mod:`.params`, :mod:`.ports`, :mod:`.law`,
+:mod:`.discrete`, :mod:`.current_observer`) import only the standard library
+and :mod:`auvcore`; ``build.py`` bundles them with the core into
+``BottomFollowingController.fmu``.
 """
-from .params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, ControllerParams, THETA_NAMES
+from .params import THETA_NAMES, ControllerParams
 
-__all__ = ["ControllerParams", "THETA_NAMES", "CONTROLLER_INPUTS", "CONTROLLER_OUTPUTS"]
+__all__ = ["ControllerParams", "THETA_NAMES"]

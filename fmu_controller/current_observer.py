@@ -51,3 +51,8 @@ class CurrentObserver:
 
     def state(self):
         return {"p_hat": list(self.p), "c_hat": list(self.c)}
+
+    def restore(self, d):
+        """Set the state saved by :meth:`state`."""
+        self.p = [float(v) for v in d["p_hat"]]
+        self.c = [float(v) for v in d["c_hat"]]

@@ -21,16 +21,21 @@ while the surge force (pitch moment) is saturated, i.e. while the command
 exceeds the told limit ``X_max`` (``M_max``) or the applied value read from the
 plant sits at it.
 """
+from operator import itemgetter
+
+from auvcore.paths import make_path
 from fmu_controller import law
 from fmu_controller.current_observer import CurrentObserver
-from fmu_controller.paths import make_path
 from fmu_controller.params import THETA_NAMES
+from fmu_controller.ports import DIAGNOSTICS
 
 __all__ = ["DiscreteController"]
 
 #: Adapted parameters of the surge equation and of the pitch equation (THETA_NAMES indices).
 _SURGE = tuple(THETA_NAMES.index(n) for n in ("m_u", "m_wq", "X_uu", "X_ww", "X_qq"))
 _PITCH = tuple(i for i in range(len(THETA_NAMES)) if i not in _SURGE)
+#: The diagnostics after s, picked from the law's output by their port names.
+_PICK = itemgetter(*(law.LawOutput._fields.index(n) for n in DIAGNOSTICS[1:]))
 
 
 class DiscreteController:
@@ -81,6 +86,23 @@ class DiscreteController:
             th[1] = m_min
         if self.observer is not None:
             self.observer.advance(h)
+
+    def outputs(self):
+        """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates."""
+        o = self.last
+        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat)
+
+    def snapshot(self):
+        """The internal state, for :meth:`rollback` after a refused step."""
+        obs = self.observer
+        return self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates)
+
+    def rollback(self, snap):
+        self.s, theta_hat, obs = snap
+        self.theta_hat[:] = theta_hat
+        if obs is not None:                    # the current observer's step undone too
+            self.observer.restore(obs[0])
+            self.observer.rates = obs[1]
 
     def state(self):
         """Internal state as a dict (saved and restored with the FMU state)."""

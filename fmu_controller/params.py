@@ -6,41 +6,23 @@ Standard library only (bundled into the controller FMU).
 """
 from dataclasses import dataclass
 
-from fmu_plant.spec import ParameterError, param
+from auvcore.spec import ParameterError, param
 
-__all__ = ["ControllerParams", "THETA_NAMES", "THETA_REGRESSOR_TEXT", "CONTROLLER_INPUTS", "CONTROLLER_MEASURED",
-           "CONTROLLER_OUTPUTS", "DIAGNOSTICS", "ESTIMATE_OUTPUTS"]
+__all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS"]
 
 #: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
 THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq", "M_wabsq",
                "M_qabsq", "X_uu", "X_ww", "X_qq")
-#: Regressor of each adapted parameter (docs/EQUATIONS.md section 6, eq 15).
-THETA_REGRESSOR_TEXT = ("-u_d_dot z1", "-q_d_dot z2", "w q z1", "u w z2", "u|w| z2", "w^2 z2",
-                        "w|w| z2", "u q z2", "w|q| z2", "q|q| z2", "u|u| z1", "w^2 z1", "q^2 z1")
-
-#: Controller input ports: the plant outputs of the same names (the measured state, then
-#: the applied force and torque, which gate the adaptation: docs/EQUATIONS.md 13.1).
-CONTROLLER_INPUTS = ("x", "z", "theta", "u", "w", "q", "X_applied", "M_applied")
-#: The measured state among them: the law's direct-feedthrough inputs (and the
-#: python-control controller's inputs; the limits are inactive at an operating point).
-CONTROLLER_MEASURED = CONTROLLER_INPUTS[:6]
-#: Controller output ports read by the plant inputs of the same names.
-CONTROLLER_OUTPUTS = ("X", "M")
-#: Diagnostic outputs (docs/EQUATIONS.md section 9).
-DIAGNOSTICS = ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err", "theta_rel",
-               "q_d", "q_d_dot", "sigma", "z1", "z2", "V", "path_complete")
-#: Parameter-estimate outputs, one per adapted parameter.
-ESTIMATE_OUTPUTS = tuple(n + "_hat" for n in THETA_NAMES)
 
 _H_SLOPE = (500.0, 500.0, 500.0, 300.0, 100.0, 1000.0, 500.0, 1000.0, 100.0, 200.0, 200.0, 200.0, 200.0)
 _TABLE2 = (190.64, 100.0, -216.35, -2.3, -3.47, 7.51, -53.71, -21.4, -12.87, -54.21, 100.0, 120.0, 100.0)
-_UNITS = ("kg", "kg.m2", "kg", "kg", "kg", "kg", "kg", "kg.m", "kg.m", "kg.m2", "kg/m", "kg/m", "kg.m")
+ESTIMATE_UNITS = ("kg", "kg.m2", "kg", "kg", "kg", "kg", "kg", "kg.m", "kg.m", "kg.m2", "kg/m", "kg/m", "kg.m")
 
 
 def _est(i, what):
     name = THETA_NAMES[i]
     if what == "hat0":
-        return param(_TABLE2[i], _UNITS[i], f"Initial estimate of {name} (Table 2).", "Table 2, E13")
+        return param(_TABLE2[i], ESTIMATE_UNITS[i], f"Initial estimate of {name} (Table 2).", "Table 2, E13")
     return param(_H_SLOPE[i], "1", f"Adaptation gain r for {name} (diagonal of H, first 13 of 17 printed).",
                  "eq 15, E11", min=0.0, min_exclusive=True)
 

@@ -1,9 +1,12 @@
-"""Plant of the AUV bottom-following co-simulation: pure model and its FMU slave.
+"""Plant of the AUV bottom-following co-simulation: its model and its FMU slave.
 
-The pure modules (:mod:`.spec`, :mod:`.params`, :mod:`.dynamics`) import only
-the standard library; they are bundled into ``AUVPlant.fmu`` by ``build.py``.
+The pure modules (:mod:`.params`, :mod:`.ports`, :mod:`.dynamics`,
+:mod:`.environment`, :mod:`.vehicle`) import only the standard library and
+:mod:`auvcore`; ``build.py`` bundles them with the core into ``AUVPlant.fmu``.
 """
-from .params import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, PlantParams
-from .spec import ParameterError
+from auvcore.spec import ParameterError
 
-__all__ = ["PlantParams", "PLANT_INPUTS", "PLANT_OUTPUTS", "PLANT_STATES", "ParameterError"]
+from .params import PlantParams
+from .ports import INPUTS, OUTPUTS, STATES
+
+__all__ = ["PlantParams", "INPUTS", "OUTPUTS", "STATES", "ParameterError"]

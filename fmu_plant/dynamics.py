@@ -1,7 +1,9 @@
 """Vertical-plane AUV dynamics: eqs (1)-(3) of the paper, made consistent.
 
 Pure functions on floats (they also accept the dual numbers of
-``fmu_controller.dual``): no numpy, no FMI.  Convention: docs/EQUATIONS.md
+``auvcore.dual``): no numpy, no FMI.  The model terms (kinematics, heave,
+damping) are :mod:`auvcore.model`, shared with the controller; this module
+puts them together with the true parameters and integrates them.  Convention: docs/EQUATIONS.md
 section 1 (x forward, z down, pitch/q/M positive nose-down).
 
 State vector ``(x, z, theta, u, w, q)`` (m, m, rad, m/s, m/s, rad/s),
@@ -9,69 +11,26 @@ inputs ``X`` (N) and ``M`` (N.m).
 """
 import math
 
-__all__ = ["kinematics", "heave_terms", "surge_accel", "heave_accel", "pitch_accel",
-           "derivatives", "rk4_step", "integrate"]
+from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
 
-
-def kinematics(theta, u, w, q, V_c, theta_c):
-    """Eq (1), corrected (E1): inertial velocity and pitch rate.
-
-    Returns ``(x_dot, z_dot, theta_dot)`` with
-    x_dot = u cos(theta) - w sin(theta) + V_c cos(theta_c),
-    z_dot = u sin(theta) + w cos(theta) + V_c sin(theta_c), theta_dot = q.
-    """
-    c, s = _cos_sin(theta)
-    return (u * c - w * s + V_c * math.cos(theta_c),
-            u * s + w * c + V_c * math.sin(theta_c),
-            q)
-
-
-def _cos_sin(x):
-    """``(cos x, sin x)`` for a float, or for a dual number (value ``v``, tangents ``a``, ``b``).
-
-    The dual case repeats ``fmu_controller.dual.cos``/``sin`` operation for
-    operation (this package must not import the controller's).
-    """
-    try:
-        return math.cos(x), math.sin(x)
-    except TypeError:
-        c, s = math.cos(x.v), math.sin(x.v)
-        ms = -s
-        return type(x)(c, ms * x.a, ms * x.b), type(x)(s, c * x.a, c * x.b)
-
-
-def heave_terms(u, w, m_w, m_uq, Z_uw, Z_wabsw):
-    """Heave equation of eq (3), corrected (E8, E12), split as w_dot = a + b*q.
-
-    m_w w_dot = -m_uq u q + Z_uw u w + Z_wabsw w|w|  (nose-down q).
-    Returns ``(a, b)`` with a = (Z_uw u w + Z_wabsw w|w|)/m_w and
-    b = -m_uq u / m_w.  The controller uses the same function with the
-    desired speed u_d (docs/EQUATIONS.md section 5).
-    """
-    return ((Z_uw * u * w + Z_wabsw * w * abs(w)) / m_w, -m_uq * u / m_w)
+__all__ = ["surge_accel", "heave_accel", "pitch_accel", "derivatives", "rk4_step", "integrate"]
 
 
 def surge_accel(u, w, q, X, p):
-    """Surge equation of eq (3): m_u u_dot = X + d_u (E3: u|u| drag, nose-down m_wq)."""
-    d_u = p.X_uu * u * abs(u) + p.X_ww * w * w + p.X_qq * q * q + p.m_wq * w * q
-    return (X + d_u) / p.m_u
+    """Surge equation of eq (3): m_u u_dot = X + d_u (m/s2)."""
+    return (X + surge_damping(u, w, q, p.X_uu, p.X_ww, p.X_qq, p.m_wq)) / p.m_u
 
 
 def heave_accel(u, w, q, p):
-    """Heave equation of eq (3): w_dot = a(u, w) + b(u) q, see :func:`heave_terms`."""
+    """Heave equation of eq (3): w_dot = a(u, w) + b(u) q (m/s2), see :func:`auvcore.model.heave_terms`."""
     a, b = heave_terms(u, w, p.m_w, p.m_uq, p.Z_uw, p.Z_wabsw)
     return a + b * q
 
 
-def pitch_damping(u, w, q, p):
-    """d_q of eq (3) in the nose-down convention (even-in-q NED terms flipped, E3)."""
-    return (p.M_qabsq * q * abs(q) + p.M_uq * u * q + p.M_ww * w * w + p.M_uw * u * w
-            + p.M_uabsw * u * abs(w) + p.M_wabsq * w * abs(q) + p.M_wabsw * w * abs(w))
-
-
 def pitch_accel(u, w, q, M, p):
-    """Pitch equation of eq (3): m_q q_dot = M + d_q."""
-    return (M + pitch_damping(u, w, q, p)) / p.m_q
+    """Pitch equation of eq (3): m_q q_dot = M + d_q (rad/s2)."""
+    return (M + pitch_damping(u, w, q, p.M_qabsq, p.M_uq, p.M_ww, p.M_uw, p.M_uabsw, p.M_wabsq,
+                              p.M_wabsw)) / p.m_q
 
 
 def derivatives(state, X, M, p, V_c=None, theta_c=None):

@@ -13,24 +13,12 @@ lambda = (160/30.48)**(1/3) = 1.7383, and Table 1 of the paper kept exactly
 """
 from dataclasses import dataclass
 
-from .spec import param
+from auvcore.spec import param
 
-__all__ = ["PlantParams", "PLANT_INPUTS", "PLANT_OUTPUTS", "PLANT_STATES", "PLANT_EXTRA_OUTPUTS", "PLANT_ALL_OUTPUTS",
-           "LAMBDA"]
+__all__ = ["PlantParams", "LAMBDA"]
 
 #: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
 LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
-
-#: Plant input ports, read from the controller outputs of the same names.
-PLANT_INPUTS = ("X", "M")
-#: Plant state, in the order of the state vector.
-PLANT_STATES = ("x", "z", "theta", "u", "w", "q")
-#: Outputs beyond the measured state (docs/EQUATIONS.md section 13).
-PLANT_EXTRA_OUTPUTS = ("X_applied", "M_applied", "altitude", "x_true", "z_true", "V_c_true", "theta_c_true")
-#: Plant output ports of the measured state, read by controller inputs of the same names.
-PLANT_OUTPUTS = PLANT_STATES
-#: Every plant output port: the measured state, then the extras.
-PLANT_ALL_OUTPUTS = PLANT_OUTPUTS + PLANT_EXTRA_OUTPUTS
 
 
 def _s(value, power):

@@ -11,13 +11,12 @@ With the default parameters (no limits, no drift, no noise) it is exactly
 """
 import math
 
-from fmu_controller.paths import make_path
+from auvcore.paths import make_path
 
 from . import dynamics
 from .environment import GaussMarkovCurrent, Noise, integrate_actuated
-from .params import PLANT_EXTRA_OUTPUTS as VEHICLE_OUTPUTS  # outputs beyond the measured state
 
-__all__ = ["Vehicle", "VEHICLE_OUTPUTS"]
+__all__ = ["Vehicle"]
 
 
 class Vehicle:
@@ -62,7 +61,7 @@ class Vehicle:
         return self.commit(self.propose(X, M, h), h)
 
     def measure(self):
-        """Outputs: the measured state, then VEHICLE_OUTPUTS."""
+        """The outputs in port order (fmu_plant.ports.OUTPUTS): measured state, applied commands, altimeter, truth."""
         x, z = self.state[0], self.state[1]
         meas = self.noise.apply(self.state + (self.altitude(x, z),))
         vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)

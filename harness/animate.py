@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
-from fmu_controller.paths import make_path  # noqa: E402
+from auvcore.paths import make_path  # noqa: E402
 from harness.results import read_csv  # noqa: E402
 
 __all__ = ["animate_run", "vehicle_outline", "add_cli", "LENGTH_M", "DIAMETER_M", "DRAW_SCALE"]

@@ -118,7 +118,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     write_json(out / "summary.json", summary)           # results are safe before any figure
     if plots and len(columns["time"]) > 1:
         try:
-            from fmu_controller.paths import make_path
+            from auvcore.paths import make_path
             from harness.plots import plot_run
             cp = bp if bp is not None else scenario.controller
             path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
@@ -149,8 +149,8 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
     ------
     ParameterError, ProfileError
     """
-    from fmu_controller.paths import read_profile
-    from fmu_plant.spec import check
+    from auvcore.paths import read_profile
+    from auvcore.spec import check
     from harness.cosim import check_time
     src = getattr(scenario, "source", "") or scenario.name
     check(scenario.plant, owner=f"{src} [plant]")
@@ -231,8 +231,8 @@ def build_parser():
 
 
 def main(argv=None):
-    from fmu_controller.paths import ProfileError
-    from fmu_plant.spec import ParameterError
+    from auvcore.paths import ProfileError
+    from auvcore.spec import ParameterError
     from harness.scenario import ScenarioError
     args = build_parser().parse_args(argv)
     try:

@@ -67,7 +67,7 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     ParameterError, ProfileError, ScenarioError
         Before anything is run or written.
     """
-    from fmu_controller.paths import make_path
+    from auvcore.paths import make_path
     from harness.cli import _ensure_fmus, check_inputs
     from harness.cosim import BASELINE_SYSTEM, run_cosim
     from harness.metrics import summarize

@@ -41,7 +41,7 @@ import numpy as np
 
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
-from fmu_plant.spec import describe
+from auvcore.spec import describe
 
 __all__ = ["run_cosim", "CosimResult", "FMUError", "SystemError_", "load_system", "DEFAULT_SYSTEM",
            "BASELINE_SYSTEM", "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
@@ -474,7 +474,7 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
 
 def check_time(name, value, positive):
     """``float(value)`` if it is a finite number > 0 (``positive``) or >= 0; else ParameterError."""
-    from fmu_plant.spec import ParameterError
+    from auvcore.spec import ParameterError
     bound = "> 0 and finite" if positive else ">= 0 and finite"
     if isinstance(value, (bool, str, bytes)):
         raise ParameterError(name, value, bound, "master")

@@ -32,7 +32,7 @@ import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 
-from fmu_plant.spec import describe
+from auvcore.spec import describe
 
 __all__ = ["export_osp", "export_ssp", "build_container", "run_libcosim", "run_ssp_fmpy", "scenario_parameters",
            "connections", "add_cli", "ExportError", "OSP_FILE", "SSD_FILE", "OSP_NS", "SSP_NS"]
@@ -60,7 +60,7 @@ def scenario_parameters(scenario):
     """Every FMU parameter of the scenario: ``{"plant": [(name, kind, value)], "controller": [...]}``.
 
     ``kind`` is ``"real"``, ``"string"`` or ``"boolean"``; the names are the FMU
-    variable names (the dataclass fields, ``fmu_plant.spec.describe``).
+    variable names (the dataclass fields, ``auvcore.spec.describe``).
     """
     out = {}
     for role, obj in (("plant", scenario.plant), ("controller", scenario.controller)):

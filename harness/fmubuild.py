@@ -4,25 +4,25 @@ What ``build.py`` and ``auvbf build`` run: the plant (``AUVPlant.fmu``), the
 adaptive controller (``BottomFollowingController.fmu``) and the baseline
 controller (``BaselineController.fmu``, same ports).  For each FMU:
 
-1. **Bundle under a unique name.**  The pure modules the slave needs are copied
-   into a package named after the FMU and a hash of the bundled sources
-   (``auvplant_<hash>``; the controller gets ``bfctrl_<hash>`` and
-   ``bfctrl_<hash>_plant``; the baseline ``blctrl_<hash>`` with the modules of
-   ``fmu_controller`` and ``fmu_plant`` it imports, found by following its
-   imports, in ``blctrl_<hash>_ctrl`` and ``blctrl_<hash>_plant``), and the
-   ``fmu_plant``/``fmu_controller``/``fmu_baseline`` imports in them and in
-   the slave script are rewritten to those names.  An FMU
-   runs inside its host's interpreter and shares its ``sys.modules``
-   (FMI-FACTS.md): without the rename, an FMU loaded by a master that itself
-   imports this project would silently run the master's copy of the
-   equations, and two FMUs built from different sources would collide.  With
-   it, each FMU always runs exactly the code it carries.
+1. **Bundle under a unique name.**  The FMU's own package and the core
+   (:mod:`auvcore`) are copied under names made of the FMU's prefix and a hash
+   of the bundled sources (``auvplant_<hash>`` and ``auvplant_<hash>_core``;
+   ``bfctrl_...`` for the adaptive controller, ``blctrl_...`` for the
+   baseline), and the ``fmu_*``/``auvcore`` imports in them and in the slave
+   script are rewritten to those names.  An FMU runs inside its host's
+   interpreter and shares its ``sys.modules`` (FMI-FACTS.md): without the
+   rename, an FMU loaded by a master that itself imports this project would
+   silently run the master's copy of the equations, and two FMUs built from
+   different sources would collide.  With it, each FMU always runs exactly the
+   code it carries.  The FMU packages import only the core and themselves (a
+   test reads the imports), so no other code needs bundling.
 2. **Build** with pythonfmu's ``FmuBuilder`` (FMI 2.0 co-simulation).
 3. **Complete modelDescription.xml** (pythonfmu writes no units, no
    InitialUnknowns and no dependencies): UnitDefinitions and a unit on every
    Real, min/max from the parameter bounds, the DefaultExperiment of the slope
    scenario with the default communication step, Outputs with their true
-   direct-feedthrough dependencies, and InitialUnknowns.
+   direct-feedthrough dependencies, and InitialUnknowns, all read from the
+   FMU's port table (:mod:`auvcore.ports`) and parameter dataclass.
 """
 import hashlib
 import pathlib
@@ -33,9 +33,8 @@ import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 
-from fmu_controller.params import ControllerParams
-from fmu_plant import spec
-from fmu_plant.params import PlantParams
+from auvcore import ports as _ports
+from auvcore import spec
 
 __all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
            "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError"]
@@ -47,76 +46,10 @@ BASELINE_FMU = "BaselineController.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
 FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU}
 
-def _pure_modules(package):
-    """Every module of a package but its slave (the FMU's script, which defines its one Fmi2Slave class).
-
-    The shared FMI glue (``fmu_controller/slaveglue.py``) is such a module: it is
-    bundled like the pure modules and imported by the slave script.
-    """
+def _modules(package):
+    """Every module file of a source package but a slave script (the FMU's script holds its one slave class)."""
     return tuple(sorted(p.name for p in (ROOT / package).glob("*.py") if p.name != "slave.py"))
 
-
-_PLANT_MODULES = _pure_modules("fmu_plant")
-_PATH_MODULES = ("paths.py",)          # the plant's altimeter needs the bottom profile
-_CONTROLLER_MODULES = _pure_modules("fmu_controller")
-#: Project packages whose imports are rewritten to bundled names.
-_PACKAGES = ("fmu_plant", "fmu_controller", "fmu_baseline")
-
-
-def _imported_modules(path, package):
-    """``{(package, module file)}`` of the project modules that the file ``path`` imports.
-
-    Absolute (``from fmu_controller.law import ...``, ``from fmu_plant import spec``,
-    ``import fmu_plant.spec``) and relative (``from .dual import ...``, ``from . import
-    dynamics``) imports; a name imported from a package itself (``from fmu_plant import
-    PlantParams``) needs its ``__init__.py``.
-    """
-    import ast
-    found = set()
-
-    def add(pkg, names):
-        for name in names:
-            mod = f"{name}.py"
-            found.add((pkg, mod if (ROOT / pkg / mod).exists() else "__init__.py"))
-
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
-        if isinstance(node, ast.Import):
-            for alias in node.names:
-                head, _, rest = alias.name.partition(".")
-                if head in _PACKAGES:
-                    add(head, [rest.split(".")[0]] if rest else ["__init__"])
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                pkg, mod = package, node.module
-            else:
-                pkg, _, mod = (node.module or "").partition(".")
-                if pkg not in _PACKAGES:
-                    continue
-            if mod:
-                add(pkg, [mod.split(".")[0]])
-            else:
-                add(pkg, [a.name for a in node.names])
-    return found
-
-
-def _import_closure(entries):
-    """Every project module that the files ``entries`` (``(package, path)``) import, transitively.
-
-    Returns ``{package: tuple of module file names}`` (sorted); a package whose
-    ``__init__.py`` is not needed is bundled with a stub one (see ``_copy_package``).
-    """
-    todo = [(pkg, p) for pkg, p in entries]
-    seen = set()
-    while todo:
-        pkg, p = todo.pop()
-        for dep in _imported_modules(p, pkg):
-            if dep not in seen:
-                seen.add(dep)
-                todo.append((dep[0], ROOT / dep[0] / dep[1]))
-    out = {}
-    for pkg, mod in seen:
-        out.setdefault(pkg, set()).add(mod)
-    return {pkg: tuple(sorted(mods)) for pkg, mods in out.items()}
 
 #: SI base-unit exponents of every unit string the FMUs use (kg, m, s, rad).
 UNIT_BASES = {
@@ -161,8 +94,7 @@ def _copy_package(src_dir, modules, dest_dir, renames):
                                      encoding="utf-8")
 
 
-def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, output_units, input_units,
-           output_dependencies, initial_dependencies, t_end, step_s):
+def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_table, t_end, step_s):
     from pythonfmu.builder import FmuBuilder  # build-time dependency only
 
     files = [script_src] + [src / m for src, mods, _ in packages for m in mods]
@@ -197,17 +129,18 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, outpu
                 del sys.modules[name]
             while str(tmp) in sys.path:
                 sys.path.remove(str(tmp))
-    _complete_model_description(pathlib.Path(built), param_cls, output_units, input_units,
-                                output_dependencies, initial_dependencies, t_end, step_s)
+    _complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
     return pathlib.Path(built), tag
 
 
-def _complete_model_description(fmu, param_cls, output_units, input_units, output_dependencies,
-                                initial_dependencies, t_end, step_s):
+def _complete_model_description(fmu, param_cls, port_table, t_end, step_s):
     with zipfile.ZipFile(fmu) as z:
         entries = {i.filename: z.read(i.filename) for i in z.infolist()}
     root = ET.fromstring(entries["modelDescription.xml"])
     metas = {name: meta for name, _, meta in spec.describe(param_cls)}
+    port_units = _ports.units(port_table)
+    output_dependencies = _ports.dependencies(port_table)
+    initial_dependencies = _ports.initial_dependencies(port_table)
     units_used = set()
     svs = root.find("ModelVariables").findall("ScalarVariable")
     index = {sv.get("name"): i + 1 for i, sv in enumerate(svs)}
@@ -224,8 +157,8 @@ def _complete_model_description(fmu, param_cls, output_units, input_units, outpu
                     typ.set("min", repr(float(meta["min"])))
                 if meta["max"] is not None:
                     typ.set("max", repr(float(meta["max"])))
-        elif name in output_units or name in input_units:
-            unit = output_units.get(name) or input_units.get(name)
+        elif name in port_units:
+            unit = port_units[name]
             typ.set("unit", unit)
             units_used.add(unit)
         if not sv.get("description"):
@@ -274,69 +207,54 @@ def _complete_model_description(fmu, param_cls, output_units, input_units, outpu
     tmp.replace(fmu)
 
 
+#: Each kind: its source package, its bundle prefix, its parameter dataclass and port table (module, name).
+_KINDS = {
+    "plant": ("fmu_plant", "auvplant", ("fmu_plant.params", "PlantParams"), "fmu_plant.ports"),
+    "controller": ("fmu_controller", "bfctrl", ("fmu_controller.params", "ControllerParams"), "fmu_controller.ports"),
+    "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
+}
+
+
 def _layout(kind):
     """``(script, packages, renames, tag_prefix)`` of the FMU of ``kind`` (``FMU_KINDS``).
 
-    ``packages`` lists ``(source folder, module files, bundled package name)``;
-    the names and ``renames`` hold ``{tag}``, the hash of every bundled source.
+    ``packages`` lists ``(source folder, module files, bundled package name)``:
+    the FMU's own package and the core; the names and ``renames`` hold
+    ``{tag}``, the hash of every bundled source.
     """
-    psrc, csrc, bsrc = ROOT / "fmu_plant", ROOT / "fmu_controller", ROOT / "fmu_baseline"
-    if kind == "plant":
-        return (psrc / "slave.py",
-                [(psrc, _PLANT_MODULES, "auvplant_{tag}"), (csrc, _PATH_MODULES, "auvplant_{tag}_paths")],
-                {"fmu_plant": "auvplant_{tag}", "fmu_controller": "auvplant_{tag}_paths"}, "auvplant")
-    if kind == "controller":
-        return (csrc / "slave.py",
-                [(csrc, _CONTROLLER_MODULES, "bfctrl_{tag}"), (psrc, _PLANT_MODULES, "bfctrl_{tag}_plant")],
-                {"fmu_controller": "bfctrl_{tag}", "fmu_plant": "bfctrl_{tag}_plant"}, "bfctrl")
-    if kind == "baseline":
-        script, own = bsrc / "slave.py", _pure_modules("fmu_baseline")
-        deps = _import_closure([("fmu_baseline", script)] + [("fmu_baseline", bsrc / m) for m in own])
-        return (script,
-                [(bsrc, own, "blctrl_{tag}"), (csrc, deps.get("fmu_controller", ()), "blctrl_{tag}_ctrl"),
-                 (psrc, deps.get("fmu_plant", ()), "blctrl_{tag}_plant")],
-                {"fmu_baseline": "blctrl_{tag}", "fmu_controller": "blctrl_{tag}_ctrl",
-                 "fmu_plant": "blctrl_{tag}_plant"}, "blctrl")
-    raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
+    if kind not in _KINDS:
+        raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
+    package, prefix, _, _ = _KINDS[kind]
+    return (ROOT / package / "slave.py",
+            [(ROOT / package, _modules(package), prefix + "_{tag}"),
+             (ROOT / "auvcore", _modules("auvcore"), prefix + "_{tag}_core")],
+            {package: prefix + "_{tag}", "auvcore": prefix + "_{tag}_core"}, prefix)
+
+
+def _build_kind(kind, out_dir):
+    import importlib
+    from harness.scenario import DEFAULT_STEP_S
+    _, _, (pmod, pname), ports_mod = _KINDS[kind]
+    params = getattr(importlib.import_module(pmod), pname)
+    table = importlib.import_module(ports_mod).PORTS
+    path, _ = _build(*_layout(kind), pathlib.Path(out_dir) / FMU_KINDS[kind], params, table, 200.0,
+                     DEFAULT_STEP_S)
+    return path
 
 
 def build_plant(out_dir):
     """Build ``AUVPlant.fmu`` into ``out_dir``; return its path."""
-    from fmu_plant.params import PLANT_ALL_OUTPUTS
-    from harness.scenario import DEFAULT_STEP_S
-    from fmu_plant.slave import OUTPUT_UNITS
-    init_deps = {"x": ("x0",), "z": ("z0",), "theta": ("theta0",), "u": ("u0",), "w": ("w0",), "q": ("q0",),
-                 "x_true": ("x0",), "z_true": ("z0",), "V_c_true": ("V_c",), "theta_c_true": ("theta_c",)}
-    path, _ = _build(*_layout("plant"),
-                     pathlib.Path(out_dir) / PLANT_FMU, PlantParams, OUTPUT_UNITS, {"X": "N", "M": "N.m"},
-                     {n: () for n in PLANT_ALL_OUTPUTS}, init_deps, 200.0, DEFAULT_STEP_S)
-    return path
+    return _build_kind("plant", out_dir)
 
 
 def build_controller(out_dir):
     """Build ``BottomFollowingController.fmu`` into ``out_dir``; return its path."""
-    from fmu_controller.slave import OUTPUT_DEPENDENCIES, OUTPUT_UNITS
-    from fmu_controller.slaveglue import INPUT_UNITS
-    from harness.scenario import DEFAULT_STEP_S
-    out_units = dict(OUTPUT_UNITS)
-    out_units.update({n + "_hat": metas["unit"] for n, metas in
-                      ((n[:-5], m) for n, _, m in spec.describe(ControllerParams) if n.endswith("_hat0"))})
-    path, _ = _build(*_layout("controller"),
-                     pathlib.Path(out_dir) / CONTROLLER_FMU, ControllerParams, out_units, INPUT_UNITS,
-                     OUTPUT_DEPENDENCIES, {}, 200.0, DEFAULT_STEP_S)
-    return path
+    return _build_kind("controller", out_dir)
 
 
 def build_baseline(out_dir):
     """Build ``BaselineController.fmu`` (same ports as the adaptive controller) into ``out_dir``; return its path."""
-    from fmu_baseline.params import BaselineParams
-    from fmu_baseline.slave import OUTPUT_DEPENDENCIES, OUTPUT_UNITS
-    from fmu_controller.slaveglue import INPUT_UNITS
-    from harness.scenario import DEFAULT_STEP_S
-    path, _ = _build(*_layout("baseline"),
-                     pathlib.Path(out_dir) / BASELINE_FMU, BaselineParams, OUTPUT_UNITS, INPUT_UNITS,
-                     OUTPUT_DEPENDENCIES, {}, 200.0, DEFAULT_STEP_S)
-    return path
+    return _build_kind("baseline", out_dir)
 
 
 _BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline}

@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from fmu_controller import law
 from fmu_controller.params import THETA_NAMES
-from fmu_controller.paths import make_path
+from auvcore.paths import make_path
 from fmu_plant import dynamics
 
 __all__ = ["closed_loop_rhs", "simulate_monolithic", "true_theta", "lyapunov_V3",
@@ -72,7 +72,7 @@ def _diagnostics(t, y, pp, cp, path):
         out = law.evaluate(tuple(yj[:6]), yj[6], tuple(yj[7:]), cp, path)
         for k, v in (("X", out.X), ("M", out.M), ("s_dot", out.s_dot), ("x_F", out.x_F),
                      ("z_F", out.z_F), ("theta_F", out.theta_F), ("c_c", out.c_c), ("delta", out.delta),
-                     ("chi", out.chi), ("theta_err", out.e), ("theta_rel", out.phi), ("q_d", out.q_d),
+                     ("chi", out.chi), ("theta_err", out.theta_err), ("theta_rel", out.theta_rel), ("q_d", out.q_d),
                      ("q_d_dot", out.q_d_dot), ("sigma", out.sigma), ("z1", out.z1), ("z2", out.z2),
                      ("V", out.V), ("path_complete", out.path_complete)):
             cols[k][j] = v
@@ -129,7 +129,7 @@ def lyapunov_V3(out, theta_hat, pp, cp):
 
     V3 = (x_F^2 + z_F^2 + k1 e^2)/2 + m_u z1^2/2 + m_q z2^2/2 + sum_i (Xi_i - Xi_hat_i)^2 / (2 r_i).
     """
-    v = law.lyapunov_kinematic(out.x_F, out.z_F, out.e, cp.k1)
+    v = law.lyapunov_kinematic(out.x_F, out.z_F, out.theta_err, cp.k1)
     v += 0.5 * pp.m_u * out.z1 ** 2 + 0.5 * pp.m_q * out.z2 ** 2
     for tv, th, r in zip(true_theta(pp), theta_hat, cp.gains_H()):
         v += 0.5 * (tv - th) ** 2 / r
@@ -142,5 +142,5 @@ def lyapunov_V3_dot_formula(out, cp):
     Holds while sigma >= sigma_min and the projection is inactive (otherwise
     dV3/dt is smaller still); the true and told current and heave model agree.
     """
-    return (-cp.k2 * out.x_F ** 2 + out.z_F * out.U * math.sin(out.delta) - cp.k1 * cp.k3 * out.e ** 2
+    return (-cp.k2 * out.x_F ** 2 + out.z_F * out.U * math.sin(out.delta) - cp.k1 * cp.k3 * out.theta_err ** 2
             - cp.k4 * out.z1 ** 2 - cp.k5 * out.z2 ** 2)

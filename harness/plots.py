@@ -362,7 +362,7 @@ def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=Non
         (``time``, ``x``, ``z``, ``u``, ``w``, ``q``, ``X``, ``M``, ``x_F``,
         ``z_F``, ``theta_err``, ``V`` and the 13 ``<name>_hat`` are used; ``V3``
         is drawn too when present).
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
         The desired path; its ``.points`` (SmoothedPolyline) are drawn dashed.
     out_dir : str or pathlib.Path
         Folder for the PNG files; created if missing.
@@ -419,7 +419,7 @@ def plot_comparison(runs, path, out_path, title=""):
     runs : dict of str to dict of str to numpy.ndarray
         Label (legend text, e.g. ``"h = 0.01 s"``) to the run's ``columns``;
         each needs ``time``, ``x``, ``z``, ``z_F`` and ``M``.
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
         The desired path drawn under the tracks.
     out_path : str or pathlib.Path
         PNG file to write; its folder is created if missing.

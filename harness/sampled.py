@@ -17,28 +17,17 @@ import time
 
 import numpy as np
 
+from fmu_controller import ports as controller_ports
 from fmu_controller.discrete import DiscreteController
-from fmu_controller.params import CONTROLLER_INPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS
+from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
-from fmu_plant.params import PLANT_ALL_OUTPUTS
 
-__all__ = ["run_sampled", "RESULT_COLUMNS", "MASTERS", "law_row"]
+__all__ = ["run_sampled", "RESULT_COLUMNS", "MASTERS"]
 
 MASTERS = ("gauss-seidel", "jacobi")
-#: Columns of every results table (co-simulation, sampled loop and CSV files).
-RESULT_COLUMNS = ("time",) + PLANT_ALL_OUTPUTS + ("X", "M") + DIAGNOSTICS + ESTIMATE_OUTPUTS
-
-
-def law_row(out, ctrl):
-    """Controller outputs in RESULT_COLUMNS order (after the plant outputs), as a list."""
-    return [out.X, out.M, ctrl.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.delta, out.chi,
-            out.e, out.phi, out.q_d, out.q_d_dot, out.sigma, out.z1, out.z2, out.V, out.path_complete,
-            *ctrl.theta_hat]
-
-
-# law_row lists the diagnostics by hand (no per-step dict); it must follow DIAGNOSTICS.
-assert DIAGNOSTICS == ("s", "s_dot", "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err",
-                       "theta_rel", "q_d", "q_d_dot", "sigma", "z1", "z2", "V", "path_complete"), DIAGNOSTICS
+#: Columns of every results table (co-simulation, sampled loop and CSV files): time, then every
+#: plant output and every controller output, in their port tables' order.
+RESULT_COLUMNS = ("time",) + plant_ports.OUTPUTS + controller_ports.OUTPUTS
 
 
 class SampledResult:
@@ -74,12 +63,12 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     plant = Vehicle(pp)
     y = plant.outputs
     ctrl = DiscreteController(cp)
-    pick = [PLANT_ALL_OUTPUTS.index(n) for n in CONTROLLER_INPUTS]   # the wiring by name
+    pick = [plant_ports.OUTPUTS.index(n) for n in controller_ports.INPUTS]   # the wiring by name
     sel = (lambda v: tuple(v[i] for i in pick)) if pick != list(range(len(pick))) else (lambda v: v[:len(pick)])
     out = ctrl.evaluate(sel(y))
     # Rows go into a preallocated array, as in the FMU master (no per-step list or dict).
     rows = np.empty((n_steps + 1 if record else 1, len(RESULT_COLUMNS)))
-    rows[0] = (0.0, *y, *law_row(out, ctrl))
+    rows[0] = (0.0, *y, *ctrl.outputs())
     step, advance, evaluate = plant.step, ctrl.advance, ctrl.evaluate
     gauss_seidel = master == "gauss-seidel"
     t0 = time.perf_counter()
@@ -97,9 +86,9 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
             break
         y = y_next
         if record:
-            rows[n + 1] = ((n + 1) * step_s, *y, *law_row(out, ctrl))
+            rows[n + 1] = ((n + 1) * step_s, *y, *ctrl.outputs())
     wall = time.perf_counter() - t0
     if not record:
-        rows[0] = (n_steps * step_s, *y, *law_row(out, ctrl))
+        rows[0] = (n_steps * step_s, *y, *ctrl.outputs())
     cols = {name: rows[:, i] for i, name in enumerate(RESULT_COLUMNS)}
     return SampledResult(cols, wall, n_steps, status, reason)

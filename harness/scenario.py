@@ -19,7 +19,7 @@ import tomllib
 from fmu_baseline.params import BaselineParams
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
-from fmu_plant.spec import ParameterError, check
+from auvcore.spec import ParameterError, check
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "SCENARIO_DIR",
            "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER"]

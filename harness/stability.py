@@ -97,12 +97,19 @@ import control as ct
 import numpy as np
 
 from fmu_controller import law
-from fmu_controller.params import (CONTROLLER_INPUTS, CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS, THETA_NAMES,
-                                   ControllerParams)
-from fmu_controller.paths import Path, make_path
+from fmu_controller.params import THETA_NAMES, ControllerParams
+from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
+from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import MEASURED as CONTROLLER_MEASURED
+from auvcore.paths import FrozenArcPath, make_path
 from fmu_plant import dynamics
-from fmu_plant.params import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, PlantParams
-from fmu_plant.spec import as_dict, check
+from fmu_plant.params import PlantParams
+from fmu_plant.ports import INPUTS as PLANT_INPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
+from fmu_plant.ports import STATES as PLANT_STATES
+from auvcore.frame import errors_in_frame, frame_rates, frame_to_inertial
+from auvcore.spec import as_dict, check
 
 __all__ = ["plant_system", "controller_system", "closed_loop", "frame_plant_system",
            "frame_controller_system", "error_closed_loop", "FrozenArcPath", "frozen_controller",
@@ -202,7 +209,7 @@ def controller_system(cp, path, name="controller"):
         the only state is the target abscissa ``s`` and the estimates are the
         ``*_hat0`` parameters; with ``cp.adapt`` true the 13 estimates are
         states too, with the rates of eq 15.
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
         Path object handed to :func:`fmu_controller.law.evaluate`.
     name : str
         System name.
@@ -240,7 +247,7 @@ def closed_loop(pp, cp, path, name="closed_loop"):
     ----------
     pp : PlantParams
     cp : ControllerParams
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
     name : str
 
     Returns
@@ -267,59 +274,25 @@ def closed_loop(pp, cp, path, name="closed_loop"):
 # 2-3. Frozen-curvature path and the error-coordinate systems.
 # ---------------------------------------------------------------------------------------------
 
-class FrozenArcPath(Path):
-    """Circular arc (a straight line when c_c = 0) of constant curvature through the origin.
-
-    ``frame(0) = (0, 0, theta_F, c_c, 0)``; theta_F(s) = theta_F + c_c s and
-    the point is (x, z) = s * sinc-form of the arc (tangent (cos theta_F,
-    -sin theta_F), docs/EQUATIONS.md section 4).  The derivative of the
-    curvature g_c is zero: the curvature is frozen.  The length is infinite, so
-    the law never reports ``path_complete``.
-
-    Parameters
-    ----------
-    theta_F : float
-        Tangent angle at s = 0 (rad, positive where the path rises).
-    c_c : float
-        Curvature d theta_F / ds (1/m).
-    name : str
-    """
-
-    def __init__(self, theta_F=0.0, c_c=0.0, name="frozen-arc"):
-        self.theta_F = float(theta_F)
-        self.c_c = float(c_c)
-        self.name = name
-        self.length = math.inf
-
-    def frame(self, s):
-        half = 0.5 * self.c_c * s
-        mid = self.theta_F + half
-        sinc = math.sin(half) / half if abs(half) > 1e-8 else 1.0 - half * half / 6.0
-        return (s * math.cos(mid) * sinc, -s * math.sin(mid) * sinc, self.theta_F + 2.0 * half,
-                self.c_c, 0.0)
-
-
 def _to_inertial(xi, path, s_ref):
     """Inertial plant state from error coordinates with the target at s_ref (inverse of eq 5)."""
     x_F, z_F, th_rel, u, w, q = xi
     xp, zp, th_f, _, _ = path.frame(s_ref)
-    c, s = math.cos(th_f), math.sin(th_f)
-    return (xp + x_F * c + z_F * s, zp - x_F * s + z_F * c, th_rel - th_f, u, w, q)
+    x, z = frame_to_inertial(x_F, z_F, xp, zp, th_f)
+    return (x, z, th_rel - th_f, u, w, q)
 
 
 def _frame_rates(y_dot, xi, s_dot, th_f, c_c):
     """Eqs (6)-(7): rates of (x_F, z_F, theta_rel) from the inertial rates and the target's motion."""
     xd, zd, thd, ud, wd, qd = y_dot
-    c, s = math.cos(th_f), math.sin(th_f)
-    return (xd * c - zd * s - s_dot * (1.0 + c_c * xi[1]), xd * s + zd * c + c_c * s_dot * xi[0],
-            thd + c_c * s_dot, ud, wd, qd)
+    return frame_rates(xd, zd, thd, xi[0], xi[1], s_dot, th_f, c_c) + (ud, wd, qd)
 
 
 def _shift(xi, ds, path, s_ref):
     """Error coordinates of the same vehicle state measured from the target moved by ds."""
     y = _to_inertial(xi, path, s_ref)
     xp, zp, th_f, _, _ = path.frame(s_ref + ds)
-    x_F, z_F = law.errors_in_frame(y[0], y[1], xp, zp, th_f)
+    x_F, z_F = errors_in_frame(y[0], y[1], xp, zp, th_f)
     return (x_F, z_F, y[2] + th_f, y[3], y[4], y[5])
 
 
@@ -329,7 +302,7 @@ def frame_plant_system(pp, path, s_ref=0.0, name="frame_plant"):
     Parameters
     ----------
     pp : PlantParams
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
         Usually a :class:`FrozenArcPath`.
     s_ref : float
         Abscissa at which the frame's angle and curvature are taken (m).
@@ -365,7 +338,7 @@ def frame_controller_system(cp, path, s_ref=0.0, name="frame_controller"):
     cp : ControllerParams
         Must have the adaptation frozen (``cp.adapt`` false): the target's
         abscissa is absorbed into x_F, so no state remains.
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
     s_ref : float
         Abscissa of the target (m).
     name : str
@@ -400,7 +373,7 @@ def error_closed_loop(pp, cp, path, s_ref=0.0, name="error_loop"):
     pp : PlantParams
     cp : ControllerParams
         With the adaptation frozen.
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
     s_ref : float
         Abscissa of the target (m).
     name : str
@@ -524,7 +497,7 @@ def trim(pp, cp, path, label="point", kind="straight", adaptation="true", s_path
     pp : PlantParams
     cp : ControllerParams
         With the adaptation frozen (:func:`frozen_controller`).
-    path : fmu_controller.paths.Path
+    path : auvcore.paths.Path
     label, kind, adaptation : str
         Recorded in the result (see :class:`TrimPoint`).
     s_path, x_path : float, optional

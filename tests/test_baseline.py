@@ -28,9 +28,9 @@ from fmu_baseline import law
 from fmu_baseline.discrete import DiscreteBaseline
 from fmu_baseline.params import BASELINE_DIAGNOSTICS, BaselineParams
 from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
-from fmu_controller.paths import make_path
+from auvcore.paths import make_path
 from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_OUTPUTS
-from fmu_plant.spec import ParameterError, describe
+from auvcore.spec import ParameterError, describe
 from fmu_plant.vehicle import Vehicle
 from harness.cli import main
 from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, load_system, run_cosim
@@ -70,7 +70,7 @@ def test_law_formulas_by_hand_on_a_straight_path():
     chi_d = -math.atan((z_F + 0.1 * 3.0) / 4.0)               # ILOS: k_iz = 0.1, Delta = 4 m
     e_th = chi_d - 0.0 - theta                                # theta_d = chi_d - theta_F
     assert (out.x_F, out.z_F) == pytest.approx((x_F, z_F), abs=1e-15)
-    assert out.theta_F == 0.0 and out.c_c == 0.0 and out.phi == pytest.approx(theta, abs=1e-15)
+    assert out.theta_F == 0.0 and out.c_c == 0.0 and out.theta_rel == pytest.approx(theta, abs=1e-15)
     assert out.M == pytest.approx(1500.0 * e_th + 300.0 * 0.5 - 900.0 * q, rel=1e-13)
     assert out.X == pytest.approx(4.8931 * 1.0 * 1.0 + 200.0 * (1.0 - u) + 20.0 * 1.5, rel=1e-13)
     assert out.X == pytest.approx(74.8931, rel=1e-13)
@@ -137,7 +137,7 @@ def test_fmpy_validate_reports_no_problems(baseline_fmu):
 
 @pytest.mark.parametrize("which", ["baseline_fmu", "controller_fmu"])
 def test_slave_script_defines_exactly_one_slave_class(which, request):
-    """Both controller slaves share fmu_controller/slaveglue.py (bundled as a module); each FMU's
+    """Both controller slaves share auvcore/fmi.py (bundled as a module); each FMU's
     script defines one class, the model, and imports the glue module, not its base class."""
     import ast
     import zipfile
@@ -307,7 +307,7 @@ def _plain_loop(sc, bp, h, n_steps, master):
     rows = []
 
     def row(y, out):
-        return (*y, out.X, out.M, c.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.phi, out.z1,
+        return (*y, out.X, out.M, c.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.theta_rel, out.z1,
                 out.path_complete)
     rows.append(row(y, out))
     for _ in range(n_steps):

@@ -1,4 +1,4 @@
-"""Forward-mode AD with two directions (fmu_controller.dual) against central differences.
+"""Forward-mode AD with two directions (auvcore.dual) against central differences.
 
 Every derivative carried by a Dual is compared with a central finite difference
 of an independent float implementation (``math``/``numpy``), in both tangent
@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from fmu_controller import dual
-from fmu_controller.dual import Dual
+from auvcore import dual
+from auvcore.dual import Dual
 
 H = 1e-5
 FD_TOL = dict(rtol=1e-8, atol=1e-9)

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fmu_controller.dual import Dual
-from fmu_controller.dual import value as dual_value
+from auvcore.dual import Dual
+from auvcore.dual import value as dual_value
 from fmu_controller.params import ControllerParams
 from fmu_plant import dynamics
 from fmu_plant.params import PlantParams
-from fmu_plant.spec import ParameterError, check, replace_checked
+from auvcore.spec import ParameterError, check, replace_checked
 
 # Round-number plant so every expected value below can be checked by hand.
 P = replace_checked(
@@ -192,7 +192,7 @@ def _fd_state(fun, y, i, h=1e-6):
 
 
 def test_derivatives_on_dual_speeds():
-    """The module promises that its functions accept the Duals of fmu_controller.dual (the law
+    """The module promises that its functions accept the Duals of auvcore.dual (the law
     uses heave_terms that way).  derivatives() with u, w, q seeded: value = the float result,
     tangents = central differences (h = 1e-6: FD error ~1e-12 on these O(1) states)."""
     p = PlantParams()

@@ -17,7 +17,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from fmu_controller.params import CONTROLLER_INPUTS, ESTIMATE_OUTPUTS
 from fmu_plant.params import PLANT_OUTPUTS
-from fmu_plant.spec import describe
+from auvcore.spec import describe
 from harness.scenario import load_scenario
 
 H = 0.01

@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS
 from fmu_controller.slave import OUTPUT_DEPENDENCIES
 from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
-from fmu_plant.spec import describe
+from auvcore.spec import describe
 from harness.cosim import load_system, run_cosim
 from harness.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import DEFAULT_STEP_S, load_scenario

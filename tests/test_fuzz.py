@@ -22,15 +22,15 @@ from fmpy import extract
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fmu_controller import dual, law
+from auvcore import dual, law
 from fmu_controller.params import CONTROLLER_INPUTS, ControllerParams
-from fmu_controller.paths import ProfileError, make_path, read_profile
+from auvcore.paths import ProfileError, make_path, read_profile
 from fmu_controller.slave import INPUT_LIMITS as CONTROLLER_LIMITS
 from fmu_plant import dynamics
 from fmu_plant.params import PLANT_INPUTS, PlantParams
 from fmu_plant.slave import INPUT_LIMITS as PLANT_LIMITS
 from fmu_plant.slave import MAX_SUBSTEPS
-from fmu_plant.spec import ParameterError, check_value
+from auvcore.spec import ParameterError, check_value
 
 from test_reliability import Raw, forget_fmu_modules
 
@@ -123,7 +123,7 @@ def test_law_is_finite_and_in_range_over_every_accepted_input(cp, meas, s, th, m
     out = law.evaluate(meas[:6], s, theta_hat, cp, path)   # the measured state (the applied X, M gate only)
     assert _all_finite(out), out
     assert abs(out.delta) <= math.atan(cp.k0 / (2.0 * math.sqrt(cp.eps))) * (1.0 + 1e-12)
-    assert -PI < out.e <= PI
+    assert -PI < out.theta_err <= PI
     assert abs(out.theta_F) <= PI / 2
     assert out.path_complete == (1.0 if s >= path.length else 0.0)
     assert out.V >= 0.0

@@ -30,7 +30,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fmu_controller import law
-from fmu_controller.dual import Dual
+from auvcore.dual import Dual
 from harness.monolithic import (closed_loop_rhs, controller_path, lyapunov_V3, lyapunov_V3_dot_formula,
                                 simulate_monolithic, true_theta)
 from harness.scenario import load_scenario
@@ -85,7 +85,7 @@ def random_states(loop, seed, n):
         y = np.array([xp + rng.uniform(-5, 5), zp + rng.uniform(-5, 5), rng.uniform(-1, 1),
                       rng.uniform(0.3, 1.5), w, rng.uniform(-0.5, 0.5), s, *(th0 * rng.uniform(0.5, 1.5, 13))])
         o = loop.out(y)
-        if o.sigma > 2 * loop.cp.sigma_min and abs(o.e) < 2.5:
+        if o.sigma > 2 * loop.cp.sigma_min and abs(o.theta_err) < 2.5:
             out.append(y)
     return out
 
@@ -171,9 +171,9 @@ def test_slope_initial_values():
     # The 0.7 m fillet at x = 20 tilts the frame by 2.3e-5 rad: hence 1e-4 rad/m on the hand values.
     np.testing.assert_allclose(o.z_F, 5.0, atol=1e-4, rtol=0)
     np.testing.assert_allclose(o.delta, math.atan(-2.0), atol=1e-4, rtol=0)
-    np.testing.assert_allclose(o.e, 2.13075, atol=1e-4, rtol=0)
+    np.testing.assert_allclose(o.theta_err, 2.13075, atol=1e-4, rtol=0)
     # ERRATA E17/E16: e(0) ~ 122 deg = 2.1308 rad (4 decimals) and q_d(0) ~ -4.25 rad/s (3 figures)
-    np.testing.assert_allclose(o.e, 2.1308, atol=1e-4, rtol=0)
+    np.testing.assert_allclose(o.theta_err, 2.1308, atol=1e-4, rtol=0)
     np.testing.assert_allclose(o.q_d, -4.25, atol=5e-3, rtol=0)
 
 
@@ -217,9 +217,9 @@ def test_theta_error_in_half_open_interval(theta, s, dx, dz, u, w, q):
     loop = LOOPS["slope"]
     xp, zp, _, _, _ = loop.path.frame(s)
     o = law.evaluate((xp + dx, zp + dz, theta, u, w, q), s, loop.cp.theta_hat0(), loop.cp, loop.path)
-    assert -math.pi < o.e <= math.pi
+    assert -math.pi < o.theta_err <= math.pi
     # and it is chi - delta up to a multiple of 2 pi (rounding of |theta| <= 50: 1e-14)
-    assert abs(law.wrap_angle(o.e - (o.chi - o.delta))) < 1e-12
+    assert abs(law.wrap_angle(o.theta_err - (o.chi - o.delta))) < 1e-12
     assert all(math.isfinite(v) for v in (o.X, o.M, o.q_d, o.q_d_dot, o.s_dot))
 
 
@@ -241,10 +241,10 @@ def _state_with_zero_error(loop):
         return np.array([xp, zp + 2.0, theta, 0.9, 0.05, 0.01, s, *th_hat])   # z_F ~ 2 m below the path
 
     lo, hi = -1.0, 1.0
-    assert loop.out(y_of(lo)).e < 0.0 < loop.out(y_of(hi)).e
+    assert loop.out(y_of(lo)).theta_err < 0.0 < loop.out(y_of(hi)).theta_err
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        e = loop.out(y_of(mid)).e
+        e = loop.out(y_of(mid)).theta_err
         if e == 0.0 or mid in (lo, hi):
             break
         lo, hi = (lo, mid) if e > 0.0 else (mid, hi)
@@ -255,13 +255,13 @@ def test_divided_difference_finite_at_zero_error():
     loop = LOOPS["slope"]
     y, y_of = _state_with_zero_error(loop)
     o = loop.out(y)
-    assert o.e == 0.0 and o.chi == o.delta            # precondition: exactly the 0/0 case of eq (9)/(12)
+    assert o.theta_err == 0.0 and o.chi == o.delta            # precondition: exactly the 0/0 case of eq (9)/(12)
     assert o.z_F > 1.9                                # the divided difference is multiplied by z_F != 0
     assert all(math.isfinite(v) for v in (o.X, o.M, o.q_d, o.q_d_dot, o.sigma, *o.theta_hat_dot))
     # continuous through e = 0: q_d at pitches +-1e-7 rad either side (e ~ -+1e-7) brackets q_d(0)
     # to first order: |mean - q_d(0)| = O(dtheta^2) ~ 1e-14 (times |q_d''| ~ 10): 1e-10
     plus, minus = loop.out(y_of(y[2] + 1e-7)), loop.out(y_of(y[2] - 1e-7))
-    assert plus.e > 0.0 > minus.e
+    assert plus.theta_err > 0.0 > minus.theta_err
     np.testing.assert_allclose(0.5 * (plus.q_d + minus.q_d), o.q_d, rtol=0, atol=1e-10)
     # and q_d_dot there is still the exact derivative (the stencil straddles e = 0 on the Taylor branch)
     _assert_qd_dot(loop, y, "e == 0")
@@ -276,7 +276,7 @@ def _assert_V3_dot(loop, y, label):
     atol = 1e-9 * abs(loop.V3(y))                      # rounding of V3 in the stencil, see the docstring
     assert formula <= 0.0
     np.testing.assert_allclose(fd, formula, rtol=DERIV_TOL["rtol"], atol=atol,
-                               err_msg=f"{label}: dV3/dt (FD) vs formula; z1={o.z1:.3g} w={y[4]:.3g} e={o.e:.3g}")
+                               err_msg=f"{label}: dV3/dt (FD) vs formula; z1={o.z1:.3g} w={y[4]:.3g} e={o.theta_err:.3g}")
     assert fd <= atol
 
 
@@ -359,10 +359,10 @@ def test_fast_evaluate_is_bit_identical_to_reference(label, loop, y):
 def test_identity_cases_reach_their_branches():
     """The branch cases above really are what their labels say (else the identity test proves less)."""
     by = {label: loop.out(y) for label, loop, y in IDENTITY_CASES}
-    assert by["e == 0"].e == 0.0
+    assert by["e == 0"].theta_err == 0.0
     assert by["sigma floor"].sigma < LOOPS["slope"].cp.sigma_min
     assert by["past the end"].path_complete == 1.0
     o = by["projection"]
     assert -o.q_d_dot * o.z2 < 0.0 and o.theta_hat_dot[1] == 0.0    # m_q_hat's negative rate is cut
     assert all(r == 0.0 for r in by["no adaptation"].theta_hat_dot)
-    assert any(abs(o.e) >= 2e-3 for o in by.values())      # the sin(x)/x branch of sinc(e/2)
+    assert any(abs(o.theta_err) >= 2e-3 for o in by.values())      # the sin(x)/x branch of sinc(e/2)

@@ -1,4 +1,4 @@
-"""Arc-length paths (fmu_controller.paths): frame derivatives, arc length, smoothing, profile files.
+"""Arc-length paths (auvcore.paths): frame derivatives, arc length, smoothing, profile files.
 
 Conventions (eq 4, ERRATA E2): theta_F > 0 where the path rises (z decreasing),
 so the unit tangent is (cos theta_F, -sin theta_F); c_c = d theta_F / ds and
@@ -11,8 +11,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import expit
 
-from fmu_controller import paths
-from fmu_controller.paths import ProfileError
+from auvcore import paths
+from auvcore.paths import ProfileError
 
 # A small bottom profile (x, depth); with altitude 10 m the path is the polyline
 # (0,40) (30,35) (70,45) (100,42): slopes -1/6, +1/4, -1/10, corners 30 m = 15 w apart.

@@ -36,11 +36,11 @@ from fmpy.fmi2 import FMU2Slave
 
 from fmu_controller import law
 from fmu_controller.params import CONTROLLER_INPUTS, ControllerParams
-from fmu_controller.paths import EXTENSION, ProfileError, make_path, read_profile
+from auvcore.paths import EXTENSION, ProfileError, make_path, read_profile
 from fmu_controller.slave import INPUT_LIMITS as CONTROLLER_LIMITS
 from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
 from fmu_plant.slave import INPUT_LIMITS as PLANT_LIMITS
-from fmu_plant.spec import ParameterError, describe
+from auvcore.spec import ParameterError, describe
 from harness import cosim
 from harness.cli import main, simulate
 from harness.cosim import DIVERGENCE_LIMIT_M, _callbacks, run_cosim
@@ -651,7 +651,7 @@ def test_theta_minus_delta_exactly_zero_gives_finite_q_d():
     """e = chi - delta = 0 exactly: the divided difference (sin chi - sin delta)/(chi - delta) is finite."""
     cp = ControllerParams(path="straight", V_c=0.0)
     out = _on_straight_path(0.0, cp)
-    assert out.e == 0.0 and out.delta == 0.0 and out.chi == 0.0
+    assert out.theta_err == 0.0 and out.delta == 0.0 and out.chi == 0.0
     assert math.isfinite(out.q_d) and math.isfinite(out.q_d_dot) and _all_finite(out)
 
 
@@ -666,7 +666,7 @@ def test_q_d_is_continuous_through_e_equals_zero(e):
     q0 = _on_straight_path(0.0, cp)
     for sign in (1.0, -1.0):
         out = _on_straight_path(sign * e, cp)
-        assert out.e == pytest.approx(sign * e, rel=1e-12, abs=0.0)
+        assert out.theta_err == pytest.approx(sign * e, rel=1e-12, abs=0.0)
         assert abs(out.q_d - q0.q_d) <= 10.0 * e and abs(out.q_d_dot - q0.q_d_dot) <= 10.0 * e
     switch = [_on_straight_path(2e-3 * (1.0 + d), cp) for d in (-1e-9, 1e-9)]
     assert abs(switch[0].q_d - switch[1].q_d) <= 1e-9 and abs(switch[0].q_d_dot - switch[1].q_d_dot) <= 1e-9

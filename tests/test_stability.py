@@ -30,7 +30,7 @@ import scipy.linalg
 
 from fmu_controller import law
 from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS
-from fmu_controller.paths import make_path
+from auvcore.paths import make_path
 from fmu_plant import dynamics
 from fmu_plant.params import PLANT_INPUTS, PLANT_OUTPUTS
 from harness import stability as st

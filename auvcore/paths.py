@@ -13,8 +13,10 @@ controller reports ``path_complete`` once s exceeds :attr:`Path.length`.
 import bisect
 import math
 
+from auvcore.dual import sinc
+
 __all__ = ["Path", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
-           "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
+           "FrozenArcPath", "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
            "SLOPE_POINTS", "SLOPE_POINTS_PRINTED"]
 
 #: Slope path of section 4.1 with the last segment at z = 30 m (E15, one-typo reading).
@@ -290,6 +292,38 @@ class SinePath(GraphPath):
         A, k = self.A, self.k
         s, c = math.sin(k * x), math.cos(k * x)
         return self.z_off + A * s, A * k * c, -A * k * k * s, -A * k ** 3 * c
+
+
+class FrozenArcPath(Path):
+    """Circular arc (a straight line when c_c = 0) of constant curvature through the origin.
+
+    ``frame(0) = (0, 0, theta_F, c_c, 0)``; theta_F(s) = theta_F + c_c s and
+    the point is (x, z) = s * sinc-form of the arc (tangent (cos theta_F,
+    -sin theta_F), docs/EQUATIONS.md section 4).  The derivative of the
+    curvature g_c is zero: the curvature is frozen.  The length is infinite, so
+    the law never reports ``path_complete``.
+
+    Parameters
+    ----------
+    theta_F : float
+        Tangent angle at s = 0 (rad, positive where the path rises).
+    c_c : float
+        Curvature d theta_F / ds (1/m).
+    name : str
+    """
+
+    def __init__(self, theta_F=0.0, c_c=0.0, name="frozen-arc"):
+        self.theta_F = float(theta_F)
+        self.c_c = float(c_c)
+        self.name = name
+        self.length = math.inf
+
+    def frame(self, s):
+        half = 0.5 * self.c_c * s
+        mid = self.theta_F + half
+        sc = sinc(half)
+        return (s * math.cos(mid) * sc, -s * math.sin(mid) * sc, self.theta_F + 2.0 * half,
+                self.c_c, 0.0)
 
 
 def slope_path(w=2.0):

@@ -1,0 +1,304 @@
+"""FMI glue shared by every slave (pythonfmu): ports, step checks, refusals, saved state.
+
+Each FMU's slave script defines one concrete subclass of a class here; the
+class names its parameter dataclass (:attr:`PortSlave.PARAMS`) and its port
+table (:attr:`PortSlave.PORTS`, :mod:`auvcore.ports`), from which the FMU
+variables are registered: one parameter per dataclass field (fixed), one
+input or output per port, each with its description.  The generic part:
+
+* the parameters are checked against the bounds of their dataclass fields when
+  initialization ends (:class:`auvcore.spec.ParameterError` names the
+  parameter, the value and the bound, in the FMU log at error level);
+* ``do_step`` refuses (returns False, ``fmi2Discard``) a step that is not
+  finite and > 0, and an input that is not finite or beyond its port's
+  ``limit``, with a message naming the port, the value and the time, before
+  any state is touched; a subclass's step that fails is refused the same way
+  and leaves the state as it was.
+
+:class:`ControllerSlave` adds the controllers' semantics (docs/EQUATIONS.md
+section 7): outputs a direct-feedthrough function of the inputs and the
+internal state, recomputed lazily when an input has been set and an output is
+read, and at the end of every ``do_step``, which first advances the internal
+state over the step with the rates of the evaluation that produced the latest
+outputs.
+
+The classes are abstract, so pythonfmu never takes them for the model: a slave
+script imports this *module* (``from auvcore import fmi``) and defines exactly
+one concrete subclass, so that the script's namespace holds one Fmi2Slave class.
+
+Imports pythonfmu (which every FMU bundles), the standard library and the
+core; no numpy.  The build bundles it with each FMU under that FMU's names.
+"""
+import math
+from abc import abstractmethod
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu.enums import Fmi2Status
+
+from auvcore import ports as _ports
+from auvcore import spec
+from auvcore.paths import ProfileError
+
+__all__ = ["PortSlave", "ControllerSlave", "InitializationRefused", "input_problem"]
+
+_MAKERS = {"real": Real, "string": String, "boolean": Boolean}
+
+input_problem = spec.input_problem   # one definition for every FMU
+
+
+def _non_finite(out):
+    """Names of the fields of a law's output that are not finite: floats first, then rate vectors."""
+    fields = getattr(out, "_fields", ())
+    bad = [n for n, v in zip(fields, out) if isinstance(v, float) and not math.isfinite(v)]
+    bad += [n for n, v in zip(fields, out)
+            if isinstance(v, (tuple, list)) and not all(math.isfinite(r) for r in v)]
+    return bad
+
+
+class InitializationRefused(ValueError):
+    """Initialization cannot complete; the message (already in the FMU log) says why."""
+
+
+class PortSlave(Fmi2Slave):
+    """A model as an FMI 2.0 co-simulation slave, its variables generated from PARAMS and PORTS (abstract).
+
+    A subclass sets :attr:`PARAMS` and :attr:`PORTS` and implements
+    :meth:`_initialize` (build the model from checked parameters, return the
+    initial outputs) and :meth:`_step` (advance over a step, return the
+    outputs, or a string saying why the step is refused).
+    """
+
+    #: Parameter dataclass (fields with bounds, see auvcore.spec); one FMU parameter per field.
+    PARAMS = None
+    #: Port table (auvcore.ports): one FMU input or output per entry, in registration order.
+    PORTS = ()
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._input_names = _ports.names(self.PORTS, "input")
+        self._output_names = _ports.names(self.PORTS, "output")
+        self._limits = tuple(p.limit for p in _ports.inputs(self.PORTS))
+        for name, default, meta in spec.describe(self.PARAMS):
+            setattr(self, name, default)
+            self.register_variable(_MAKERS[meta["kind"]](name, causality=Fmi2Causality.parameter,
+                                                         variability=Fmi2Variability.fixed,
+                                                         description=meta["desc"]))
+        self._input_vrs = set()
+        for p in self.PORTS:
+            setattr(self, p.name, 0.0)
+            causality = Fmi2Causality.input if p.causality == "input" else Fmi2Causality.output
+            self.register_variable(Real(p.name, causality=causality, variability=Fmi2Variability.continuous,
+                                        description=p.description))
+            if p.causality == "input":
+                self._input_vrs.add(len(self.vars) - 1)
+
+    # -- hooks ------------------------------------------------------------------
+    @abstractmethod
+    def _initialize(self, params):
+        """Build the model from checked ``params``; return the initial outputs (may raise ValueError)."""
+
+    @abstractmethod
+    def _step(self, current_time, step_size, inputs):
+        """Advance over one step with ``inputs`` (checked); return the outputs or a refusal message.
+
+        On a refusal the model's state must be as it was before the call.
+        """
+
+    def _step_size_problem(self, current_time, step_size):
+        """Why ``step_size`` cannot be taken (None when it can); subclasses add their own limits."""
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            return f"communication step {step_size!r} at t = {current_time!r} s must be finite and > 0"
+        return None
+
+    # -- generic parts ----------------------------------------------------------
+    def _params(self):
+        values = {}
+        for name, _, meta in spec.describe(self.PARAMS):
+            v = getattr(self, name)
+            values[name] = bool(v) if meta["kind"] == "boolean" else v
+        return spec.check(self.PARAMS(**values), owner=self.instance_name)
+
+    def _inputs(self):
+        return tuple(getattr(self, name) for name in self._input_names)
+
+    def _set_inputs(self, values):
+        for name, v in zip(self._input_names, values):
+            setattr(self, name, v)
+
+    def _inputs_problem(self, t):
+        """None when every input is finite and within its port's limit, else the message naming it."""
+        for name, limit in zip(self._input_names, self._limits):
+            problem = input_problem(name, getattr(self, name), limit)
+            if problem is not None:
+                return (f"{self.instance_name}: {problem}"
+                        + (f" at t = {t!r} s" if t is not None else " at initialization"))
+        return None
+
+    def _publish(self, values):
+        """Copy output values (in port order) to the output variables."""
+        for name, v in zip(self._output_names, values):
+            setattr(self, name, v)
+
+    def exit_initialization_mode(self):
+        try:
+            self._publish(self._initialize(self._params()))
+        except InitializationRefused:
+            raise
+        except (spec.ParameterError, ProfileError, ValueError) as exc:
+            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
+            raise
+
+    def do_step(self, current_time, step_size):
+        # Every refusal returns False (fmi2Discard) with a message naming the port or
+        # the step, the value and the time; the state stays as it was before the step.
+        problem = self._step_size_problem(current_time, step_size)
+        if problem is not None:
+            self.log(f"{self.instance_name}: {problem}; step refused, state kept", Fmi2Status.error)
+            return False
+        problem = self._inputs_problem(current_time)
+        if problem is not None:
+            self.log(problem + "; step refused, state kept", Fmi2Status.discard)
+            return False
+        result = self._step(current_time, step_size, self._inputs())
+        if isinstance(result, str):
+            self.log(f"{self.instance_name}: {result}; step refused, state kept", Fmi2Status.discard)
+            return False
+        self._publish(result)
+        return True
+
+
+class ControllerSlave(PortSlave):
+    """A controller law as a slave: lazy direct feedthrough, internal state, saved state (abstract).
+
+    A subclass sets :attr:`PARAMS`, :attr:`PORTS` and
+    :attr:`EXTRA_STATE_KEYS`, and implements :meth:`_make_controller`,
+    :meth:`_extra_state` and :meth:`_restore_internal`.  The controller
+    object it makes has ``evaluate(inputs)``, ``advance(h)``, ``outputs()``
+    (the output values in port order), ``snapshot()``/``rollback(snap)`` (its
+    internal state), ``cp`` (its parameters) and ``last`` (the latest
+    evaluation, whose rates ``advance`` uses).
+    """
+
+    #: Keys the subclass adds to the saved FMU state (see _extra_state).
+    EXTRA_STATE_KEYS = ()
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._ctrl = None
+        self._dirty = True
+        self._meas_eval = None
+
+    # -- hooks of a concrete controller ---------------------------------------
+    @abstractmethod
+    def _make_controller(self, params):
+        """The controller object for checked parameters ``params`` (may raise ProfileError, ValueError)."""
+
+    @abstractmethod
+    def _extra_state(self):
+        """Internal state not held in registered variables, as a JSON-able dict (keys EXTRA_STATE_KEYS)."""
+
+    @abstractmethod
+    def _restore_internal(self, extra):
+        """Set the controller's internal state from the restored variables and the ``extra`` dict."""
+
+    # -- initialization -------------------------------------------------------
+    def _initialize(self, params):
+        self._ctrl = self._make_controller(params)
+        problem = self._inputs_problem(None)
+        if problem is None:
+            out, meas, problem = self._law()
+            if problem is not None:
+                problem = f"{self.instance_name}: {problem} at the initial inputs {meas!r}"
+        if problem is not None:
+            self._ctrl = None
+            self.log(problem + "; initialization refused", Fmi2Status.error)
+            raise InitializationRefused(problem)
+        return self._evaluated(meas)
+
+    # -- direct feedthrough ---------------------------------------------------
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        if not self._dirty and not self._input_vrs.isdisjoint(vrs):
+            self._dirty = True
+
+    def get_real(self, vrs):
+        # Inputs that do_step would refuse, or a law that is undefined at them, leave the
+        # outputs of the last valid evaluation in place (and the rates the next step uses).
+        if self._dirty and self._ctrl is not None and self._inputs_problem(None) is None:
+            out, meas, problem = self._law()
+            if problem is None:
+                self._publish(self._evaluated(meas))
+            else:
+                self.log(f"{self.instance_name}: {problem} at the inputs {meas!r}; outputs kept from the "
+                         "last valid evaluation", Fmi2Status.warning)
+        return super().get_real(vrs)
+
+    def _law(self):
+        """Evaluate the law at the present inputs without publishing it.
+
+        Returns ``(out, meas, problem)``; ``problem`` is None, or says why the
+        evaluation cannot be used (an exception in the law, or a non-finite
+        command, diagnostic or rate).  On a problem the controller's last good
+        evaluation (whose rates the next ``advance`` uses) is kept.
+        """
+        meas = self._inputs()
+        ctrl = self._ctrl
+        prev = ctrl.last
+        try:
+            out = ctrl.evaluate(meas)
+        except (ArithmeticError, ValueError) as exc:
+            ctrl.last = prev
+            return None, meas, f"the law is undefined ({type(exc).__name__}: {exc})"
+        bad = _non_finite(out)
+        if bad:
+            ctrl.last = prev
+            return out, meas, (f"the law gives non-finite {', '.join(bad)} "
+                               f"(X = {out.X!r}, M = {out.M!r})")
+        return out, meas, None
+
+    def _evaluated(self, meas):
+        """The outputs of the evaluation just made at ``meas``; the outputs are then current."""
+        self._meas_eval = meas
+        self._dirty = False
+        return self._ctrl.outputs()
+
+    # -- stepping -------------------------------------------------------------
+    def _step(self, current_time, step_size, inputs):
+        ctrl = self._ctrl
+        saved = (ctrl.snapshot(), ctrl.last)
+        ctrl.advance(step_size)
+        out, meas, problem = self._law()
+        if problem is not None:
+            ctrl.rollback(saved[0])
+            ctrl.last = saved[1]
+            return (f"{problem} after the step from t = {current_time!r} s "
+                    f"(h = {step_size!r} s, inputs {meas!r})")
+        return self._evaluated(meas)
+
+    # -- saved state (canGetAndSetFMUstate, canSerializeFMUstate) -------------
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state.update(self._extra_state() if self._ctrl is not None else dict.fromkeys(self.EXTRA_STATE_KEYS))
+        state["_meas_eval"] = list(self._meas_eval) if self._meas_eval is not None else None
+        state["_dirty"] = self._dirty
+        return state
+
+    def _set_fmu_state(self, state):
+        state = dict(state)
+        extra = {k: state.pop(k, None) for k in self.EXTRA_STATE_KEYS}
+        super()._set_fmu_state(state)
+        if self._meas_eval is not None:
+            params = self._params()                       # the restored parameters
+            if self._ctrl is None or self._ctrl.cp != params:
+                self._ctrl = self._make_controller(params)   # a state from an instance with other parameters
+        if self._ctrl is None:
+            return
+        self._restore_internal(extra)
+        meas = self._meas_eval
+        if meas is not None:
+            dirty, cur = self._dirty, self._inputs()
+            self._set_inputs(meas)
+            self._ctrl.evaluate(meas)                     # recompute the rates of the saved evaluation
+            self._publish(self._evaluated(meas))
+            self._set_inputs(cur)
+            self._dirty = dirty

@@ -1,0 +1,101 @@
+"""Port tables: one record per FMU port, from which everything else is generated.
+
+Each FMU package holds one table (``fmu_plant.ports.PORTS``,
+``fmu_controller.ports.PORTS``, ``fmu_baseline.ports.PORTS``); the slave's
+variables, the model description's units, descriptions, output dependencies
+and initial unknowns, the wiring of the plain-Python loop and the columns of
+every results table are all read from them, so a port is named, described and
+given its unit once.  Standard library only (bundled into every FMU).
+
+The controllers' input ports are the plant's output ports of the same names
+(the wiring is by name), so the input table both controllers share lives here.
+"""
+from collections import namedtuple
+
+__all__ = ["Port", "port", "names", "inputs", "outputs", "units", "descriptions", "dependencies",
+           "initial_dependencies", "limits", "CONTROLLER_INPUT_PORTS"]
+
+Port = namedtuple("Port", ["name", "causality", "unit", "description", "depends", "initial", "limit"])
+Port.__doc__ = """One FMU port.
+
+Attributes
+----------
+name : str
+    Variable name (the paper's symbol where it has one).
+causality : {"input", "output"}
+unit : str
+    Unit string of :data:`harness.fmubuild.UNIT_BASES` (SI; ``"1"`` for none).
+description : str
+    One sentence.
+depends : tuple of str
+    Outputs: the inputs it depends on directly (FMI output dependencies).
+initial : tuple of str or None
+    Outputs: the parameters it depends on at initialization (FMI InitialUnknowns); None: not stated.
+limit : float or None
+    Inputs: the largest |value| a step accepts (docs/EQUATIONS.md section 7).
+"""
+
+
+def port(name, causality, unit, description, depends=(), initial=None, limit=None):
+    """A :class:`Port`, with defaults for what an input or output does not need."""
+    if causality not in ("input", "output"):
+        raise ValueError(f"port {name}: causality = {causality!r} is not 'input' or 'output'")
+    return Port(name, causality, unit, description, tuple(depends), initial, limit)
+
+
+def names(ports, causality=None):
+    """Names of ``ports`` (of one causality if given), in table order."""
+    return tuple(p.name for p in ports if causality is None or p.causality == causality)
+
+
+def inputs(ports):
+    return tuple(p for p in ports if p.causality == "input")
+
+
+def outputs(ports):
+    return tuple(p for p in ports if p.causality == "output")
+
+
+def units(ports):
+    return {p.name: p.unit for p in ports}
+
+
+def descriptions(ports):
+    return {p.name: p.description for p in ports}
+
+
+def dependencies(ports):
+    """``{output: inputs it depends on directly}``."""
+    return {p.name: p.depends for p in ports if p.causality == "output"}
+
+
+def initial_dependencies(ports):
+    """``{output: parameters}`` for the outputs whose initial dependencies are stated."""
+    return {p.name: p.initial for p in ports if p.causality == "output" and p.initial is not None}
+
+
+def limits(ports):
+    """``{input: largest |value| accepted}``."""
+    return {p.name: p.limit for p in ports if p.causality == "input"}
+
+
+#: Inputs of both controller FMUs: the measured state, then the applied force and
+#: torque (which gate the adaptation: docs/EQUATIONS.md 13.1).  The speeds and the rate
+#: limits are far beyond what a 160 kg AUV reaches; x, z and theta only keep the
+#: arithmetic sane (docs/RELIABILITY.md).
+CONTROLLER_INPUT_PORTS = (
+    port("x", "input", "m", "Measured horizontal position (read from the plant output x).", limit=1.0e6),
+    port("z", "input", "m", "Measured depth, positive down (read from the plant output z).", limit=1.0e5),
+    port("theta", "input", "rad", "Measured pitch angle, positive nose-down (read from the plant output theta).",
+         limit=1.0e3),
+    port("u", "input", "m/s", "Measured surge speed relative to the water (read from the plant output u).",
+         limit=50.0),
+    port("w", "input", "m/s", "Measured heave speed relative to the water (read from the plant output w).",
+         limit=50.0),
+    port("q", "input", "rad/s", "Measured pitch rate, positive nose-down (read from the plant output q).",
+         limit=100.0),
+    port("X_applied", "input", "N", "Surge force the plant actually applied (read from the plant output X_applied).",
+         limit=1.0e6),
+    port("M_applied", "input", "N.m",
+         "Pitch moment the plant actually applied (read from the plant output M_applied).", limit=1.0e7),
+)

@@ -1,0 +1,31 @@
+"""Port table of the baseline controller FMU (``BaselineController.fmu``): see :mod:`auvcore.ports`.
+
+The inputs of the adaptive controller (:data:`auvcore.ports.CONTROLLER_INPUT_PORTS`),
+so that it plugs into the same plant by name; the outputs X, M and a subset of
+the adaptive controller's diagnostics with the same names and meanings.  The
+applied force and torque are read (and checked) but feed no output.
+"""
+from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
+
+__all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS"]
+
+PORTS = CONTROLLER_INPUT_PORTS + (
+    port("X", "output", "N", "Commanded surge force: drag feed-forward plus surge PI (read by the plant input X).",
+         ("u",)),
+    port("M", "output", "N.m", "Commanded pitch moment, positive nose-down: pitch PID on the line-of-sight pitch "
+         "(read by the plant input M).", ("x", "z", "theta", "q")),
+    port("s", "output", "m", "Arc length of the virtual target along the path."),
+    port("s_dot", "output", "m/s",
+         "Speed of the virtual target along the path: water-relative velocity on the path plus k_s x_F.",
+         ("x", "z", "theta", "u", "w")),
+    port("x_F", "output", "m", "Along-path position error in the Serret-Frenet frame (eq 6).", ("x", "z")),
+    port("z_F", "output", "m", "Cross-path position error, positive below the path (eq 6).", ("x", "z")),
+    port("theta_F", "output", "rad", "Path angle of the Serret-Frenet frame, positive where the path rises (eq 4)."),
+    port("c_c", "output", "1/m", "Path curvature at the virtual target (eq 4)."),
+    port("theta_rel", "output", "rad", "Pitch relative to the path, theta + theta_F (eq 7).", ("theta",)),
+    port("z1", "output", "m/s", "Surge error u - u_d.", ("u",)),
+    port("path_complete", "output", "1", "1 once the virtual target has passed the end of the path, else 0."),
+)
+INPUTS = names(PORTS, "input")
+OUTPUTS = names(PORTS, "output")
+DIAGNOSTICS = OUTPUTS[2:]

@@ -1,0 +1,49 @@
+"""Port table of the adaptive controller FMU (``BottomFollowingController.fmu``): see :mod:`auvcore.ports`.
+
+Inputs: :data:`auvcore.ports.CONTROLLER_INPUT_PORTS`, read from the plant
+outputs of the same names.  Outputs: the commands X, M (read by the plant
+inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9 and
+one estimate per adapted parameter.  ``depends`` is the direct feedthrough
+(a test perturbs every input of a live FMU and checks it).
+"""
+from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
+
+from .params import ESTIMATE_UNITS, THETA_NAMES
+
+__all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES"]
+
+_M = ("x", "z", "theta", "u", "w", "q")          # the measured state (the law's direct feedthrough)
+
+PORTS = CONTROLLER_INPUT_PORTS + (
+    port("X", "output", "N", "Commanded surge force (eq 11/14 corrected; read by the plant input X).", _M),
+    port("M", "output", "N.m",
+         "Commanded pitch moment, positive nose-down (eq 11/14 corrected; read by the plant input M).", _M),
+    port("s", "output", "m", "Arc length of the virtual target along the path (eq 9)."),
+    port("s_dot", "output", "m/s", "Speed of the virtual target along the path (eq 9 corrected, E5).",
+         ("x", "z", "theta", "w")),
+    port("x_F", "output", "m", "Along-path position error in the Serret-Frenet frame (eq 6).", ("x", "z")),
+    port("z_F", "output", "m", "Cross-path position error, positive below the path (eq 6).", ("x", "z")),
+    port("theta_F", "output", "rad", "Path angle of the Serret-Frenet frame, positive where the path rises (eq 4)."),
+    port("c_c", "output", "1/m", "Path curvature at the virtual target (eq 4)."),
+    port("delta", "output", "rad", "Approach angle atan(-k0 z_F/(z_F^2+eps)) (eq 8 corrected, E4).", ("x", "z")),
+    port("chi", "output", "rad", "Course of the nominal ground velocity relative to the path (E6).",
+         ("theta", "w")),
+    port("theta_err", "output", "rad", "Angle error chi - delta wrapped to (-pi, pi] (E6, E7).",
+         ("x", "z", "theta", "w")),
+    port("theta_rel", "output", "rad", "Pitch relative to the path, theta + theta_F (eq 7).", ("theta",)),
+    port("q_d", "output", "rad/s", "Desired pitch rate (eq 12 corrected, E8).", ("x", "z", "theta", "w")),
+    port("q_d_dot", "output", "rad/s2", "Exact time derivative of the desired pitch rate (E9).", _M),
+    port("sigma", "output", "1", "Gain of q in the derivative of chi (E8).", ("theta", "w")),
+    port("z1", "output", "m/s", "Surge error u - u_d.", ("u",)),
+    port("z2", "output", "rad/s", "Pitch-rate error q - q_d.", ("x", "z", "theta", "w", "q")),
+    port("V", "output", "1", "Lyapunov value V1 + m_u_hat z1^2/2 + m_q_hat z2^2/2 with the estimates.", _M),
+    port("path_complete", "output", "1", "1 once the virtual target has passed the end of the path, else 0."),
+) + tuple(port(n + "_hat", "output", u, f"Adapted estimate of {n} (eq 15).")
+          for n, u in zip(THETA_NAMES, ESTIMATE_UNITS))
+
+INPUTS = names(PORTS, "input")
+MEASURED = _M
+OUTPUTS = names(PORTS, "output")
+COMMANDS = OUTPUTS[:2]
+ESTIMATES = tuple(n + "_hat" for n in THETA_NAMES)
+DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES)]

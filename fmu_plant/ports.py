@@ -1,0 +1,38 @@
+"""Port table of the plant FMU (``AUVPlant.fmu``): see :mod:`auvcore.ports`.
+
+Inputs X (N), M (N.m), read from the controller outputs of the same names;
+outputs the measured state, then the applied force and torque, the altimeter
+and the true position and current (docs/EQUATIONS.md section 13).  The plant
+has no direct feedthrough: no output depends on an input at the same instant.
+"""
+from auvcore.ports import names, port
+
+__all__ = ["PORTS", "INPUTS", "OUTPUTS", "STATES"]
+
+#: Plant state, in the order of the state vector; the first six outputs.
+STATES = ("x", "z", "theta", "u", "w", "q")
+
+#: Largest |X| and |M| accepted are about 1000 times anything the law commands in the
+#: shipped scenarios (docs/EQUATIONS.md section 7, docs/RELIABILITY.md).
+PORTS = (
+    port("X", "input", "N", "Surge force of the thrusters (read from the controller output X).", limit=1.0e6),
+    port("M", "input", "N.m", "Pitch moment of the thrusters, positive nose-down (read from the controller output M).",
+         limit=1.0e7),
+    port("x", "output", "m", "Horizontal position of the vehicle (inertial frame).", initial=("x0",)),
+    port("z", "output", "m", "Depth of the vehicle, positive down (inertial frame).", initial=("z0",)),
+    port("theta", "output", "rad", "Pitch angle, positive nose-down.", initial=("theta0",)),
+    port("u", "output", "m/s", "Surge speed relative to the water (body frame).", initial=("u0",)),
+    port("w", "output", "m/s", "Heave speed relative to the water (body frame, positive down).", initial=("w0",)),
+    port("q", "output", "rad/s", "Pitch rate, positive nose-down.", initial=("q0",)),
+    port("X_applied", "output", "N", "Surge force actually applied after saturation and rate limit."),
+    port("M_applied", "output", "N.m",
+         "Pitch moment actually applied after saturation and rate limit, positive nose-down."),
+    port("altitude", "output", "m", "Altimeter: vertical distance from the vehicle down to the bottom."),
+    port("x_true", "output", "m", "True horizontal position (without measurement noise).", initial=("x0",)),
+    port("z_true", "output", "m", "True depth (without measurement noise).", initial=("z0",)),
+    port("V_c_true", "output", "m/s", "True current speed (drifts when current_sigma > 0).", initial=("V_c",)),
+    port("theta_c_true", "output", "rad", "True current direction, from x towards z.", initial=("theta_c",)),
+)
+INPUTS = names(PORTS, "input")
+OUTPUTS = names(PORTS, "output")
+assert OUTPUTS[:len(STATES)] == STATES
