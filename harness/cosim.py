@@ -46,6 +46,7 @@ from auvcore.spec import describe
 __all__ = ["run_cosim", "CosimResult", "FMUError", "SystemError_", "load_system", "DEFAULT_SYSTEM",
            "BASELINE_SYSTEM", "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
 
+#: The master orders (docs/EQUATIONS.md section 7); the one definition every engine and analysis uses.
 MASTERS = ("gauss-seidel", "jacobi")
 DEFAULT_SYSTEM = pathlib.Path(__file__).resolve().parent / "systems" / "closed_loop.toml"
 #: The same loop with the baseline controller FMU (same ports, same connections).

@@ -21,10 +21,9 @@ from fmu_controller import ports as controller_ports
 from fmu_controller.discrete import DiscreteController
 from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
+from harness.cosim import MASTERS
 
-__all__ = ["run_sampled", "RESULT_COLUMNS", "MASTERS"]
-
-MASTERS = ("gauss-seidel", "jacobi")
+__all__ = ["run_sampled", "RESULT_COLUMNS"]
 #: Columns of every results table (co-simulation, sampled loop and CSV files): time, then every
 #: plant output and every controller output, in their port tables' order.
 RESULT_COLUMNS = ("time",) + plant_ports.OUTPUTS + controller_ports.OUTPUTS

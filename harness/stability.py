@@ -127,7 +127,7 @@ ERROR_STATES = ("x_F", "z_F", "theta_rel", "u", "w", "q")
 #: Inputs of the plant seen from the moving frame: surge force (N), pitch moment (N.m), target rate (m/s).
 FRAME_INPUTS = ("X", "M", "s_dot")
 #: Master orders of the co-simulation.
-MASTERS = ("gauss-seidel", "jacobi")
+from harness.cosim import MASTERS  # noqa: E402  (one definition of the master orders)
 #: Step of control.linearize's one-sided differences (absolute, every state and input).
 LINEARIZE_EPS = 1e-7
 #: Step of the cross-checking difference quotients, relative to max(1, |value|).

@@ -35,11 +35,19 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from fmu_controller import law
-from fmu_controller.params import CONTROLLER_INPUTS, ControllerParams
+from fmu_controller.params import ControllerParams
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from auvcore.paths import EXTENSION, ProfileError, make_path, read_profile
-from fmu_controller.slave import INPUT_LIMITS as CONTROLLER_LIMITS
-from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
-from fmu_plant.slave import INPUT_LIMITS as PLANT_LIMITS
+from auvcore.ports import limits
+from fmu_controller.ports import PORTS as _PORTS_fmu_controller
+CONTROLLER_LIMITS = limits(_PORTS_fmu_controller)
+from fmu_plant.params import PlantParams
+from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
+from fmu_plant.ports import INPUTS as PLANT_INPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
+from auvcore.ports import limits
+from fmu_plant.ports import PORTS as _PORTS_fmu_plant
+PLANT_LIMITS = limits(_PORTS_fmu_plant)
 from auvcore.spec import ParameterError, describe
 from harness import cosim
 from harness.cli import main, simulate

@@ -26,10 +26,13 @@ from fmpy.validation import validate_fmu
 
 from fmu_baseline import law
 from fmu_baseline.discrete import DiscreteBaseline
-from fmu_baseline.params import BASELINE_DIAGNOSTICS, BaselineParams
-from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS
+from fmu_baseline.params import BaselineParams
+from fmu_baseline.ports import DIAGNOSTICS as BASELINE_DIAGNOSTICS
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from auvcore.paths import make_path
-from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_OUTPUTS
+from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import ParameterError, describe
 from fmu_plant.vehicle import Vehicle
 from harness.cli import main
@@ -179,7 +182,9 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
 
 def test_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
     """Perturb each input of an initialised baseline controller; see which outputs move."""
-    from fmu_baseline.slave import OUTPUT_DEPENDENCIES
+    from auvcore.ports import dependencies
+    from fmu_baseline.ports import PORTS as _PORTS_fmu_baseline
+    OUTPUT_DEPENDENCIES = dependencies(_PORTS_fmu_baseline)
     md = read_model_description(str(baseline_fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     declared = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}

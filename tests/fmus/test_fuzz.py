@@ -22,17 +22,24 @@ from fmpy import extract
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from auvcore import dual, law
-from fmu_controller.params import CONTROLLER_INPUTS, ControllerParams
+from auvcore import dual
+from fmu_controller import law
+from fmu_controller.params import ControllerParams
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from auvcore.paths import ProfileError, make_path, read_profile
-from fmu_controller.slave import INPUT_LIMITS as CONTROLLER_LIMITS
+from auvcore.ports import limits
+from fmu_controller.ports import PORTS as _PORTS_fmu_controller
+CONTROLLER_LIMITS = limits(_PORTS_fmu_controller)
 from fmu_plant import dynamics
-from fmu_plant.params import PLANT_INPUTS, PlantParams
-from fmu_plant.slave import INPUT_LIMITS as PLANT_LIMITS
+from fmu_plant.params import PlantParams
+from fmu_plant.ports import INPUTS as PLANT_INPUTS
+from auvcore.ports import limits
+from fmu_plant.ports import PORTS as _PORTS_fmu_plant
+PLANT_LIMITS = limits(_PORTS_fmu_plant)
 from fmu_plant.slave import MAX_SUBSTEPS
 from auvcore.spec import ParameterError, check_value
 
-from test_reliability import Raw, forget_fmu_modules
+from tests.harness.test_reliability import Raw, forget_fmu_modules
 
 PI = math.pi
 FAST = settings(max_examples=300, deadline=None, derandomize=True,

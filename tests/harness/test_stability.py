@@ -29,10 +29,14 @@ import pytest
 import scipy.linalg
 
 from fmu_controller import law
-from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_MEASURED, CONTROLLER_OUTPUTS, ESTIMATE_OUTPUTS
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import MEASURED as CONTROLLER_MEASURED
+from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
+from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
 from auvcore.paths import make_path
 from fmu_plant import dynamics
-from fmu_plant.params import PLANT_INPUTS, PLANT_OUTPUTS
+from fmu_plant.ports import INPUTS as PLANT_INPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from harness import stability as st
 from harness.scenario import load_scenario
 

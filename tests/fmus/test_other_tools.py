@@ -29,7 +29,7 @@ from harness.export import (OSP_FILE, OSP_NS, SSD_FILE, ExportError, build_conta
                             export_osp, export_ssp, run_libcosim, run_ssp_fmpy, scenario_parameters)
 from harness.results import read_csv
 from fmu_plant.vehicle import Vehicle
-from harness.sampled import RESULT_COLUMNS, law_row
+from harness.sampled import RESULT_COLUMNS
 from harness.scenario import load_scenario
 
 H = 0.01          # communication step (s)
@@ -61,7 +61,7 @@ def _loop(scenario, steps, master="jacobi", ctrl_init=None, first_u=None, first_
         ctrl.advance(h)
         out = ctrl.evaluate(y[:6] if master == "gauss-seidel" else y_in)
         t += h
-        rows.append([t, *y, *law_row(out, ctrl)])
+        rows.append([t, *y, *ctrl.outputs()])
         u_in, y_in = (out.X, out.M), y[:6]
     arr = np.array(rows)
     return {k: arr[:, i] for i, k in enumerate(RESULT_COLUMNS)}

@@ -15,8 +15,9 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from fmu_controller.params import CONTROLLER_INPUTS, ESTIMATE_OUTPUTS
-from fmu_plant.params import PLANT_OUTPUTS
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import describe
 from harness.scenario import load_scenario
 

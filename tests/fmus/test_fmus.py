@@ -8,9 +8,17 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmu_controller.params import CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, DIAGNOSTICS, ESTIMATE_OUTPUTS
-from fmu_controller.slave import OUTPUT_DEPENDENCIES
-from fmu_plant.params import PLANT_ALL_OUTPUTS, PLANT_INPUTS, PLANT_OUTPUTS, PlantParams
+from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
+from fmu_controller.ports import DIAGNOSTICS
+from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
+from auvcore.ports import dependencies
+from fmu_controller.ports import PORTS as _PORTS_fmu_controller
+OUTPUT_DEPENDENCIES = dependencies(_PORTS_fmu_controller)
+from fmu_plant.params import PlantParams
+from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
+from fmu_plant.ports import INPUTS as PLANT_INPUTS
+from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import describe
 from harness.cosim import load_system, run_cosim
 from harness.sampled import RESULT_COLUMNS, run_sampled

@@ -1,0 +1,1 @@
+"""Tests (by layer: core, fmus, harness, crosscheck)."""
