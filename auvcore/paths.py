@@ -12,17 +12,16 @@ controller reports ``path_complete`` once s exceeds :attr:`Path.length`.
 """
 import bisect
 import math
+import os
 
 from auvcore.dual import sinc
 
 __all__ = ["Path", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
            "FrozenArcPath", "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
-           "SLOPE_POINTS", "SLOPE_POINTS_PRINTED"]
+           "SLOPE_POINTS"]
 
 #: Slope path of section 4.1 with the last segment at z = 30 m (E15, one-typo reading).
 SLOPE_POINTS = ((0.0, 35.0), (20.0, 35.0), (60.0, 15.0), (100.0, 15.0), (150.0, 30.0), (200.0, 30.0))
-#: The printed last segment z = 45 m jumps 15 m at x = 150 (E15); kept for reference only.
-SLOPE_POINTS_PRINTED = ((150.0, 45.0), (200.0, 45.0))
 
 # 5-point Gauss-Legendre nodes and weights on [0, 1].
 _GL_T = (0.046910077030668, 0.230765344947158, 0.5, 0.769234655052842, 0.953089922969332)
@@ -104,6 +103,10 @@ class GraphPath(Path):
         t = self.dzdx(x)
         return _sqrt(1.0 + t * t)
 
+    def _slope_on(self, lo, hi):
+        """A function giving z'(x) on [lo, hi] (subclasses return one with their lookups done once)."""
+        return self.dzdx
+
     def _integral(self, a, b):
         """5-point Gauss-Legendre integral of sqrt(1 + z'^2) over [a, b].
 
@@ -111,7 +114,7 @@ class GraphPath(Path):
         the same as ``h * sum(w_i * speed(a + t_i h))`` bit for bit.
         """
         h = b - a
-        sl = self.dzdx
+        sl = self._slope_on(a + _T0 * h, a + _T4 * h) if h >= 0.0 else self._slope_on(a + _T4 * h, a + _T0 * h)
         t = sl(a + _T0 * h)
         acc = _W0 * _sqrt(1.0 + t * t)
         t = sl(a + _T1 * h)
@@ -200,20 +203,16 @@ class SmoothedPolyline(GraphPath):
         """Bound |da_i| w ln 2 on the distance from the printed polyline (isolated corners)."""
         return max((abs(d) * self.w * math.log(2.0) for d in self._da), default=0.0)
 
-    def polyline(self, x):
-        """The unsmoothed polyline (extended along its end slopes)."""
-        j = min(max(bisect.bisect_right(self._px, x) - 1, 0), len(self._a) - 1)
-        return self._pz[j] + self._a[j] * (x - self._px[j])
+    def _window(self, x):
+        """(segment slope, first and last corner index) of the corners that reach x."""
+        cx, ww = self._cx, self.WINDOW * self.w
+        j = min(max(bisect.bisect_right(self._px, x) - 1, 0), self._last)
+        return self._a[j], bisect.bisect_left(cx, x - ww), bisect.bisect_right(cx, x + ww)
 
-    def dzdx(self, x):
-        """z'(x) by the operations :meth:`zfun` uses for it (same value), without the others."""
-        px, w = self._px, self.w
-        j = min(max(bisect.bisect_right(px, x) - 1, 0), self._last)
-        z1 = self._a[j]
-        cx = self._cx
-        lo = bisect.bisect_left(cx, x - self.WINDOW * w)
-        hi = bisect.bisect_right(cx, x + self.WINDOW * w)
-        da = self._da
+    def _slope(self, x, a_j, lo, hi):
+        """z'(x) from the segment slope a_j and the corners lo..hi-1, by the operations of :meth:`zfun`."""
+        cx, da, w = self._cx, self._da, self.w
+        z1 = a_j
         for i in range(lo, hi):
             t = (x - cx[i]) / w
             e = _exp(-abs(t))
@@ -221,38 +220,23 @@ class SmoothedPolyline(GraphPath):
             z1 += da[i] * (sig_far if t < 0.0 else -sig_far)
         return z1
 
-    def _integral(self, a, b):
-        """The Gauss-Legendre arc-length integral of :meth:`GraphPath._integral`, faster.
+    def dzdx(self, x):
+        """z'(x) by the operations :meth:`zfun` uses for it (same value), without the others."""
+        return self._slope(x, *self._window(x))
 
-        When the five nodes share one polyline segment and one window of
-        corners (the usual case: [a, b] lies inside one 0.25 m table cell) the
-        segment and the window are looked up once; every term is still formed
-        by the operations of :meth:`dzdx`, so the value is the same bit for bit.
+    def _slope_on(self, lo, hi):
+        """z' on [lo, hi] with the segment and the corner window looked up once.
+
+        The usual case: [lo, hi] lies inside one 0.25 m table cell, so both ends
+        share one polyline segment and one window of corners; otherwise each
+        node looks them up itself (:meth:`dzdx`).  Either way every value is
+        formed by the same operations, so the integral is the same bit for bit.
         """
-        h = b - a
-        lo_x, hi_x = (a + _T0 * h, a + _T4 * h) if h >= 0.0 else (a + _T4 * h, a + _T0 * h)
-        px, w, cx, last = self._px, self.w, self._cx, self._last
-        ww = self.WINDOW * w
-        j = min(max(bisect.bisect_right(px, lo_x) - 1, 0), last)
-        lo = bisect.bisect_left(cx, lo_x - ww)
-        hi = bisect.bisect_right(cx, lo_x + ww)
-        if (j != min(max(bisect.bisect_right(px, hi_x) - 1, 0), last)
-                or lo != bisect.bisect_left(cx, hi_x - ww) or hi != bisect.bisect_right(cx, hi_x + ww)):
-            return GraphPath._integral(self, a, b)
-        a_j, da = self._a[j], self._da
-        corners = [(cx[i], da[i]) for i in range(lo, hi)]
-        acc = None
-        for tn, wn in _GL_NODES:
-            x = a + tn * h
-            z1 = a_j
-            for c, d in corners:
-                t = (x - c) / w
-                e = _exp(-abs(t))
-                sig_far = e / (1.0 + e)
-                z1 += d * (sig_far if t < 0.0 else -sig_far)
-            term = wn * _sqrt(1.0 + z1 * z1)
-            acc = term if acc is None else acc + term
-        return h * acc
+        window = self._window(lo)
+        if window != self._window(hi):
+            return self.dzdx
+        slope = self._slope
+        return lambda x: slope(x, *window)
 
     def zfun(self, x):
         px, w = self._px, self.w
@@ -414,12 +398,24 @@ def profile_path(filename, altitude, w=2.0):
     return SmoothedPolyline([(x, d - altitude) for x, d in pts], w, name=f"profile:{filename}")
 
 
+#: Paths already built, keyed by their parameters (and a profile file's size and modification time, so
+#: that an edited file is read again); building a path tabulates its arc length.
 _CACHE = {}
+
+
+def _file_stamp(spec):
+    if spec in ("slope", "sine", "straight"):
+        return None
+    try:
+        st = os.stat(spec)
+    except OSError:
+        return None                 # profile_path reports the missing file
+    return st.st_size, st.st_mtime_ns
 
 
 def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
     """Path from a controller parameter string: ``slope``, ``sine``, ``straight`` or a CSV file name."""
-    key = (spec, float(altitude), float(w), float(sine_end))
+    key = (spec, float(altitude), float(w), float(sine_end), _file_stamp(spec))
     path = _CACHE.get(key)
     if path is None:
         if spec == "slope":

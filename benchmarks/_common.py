@@ -1,11 +1,10 @@
-"""Shared helpers of the benchmarks: core pinning, FMU builds, tables, JSON, reference mode.
+"""Shared helpers of the benchmarks: core pinning, FMU builds, tables, JSON.
 
 The benchmarks measure speed only by ratios and times taken side by side in one
 run (the machine is shared; tests never assert speed).  Single-core figures
 are taken with the process pinned to one CPU (``os.sched_setaffinity``).
 """
 import argparse
-import contextlib
 import json
 import os
 import pathlib
@@ -20,7 +19,7 @@ if str(ROOT) not in sys.path:                     # `python benchmarks/X.py` fro
     sys.path.insert(0, str(ROOT))
 
 __all__ = ["ROOT", "pin_one_core", "machine", "build_fmus", "table", "write_json", "base_parser",
-           "reference_implementations", "median", "timed_cosim", "exit_now"]
+           "median", "timed_cosim", "exit_now"]
 
 
 def base_parser(description):
@@ -111,40 +110,6 @@ def timed_cosim(scenario, h, master, fmu_dir, t_end):
     r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, t_end=t_end, step_finished=step_finished)
     steps = r.steps - 1
     return r, ((stamps[1] - stamps[0]) / steps if steps > 0 else float("nan"))
-
-
-# --------------------------------------------------------------------------- reference mode
-@contextlib.contextmanager
-def reference_implementations():
-    """Swap the fast pure functions for their reference forms (for bit-for-bit checks).
-
-    * ``law.evaluate`` -> ``law.evaluate_reference`` (Dual numbers, section 5.4),
-    * the paths' arc-length integral and z' -> the generic ``sum`` over ``zfun(x)[1]``
-      (``GraphPath.dzdx``; the path tables are rebuilt).
-    """
-    from fmu_controller import law, paths
-
-    def generic_integral(self, a, b):
-        h = b - a
-        return h * sum(w * self._speed(a + t * h) for t, w in zip(paths._GL_T, paths._GL_W))
-
-    saved = [(law, "evaluate", law.evaluate),
-             (paths.GraphPath, "_integral", paths.GraphPath.__dict__["_integral"]),
-             (paths.SmoothedPolyline, "_integral", paths.SmoothedPolyline.__dict__["_integral"]),
-             (paths.SmoothedPolyline, "dzdx", paths.SmoothedPolyline.__dict__["dzdx"]),
-             (paths.SinePath, "dzdx", paths.SinePath.__dict__["dzdx"])]
-    law.evaluate = law.evaluate_reference
-    paths.GraphPath._integral = generic_integral
-    del paths.SmoothedPolyline._integral
-    del paths.SmoothedPolyline.dzdx
-    del paths.SinePath.dzdx
-    paths._CACHE.clear()
-    try:
-        yield
-    finally:
-        for owner, name, value in saved:
-            setattr(owner, name, value)
-        paths._CACHE.clear()
 
 
 def exit_now(code):

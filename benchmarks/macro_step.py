@@ -23,41 +23,22 @@ must agree bit for bit (checked).  It prints the best of the repetitions
 overhead ``(t_FMU - t_plain) / t_FMU``.
 
 Where the time goes: each pure component is timed alone on the recorded
-states of the run (plant integration, path frame, the law's blocks,
-adaptation, recording); the law's blocks by ablation, i.e. by timing copies
-of ``law.evaluate`` generated from its source with its q_d-dot block (2) or
-its adaptation block (4) left out.  (A signal-driven sampling profile was
-tried first and rejected: CPython handles signals only at calls and loop
-back-edges, so straight-line arithmetic such as the law's tangent block is
-charged to the next call site.)  The FMI glue is the difference of the
-three loops, and the pythonfmu get/set part of it is timed alone.
-
-Before timing it checks that the fast pure functions give bit for bit the
-results of their reference forms (Dual-number law, RK4 through
-``derivatives``, generic arc-length integral) over slope and sine runs.
+states of the run (plant integration, path frame, the law, the update of its
+states, recording).  The law is timed whole (``law.evaluate``, which runs its
+kinematic design on dual numbers for the exact q_d-dot) and its kinematic
+design alone on floats (``law._kinematic``, the same function without
+tangents): the difference is what the exact derivative costs.  (A
+signal-driven sampling profile was tried first and rejected: CPython handles
+signals only at calls and loop back-edges, so straight-line arithmetic is
+charged to the next call site.)  The FMI glue is the difference of the three
+loops, and the pythonfmu get/set part of it is timed alone.
 """
-import inspect
 import time
 
 import numpy as np
 
-from _common import (base_parser, build_fmus, exit_now, machine, median, pin_one_core, reference_implementations,
+from _common import (base_parser, build_fmus, exit_now, machine, median, pin_one_core,
                      table, timed_cosim, write_json)
-
-
-def check_fast_equals_reference(scenario, h, t_end):
-    """Max |difference| (must be 0) between the fast and the reference pure functions, both masters."""
-    from harness.sampled import RESULT_COLUMNS, run_sampled
-    worst = 0.0
-    for master in ("gauss-seidel", "jacobi"):
-        fast = run_sampled(scenario, h, master, t_end=t_end)
-        with reference_implementations():
-            ref = run_sampled(scenario, h, master, t_end=t_end)
-        for k in RESULT_COLUMNS:
-            a, b = fast.columns[k], ref.columns[k]
-            if not np.array_equal(a, b, equal_nan=True):
-                worst = max(worst, float(np.nanmax(np.abs(a - b))) or float("inf"))
-    return worst
 
 
 # --------------------------------------------------------------------------- slaves called directly
@@ -143,28 +124,6 @@ def run_slaves_direct(scenario, h, t_end):
 
 
 # --------------------------------------------------------------------------- components
-def _ablated_law(drop):
-    """A copy of law.evaluate with block (2) (q_d-dot) and/or (4) (adaptation) removed."""
-    from fmu_controller import law
-    lines, _ = inspect.getsourcelines(law.evaluate)
-    idx = {}
-    for i, text in enumerate(lines):
-        for key, tag in (("# (2) Tangents", 2), ("# (3) Commands", 3), ("# (4) Adaptation", 4)):
-            if text.strip().startswith(key):
-                idx[tag] = i
-        if text.startswith("    return LawOutput("):
-            idx["ret"] = i
-    out = list(lines)
-    if 4 in drop:
-        out[idx[4]:idx["ret"]] = ["    rates = _NO_RATES\n"]
-    if 2 in drop:
-        out[idx[2]:idx[3]] = ["    q_d_dot = q1 = eb = 0.0\n"]
-    out[0] = out[0].replace("def evaluate(", "def evaluate_ablated(")
-    ns = dict(vars(law))
-    exec(compile("".join(out), law.__file__, "exec"), ns)
-    return ns["evaluate_ablated"]
-
-
 def _best(fn, reps=5):
     best = float("inf")
     for _ in range(reps):
@@ -180,7 +139,6 @@ def components(scenario, h, cols, slaves):
     from fmu_controller.discrete import DiscreteController
     from fmu_controller.params import THETA_NAMES
     from fmu_plant import dynamics
-    from harness.sampled import law_row
     pp, cp = scenario.plant, scenario.controller
     n = len(cols["time"]) - 1
     meas = [tuple(float(cols[k][i]) for k in ("x", "z", "theta", "u", "w", "q")) for i in range(n)]
@@ -189,11 +147,12 @@ def components(scenario, h, cols, slaves):
     XM = [(float(a), float(b)) for a, b in zip(cols["X"][:n], cols["M"][:n])]
     ctrl = DiscreteController(cp)
     path = ctrl.path
-    ev_full = law.evaluate
-    ev_no_adapt = _ablated_law({4})
-    ev_values = _ablated_law({2, 4})
     rec = np.empty((n + 1, len(cols)))
-    outs = [ev_full(m, s, th, cp, path) for m, s, th in zip(meas, ss, ths)]
+    outs = []
+    for m, s, th in zip(meas, ss, ths):
+        ctrl.s, ctrl.theta_hat = s, list(th)
+        outs.append(ctrl.evaluate(m))
+    frames = [path.frame(s) for s in ss]
 
     def plant():
         for m, (X, M) in zip(meas, XM):
@@ -215,27 +174,30 @@ def components(scenario, h, cols, slaves):
         for s in ss:
             path.frame(s)
 
-    def law_with(fn):
-        def run():
-            for m, s, th in zip(meas, ss, ths):
-                fn(m, s, th, cp, path)
-        return run
+    def law_whole():
+        for m, s, th in zip(meas, ss, ths):
+            law.evaluate(m, s, th, cp, path)
+
+    def kinematic_floats():
+        """The same kinematic design on floats (no tangents), from the recorded frame errors."""
+        for m, o, f in zip(meas, outs, frames):
+            law._kinematic(o.x_F, o.z_F, o.theta_rel, m[4], f[2], f[3], cp)
 
     def advance():
         for o in outs:
             ctrl.last = o
             ctrl.advance(h)
 
-    n_plant = len(cols) - 1 - len(law_row(outs[0], ctrl))
+    n_plant = len(cols) - 1 - len(ctrl.outputs())
     ys = [tuple(m) + (0.0,) * (n_plant - len(m)) for m in meas]
 
     def record():
         for i, (y, o) in enumerate(zip(ys, outs)):
-            rec[i + 1] = ((i + 1) * h, *y, *law_row(o, ctrl))
+            ctrl.last = o
+            rec[i + 1] = ((i + 1) * h, *y, *ctrl.outputs())
 
-    t = {k: _best(f) / n for k, f in (("plant", plant), ("frame", frame), ("law", law_with(ev_full)),
-                                        ("law_no_adapt", law_with(ev_no_adapt)),
-                                        ("law_values", law_with(ev_values)), ("advance", advance),
+    t = {k: _best(f) / n for k, f in (("plant", plant), ("frame", frame), ("law", law_whole),
+                                        ("kinematic_floats", kinematic_floats), ("advance", advance),
                                         ("record", record))}
     t["vehicle"] = _best(vehicle) / n if veh is not None else t["plant"]
     # pythonfmu's get/set of the master's batches, called on the slave objects themselves
@@ -271,15 +233,9 @@ def main(argv=None):
     sc = load_scenario(args.scenario)
     steps = [float(x) for x in args.steps.split(",")]
 
-    worst = max(check_fast_equals_reference(load_scenario(n), 0.01, 30.0) for n in ("slope", "sine"))
-    print(f"fast pure functions vs their reference forms (slope and sine, 30 s, h = 0.01 s, both masters): "
-          f"max |difference| = {worst:g} ({'bit-identical' if worst == 0.0 else 'DIFFERENT'})")
-    if worst != 0.0:
-        return 1
-
     fmu_dir = build_fmus()
     results = {"machine": machine(cpu), "scenario": sc.name, "t_end_s": args.t_end, "repeat": args.repeat,
-               "fast_equals_reference": worst == 0.0, "steps": {}}
+               "steps": {}}
     rows, prow = [], []
     for h in steps:
         t_fmu, t_dir, t_plain = [], [], []
@@ -310,9 +266,7 @@ def main(argv=None):
         rows.append([f"{h:g}", rec["substeps"], f"{f * 1e6:.1f}", f"{d * 1e6:.1f}", f"{p * 1e6:.1f}",
                      f"{f / p:.2f}", f"{(f - p) * 1e6:.1f}", f"{100 * (f - p) / f:.0f} %", "yes" if equal else "NO"])
         c = {k: v * 1e6 for k, v in comp.items()}
-        law_values = c["law_values"] - c["frame"]
-        qd_dot = c["law_no_adapt"] - c["law_values"]
-        rates = c["law"] - c["law_no_adapt"]
+        law_rest = c["law"] - c["frame"]
         pure = c["vehicle"] + c["law"] + c["advance"] + c["record"]
         loop = p * 1e6 - pure
         glue_py = (d - p) * 1e6
@@ -320,9 +274,10 @@ def main(argv=None):
         items = [("plant integration (RK4, X and M held)", c["plant"]),
                  ("plant outputs (current, noise, altimeter, applied X, M)", c["vehicle"] - c["plant"]),
                  ("path frame (arc-length inversion by Newton, eq 4)", c["frame"]),
-                 ("law: values (errors, delta, chi, sigma, q_d, X, M, V)", law_values),
-                 ("law: q_d-dot and its u-sensitivity (forward-mode tangents, E9)", qd_dot),
-                 ("adaptation: regressor rates (eq 15)", rates),
+                 ("law: errors, kinematic design on dual numbers (q_d and its exact q_d-dot, E9), "
+                  "X, M, V, regressor rates", law_rest),
+                 (f"  (of which the kinematic design on floats alone, no tangents: {c['kinematic_floats']:.1f})",
+                  0.0),
                  ("adaptation: Euler update of s and the 13 estimates", c["advance"]),
                  (f"recording one {len(RESULT_COLUMNS)}-column row", c["record"]),
                  ("plain loop: calls and bookkeeping (remainder)", loop),
@@ -338,7 +293,7 @@ def main(argv=None):
            "ratio FMU/plain", "FMI overhead (us)", "FMI overhead share", "bit-identical"], rows,
           "FMI overhead share = (t_FMU - t_plain) / t_FMU (issue target: < 20 %).")
     table("Where a macro step goes (each pure piece timed alone on the recorded states; "
-          "law blocks by ablation; FMI glue by difference of the three loops)",
+          "the law whole and its kinematic design on floats; FMI glue by difference of the three loops)",
           ["h (s)", "component", "us per step", "share of the FMU step"], prow)
     write_json(args.out, results)
     return 0

@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fmu_controller.law import errors_in_frame  # noqa: E402
+from auvcore.frame import errors_in_frame  # noqa: E402
 from auvcore.paths import make_path  # noqa: E402
 from harness.cosim import run_cosim  # noqa: E402
 from harness.fmubuild import ensure_built  # noqa: E402

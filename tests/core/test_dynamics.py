@@ -14,6 +14,7 @@ from scipy.integrate import solve_ivp
 from auvcore.dual import Dual
 from auvcore.dual import value as dual_value
 from fmu_controller.params import ControllerParams
+from auvcore import model
 from fmu_plant import dynamics
 from fmu_plant.params import PlantParams
 from auvcore.spec import ParameterError, check, replace_checked
@@ -49,14 +50,14 @@ EXACT = dict(rtol=0.0, atol=1e-12)
 ])
 def test_kinematics_hand_values(theta, u, w, q, V_c, theta_c, expected):
     # cos(pi/2) = 6.1e-17 in floating point, so EXACT (1e-12) is the right scale.
-    np.testing.assert_allclose(dynamics.kinematics(theta, u, w, q, V_c, theta_c), expected, **EXACT)
+    np.testing.assert_allclose(model.kinematics(theta, u, w, q, V_c, theta_c), expected, **EXACT)
 
 
 def test_nose_down_pitch_descends():
     """E1: with pitch positive nose-down, a small positive theta at forward speed increases depth z."""
-    _, z_dot, _ = dynamics.kinematics(0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
+    _, z_dot, _ = model.kinematics(0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
     assert z_dot > 0.0
-    _, z_dot, _ = dynamics.kinematics(-0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
+    _, z_dot, _ = model.kinematics(-0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
     assert z_dot < 0.0
 
 
@@ -73,7 +74,7 @@ def test_nose_down_pitch_descends():
     (3.0, 0.0, 0.0, -0.75),
 ])
 def test_heave_terms_split(u, w, expected_a, expected_b):
-    a, b = dynamics.heave_terms(u, w, P.m_w, P.m_uq, P.Z_uw, P.Z_wabsw)
+    a, b = model.heave_terms(u, w, P.m_w, P.m_uq, P.Z_uw, P.Z_wabsw)
     np.testing.assert_allclose((a, b), (expected_a, expected_b), **EXACT)
 
 
@@ -125,7 +126,7 @@ def test_surge_drag_opposes_motion_for_default_plant():
     (0.0, 0.0, 0.0, 30.0, 0.0, 0.3),
 ])
 def test_pitch_terms_hand_values(u, w, q, M, expected_dq, expected_qdot):
-    np.testing.assert_allclose(dynamics.pitch_damping(u, w, q, P), expected_dq, **EXACT)
+    np.testing.assert_allclose(model.pitch_damping(u, w, q, P.M_qabsq, P.M_uq, P.M_ww, P.M_uw, P.M_uabsw, P.M_wabsq, P.M_wabsw), expected_dq, **EXACT)
     np.testing.assert_allclose(dynamics.pitch_accel(u, w, q, M, P), expected_qdot, **EXACT)
 
 
@@ -225,7 +226,7 @@ def test_rk4_step_on_dual_numbers():
 def test_kinematics_accepts_a_dual_pitch():
     """Same promise for the pitch angle (module docstring: 'they also accept the dual numbers').
     d/dtheta of (x_dot, z_dot) at theta = 0.1, u = 1, w = 0.2: (-u sin - w cos, u cos - w sin)."""
-    xd, zd, _ = dynamics.kinematics(Dual(0.1, 1.0, 0.0), 1.0, 0.2, 0.0, 0.1, 0.5)
+    xd, zd, _ = model.kinematics(Dual(0.1, 1.0, 0.0), 1.0, 0.2, 0.0, 0.1, 0.5)
     np.testing.assert_allclose((xd.a, zd.a), (-math.sin(0.1) - 0.2 * math.cos(0.1),
                                               math.cos(0.1) - 0.2 * math.sin(0.1)), rtol=1e-15)
 

@@ -29,6 +29,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from auvcore.frame import errors_in_frame, wrap_angle
 from fmu_controller import law
 from auvcore.dual import Dual
 from harness.monolithic import (closed_loop_rhs, controller_path, lyapunov_V3, lyapunov_V3_dot_formula,
@@ -111,7 +112,7 @@ GAINS = [pytest.param(50.0, 100.0, id="slope k0=50"), pytest.param(35.0, 100.0, 
 
 
 def _check_delta(z, k0, eps):
-    d = law.approach_angle(z, k0, eps)
+    d, _ = law.approach_angle(z, k0, eps)
     bound = math.atan(k0 / (2.0 * math.sqrt(eps)))
     assert math.isfinite(d)
     assert abs(d) <= bound + 4e-16            # attained at |z_F| = sqrt(eps); 4e-16 = 2 ulp of rounding
@@ -144,19 +145,22 @@ def test_approach_angle_property(k0, eps, z):
 def test_approach_angle_bound_is_attained(k0, eps, bound_deg):
     # |delta| = atan(k0 / (2 sqrt eps)) at z_F = +-sqrt(eps) = 10 m: atan(2.5) = 68.1986 deg,
     # atan(1.75) = 60.2551 deg (ERRATA E4).  1e-4 deg: the 6-digit rounding of those numbers.
-    np.testing.assert_allclose(math.degrees(law.approach_angle(10.0, k0, eps)), -bound_deg, atol=1e-4, rtol=0)
-    np.testing.assert_allclose(math.degrees(law.approach_angle(-10.0, k0, eps)), bound_deg, atol=1e-4, rtol=0)
+    np.testing.assert_allclose(math.degrees(law.approach_angle(10.0, k0, eps)[0]), -bound_deg, atol=1e-4, rtol=0)
+    np.testing.assert_allclose(math.degrees(law.approach_angle(-10.0, k0, eps)[0]), bound_deg, atol=1e-4, rtol=0)
 
 
 @pytest.mark.parametrize("k0, eps", GAINS)
 def test_approach_angle_slope_at_the_path(k0, eps):
     # d delta/dz_F at 0 = -k0/eps, the same as the paper's arcsin(-k0 z/(z^2+eps)) (E4)
-    d = law.approach_angle(Dual(0.0, 1.0, 0.0), k0, eps)
+    d, slope = law.approach_angle(Dual(0.0, 1.0, 0.0), k0, eps)
     np.testing.assert_allclose(d.a, -k0 / eps, rtol=1e-15)
-    # and the Dual derivative matches a central difference away from 0 (FD error ~1e-11 here)
+    np.testing.assert_allclose(slope.v, -k0 / eps, rtol=1e-15)     # the returned d delta/dz_F, the same
+    # and both derivatives match a central difference away from 0 (FD error ~1e-11 here)
     for z in (-7.0, 3.0, 25.0):
-        fd = (law.approach_angle(z + 1e-5, k0, eps) - law.approach_angle(z - 1e-5, k0, eps)) / 2e-5
-        np.testing.assert_allclose(law.approach_angle(Dual(z, 1.0, 0.0), k0, eps).a, fd, rtol=1e-8, atol=1e-11)
+        fd = (law.approach_angle(z + 1e-5, k0, eps)[0] - law.approach_angle(z - 1e-5, k0, eps)[0]) / 2e-5
+        dz, slope = law.approach_angle(Dual(z, 1.0, 0.0), k0, eps)
+        np.testing.assert_allclose(dz.a, fd, rtol=1e-8, atol=1e-11)
+        np.testing.assert_allclose(law.approach_angle(z, k0, eps)[1], fd, rtol=1e-8, atol=1e-11)
 
 
 # --------------------------------------------------------------------------- initial values (E4, E16, E17)
@@ -219,15 +223,15 @@ def test_theta_error_in_half_open_interval(theta, s, dx, dz, u, w, q):
     o = law.evaluate((xp + dx, zp + dz, theta, u, w, q), s, loop.cp.theta_hat0(), loop.cp, loop.path)
     assert -math.pi < o.theta_err <= math.pi
     # and it is chi - delta up to a multiple of 2 pi (rounding of |theta| <= 50: 1e-14)
-    assert abs(law.wrap_angle(o.theta_err - (o.chi - o.delta))) < 1e-12
+    assert abs(wrap_angle(o.theta_err - (o.chi - o.delta))) < 1e-12
     assert all(math.isfinite(v) for v in (o.X, o.M, o.q_d, o.q_d_dot, o.s_dot))
 
 
 @pytest.mark.parametrize("a, expected", [(math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi, math.pi),
                                          (0.5 + 2 * math.pi, 0.5), (-0.5 - 4 * math.pi, -0.5), (0.0, 0.0)])
 def test_wrap_angle(a, expected):
-    np.testing.assert_allclose(law.wrap_angle(a), expected, rtol=0, atol=1e-14)   # fmod rounding of 4 pi
-    assert -math.pi < law.wrap_angle(a) <= math.pi
+    np.testing.assert_allclose(wrap_angle(a), expected, rtol=0, atol=1e-14)   # fmod rounding of 4 pi
+    assert -math.pi < wrap_angle(a) <= math.pi
 
 
 # --------------------------------------------------------------------------- e == 0 (E6)
@@ -313,7 +317,7 @@ def test_V3_dot_without_adaptation_and_true_parameters(name):
         _assert_V3_dot(loop, y, f"{name} known parameters #{k}")
 
 
-# --------------------------------------------------------------------------- evaluate == evaluate_reference
+# --------------------------------------------------------------------------- every branch of evaluate
 def _identity_cases():
     """(label, loop, y) covering every branch of the law: both scenarios, w > 0, w < 0, w == 0,
     e on the sin/x and on the Taylor branch of sinc (e == 0), e wrapped by +-2 pi, sigma on its floor,
@@ -347,13 +351,20 @@ IDENTITY_CASES = _identity_cases()
 
 
 @pytest.mark.parametrize("label, loop, y", IDENTITY_CASES, ids=[c[0] for c in IDENTITY_CASES])
-def test_fast_evaluate_is_bit_identical_to_reference(label, loop, y):
-    """law.evaluate promises the numbers of the Dual form evaluate_reference bit for bit: ==, no tolerance
-    (0.0 == -0.0, so the allowed sign difference of an exactly zero tangent passes)."""
+def test_evaluate_runs_the_tested_functions_on_every_branch(label, loop, y):
+    """evaluate calls errors_in_frame and approach_angle, so what their tests check is what runs: its
+    x_F, z_F and delta equal theirs exactly (==, no tolerance) on every branch case, and every output
+    is finite there."""
     args = (tuple(y[:6]), y[6], tuple(y[7:]), loop.cp, loop.path)
-    fast, ref = law.evaluate(*args), law.evaluate_reference(*args)
-    for field in law.LawOutput._fields:
-        assert getattr(fast, field) == getattr(ref, field), field
+    out = law.evaluate(*args)
+    xp, zp, th_f, _, _ = loop.path.frame(y[6])
+    assert (out.x_F, out.z_F) == errors_in_frame(y[0], y[1], xp, zp, th_f)
+    # the law evaluates it on dual numbers, whose division multiplies by the reciprocal: the same value
+    # as approach_angle on a Dual, to the last bit (the float division may differ by an ulp)
+    assert out.delta == law.approach_angle(Dual(out.z_F), loop.cp.k0, loop.cp.eps)[0].v
+    assert out.theta_rel == y[2] + th_f
+    for field, v in zip(law.LawOutput._fields, out):
+        assert all(math.isfinite(r) for r in v) if isinstance(v, tuple) else math.isfinite(v), field
 
 
 def test_identity_cases_reach_their_branches():

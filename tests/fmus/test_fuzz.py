@@ -22,7 +22,8 @@ from fmpy import extract
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from auvcore import dual
+from auvcore import dual, model
+from auvcore.frame import errors_in_frame, wrap_angle
 from fmu_controller import law
 from fmu_controller.params import ControllerParams
 from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
@@ -39,7 +40,7 @@ PLANT_LIMITS = limits(_PORTS_fmu_plant)
 from fmu_plant.slave import MAX_SUBSTEPS
 from auvcore.spec import ParameterError, check_value
 
-from tests.harness.test_reliability import Raw, forget_fmu_modules
+from tests.helpers import Raw, forget_fmu_modules
 
 PI = math.pi
 FAST = settings(max_examples=300, deadline=None, derandomize=True,
@@ -67,7 +68,7 @@ def _all_finite(out):
 @given(z=finite(-1e6, 1e6), k0=finite(1e-3, 1e3), eps=finite(1e-6, 1e6))
 def test_approach_angle_finite_bounded_and_of_the_right_sign(z, k0, eps):
     """|delta| <= atan(k0 / (2 sqrt(eps))) and z_F delta <= 0 (eq 8 corrected, E4)."""
-    d = law.approach_angle(z, k0, eps)
+    d = law.approach_angle(z, k0, eps)[0]
     assert math.isfinite(d)
     assert abs(d) <= math.atan(k0 / (2.0 * math.sqrt(eps))) * (1.0 + 1e-12)
     assert z * d <= 0.0
@@ -78,7 +79,7 @@ def test_approach_angle_finite_bounded_and_of_the_right_sign(z, k0, eps):
 @FAST
 @given(a=finite(-1e6, 1e6))
 def test_wrap_angle_in_half_open_interval_and_congruent(a):
-    w = law.wrap_angle(a)
+    w = wrap_angle(a)
     assert -PI < w <= PI
     assert abs(math.sin(w) - math.sin(a)) < 1e-9 and abs(math.cos(w) - math.cos(a)) < 1e-9
 
@@ -86,7 +87,7 @@ def test_wrap_angle_in_half_open_interval_and_congruent(a):
 @FAST
 @given(dx=finite(-1e6, 1e6), dz=finite(-1e6, 1e6), th=finite(-PI / 2, PI / 2))
 def test_errors_in_frame_is_a_rotation(dx, dz, th):
-    xf, zf = law.errors_in_frame(dx, dz, 0.0, 0.0, th)
+    xf, zf = errors_in_frame(dx, dz, 0.0, 0.0, th)
     assert math.isfinite(xf) and math.isfinite(zf)
     assert math.hypot(xf, zf) == pytest.approx(math.hypot(dx, dz), rel=1e-12, abs=1e-9)
 
@@ -146,7 +147,7 @@ def test_plant_derivatives_finite_over_the_accepted_range(state, X, M):
     pp = PlantParams()
     d = dynamics.derivatives(state, X, M, pp)
     assert len(d) == 6 and all(math.isfinite(v) for v in d)
-    a, b = dynamics.heave_terms(state[3], state[4], pp.m_w, pp.m_uq, pp.Z_uw, pp.Z_wabsw)
+    a, b = model.heave_terms(state[3], state[4], pp.m_w, pp.m_uq, pp.Z_uw, pp.Z_wabsw)
     assert math.isfinite(a) and math.isfinite(b)
 
 

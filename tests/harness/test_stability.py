@@ -25,6 +25,8 @@ import math
 
 import control as ct
 import numpy as np
+
+from auvcore.frame import errors_in_frame
 import pytest
 import scipy.linalg
 
@@ -148,7 +150,7 @@ def test_frame_rates_are_the_time_derivative_of_the_error_coordinates():
 
     def E(x):
         xp, zp, th, _, _ = path.frame(x[6])
-        x_F, z_F = law.errors_in_frame(x[0], x[1], xp, zp, th)
+        x_F, z_F = errors_in_frame(x[0], x[1], xp, zp, th)
         return np.array([x_F, z_F, x[2] + th, x[3], x[4], x[5]])
 
     tau = 1e-5
@@ -365,7 +367,7 @@ def _macro_step_maps(lin, h):
 
     def E(y, s):
         xp, zp, thf, _, _ = path.frame(s)
-        x_F, z_F = law.errors_in_frame(y[0], y[1], xp, zp, thf)
+        x_F, z_F = errors_in_frame(y[0], y[1], xp, zp, thf)
         return np.array([x_F, z_F, y[2] + thf, y[3], y[4], y[5]])
 
     def gs(xi):
