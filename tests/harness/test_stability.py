@@ -40,6 +40,8 @@ from fmu_plant import dynamics
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
 from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from harness import stability as st
+from harness.stability.sampled_data import _zoh
+from harness.stability.systems import _to_inertial
 from harness.scenario import load_scenario
 
 SCENARIOS = ["slope", "sine"]
@@ -144,7 +146,7 @@ def test_frame_rates_are_the_time_derivative_of_the_error_coordinates():
     loop = st.error_closed_loop(pp, cp, path)
     cl = st.closed_loop(pp, cp, path)
     xi = np.array([0.3, -0.4, 0.1, 0.9, 0.05, 0.02])
-    y0 = np.array(st._to_inertial(tuple(xi), path, 0.0))
+    y0 = np.array(_to_inertial(tuple(xi), path, 0.0))
     x0 = np.concatenate([y0, [0.0]])
     f = cl.dynamics(0.0, x0, [])
 
@@ -265,16 +267,22 @@ def test_kink_of_the_initial_estimates_is_found_and_both_branches_are_stable():
     assert max(lin.kink_rel_diff.values()) < JAC_TOL
 
 
-def test_expm_matches_scipy():
-    rng = np.random.default_rng(3)
-    for scale in (1e-3, 1.0, 30.0, 300.0):
-        M = rng.normal(size=(9, 9)) * scale / 9
-        np.testing.assert_allclose(st.expm(M), scipy.linalg.expm(M), rtol=1e-11, atol=1e-13)
+def test_zoh_is_the_matrix_exponential_of_the_augmented_matrix():
+    """python-control's ZOH (sample_system, method="zoh") = scipy.linalg.expm([[A_f, B_f], [0, 0]] h).
+
+    Measured: bit for bit at these steps (sample_system calls scipy.signal.cont2discrete, which takes
+    that exponential); the tolerance leaves room for another scipy.  The Gauss-Seidel map is Ad + Bd K.
+    """
     lin = _linear("slope")
     for h in (0.0025, 0.05, 1.0):
         aug = np.zeros((9, 9))
         aug[:6, :6], aug[:6, 6:] = lin.A_f, lin.B_f
-        np.testing.assert_allclose(st.expm(aug * h), scipy.linalg.expm(aug * h), rtol=1e-11, atol=1e-13)
+        E = scipy.linalg.expm(aug * h)
+        Ad, Bd = _zoh(lin.A_f, lin.B_f, h)
+        np.testing.assert_allclose(Ad, E[:6, :6], rtol=1e-11, atol=1e-13)
+        np.testing.assert_allclose(Bd, E[:6, 6:], rtol=1e-11, atol=1e-13)
+        np.testing.assert_allclose(st.discrete_loop(lin, h, "gauss-seidel"), E[:6, :6] + E[:6, 6:] @ lin.K,
+                                   rtol=1e-11, atol=1e-12)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -371,13 +379,13 @@ def _macro_step_maps(lin, h):
         return np.array([x_F, z_F, y[2] + thf, y[3], y[4], y[5]])
 
     def gs(xi):
-        y = st._to_inertial(tuple(xi), path, 0.0)
+        y = _to_inertial(tuple(xi), path, 0.0)
         out = law.evaluate(y, 0.0, th, cp, path)
         return E(dynamics.integrate(y, out.X, out.M, pp, h), h * out.s_dot)
 
     def jacobi(v):
-        y = st._to_inertial(tuple(v[:6]), path, 0.0)
-        y_old = st._to_inertial(tuple(v[6:]), path, 0.0)
+        y = _to_inertial(tuple(v[:6]), path, 0.0)
+        y_old = _to_inertial(tuple(v[6:]), path, 0.0)
         out = law.evaluate(y_old, 0.0, th, cp, path)
         s1 = h * out.s_dot
         return np.concatenate([E(dynamics.integrate(y, out.X, out.M, pp, h), s1), E(y, s1)])
@@ -529,18 +537,16 @@ def test_fmu_cosimulation_confirms_the_largest_stable_step(reports, name, master
 
 
 def test_cli(fmu_dir, tmp_path):
-    import argparse
-    ap = argparse.ArgumentParser()
-    sub = ap.add_subparsers(dest="command", required=True)
-    st.add_cli(sub)
+    from harness import cli
+    ap = cli.build_parser()
     args = ap.parse_args(["stability", "sine", "--out", str(tmp_path / "s"), "--fmu-dir", str(fmu_dir),
                           "--no-plots"])
-    assert args.func is st.cli_main
-    assert st.cli_main(args) == 0
+    assert args.func is cli._cmd_stability
+    assert args.func(args) == 0
     rep = json.loads((tmp_path / "s" / "stability.json").read_text())
     assert rep["scenario"] == "sine" and rep["figures"] == []
     args = ap.parse_args(["stability", "slope"])
-    assert args.out is None            # cli_main then writes out/stability-slope
+    assert args.out is None            # _cmd_stability then writes out/stability-slope
 
 
 def test_every_public_argument_is_documented():
