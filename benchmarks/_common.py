@@ -19,7 +19,7 @@ if str(ROOT) not in sys.path:                     # `python benchmarks/X.py` fro
     sys.path.insert(0, str(ROOT))
 
 __all__ = ["ROOT", "pin_one_core", "machine", "build_fmus", "table", "write_json", "base_parser",
-           "median", "timed_cosim", "exit_now"]
+           "median", "timed_cosim"]
 
 
 def base_parser(description):
@@ -110,18 +110,3 @@ def timed_cosim(scenario, h, master, fmu_dir, t_end):
     r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, t_end=t_end, step_finished=step_finished)
     steps = r.steps - 1
     return r, ((stamps[1] - stamps[0]) / steps if steps > 0 else float("nan"))
-
-
-def exit_now(code):
-    """Flush and leave with ``os._exit``, skipping the C libraries' exit handlers.
-
-    In a process that has loaded the FMUs (pythonfmu's native library, one copy
-    per instance) and numpy, the exit handlers sometimes abort with glibc's
-    "corrupted double-linked list" while libgfortran (numpy's OpenBLAS) frees
-    its buffers (gdb backtrace in docs/PERFORMANCE.md): the heap was corrupted
-    earlier by native code.  Everything has been printed and written by then;
-    ``os._exit`` keeps the exit status meaningful.
-    """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(int(code or 0))

@@ -23,12 +23,13 @@ cheaper) for the table; in both modes the FMUs and ``run_sampled`` are run at
 the selected step and at DEFAULT_STEP_S and their results asserted equal bit
 for bit.  Pinned to one CPU (the wall times are single-core).
 """
+import sys
 import math
 import time
 
 import numpy as np
 
-from _common import base_parser, build_fmus, exit_now, machine, pin_one_core, table, write_json
+from _common import base_parser, build_fmus, machine, pin_one_core, table, write_json
 
 STEPS = (0.04, 0.02, 0.01, 0.005, 0.0025)
 DT_REF = 0.04          # s, reference sample interval (a multiple of every h)
@@ -93,7 +94,7 @@ def main(argv=None):
         mono = simulate_monolithic(sc.plant, sc.controller, sc.t_end, dt_out=DT_REF, rtol=1e-10, atol=1e-11)
         mono_wall = time.perf_counter() - t0
         if mono.status != "ok":
-            raise SystemExit(f"{name}: monolithic reference failed: {mono.message}")
+            raise SystemExit(f"{name}: monolithic reference failed: {mono.reason}")
         mc = convergence(mono.columns, u_d)
         ts_ref = mc["settle_time_s"]
         res["scenarios"][name] = {"monolithic": {"settle_time_s": ts_ref, "wall_s": mono_wall,
@@ -169,4 +170,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    exit_now(main())
+    sys.exit(main())

@@ -16,7 +16,7 @@ import subprocess
 import sys
 import tempfile
 
-from _common import ROOT, base_parser, exit_now, machine, pin_one_core, table, write_json
+from _common import ROOT, base_parser, machine, pin_one_core, table, write_json
 
 CHILD = r"""
 import json, os, sys, tempfile, time
@@ -38,7 +38,6 @@ for h in (0.01, 0.0025):
     s = run_sampled(sc, h, "gauss-seidel")
     out["plain_%g" % h] = s.wall_s
 print("RESULT " + json.dumps(out), flush=True)
-os._exit(0)
 """
 
 
@@ -82,4 +81,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    exit_now(main())
+    sys.exit(main())

@@ -33,11 +33,12 @@ signals only at calls and loop back-edges, so straight-line arithmetic is
 charged to the next call site.)  The FMI glue is the difference of the three
 loops, and the pythonfmu get/set part of it is timed alone.
 """
+import sys
 import time
 
 import numpy as np
 
-from _common import (base_parser, build_fmus, exit_now, machine, median, pin_one_core,
+from _common import (base_parser, build_fmus, machine, median, pin_one_core,
                      table, timed_cosim, write_json)
 
 
@@ -300,4 +301,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    exit_now(main())
+    sys.exit(main())

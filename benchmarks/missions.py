@@ -19,9 +19,10 @@ Real-time factor = simulated time / wall time.  Each is the best of
 target is checked on the first row: slope through the FMUs at h = 0.01 s in
 under 1 s (real-time factor above 200).
 """
+import sys
 import time
 
-from _common import base_parser, build_fmus, exit_now, machine, median, pin_one_core, table, write_json
+from _common import base_parser, build_fmus, machine, median, pin_one_core, table, write_json
 
 TARGET_WALL_S = 1.0
 
@@ -85,4 +86,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    exit_now(main())
+    sys.exit(main())

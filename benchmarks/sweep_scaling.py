@@ -17,7 +17,7 @@ import pathlib
 import sys
 import tempfile
 
-from _common import base_parser, build_fmus, exit_now, machine, table, write_json
+from _common import base_parser, build_fmus, machine, table, write_json
 
 
 def main(argv=None):
@@ -63,4 +63,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    exit_now(main())
+    sys.exit(main())

@@ -5,7 +5,7 @@
                             [--master gauss-seidel|jacobi] [--step H] [--out DIR] [--no-plots]
                             [--fmu-dir DIR]
     auvbf compare SCENARIO [--out DIR] [--step H] [--fmu-dir DIR]
-    auvbf stability SCENARIO [--out DIR]
+    auvbf stability SCENARIO [--out DIR] [--engine fmu|sampled] [--fmu-dir DIR] [--no-plots]
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
     auvbf scenarios
@@ -75,45 +75,32 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     """
     from harness.metrics import summarize
     from harness.results import write_csv, write_json
-    from harness.sampled import RESULT_COLUMNS
     if controller not in CONTROLLERS:
         raise ValueError(f"controller = {controller!r} is not one of {CONTROLLERS}")
     if controller == "baseline" and engine != "fmu":
         raise ValueError("the baseline controller runs on the fmu engine only (the monolithic engine "
                          "integrates the adaptive law)")
+    if engine not in ("fmu", "monolithic"):
+        raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
     h = check_inputs(scenario, step_s, controller)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     bp = scenario.baseline_params() if controller == "baseline" else None
     u_d = bp.u_d if bp is not None else scenario.controller.u_d
-    if engine == "fmu":
-        from harness.cosim import BASELINE_SYSTEM, run_cosim
-        _ensure_fmus(fmu_dir, controllers=(controller,))
-        r = run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress,
-                      system=BASELINE_SYSTEM if bp is not None else None, controller_params=bp)
-        columns, status, reason, steps, phase = r.columns, r.status, r.reason, r.steps, r.phase
-        names = RESULT_COLUMNS
-    elif engine == "monolithic":
-        from harness.monolithic import simulate_monolithic
-        r = simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
-        columns, status, reason, steps = r.columns, r.status, ("" if r.status == "ok" else r.message), len(r.t) - 1
-        phase = "" if r.status == "ok" else "integration"
-        names = [c for c in RESULT_COLUMNS if c in columns] + ["V3"]
-        master, h = None, None
-    else:
-        raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
+    r = _run(scenario, engine, master, h, fmu_dir, progress, bp)
     wall = time.perf_counter() - t0
-    write_csv(out / "results.csv", columns, names)
-    summary = {"status": status, "reason": reason, "scenario": scenario.name, "controller": controller,
-               "engine": engine, "master": master, "step_s": h, "steps": steps, "wall_s": wall,
+    columns = r.columns
+    write_csv(out / "results.csv", columns)              # the engine's columns, in its order
+    summary = {"status": r.status, "reason": r.reason, "scenario": scenario.name, "controller": controller,
+               "engine": r.engine, "master": r.master, "step_s": r.step_s, "steps": r.steps, "wall_s": wall,
                "changes_from_paper": list(scenario.changes),
                "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
                              for k in ("path", "altitude", "path_smoothing", "sine_end")}}
     summary.update(summarize(columns, u_d))
-    if status != "ok":
+    if r.status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
-        summary["failed_phase"] = phase
+        summary["failed_phase"] = r.phase
         summary["rows_kept"] = len(columns["time"])
     write_json(out / "summary.json", summary)           # results are safe before any figure
     if plots and len(columns["time"]) > 1:
@@ -122,15 +109,27 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             from harness.plots import plot_run
             cp = bp if bp is not None else scenario.controller
             path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
-            figs = plot_run(columns, path, out, title=f"{scenario.name} ({engine}"
+            figs = plot_run(columns, path, out, title=f"{scenario.name} ({r.engine}"
                             + (", baseline" if bp is not None else "")
-                            + (f", {master}, h = {h:g} s)" if engine == "fmu" else ")"),
+                            + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"),
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
+
+
+def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params):
+    """One run of ``engine`` ("fmu" or "monolithic"): a :class:`harness.run.RunResult`."""
+    if engine == "monolithic":
+        from harness.monolithic import simulate_monolithic
+        return simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
+    from harness.cosim import BASELINE_SYSTEM, run_cosim
+    _ensure_fmus(fmu_dir, controllers=("adaptive" if baseline_params is None else "baseline",))
+    return run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress,
+                     system=BASELINE_SYSTEM if baseline_params is not None else None,
+                     controller_params=baseline_params)
 
 
 BUILTIN_PATHS = ("slope", "sine", "straight")
@@ -196,6 +195,59 @@ def _cmd_scenarios(args):
     return 0
 
 
+def _fmt(v, missing):
+    return missing if v is None else f"{v:.4g}"
+
+
+def _cmd_stability(args):
+    """Run ``auvbf stability`` (:func:`harness.stability.run_stability`); print a summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scenario``, ``out``, ``engine``, ``fmu_dir``, ``no_plots``.
+
+    Returns
+    -------
+    int
+        0 when the reference point is stable and the co-simulation confirms
+        the step limit of both master orders, else 1.
+    """
+    import functools
+    from harness.scenario import load_scenario
+    from harness.stability import STEP_FACTORS, Z_OFFSET_M, run_stability
+    scenario = load_scenario(args.scenario)
+    out = args.out or f"out/stability-{scenario.name}"
+    if getattr(args, "engine", "fmu") == "sampled":
+        from harness.sampled import run_sampled
+        runner = run_sampled
+    else:
+        from harness.cosim import fmu_paths, run_cosim
+        fmu_dir = getattr(args, "fmu_dir", "dist")
+        if not all(p.exists() for p in fmu_paths(fmu_dir)):
+            from harness.fmubuild import build_all
+            build_all(fmu_dir)
+        runner = functools.partial(run_cosim, fmu_dir=fmu_dir)
+    rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False))
+    ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"])
+    print(f"{scenario.name}: straight line, true parameters: {'stable' if rep['stable'] else 'UNSTABLE'}")
+    print(f"  eigenvalues: {ev}")
+    for ch, m in rep["margins"].items():
+        print(f"  loop at {ch}: gain margin lower {_fmt(m['gain_margin_lower_db'], 'none')} dB, upper "
+              f"{_fmt(m['gain_margin_upper_db'], 'inf')} dB; phase margin {_fmt(m['phase_margin_deg'], 'inf')} deg; "
+              f"disk alpha {_fmt(m['disk_alpha'], 'inf')}")
+    for m, h in rep["max_stable_step_s"].items():
+        conf = rep["cosim_checks"]["step_limit"].get(m, {}).get("confirmed")
+        print(f"  largest stable step ({m}): {_fmt(h, 'none')} s "
+              f"(co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: {'confirms' if conf else 'does NOT confirm'})")
+    print(f"  Jacobian cross-check: max rel diff {rep['jacobian_max_rel_diff']:.3g}")
+    print(f"  linear vs co-simulation z_F from a {Z_OFFSET_M} m offset: max |diff| "
+          f"{_fmt(rep['linear_vs_cosim_max_abs_diff_m'], 'n/a')} m")
+    print(f"  wrote {pathlib.Path(out) / 'stability.json'}")
+    ok = rep["stable"] and all(c.get("confirmed") for c in rep["cosim_checks"]["step_limit"].values())
+    return 0 if ok else 1
+
+
 def build_parser():
     ap = argparse.ArgumentParser(prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -216,10 +268,18 @@ def build_parser():
     s.set_defaults(func=_cmd_simulate)
     ls = sub.add_parser("scenarios", help="list the shipped scenarios")
     ls.set_defaults(func=_cmd_scenarios)
+    st = sub.add_parser("stability", help="linearised and sampled-data stability of a scenario")
+    st.add_argument("scenario", metavar="SCENARIO", help="slope, sine, ... or a scenario .toml file")
+    st.add_argument("--out", metavar="DIR", default=None, help="output folder (default: out/stability-SCENARIO)")
+    st.add_argument("--engine", choices=("fmu", "sampled"), default="fmu",
+                    help="co-simulation for the checks: the FMUs (default) or the plain-Python loop")
+    st.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
+    st.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    st.set_defaults(func=_cmd_stability)
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.stability", "harness.export", "harness.sweep", "harness.animate", "harness.compare"):
+    for mod in ("harness.export", "harness.sweep", "harness.animate", "harness.compare"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

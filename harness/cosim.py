@@ -1,32 +1,44 @@
 """The fmpy master: an explicit fixed-step co-simulation of the two FMUs.
 
-Loop (FMPy's style, STYLE.md): time is ``start + n * h`` from an integer step
-count; every get/set is one batched FMI call per FMU and direction through
-preallocated ctypes arrays; every FMI call's status is checked and a failure
-raises :class:`FMUError` naming the instance, the function, the time and the
-FMU's own log message; the instances are always ended as the FMI state machine
-allows (terminated and freed; after fmi2Fatal left alone, see ``_Instance.close``).
+Three layers:
+
+* **The system** (:func:`load_system`): a system description file
+  (``harness/systems/closed_loop.toml``; ``closed_loop_baseline.toml`` puts the
+  baseline controller in the controller's place) names the two FMUs and the
+  connections between their ports; loading it resolves every connection, by
+  port name, through each FMU's modelDescription.xml into value references:
+  which plant outputs feed which controller inputs and vice versa.
+* **The plain master** (:func:`co_simulate`): instantiate, set parameters,
+  initialize, step, record, release.  Time is ``start + n * h`` from an
+  integer step count; every get/set is one batched FMI call per FMU and
+  direction (:class:`_FMI2Calls`, the one place that goes around fmpy's
+  public API, and why); every FMI call's status is checked and a failure
+  raises :class:`FMUError` naming the instance, the function, the time and the
+  FMU's own log message; the instances are always ended as the FMI state
+  machine allows (terminated and freed; after fmi2Fatal left alone, see
+  ``_Instance.close``).  After every macro step the master calls its step
+  hooks, ``hook(n, t, row)``; a hook stops the run by returning a reason.
+* **run_cosim**: a scenario's parameters through the master, with the
+  divergence guard (:func:`divergence_guard`), the progress bar
+  (:class:`ProgressBar`) and the caller's ``step_finished`` as hooks.
 
 Orders (docs/EQUATIONS.md section 7): ``gauss-seidel`` steps the plant first
 and hands its new outputs to the controller before the controller steps;
 ``jacobi`` steps both on the values exchanged at t_n.
 
-Connections come from a system description file (``harness/systems/
-closed_loop.toml``; ``closed_loop_baseline.toml`` puts the baseline controller
-in the controller's place), resolved by port name through each
-modelDescription.xml.
-
 Faults (docs/RELIABILITY.md): an FMU that returns discard, error or fatal, an
-exception inside a slave (pythonfmu reports it as fatal), a run whose |z_F|
-passes ``divergence_limit_m`` and Ctrl-C all end the run with status
-"failed", a one-line reason naming the instance, the FMI function, the time
-and the FMU's own log message, and every row completed before the fault.
-Ctrl-C is caught by a SIGINT handler while the loop runs (main thread only),
-so it stops the loop between two macro steps instead of landing inside the
-Python code of an FMU; a second Ctrl-C raises KeyboardInterrupt at once.
+exception inside a slave (pythonfmu reports it as fatal), a hook that stops
+the run (run_cosim: |z_F| past ``divergence_limit_m``) and Ctrl-C all end the
+run with status "failed", a one-line reason naming the instance, the FMI
+function, the time and the FMU's own log message, and every row completed
+before the fault.  Ctrl-C is caught by a SIGINT handler while the loop runs
+(main thread only), so it stops the loop between two macro steps instead of
+landing inside the Python code of an FMU; a second Ctrl-C raises
+KeyboardInterrupt at once.
 """
 import ctypes
 import dataclasses
+import functools
 import math
 import pathlib
 import shutil
@@ -39,15 +51,17 @@ import tomllib
 
 import numpy as np
 
-from fmu_controller.params import ControllerParams
-from fmu_plant.params import PlantParams
 from auvcore.spec import describe
+from harness.run import RESULT_COLUMNS, RunResult
 
-__all__ = ["run_cosim", "CosimResult", "FMUError", "SystemError_", "load_system", "DEFAULT_SYSTEM",
-           "BASELINE_SYSTEM", "MASTERS", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
+__all__ = ["run_cosim", "co_simulate", "RunResult", "FMUError", "SystemError_", "SystemDescription", "System",
+           "FMUPorts", "Link", "read_system", "load_system", "divergence_guard", "ProgressBar", "DEFAULT_SYSTEM",
+           "BASELINE_SYSTEM", "MASTERS", "ROLES", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
 
 #: The master orders (docs/EQUATIONS.md section 7); the one definition every engine and analysis uses.
 MASTERS = ("gauss-seidel", "jacobi")
+#: The two FMUs of a system, in the order they are instantiated (and stepped by Gauss-Seidel).
+ROLES = ("plant", "controller")
 DEFAULT_SYSTEM = pathlib.Path(__file__).resolve().parent / "systems" / "closed_loop.toml"
 #: The same loop with the baseline controller FMU (same ports, same connections).
 BASELINE_SYSTEM = DEFAULT_SYSTEM.with_name("closed_loop_baseline.toml")
@@ -100,42 +114,101 @@ class FMUError(RuntimeError):
 
 
 class SystemError_(ValueError):
-    """A system description that cannot be resolved (unknown FMU or port)."""
+    """A system description that cannot be resolved (unknown FMU or port, a port of the wrong causality)."""
 
 
-@dataclasses.dataclass
-class CosimResult:
-    """Outcome of :func:`run_cosim`; ``columns`` holds every row up to the last good step."""
+# =============================================================================================
+# The system: its description file, resolved through the FMUs' model descriptions
+# =============================================================================================
 
-    columns: dict
-    status: str
-    reason: str
-    t_end: float
-    steps: int
-    step_s: float
-    master: str
-    wall_s: float
-    log: list
-    #: "" when ok, else where the run stopped: "instantiation", "initialization" or "stepping".
-    phase: str = ""
+@dataclasses.dataclass(frozen=True)
+class SystemDescription:
+    """A system description file as written: FMU files by role and connections by port name."""
 
-
-def fmu_paths(fmu_dir):
-    """``(plant_fmu, controller_fmu)`` paths inside ``fmu_dir`` (default ``dist``)."""
-    from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
-    d = pathlib.Path(fmu_dir or "dist")
-    return d / PLANT_FMU, d / CONTROLLER_FMU
+    #: The file it was read from.
+    source: str
+    #: ``{role: FMU file name}`` for the roles in :data:`ROLES`.
+    fmus: dict
+    #: ``((src_fmu, src_port), (dst_fmu, dst_port))`` in the file's order.
+    connections: tuple
 
 
-def load_system(path=None):
-    """Read a system description: ``{"fmus": {name: file}, "connections": [(src, dst), ...]}``."""
+@dataclasses.dataclass(frozen=True)
+class FMUPorts:
+    """One FMU of a system, from its modelDescription.xml."""
+
+    role: str
+    file: pathlib.Path
+    #: fmpy's ModelDescription (read once, reused by the instance).
+    md: object
+    #: Every output, in the model description's order, and its value reference.
+    outputs: tuple
+    output_vrs: tuple
+
+    def variable(self, name):
+        """The model variable ``name``; SystemError_ if the FMU has none."""
+        for v in self.md.modelVariables:
+            if v.name == name:
+                return v
+        raise SystemError_(f"{self.role} has no variable {name!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Link:
+    """The resolved connections from one FMU to the other, in the description's order."""
+
+    #: Source and destination FMU roles.
+    src: str
+    dst: str
+    #: Names of the source's outputs and the position of each in ``FMUPorts.outputs`` of the source.
+    src_ports: tuple
+    src_index: tuple
+    #: Names and value references of the destination's inputs they feed.
+    dst_ports: tuple
+    dst_vrs: tuple
+
+
+@dataclasses.dataclass(frozen=True)
+class System:
+    """A resolved system (:func:`load_system`): both FMUs' ports and both directions' connections."""
+
+    description: SystemDescription
+    plant: FMUPorts
+    controller: FMUPorts
+    #: Plant outputs -> controller inputs, and controller outputs -> plant inputs.
+    to_controller: Link
+    to_plant: Link
+
+    @property
+    def source(self):
+        return self.description.source
+
+    @property
+    def fmus(self):
+        return self.description.fmus
+
+    @property
+    def connections(self):
+        return self.description.connections
+
+    def ports(self, role):
+        return self.plant if role == "plant" else self.controller
+
+
+def read_system(path=None):
+    """Read a system description file (default ``harness/systems/closed_loop.toml``) without resolving it.
+
+    Raises SystemError_ for a file that cannot be read or parsed, ``[fmus]`` not
+    naming exactly ``plant`` and ``controller``, or a connection not written
+    ``from = 'fmu.port'``, ``to = 'fmu.port'``.
+    """
     path = pathlib.Path(path or DEFAULT_SYSTEM)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise SystemError_(f"system description {path}: {exc}") from None
     fmus = data.get("fmus", {})
-    if set(fmus) != {"plant", "controller"}:
+    if set(fmus) != set(ROLES):
         raise SystemError_(f"system description {path}: [fmus] must name 'plant' and 'controller', got {sorted(fmus)}")
     conns = []
     for c in data.get("connections", []):
@@ -147,44 +220,157 @@ def load_system(path=None):
             raise SystemError_(f"system description {path}: connection {c!r} needs from = 'fmu.port', "
                                "to = 'fmu.port'") from None
         conns.append(((s_inst, s_port), (d_inst, d_port)))
-    return {"fmus": fmus, "connections": conns, "source": str(path)}
+    return SystemDescription(str(path), dict(fmus), tuple(conns))
+
+
+def load_system(path=None, fmu_dir=None):
+    """Read a system description and resolve its connections through each FMU's modelDescription.xml.
+
+    Parameters
+    ----------
+    path : path, optional
+        System description file (default ``harness/systems/closed_loop.toml``).
+    fmu_dir : path, optional
+        Folder holding the FMU files it names (default ``dist``).
+
+    Returns
+    -------
+    System
+        Each FMU's outputs and their value references, and for each direction
+        which source outputs feed which destination inputs (value references).
+
+    Raises
+    ------
+    FileNotFoundError
+        An FMU file is missing.
+    SystemError_
+        The description cannot be read; a connection names an unknown FMU or
+        port, joins an FMU to itself, does not go from an output to an input,
+        or feeds an input already fed.
+    FMUError
+        An FMU file that is not an FMU (empty, not a zip, no model
+        description): reported as the failed instantiation of that FMU
+        (``fmi2Instantiate returned error``), as docs/RELIABILITY.md lists it.
+    """
+    from fmpy import read_model_description
+    desc = read_system(path)
+    fmu_dir = pathlib.Path(fmu_dir or "dist")
+    files = {role: fmu_dir / desc.fmus[role] for role in ROLES}
+    for f in files.values():
+        if not f.exists():
+            raise FileNotFoundError(f"FMU {f} not found; build it with 'auvbf build --out {fmu_dir}'")
+    sides = {}
+    for role, f in files.items():
+        try:
+            md = read_model_description(str(f))
+        except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
+            raise FMUError(role, "fmi2Instantiate", 3, 0.0, [f"{f}: {type(exc).__name__}: {exc}"]) from None
+        outs = [v for v in md.modelVariables if v.causality == "output"]
+        sides[role] = FMUPorts(role, f, md, tuple(v.name for v in outs), tuple(v.valueReference for v in outs))
+    wires = {(s, d): [] for s in ROLES for d in ROLES if s != d}
+    for (si, sp), (di, dp) in desc.connections:
+        where = f"{desc.source}: connection {si}.{sp} -> {di}.{dp}"
+        if si not in sides or di not in sides:
+            raise SystemError_(f"{where} names an unknown FMU")
+        try:
+            src, dst = sides[si].variable(sp), sides[di].variable(dp)
+        except SystemError_ as exc:
+            raise SystemError_(f"{where}: {exc}") from None
+        if si == di:
+            raise SystemError_(f"{where} is not between the two FMUs")
+        if src.causality != "output" or dst.causality != "input":
+            raise SystemError_(f"{where} must go from an output to an input "
+                               f"({si}.{sp} is {src.causality}, {di}.{dp} is {dst.causality})")
+        if any(w[2] == dp for w in wires[(si, di)]):
+            raise SystemError_(f"{where}: {di}.{dp} is already connected")
+        wires[(si, di)].append((sp, sides[si].outputs.index(sp), dp, dst.valueReference))
+
+    def link(s, d):
+        w = wires[(s, d)]
+        return Link(s, d, tuple(x[0] for x in w), tuple(x[1] for x in w), tuple(x[2] for x in w),
+                    tuple(x[3] for x in w))
+    return System(desc, sides["plant"], sides["controller"], link("plant", "controller"), link("controller", "plant"))
+
+
+def fmu_paths(fmu_dir):
+    """``(plant_fmu, controller_fmu)`` paths inside ``fmu_dir`` (default ``dist``)."""
+    from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
+    d = pathlib.Path(fmu_dir or "dist")
+    return d / PLANT_FMU, d / CONTROLLER_FMU
+
+
+# =============================================================================================
+# FMU instances
+# =============================================================================================
+
+class _FMI2Calls:
+    """The stepping loop's FMI calls, straight into the FMU's shared library.
+
+    The one place that goes around fmpy's public API (fmpy 0.3.32); everything
+    else (instantiate, setupExperiment, initialization, parameters, terminate,
+    freeInstance) uses ``fmpy.fmi2.FMU2Slave``'s public methods.  Why the loop
+    does not: it makes six FMI calls per macro step (a get, a set and a doStep
+    per FMU), 10^5 to 10^6 per run, and
+
+    * ``FMU2Slave.getReal(vrs)`` / ``setReal(vrs, values)`` allocate two ctypes
+      arrays from Python lists on every call and return a list: about 3.5 us a
+      call more here, 10 % of a ~140 us macro step for the four.  fmpy has no
+      call that reads into or writes from arrays allocated once;
+    * its array-taking methods (``fmi2GetReal(c, vr, n, value)``, ...,
+      ``doStep``) go through ``_FMU._call``, which raises FMICallException on
+      discard, error and fatal, where the master wants the fmi2Status to check
+      itself (:meth:`_Instance.check`), and costs ~0.4 us a call.
+
+    So this class takes the C function pointers fmpy has already loaded
+    (``FMU2Slave._functions``, private), binds the instance's component to
+    them (``functools.partial``: no Python frame per call) and is called with
+    ctypes arrays allocated once per run (:meth:`batch`); each call returns
+    the raw fmi2Status:
+
+    * ``get_real(vrs, n, values)``, ``set_real(vrs, n, values)``: fmi2GetReal, fmi2SetReal;
+    * ``do_step(t, h, 1)``: fmi2DoStep (noSetFMUStatePriorToCurrentPoint = true).
+    """
+
+    def __init__(self, fmu):
+        f = fmu._functions               # fmpy-private: {"fmi2GetReal": ctypes function pointer, ...}
+        c = fmu.component
+        self.get_real = functools.partial(f["fmi2GetReal"], c)
+        self.set_real = functools.partial(f["fmi2SetReal"], c)
+        self.do_step = functools.partial(f["fmi2DoStep"], c)
+
+    @staticmethod
+    def batch(vrs):
+        """``(value references, values, n)``: ctypes arrays for one batched get or set of ``vrs``."""
+        n = len(vrs)
+        return (ctypes.c_uint * n)(*vrs), (ctypes.c_double * n)(), n
 
 
 class _Instance:
-    """One FMU instance with raw, status-checked, batched FMI calls."""
+    """One FMU instance with status-checked, batched FMI calls."""
 
-    def __init__(self, fmu_file, instance_name, unzip_root, log):
-        from fmpy import extract, read_model_description
+    def __init__(self, ports, unzip_root, log):
+        from fmpy import extract
         from fmpy.fmi2 import FMU2Slave
-        self.name = instance_name
+        self.name = instance_name = ports.role
         self.log = log
         self.mark = 0                      # log length when the current FMI call started
         self.t = 0.0
         self.live = False
         self.worst = 0                     # worst fmi2Status returned so far
         self.initialized = False           # fmi2ExitInitializationMode returned OK
+        self.md = ports.md
         try:
-            self.md = read_model_description(str(fmu_file))
-            self.unzip = extract(str(fmu_file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
+            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
             self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                                  modelIdentifier=self.md.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
             self.fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
         except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
-            self.check("fmi2Instantiate", 3, [f"{fmu_file}: {type(exc).__name__}: {exc}"])
+            self.check("fmi2Instantiate", 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.live = True
-        f = self.fmu._functions
-        self._get = f["fmi2GetReal"]
-        self._set = f["fmi2SetReal"]
-        self._step = f["fmi2DoStep"]
-        self.c = self.fmu.component
-
-    def vr(self, name):
-        v = self.vars.get(name)
-        if v is None:
-            raise SystemError_(f"{self.name} has no variable {name!r}")
-        return v.valueReference
+        fmi = _FMI2Calls(self.fmu)
+        self._get, self._set, self._step = fmi.get_real, fmi.set_real, fmi.do_step
 
     def check(self, function, status, extra=()):
         if status > 1:
@@ -204,25 +390,19 @@ class _Instance:
         if function == "exitInitializationMode":
             self.initialized = True
 
-    def reals(self, names):
-        n = len(names)
-        vrs = (ctypes.c_uint * n)(*[self.vr(x) for x in names])
-        vals = (ctypes.c_double * n)()
-        return vrs, vals, n
-
     def get(self, batch):
         vrs, vals, n = batch
-        self.check("fmi2GetReal", self._get(self.c, vrs, n, vals))
+        self.check("fmi2GetReal", self._get(vrs, n, vals))
         return vals
 
     def set(self, batch):
         vrs, vals, n = batch
-        self.check("fmi2SetReal", self._set(self.c, vrs, n, vals))
+        self.check("fmi2SetReal", self._set(vrs, n, vals))
 
     def step(self, t, h):
         self.t = t
         self.mark = len(self.log)
-        self.check("fmi2DoStep", self._step(self.c, t, h, 1))
+        self.check("fmi2DoStep", self._step(t, h, 1))
 
     def set_parameters(self, values):
         reals, strings, bools = [], [], []
@@ -286,114 +466,134 @@ def _param_values(obj):
     return {name: getattr(obj, name) for name, _, _ in describe(type(obj))}
 
 
-def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
-              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None):
-    """Co-simulate the plant and controller FMUs.
+# =============================================================================================
+# Step hooks
+# =============================================================================================
+
+def divergence_guard(limit_m=DIVERGENCE_LIMIT_M, column=RESULT_COLUMNS.index("z_F")):
+    """A step hook that stops the run once |row[column]| (default z_F) exceeds ``limit_m`` or is NaN.
+
+    The row that passed the limit is kept; the reason reads
+    ``|z_F| = 105 m exceeds the divergence limit 100 m at t = 0.15 s``.
+    """
+    def diverged(n, t, row):
+        zf = row.item(column)                 # a Python float
+        if not abs(zf) <= limit_m:
+            return f"|z_F| = {abs(zf):.4g} m exceeds the divergence limit {limit_m:g} m at t = {t:.6g} s"
+        return None
+    return diverged
+
+
+class ProgressBar:
+    """A step hook drawing a tqdm progress bar of ``total`` macro steps (shown once the run has lasted 2 s).
+
+    Updated every 1024 steps; :meth:`close` removes it.
+    """
+
+    def __init__(self, total):
+        self.total = total
+        self.bar = None
+
+    def __call__(self, n, t, row):
+        if ((n - 1) & 1023) == 0:
+            if self.bar is None:
+                from tqdm import tqdm
+                self.bar = tqdm(total=self.total, unit="step", delay=2.0, mininterval=0.5, leave=False)
+            self.bar.update(1024 if n > 1 else 1)
+        return None
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+# =============================================================================================
+# The plain master
+# =============================================================================================
+
+def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=(), columns=None):
+    """Co-simulate a resolved system at a fixed communication step.
 
     Parameters
     ----------
-    scenario : harness.scenario.Scenario
-        Parameters of both FMUs (every field is set, so the FMU defaults do not matter).
-    step_s : float, optional
-        Communication step h (s); default ``scenario.step_s``.
+    system : System
+        From :func:`load_system`.
+    parameters : dict
+        ``{role: {variable name: value}}``, each set before initialization by
+        the variable's type in the model description (Real, String, Boolean).
+    step_s, t_end : float
+        Communication step h > 0 and end time >= 0 (s); ``n = round(t_end / h)``
+        macro steps, macro step k from ``t = k * h``.
     master : {"gauss-seidel", "jacobi"}
-    fmu_dir : path, optional
-        Folder holding the FMUs named in the system description (default ``dist``).
-    t_end : float, optional
-        End time (s); default ``scenario.t_end``.
-    system : path, optional
-        System description file (default ``harness/systems/closed_loop.toml``).
-    progress : bool
-        Show a progress bar (only after the run has lasted 2 s).
-    divergence_limit_m : float
-        Stop with status "failed" once |z_F| exceeds this (m).
-    step_finished : callable, optional
-        ``step_finished(n, t)`` after every macro step (e.g. to cancel).
-    controller_params : dataclass instance, optional
-        Parameters of the controller FMU, every field set by name (default
-        ``scenario.controller``); e.g. ``scenario.baseline_params()`` with
-        ``system=BASELINE_SYSTEM``.
+    hooks : sequence of callables
+        ``hook(n, t, row)`` after every macro step, in order: ``n`` steps done,
+        ``t = n * h``, ``row`` the results row just recorded (a numpy view;
+        read it, do not keep it).  A hook returns None (or any false value) to
+        go on, or a one-line reason (str) to stop the run: it then ends
+        "failed" in phase "stepping" with that reason, the row kept.  A
+        KeyboardInterrupt raised by a hook is a Ctrl-C.
+    columns : sequence of str, optional
+        The recorded columns, in order: ``"time"``, every output of both FMUs
+        by name, and possibly others, which stay NaN (e.g. the estimates in
+        RESULT_COLUMNS with the baseline controller, which has none).
+        Default: time, the plant's outputs, the controller's, in
+        model-description order.
 
     Returns
     -------
-    CosimResult
-        ``status`` "ok" or "failed" (with a one-line ``reason`` and the
-        ``phase`` it failed in); ``columns`` always holds every completed step,
-        including on failure: none when instantiation or initialization
-        failed, rows 0 .. n when the step from t_n failed, the step that passed
-        ``divergence_limit_m`` included.  An FMU status other than OK/warning
-        (FMUError), the divergence limit and Ctrl-C (KeyboardInterrupt, or
-        SIGINT while the loop runs) end the run as "failed".  In every case the
-        instances are ended as the FMI 2.0 state machine allows (terminated and
-        freed; freed only after fmi2Error; left alone after fmi2Fatal, see
-        ``_Instance.close``), their folders are removed from sys.path and disk,
-        and the SIGINT handler is restored.
+    RunResult
+        engine "fmu"; see :func:`run_cosim`.
 
     Raises
     ------
     ParameterError
-        ``step_s`` not finite and > 0, or ``t_end`` not finite and >= 0.
-    FileNotFoundError
-        An FMU file is missing (nothing is instantiated).
+        ``step_s`` or ``t_end`` out of bounds.
     SystemError_
-        The system description names an unknown FMU or port.
+        ``columns`` misses time or an output, or names one twice; the two
+        FMUs have an output of the same name; a parameter the FMU does not
+        have.
     """
-    from harness.sampled import RESULT_COLUMNS
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
-    h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
-    t_end = check_time("t_end", scenario.t_end if t_end is None else t_end, positive=False)
-    n_steps = int(round(t_end / h))
-    sysd = load_system(system)
-    fmu_dir = pathlib.Path(fmu_dir or "dist")
-    for role in ("plant", "controller"):
-        f = fmu_dir / sysd["fmus"][role]
-        if not f.exists():
-            raise FileNotFoundError(f"FMU {f} not found; build it with 'auvbf build --out {fmu_dir}'")
+    h = check_time("step_s", step_s, positive=True)
+    t_end = check_time("t_end", t_end, positive=False)
+    n_steps = _step_count(h, t_end)
+    outputs = ("time",) + system.plant.outputs + system.controller.outputs
+    names = outputs if columns is None else tuple(columns)
+    col_of = {name: i for i, name in enumerate(names)}
+    if len(set(outputs)) != len(outputs) or len(col_of) != len(names) or not set(outputs) <= set(names):
+        raise SystemError_(f"{system.source}: the columns must name time and every output of both FMUs, "
+                           f"each once; outputs {list(outputs)}, columns {list(names)}")
+    p_cols = np.array([col_of[n] for n in system.plant.outputs])
+    c_cols = np.array([col_of[n] for n in system.controller.outputs])
+    time_col = col_of["time"]
     log = []
     unzip_root = tempfile.mkdtemp(prefix="auvbf_cosim_")
     insts = {}
-    rows = np.full((n_steps + 1, len(RESULT_COLUMNS)), np.nan)
+    rows = np.full((n_steps + 1, len(names)), np.nan)
     done = 0
     initialized = False
     phase = "instantiation"
     status, reason = "ok", ""
     t0 = time.perf_counter()
-    bar = None
     sigint = _SigintFlag()
     try:
         sigint.install()
-        for role in ("plant", "controller"):
-            insts[role] = _Instance(fmu_dir / sysd["fmus"][role], role, unzip_root, log)
+        for role in ROLES:
+            insts[role] = _Instance(system.ports(role), unzip_root, log)
         phase = "initialization"
         plant, ctrl = insts["plant"], insts["controller"]
-        # Connections by name.
-        p2c_src, p2c_dst, c2p_src, c2p_dst = [], [], [], []
-        for (si, sp), (di, dp) in sysd["connections"]:
-            if si not in insts or di not in insts:
-                raise SystemError_(f"{sysd['source']}: connection {si}.{sp} -> {di}.{dp} names an unknown FMU")
-            insts[si].vr(sp), insts[di].vr(dp)
-            if si == "plant" and di == "controller":
-                p2c_src.append(sp), p2c_dst.append(dp)
-            elif si == "controller" and di == "plant":
-                c2p_src.append(sp), c2p_dst.append(dp)
-            else:
-                raise SystemError_(f"{sysd['source']}: connection {si}.{sp} -> {di}.{dp} is not between the two FMUs")
-        p_out_names = [v.name for v in plant.md.modelVariables if v.causality == "output"]
-        c_out_names = [v.name for v in ctrl.md.modelVariables if v.causality == "output"]
-        p_out = plant.reals(p_out_names)
-        c_out = ctrl.reals(c_out_names)
-        p_in = plant.reals(c2p_dst)
-        c_in = ctrl.reals(p2c_dst)
-        p_idx = [p_out_names.index(n) for n in p2c_src]       # plant outputs feeding the controller
-        c_idx = [c_out_names.index(n) for n in c2p_src]       # controller outputs feeding the plant
-        col_of = {name: i for i, name in enumerate(RESULT_COLUMNS)}
-        p_cols = np.array([col_of[n] for n in p_out_names])
-        c_cols = np.array([col_of[n] for n in c_out_names])
+        # One batch per FMU and direction: outputs read, inputs written (value references resolved at load).
+        p_out = _FMI2Calls.batch(system.plant.output_vrs)
+        c_out = _FMI2Calls.batch(system.controller.output_vrs)
+        p_in = _FMI2Calls.batch(system.to_plant.dst_vrs)
+        c_in = _FMI2Calls.batch(system.to_controller.dst_vrs)
+        p_idx = system.to_controller.src_index       # plant outputs feeding the controller
+        c_idx = system.to_plant.src_index            # controller outputs feeding the plant
 
-        cparams = scenario.controller if controller_params is None else controller_params
-        for inst, obj in ((plant, scenario.plant), (ctrl, cparams)):
-            inst.set_parameters(_param_values(obj))
+        for inst in (plant, ctrl):
+            inst.set_parameters(parameters.get(inst.name, {}))
             inst.call("setupExperiment", None, 0.0, t_end)
             inst.call("enterInitializationMode")
         plant.call("exitInitializationMode")
@@ -404,7 +604,7 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         ctrl.set(c_in)
         ctrl.call("exitInitializationMode")
         u = ctrl.get(c_out)
-        rows[0, 0] = 0.0
+        rows[0, time_col] = 0.0
         rows[0, p_cols] = y[:]
         rows[0, c_cols] = u[:]
         initialized = True
@@ -412,10 +612,6 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         if sigint.hit:
             raise KeyboardInterrupt
         pin_vals = p_in[1]
-        zf_col = c_out_names.index("z_F")
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=n_steps, unit="step", delay=2.0, mininterval=0.5, leave=False)
         gauss_seidel = master == "gauss-seidel"
         for n in range(n_steps):
             t = n * h                                   # start + n * h, start = 0
@@ -438,21 +634,18 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
                 y = plant.get(p_out)
             u = ctrl.get(c_out)
             row = rows[n + 1]
-            row[0] = (n + 1) * h
+            t_next = (n + 1) * h
+            row[time_col] = t_next
             row[p_cols] = y[:]
             row[c_cols] = u[:]
             done = n + 1
-            zf = u[zf_col]
-            if not abs(zf) <= divergence_limit_m:
-                raise _Diverged(f"|z_F| = {abs(zf):.4g} m exceeds the divergence limit "
-                                f"{divergence_limit_m:g} m at t = {(n + 1) * h:.6g} s")
-            if bar is not None and (n & 1023) == 0:
-                bar.update(1024 if n else 1)
-            if step_finished is not None:
-                step_finished(n + 1, (n + 1) * h)
+            for hook in hooks:
+                stop = hook(done, t_next, row)
+                if stop:
+                    raise _Stopped(stop if isinstance(stop, str) else f"stopped by a step hook at t = {t_next:.6g} s")
             if sigint.hit:
                 raise KeyboardInterrupt
-    except _Diverged as exc:
+    except _Stopped as exc:
         status, reason = "failed", str(exc)
     except FMUError as exc:
         status, reason = "failed", (_interrupted(done * h) + f" ({exc})" if exc.interrupted else str(exc))
@@ -460,17 +653,99 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         status, reason = "failed", _interrupted(done * h)
     finally:
         sigint.restore()
-        if bar is not None:
-            bar.close()
         for inst in insts.values():
             inst.close()
         _forget_resources(unzip_root)
         shutil.rmtree(unzip_root, ignore_errors=True)
     wall = time.perf_counter() - t0
     kept = rows[: done + 1] if initialized else rows[:0]
-    columns = {name: kept[:, i].copy() for i, name in enumerate(RESULT_COLUMNS)}
-    return CosimResult(columns, status, reason, done * h, done, h, master, wall, log,
-                       "" if status == "ok" else phase)
+    return RunResult({name: kept[:, i].copy() for i, name in enumerate(names)}, status, reason,
+                     "" if status == "ok" else phase, done, h, done * h, master, "fmu", wall, log)
+
+
+def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
+              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None):
+    """Co-simulate the plant and controller FMUs with a scenario's parameters.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+        Parameters of both FMUs (every field is set, so the FMU defaults do not matter).
+    step_s : float, optional
+        Communication step h (s); default ``scenario.step_s``.
+    master : {"gauss-seidel", "jacobi"}
+    fmu_dir : path, optional
+        Folder holding the FMUs named in the system description (default ``dist``).
+    t_end : float, optional
+        End time (s); default ``scenario.t_end``.
+    system : path, optional
+        System description file (default ``harness/systems/closed_loop.toml``).
+    progress : bool
+        Show a progress bar (only after the run has lasted 2 s).
+    divergence_limit_m : float
+        Stop with status "failed" once |z_F| exceeds this (m).
+    step_finished : callable, optional
+        ``step_finished(n, t)`` after every macro step (e.g. to time or cancel
+        the loop); returning a one-line reason (str) stops the run as failed,
+        None goes on.
+    controller_params : dataclass instance, optional
+        Parameters of the controller FMU, every field set by name (default
+        ``scenario.controller``); e.g. ``scenario.baseline_params()`` with
+        ``system=BASELINE_SYSTEM``.
+
+    Returns
+    -------
+    RunResult
+        ``engine`` "fmu"; ``columns`` keyed by RESULT_COLUMNS; ``status`` "ok"
+        or "failed" (with a one-line ``reason`` and the ``phase`` it failed
+        in); ``columns`` always holds every completed step, including on
+        failure: none when instantiation or initialization failed, rows 0 .. n
+        when the step from t_n failed, the step that passed
+        ``divergence_limit_m`` included.  An FMU status other than OK/warning
+        (FMUError), the divergence limit and Ctrl-C (KeyboardInterrupt, or
+        SIGINT while the loop runs) end the run as "failed".  In every case the
+        instances are ended as the FMI 2.0 state machine allows (terminated and
+        freed; freed only after fmi2Error; left alone after fmi2Fatal, see
+        ``_Instance.close``), their folders are removed from sys.path and disk,
+        and the SIGINT handler is restored.
+
+    Raises
+    ------
+    ParameterError
+        ``step_s`` not finite and > 0, or ``t_end`` not finite and >= 0.
+    FileNotFoundError
+        An FMU file is missing (nothing is instantiated).
+    SystemError_
+        The system description names an unknown FMU or port.
+    """
+    if master not in MASTERS:
+        raise ValueError(f"master = {master!r} is not one of {MASTERS}")
+    h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
+    t_end = check_time("t_end", scenario.t_end if t_end is None else t_end, positive=False)
+    t0 = time.perf_counter()
+    try:
+        sysd = load_system(system, fmu_dir)
+    except FMUError as exc:        # not an FMU at all: its instantiation failed, nothing was instantiated
+        return RunResult({name: np.zeros(0) for name in RESULT_COLUMNS}, "failed", str(exc), "instantiation",
+                         0, h, 0.0, master, "fmu", time.perf_counter() - t0, [])
+    cparams = scenario.controller if controller_params is None else controller_params
+    parameters = {"plant": _param_values(scenario.plant), "controller": _param_values(cparams)}
+    hooks = [divergence_guard(divergence_limit_m)]
+    bar = ProgressBar(_step_count(h, t_end)) if progress else None
+    if bar is not None:
+        hooks.append(bar)
+    if step_finished is not None:
+        hooks.append(lambda n, t, row: step_finished(n, t))
+    try:
+        return co_simulate(sysd, parameters, h, t_end, master, hooks, columns=RESULT_COLUMNS)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _step_count(h, t_end):
+    """Macro steps of a run: time is n * h for n = 0 .. round(t_end / h)."""
+    return int(round(t_end / h))
 
 
 def check_time(name, value, positive):
@@ -535,5 +810,5 @@ class _SigintFlag:
             self._old = None
 
 
-class _Diverged(Exception):
-    """Internal: the run left the divergence limit."""
+class _Stopped(Exception):
+    """Internal: a step hook stopped the run; the message is its reason."""

@@ -75,10 +75,10 @@ def scenario_parameters(scenario):
 
 def connections(system=None):
     """``(fmus, links)`` of the system description: ``{role: file}`` and ``[(src, port, dst, port)]``."""
-    from harness.cosim import load_system
-    sysd = load_system(system)
-    links = [(s, sp, d, dp) for (s, sp), (d, dp) in sysd["connections"]]
-    return dict(sysd["fmus"]), links
+    from harness.cosim import read_system
+    sysd = read_system(system)
+    links = [(s, sp, d, dp) for (s, sp), (d, dp) in sysd.connections]
+    return dict(sysd.fmus), links
 
 
 def _text(kind, value):

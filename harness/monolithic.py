@@ -6,23 +6,38 @@ tolerance.  The right-hand side calls the same pure functions the FMUs call
 (:func:`fmu_plant.dynamics.derivatives`, :func:`fmu_controller.law.evaluate`):
 there is no second copy of the equations.
 """
-import dataclasses
 import math
 import time
+from operator import itemgetter
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from fmu_controller import law
+from fmu_controller import ports as controller_ports
 from fmu_controller.params import THETA_NAMES
 from auvcore.paths import make_path
 from fmu_plant import dynamics
+from fmu_plant import ports as plant_ports
+from harness.run import RESULT_COLUMNS, RunResult
 
 __all__ = ["closed_loop_rhs", "simulate_monolithic", "true_theta", "lyapunov_V3",
-           "lyapunov_V3_dot_formula", "controller_path", "MonolithicResult"]
+           "lyapunov_V3_dot_formula", "controller_path", "MONOLITHIC_COLUMNS"]
 
-N_PLANT = 6
-N_STATE = 6 + 1 + len(THETA_NAMES)
+N_PLANT = len(plant_ports.STATES)
+N_STATE = N_PLANT + 1 + len(THETA_NAMES)
+
+# Columns, from the port tables: the state vector is the plant states (plant_ports.STATES), s and
+# the estimates (controller_ports.ESTIMATES); every other controller output is the law's output of
+# the same name (law.LawOutput's fields carry the port names).
+_LAW_COLUMNS = tuple(n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields)
+_pick_law = itemgetter(*(law.LawOutput._fields.index(n) for n in _LAW_COLUMNS))
+assert set(controller_ports.OUTPUTS) == {*_LAW_COLUMNS, "s", *controller_ports.ESTIMATES}
+assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
+#: Columns of a monolithic run, in this order: the RESULT_COLUMNS it has (time, the plant
+#: states, every controller output), then the true Lyapunov function V3.
+MONOLITHIC_COLUMNS = tuple(c for c in RESULT_COLUMNS
+                           if c == "time" or c in plant_ports.STATES or c in controller_ports.OUTPUTS) + ("V3",)
 
 
 def controller_path(cp):
@@ -50,33 +65,17 @@ def initial_state(pp, cp):
     return np.array([pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0, cp.s0, *cp.theta_hat0()], dtype=float)
 
 
-@dataclasses.dataclass
-class MonolithicResult:
-    """Dense samples of a monolithic run; columns as in the co-simulation results."""
-
-    t: np.ndarray
-    y: np.ndarray
-    columns: dict
-    wall_s: float
-    nfev: int
-    status: str
-    message: str
-
-
 def _diagnostics(t, y, pp, cp, path):
-    cols = {k: np.empty(len(t)) for k in ("X", "M", "s_dot", "x_F", "z_F", "theta_F", "c_c", "delta",
-                                          "chi", "theta_err", "theta_rel", "q_d", "q_d_dot", "sigma",
-                                          "z1", "z2", "V", "V3", "path_complete")}
+    """The law's outputs (_LAW_COLUMNS) and V3 at every sample of the states ``y``."""
+    cols = {k: np.empty(len(t)) for k in _LAW_COLUMNS + ("V3",)}
+    law_cols = [cols[k] for k in _LAW_COLUMNS]
+    v3 = cols["V3"]
     for j in range(len(t)):
         yj = y[:, j]
-        out = law.evaluate(tuple(yj[:6]), yj[6], tuple(yj[7:]), cp, path)
-        for k, v in (("X", out.X), ("M", out.M), ("s_dot", out.s_dot), ("x_F", out.x_F),
-                     ("z_F", out.z_F), ("theta_F", out.theta_F), ("c_c", out.c_c), ("delta", out.delta),
-                     ("chi", out.chi), ("theta_err", out.theta_err), ("theta_rel", out.theta_rel), ("q_d", out.q_d),
-                     ("q_d_dot", out.q_d_dot), ("sigma", out.sigma), ("z1", out.z1), ("z2", out.z2),
-                     ("V", out.V), ("path_complete", out.path_complete)):
-            cols[k][j] = v
-        cols["V3"][j] = lyapunov_V3(out, yj[7:], pp, cp)
+        out = law.evaluate(tuple(yj[:N_PLANT]), yj[N_PLANT], tuple(yj[N_PLANT + 1:]), cp, path)
+        for col, v in zip(law_cols, _pick_law(out)):
+            col[j] = v
+        v3[j] = lyapunov_V3(out, yj[N_PLANT + 1:], pp, cp)
     return cols
 
 
@@ -101,9 +100,13 @@ def simulate_monolithic(pp, cp, t_end, dt_out=0.05, rtol=1e-8, atol=1e-9, method
 
     Returns
     -------
-    MonolithicResult
-        ``columns`` holds every plant state, ``s``, the estimates ``<name>_hat`` and
-        the law's diagnostics, plus the true Lyapunov function ``V3``.
+    RunResult
+        ``engine`` "monolithic"; ``columns`` (MONOLITHIC_COLUMNS) holds every
+        plant state, ``s``, the estimates ``<name>_hat`` and the law's
+        commands and diagnostics, plus the true Lyapunov function ``V3``;
+        ``y`` the ODE states at the samples, ``nfev``, ``steps`` the output
+        intervals; ``step_s`` and ``master`` None.  A solver failure is status
+        "failed", phase "integration", solve_ivp's message as the reason.
     """
     path = controller_path(cp)
     f = closed_loop_rhs(pp, cp, path)
@@ -114,14 +117,17 @@ def simulate_monolithic(pp, cp, t_end, dt_out=0.05, rtol=1e-8, atol=1e-9, method
                     rtol=rtol, atol=atol, max_step=max_step)
     wall = time.perf_counter() - t0
     cols = {"time": sol.t}
-    for i, n in enumerate(("x", "z", "theta", "u", "w", "q")):
+    for i, n in enumerate(plant_ports.STATES):
         cols[n] = sol.y[i]
-    cols["s"] = sol.y[6]
-    for i, n in enumerate(THETA_NAMES):
-        cols[n + "_hat"] = sol.y[7 + i]
+    cols["s"] = sol.y[N_PLANT]
+    for i, n in enumerate(controller_ports.ESTIMATES):
+        cols[n] = sol.y[N_PLANT + 1 + i]
     cols.update(_diagnostics(sol.t, sol.y, pp, cp, path))
-    return MonolithicResult(sol.t, sol.y, cols, wall, sol.nfev, "ok" if sol.success else "failed",
-                            sol.message)
+    ok = bool(sol.success)
+    return RunResult({k: cols[k] for k in MONOLITHIC_COLUMNS}, "ok" if ok else "failed",
+                     "" if ok else str(sol.message), "" if ok else "integration",
+                     len(sol.t) - 1, None, float(sol.t[-1]) if len(sol.t) else 0.0, None, "monolithic", wall,
+                     nfev=sol.nfev, y=sol.y)
 
 
 def lyapunov_V3(out, theta_hat, pp, cp):

@@ -22,22 +22,10 @@ from fmu_controller.discrete import DiscreteController
 from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
 from harness.cosim import MASTERS
+from harness.run import RESULT_COLUMNS, RunResult
 
+#: RESULT_COLUMNS is defined in harness.run (next to RunResult) and re-exported here.
 __all__ = ["run_sampled", "RESULT_COLUMNS"]
-#: Columns of every results table (co-simulation, sampled loop and CSV files): time, then every
-#: plant output and every controller output, in their port tables' order.
-RESULT_COLUMNS = ("time",) + plant_ports.OUTPUTS + controller_ports.OUTPUTS
-
-
-class SampledResult:
-    """Result of :func:`run_sampled`: ``columns`` maps RESULT_COLUMNS to arrays."""
-
-    def __init__(self, columns, wall_s, steps, status="ok", reason=""):
-        self.columns = columns
-        self.wall_s = wall_s
-        self.steps = steps
-        self.status = status
-        self.reason = reason
 
 
 def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True):
@@ -53,6 +41,16 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
         End time (s); default ``scenario.t_end``.
     record : bool
         Keep every step's row (False: only the last, for timing).
+
+    Returns
+    -------
+    RunResult
+        ``engine`` "sampled", ``columns`` keyed by RESULT_COLUMNS.  When the
+        loop breaks down (an ArithmeticError or ValueError in a step, e.g.
+        ``cos(inf)`` after divergence) the run is "failed" in phase
+        "stepping", ``steps``/``t_end`` name the last good step and the rows
+        after it are NaN (their times filled in).  There is no divergence
+        guard (the FMU master's :func:`harness.cosim.divergence_guard`).
     """
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
@@ -71,14 +69,14 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     step, advance, evaluate = plant.step, ctrl.advance, ctrl.evaluate
     gauss_seidel = master == "gauss-seidel"
     t0 = time.perf_counter()
-    status, reason = "ok", ""
+    status, reason, done = "ok", "", n_steps
     for n in range(n_steps):
         try:
             y_next = step(out.X, out.M, step_s)              # plant: X, M held over the step
             advance(step_s)                                  # controller state: explicit Euler
             out = evaluate(sel(y_next if gauss_seidel else y))   # Jacobi: the plant one step late
         except (ArithmeticError, ValueError) as exc:         # the loop has diverged (e.g. cos(inf))
-            status, reason = "failed", f"{type(exc).__name__} at t = {(n + 1) * step_s:.6g} s: {exc}"
+            status, reason, done = "failed", f"{type(exc).__name__} at t = {(n + 1) * step_s:.6g} s: {exc}", n
             if record:
                 rows[n + 1:] = np.nan
                 rows[n + 1:, 0] = np.arange(n + 1, n_steps + 1) * step_s
@@ -90,4 +88,5 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     if not record:
         rows[0] = (n_steps * step_s, *y, *ctrl.outputs())
     cols = {name: rows[:, i] for i, name in enumerate(RESULT_COLUMNS)}
-    return SampledResult(cols, wall, n_steps, status, reason)
+    return RunResult(cols, status, reason, "" if status == "ok" else "stepping", done, step_s, done * step_s,
+                     master, "sampled", wall)

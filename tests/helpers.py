@@ -8,9 +8,9 @@
   of tests/harness/conftest.py builds one per ``FAULT_MODES``);
 * ``assert_freed``, ``assert_same_columns``;
 * the case tables ``PARAM_CASES`` (bad parameters) and ``PROFILE_CASES`` (broken profile
-  files), checked at every layer: by the pure loaders (tests/core/test_reliability_core.py),
-  by the FMUs (tests/fmus/test_reliability_fmus.py) and by the master and the CLI
-  (tests/harness/test_reliability_harness.py).
+  files), checked at every layer: by the pure loaders (tests/core/test_reliability_core.py,
+  tests/core/test_paths.py), by the FMUs (tests/fmus/test_reliability_fmus.py) and by the
+  master and the CLI (tests/harness/test_reliability_harness.py).
 """
 import json
 import math
@@ -21,14 +21,11 @@ import sys
 import textwrap
 
 import numpy as np
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
 
 from auvcore.spec import describe
 from fmu_plant.params import PlantParams
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
-from harness.cosim import _callbacks
 from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
 from harness.scenario import SCENARIO_DIR
 
@@ -83,6 +80,11 @@ class Raw:
     """
 
     def __init__(self, fmu_file, unzip, name, params=None, inputs=None):
+        # imported here, so that the pure-function tests using this module need neither fmpy nor the master
+        from fmpy import read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        from harness.cosim import _callbacks
         self.md = read_model_description(str(fmu_file))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]

@@ -54,11 +54,14 @@ def test_kinematics_hand_values(theta, u, w, q, V_c, theta_c, expected):
 
 
 def test_nose_down_pitch_descends():
-    """E1: with pitch positive nose-down, a small positive theta at forward speed increases depth z."""
+    """E1: with pitch positive nose-down, a small positive theta at forward speed increases depth z:
+    z_dot = u sin(theta) = +-sin(0.1) = +-0.0998334 m/s at u = 1 m/s, w = 0, no current."""
     _, z_dot, _ = model.kinematics(0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
     assert z_dot > 0.0
+    np.testing.assert_allclose(z_dot, 0.09983341664682815, **EXACT)
     _, z_dot, _ = model.kinematics(-0.1, 1.0, 0.0, 0.0, 0.0, 0.0)
     assert z_dot < 0.0
+    np.testing.assert_allclose(z_dot, -0.09983341664682815, **EXACT)
 
 
 # --------------------------------------------------------------------------- heave, E8, E12
@@ -102,9 +105,11 @@ def test_surge_accel_hand_values(u, w, q, X, expected):
 
 
 def test_surge_drag_opposes_motion_for_default_plant():
-    """The true plant's drag decelerates in both directions (X_uu u|u| with X_uu < 0)."""
+    """The true plant's drag decelerates in both directions (X_uu u|u| with X_uu < 0): at u = 1 m/s
+    and nothing else, u_dot = X_uu / m_u = -4.8931 / 164.8819 = -0.0296763 m/s2 (Table 2)."""
     p = PlantParams()
     assert dynamics.surge_accel(1.0, 0.0, 0.0, 0.0, p) < 0.0
+    np.testing.assert_allclose(dynamics.surge_accel(1.0, 0.0, 0.0, 0.0, p), -4.8931 / 164.8819, rtol=1e-15, atol=0.0)
     assert dynamics.surge_accel(-1.0, 0.0, 0.0, 0.0, p) > 0.0
     np.testing.assert_allclose(dynamics.surge_accel(-1.0, 0.0, 0.0, 0.0, p),
                                -dynamics.surge_accel(1.0, 0.0, 0.0, 0.0, p), rtol=1e-15, atol=0.0)
@@ -314,8 +319,9 @@ def test_replace_checked_unknown_name():
 
 
 def test_defaults_pass_their_own_checks():
-    assert check(PlantParams()) is not None
-    assert check(ControllerParams()) is not None
+    """check returns the object it was given when every bound holds (it raises otherwise)."""
+    for p in (PlantParams(), ControllerParams()):
+        assert check(p) is p
 
 
 @pytest.mark.parametrize("changes, name, bound_fragment", [

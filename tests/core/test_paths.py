@@ -5,6 +5,7 @@ so the unit tangent is (cos theta_F, -sin theta_F); c_c = d theta_F / ds and
 g_c = d c_c / ds.
 """
 import math
+import re
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from scipy.special import expit
 
 from auvcore import paths
 from auvcore.paths import ProfileError
+from tests.helpers import PROFILE_CASES, _profile
 
 # A small bottom profile (x, depth); with altitude 10 m the path is the polyline
 # (0,40) (30,35) (70,45) (100,42): slopes -1/6, +1/4, -1/10, corners 30 m = 15 w apart.
@@ -193,8 +195,7 @@ def test_smoothed_polyline_departure_bound(all_paths, name, points):
     np.testing.assert_allclose(path.max_departure(), max(bounds), rtol=1e-15)
     for (x, _), bound in zip(points[1:-1], bounds):
         # at a corner the departure equals the bound; neighbouring fillets (>= 15 w away)
-        # contribute < |da| w e^-15 ~ 3e-7: within 1e-3 as required, measured <= 3e-7
-        np.testing.assert_allclose(abs(path.zfun(x)[0] - _polyline(points, x)), bound, rtol=0, atol=1e-3)
+        # contribute < |da| w e^-15 ~ 3e-7 (measured <= 3e-7): 1e-6, far inside the 1e-3 required
         np.testing.assert_allclose(abs(path.zfun(x)[0] - _polyline(points, x)), bound, rtol=0, atol=1e-6)
 
 
@@ -239,7 +240,11 @@ def test_profile_reads_points_and_applies_altitude(profile_file, all_paths):
     assert paths.read_profile(str(profile_file)) == [(0.0, 50.0), (30.0, 45.0), (70.0, 55.0), (100.0, 52.0)]
     prof = all_paths["profile"]
     assert prof.points == PROFILE_POLYLINE
-    assert prof.length > 100.0
+    # The polyline is 30.414 + 41.231 + 30.150 = 101.794 m long; the two fillets (w = 2 m, turns of
+    # 0.41 and 0.35 rad) cut their corners, measured 0.291 m in all: shorter, by less than 0.5 m.
+    sharp = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(PROFILE_POLYLINE, PROFILE_POLYLINE[1:]))
+    np.testing.assert_allclose(sharp, 101.7945, rtol=0, atol=1e-4)
+    assert sharp - 0.5 < prof.length < sharp
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -253,26 +258,19 @@ def test_profile_formats(tmp_path, text, expected):
     assert paths.read_profile(str(f)) == expected
 
 
-@pytest.mark.parametrize("case, text, line, fragment", [
-    ("missing file", None, 0, "cannot be read"),
-    ("empty file", "", 0, "holds no data rows"),
-    ("only comments", "# nothing\n\n   \n", 0, "holds no data rows"),
-    ("header without x/depth", "a,b\n0,1\n1,2\n", 1, "must name columns 'x' and 'depth'"),
-    ("header without depth", "x,height\n0,1\n1,2\n", 1, "must name columns 'x' and 'depth'"),
-    ("non-numeric cell", "x,depth\n0,50\n10,abc\n", 3, "depth cell 'abc' is not a number"),
-    ("non-numeric x", "0,50\nten,40\n", 2, "x cell 'ten' is not a number"),
-    ("nan cell", "0,50\n10,nan\n", 2, "depth cell 'nan' is not finite"),
-    ("inf x", "0,50\ninf,40\n", 2, "x cell 'inf' is not finite"),
-    ("x repeated", "0,50\n10,40\n10,45\n", 3, "does not increase"),
-    ("x decreasing", "0,50\n10,40\n5,45\n", 3, "does not increase"),
-    ("one point", "x,depth\n0,50\n", 0, "holds 1 point"),
-    ("too few columns", "0,50\n10\n", 2, "expected at least 2 columns, got 1"),
-    ("line numbers count comments", "# c\n\n0,50\n# c\n10,xyz\n", 5, "depth cell 'xyz' is not a number"),
-])
-def test_profile_errors_name_file_and_line(tmp_path, case, text, line, fragment):
-    f = tmp_path / "bad.csv"
-    if text is not None:
-        f.write_text(text, encoding="utf-8")
+#: Broken files only this module checks; the others are ``PROFILE_CASES`` (tests/helpers.py), which the
+#: FMU and CLI tests feed to the controller FMU and to ``auvbf simulate`` as well.
+PATH_PROFILE_CASES = [
+    ("only-comments", b"# nothing\n\n   \n", 0, "holds no data rows"),
+    ("header-without-depth", b"x,height\n0,1\n1,2\n", 1, "must name columns 'x' and 'depth'"),
+    ("line-numbers-count-comments", b"# c\n\n0,50\n# c\n10,xyz\n", 5, "depth cell 'xyz' is not a number"),
+]
+ALL_PROFILE_CASES = PROFILE_CASES + PATH_PROFILE_CASES
+
+
+@pytest.mark.parametrize("case, data, line, fragment", ALL_PROFILE_CASES, ids=[c[0] for c in ALL_PROFILE_CASES])
+def test_profile_errors_name_file_and_line(tmp_path, case, data, line, fragment):
+    f = _profile(tmp_path, case, data)
     with pytest.raises(ProfileError) as info:
         paths.read_profile(str(f))
     err = info.value
@@ -283,7 +281,7 @@ def test_profile_errors_name_file_and_line(tmp_path, case, text, line, fragment)
     assert str(err) == f"profile {where}: {err.reason}"
     assert isinstance(err, ValueError)
     # the same error through make_path (the controller's 'path' parameter)
-    with pytest.raises(ProfileError, match=f"profile {where}"):
+    with pytest.raises(ProfileError, match=f"profile {re.escape(where)}: "):
         paths.make_path(str(f), 0.0, 2.0)
 
 

@@ -3,8 +3,10 @@
 1. parameters: the scenario loader refuses every bad value of ``PARAM_CASES`` (tests/helpers.py)
    with the parameter, its value and its bound, and a zero or negative step or end time;
 2. singular and edge cases of the law (docs/EQUATIONS.md 5.3, 4): surge speed through zero,
-   e = chi - delta = 0, the sigma floor, path_complete at the end of the path;
-3. profile files: every broken file of ``PROFILE_CASES`` is a ProfileError naming file and line.
+   e = chi - delta = 0, the sigma floor, path_complete at the end of the path.
+
+Every broken profile file of ``PROFILE_CASES`` is a ProfileError naming file and line in
+tests/core/test_paths.py (test_profile_errors_name_file_and_line).
 
 The same cases through the FMUs are in tests/fmus/test_reliability_fmus.py, through the master
 and the CLI in tests/harness/test_reliability_harness.py; the property-based tests of the pure
@@ -15,12 +17,12 @@ import math
 
 import pytest
 
-from auvcore.paths import EXTENSION, ProfileError, make_path, read_profile
+from auvcore.paths import EXTENSION, make_path
 from auvcore.spec import ParameterError
 from fmu_controller import law
 from fmu_controller.params import ControllerParams
 from harness.scenario import load_scenario
-from tests.helpers import PARAM_CASES, PARAM_IDS, PROFILE_CASES, _profile, scenario_file
+from tests.helpers import PARAM_CASES, PARAM_IDS, scenario_file
 
 
 # =============================================================================================
@@ -118,17 +120,3 @@ def test_path_complete_is_one_exactly_past_the_length():
         out = law.evaluate((xp, zp + 1.0, 0.1, 1.0, 0.0, 0.0), s, cp.theta_hat0(), cp, path)
         assert out.path_complete == flag and _all_finite(out)
 
-
-# =============================================================================================
-# 3. Profile files
-# =============================================================================================
-
-
-@pytest.mark.parametrize("case,data,line,fragment", PROFILE_CASES, ids=[c[0] for c in PROFILE_CASES])
-def test_profile_error_names_file_and_line(tmp_path, case, data, line, fragment):
-    f = _profile(tmp_path, case, data)
-    with pytest.raises(ProfileError) as info:
-        read_profile(str(f))
-    e = info.value
-    assert e.path == str(f) and e.line == line and fragment in e.reason
-    assert str(e).startswith(f"profile {f}:{line}: " if line else f"profile {f}: ")

@@ -5,10 +5,11 @@ Each scenario is integrated once (DOP853, rtol 1e-8, atol 1e-9, samples every
 
 * 'slope' and 'sine' (k5 = 300, ERRATA E17) must converge: tube entry and stay,
   final errors, surge speed, torque, Lyapunov function, bounded estimates.
-* 'slope-paper' and 'sine-paper' (the printed k5 = 1) only need V3 non-increasing
-  and bounded estimates; their convergence figures are printed (``pytest -rP``)
-  and attached as user properties (``--junitxml`` with ``junit_family=legacy``),
-  not asserted.
+* 'slope-paper' and 'sine-paper' (the printed k5 = 1) need V3 non-increasing
+  and bounded estimates, and reach the figures of docs/paper_results.md (slow
+  convergence, E17: 'slope-paper' settles only at ~120 s); the figures are also
+  printed (``pytest -rP``) and attached as user properties (``--junitxml`` with
+  ``junit_family=legacy``).
 """
 import math
 
@@ -16,6 +17,7 @@ import numpy as np
 import pytest
 
 from fmu_controller.params import THETA_NAMES
+from harness.metrics import summarize
 from harness.monolithic import simulate_monolithic
 from harness.scenario import load_scenario
 
@@ -37,7 +39,7 @@ def runs():
         if name not in cache:
             sc = load_scenario(name)
             res = simulate_monolithic(sc.plant, sc.controller, sc.t_end)
-            assert res.status == "ok", res.message
+            assert res.status == "ok", res.reason
             cache[name] = (sc, res.columns)
         return cache[name]
     return get
@@ -109,9 +111,16 @@ def test_mass_estimates_stay_above_floor(runs, name):
         assert np.min(c[n]) >= m_min - 1e-5, f"{n} min {np.min(c[n])!r} < m_min = {m_min}"
 
 
+#: docs/paper_results.md, monolithic rows: settle time (s), last-quarter max |z_F| (m), final |u - u_d|
+#: (m/s), peak |M| (N.m), mean |M| over the last 20 s (N.m), each to the table's last printed digit.
+PAPER_FIGURES = {"slope-paper": (119.85, 0.0514, 0.0030, 885.0, 0.008),
+                 "sine-paper": (30.10, 0.0425, 0.0017, 252.0, 0.661)}
+
+
 @pytest.mark.parametrize("name", PAPER)
-def test_paper_gains_report(runs, name, request):
-    """Convergence figures with the printed gains (k5 = 1): recorded, only sanity-checked."""
+def test_paper_gains_reach_the_figures_of_paper_results(runs, name, request):
+    """Convergence figures with the printed gains (k5 = 1): those of docs/paper_results.md, within
+    one unit of the table's last printed digit (the settle time is on the 0.05 s sample grid)."""
     sc, c = runs(name)
     t = c["time"]
     inside = in_tube(c)
@@ -133,6 +142,15 @@ def test_paper_gains_report(runs, name, request):
     print(f"{name}: " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                                   for k, v in figures.items()))
     assert sc.controller.k5 == 1.0          # these really are the printed gains
-    assert all(math.isfinite(v) for k, v in figures.items() if k != "first_tube_entry_s")
-    # the loop is still stable (V3 falls): the errors end bounded by their initial size
-    assert figures["last_quarter_max_abs_z_F"] < abs(c["z_F"][0])
+    settle, lq_z, u_err, peak_M, mean_M = PAPER_FIGURES[name]
+    s = summarize(c, sc.controller.u_d)
+    assert s["settle_time_s"] == pytest.approx(settle, abs=1e-6)
+    assert figures["last_quarter_max_abs_z_F"] == pytest.approx(lq_z, abs=1e-4)
+    assert figures["final_abs_u_minus_u_d"] == pytest.approx(u_err, abs=1e-4)
+    assert figures["max_abs_M"] == pytest.approx(peak_M, abs=1.0)
+    assert figures["mean_abs_M_last_20s"] == pytest.approx(mean_M, abs=1e-3)
+    # both end inside the 0.1 m tube; the slope run enters it at ~15.6 s and leaves it again (it
+    # settles for good only at ~120 s), the sine run enters it at its settle time and stays
+    assert figures["last_quarter_max_abs_x_F"] < TUBE and figures["last_quarter_max_abs_z_F"] < TUBE
+    assert figures["stays_in_tube"] is (name == "sine-paper")
+    assert figures["first_tube_entry_s"] == pytest.approx(15.55 if name == "slope-paper" else settle, abs=1e-6)

@@ -36,8 +36,9 @@ from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import ParameterError, describe
 from fmu_plant.vehicle import Vehicle
 from harness.cli import main
-from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, load_system, run_cosim
+from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, read_system, run_cosim
 from harness.metrics import TUBE_M, summarize
+from harness.results import read_csv
 from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
 H = 0.01
@@ -134,14 +135,15 @@ def test_integrators_are_clamped_and_the_target_advances_by_euler():
 
 # ----------------------------------------------------------------------------- the FMU
 
-def test_fmpy_validate_reports_no_problems(baseline_fmu):
+def test_baseline_fmu_passes_fmpy_validation(baseline_fmu):
     assert validate_fmu(str(baseline_fmu)) == []
 
 
 @pytest.mark.parametrize("which", ["baseline_fmu", "controller_fmu"])
 def test_slave_script_defines_exactly_one_slave_class(which, request):
-    """Both controller slaves share auvcore/fmi.py (bundled as a module); each FMU's
-    script defines one class, the model, and imports the glue module, not its base class."""
+    """Both controller slaves share auvcore/fmi.py (bundled in each FMU's renamed copy of the core,
+    ``<prefix>_<tag>_core/fmi.py``); each FMU's script defines one class, the model, and imports the
+    glue module, not its base class."""
     import ast
     import zipfile
     fmu = request.getfixturevalue(which)
@@ -152,10 +154,13 @@ def test_slave_script_defines_exactly_one_slave_class(which, request):
         names = z.namelist()
     classes = [n for n in tree.body if isinstance(n, ast.ClassDef)]
     assert [c.name for c in classes] == [md.coSimulation.modelIdentifier]
-    assert ast.unparse(classes[0].bases[0]) == "slaveglue.ControllerSlave"
+    assert ast.unparse(classes[0].bases[0]) == "fmi.ControllerSlave"
     imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom) for a in n.names}
     assert "ControllerSlave" not in imported and "Fmi2Slave" not in imported
-    assert any(n.endswith("/slaveglue.py") for n in names)
+    core = module.removesuffix("_slave") + "_core"
+    assert f"resources/{core}/fmi.py" in names
+    assert any(isinstance(n, ast.ImportFrom) and n.module == core and [a.name for a in n.names] == ["fmi"]
+               for n in tree.body)
 
 
 def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
@@ -180,7 +185,7 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
     assert byname["lookahead"].min == "0.0" and byname["Kd_theta"].unit == "N.m.s"
 
 
-def test_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
+def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
     """Perturb each input of an initialised baseline controller; see which outputs move."""
     from auvcore.ports import dependencies
     from fmu_baseline.ports import PORTS as _PORTS_fmu_baseline
@@ -298,10 +303,10 @@ def test_saved_state_restores_byte_identically_with_the_integrators(baseline_fmu
 # ----------------------------------------------------------------------------- in the loop
 
 def test_plugs_into_the_plant_by_name_with_the_same_connections():
-    a, b = load_system(DEFAULT_SYSTEM), load_system(BASELINE_SYSTEM)
-    assert a["connections"] == b["connections"]
-    assert a["fmus"]["plant"] == b["fmus"]["plant"] == "AUVPlant.fmu"
-    assert b["fmus"]["controller"] == "BaselineController.fmu"
+    a, b = read_system(DEFAULT_SYSTEM), read_system(BASELINE_SYSTEM)
+    assert a.connections == b.connections
+    assert a.fmus["plant"] == b.fmus["plant"] == "AUVPlant.fmu"
+    assert b.fmus["controller"] == "BaselineController.fmu"
 
 
 def _plain_loop(sc, bp, h, n_steps, master):
@@ -336,8 +341,8 @@ def test_cosim_equals_plain_python_loop_bit_for_bit(fmu_dir, master):
         np.testing.assert_array_equal(r.columns[k], ref[k], err_msg=k)
     assert np.isnan(r.columns["theta_err"]).all()          # the adaptive law's diagnostics: not there
     # the FMU ran its own bundled copies, not the master's fmu_baseline / fmu_controller
-    assert any(n.startswith("blctrl_") and n.endswith("_ctrl.slaveglue") for n in sys.modules)
-    assert any(n.startswith("blctrl_") and n.endswith(".law") and "_ctrl" not in n for n in sys.modules)
+    assert any(n.startswith("blctrl_") and n.endswith("_core.fmi") for n in sys.modules)
+    assert any(n.startswith("blctrl_") and n.endswith(".law") and "_core" not in n for n in sys.modules)
 
 
 def test_converges_on_the_sine_path(fmu_dir):
@@ -389,8 +394,13 @@ def test_compare_writes_both_controllers_and_the_figure(tmp_path, fmu_dir):
     for name, m in res["controllers"].items():
         assert m["status"] == "ok" and m["steps"] == 6000, name
         assert keys <= set(m), name
-        assert m["int_abs_M"] > 0.0 and m["int_abs_X"] > 0.0 and m["settle_time_s"] is not None
-    assert res["controllers"]["adaptive"] != res["controllers"]["baseline"]
+        # both settle on the sine path within the 60 s and stay in the 0.1 m tube
+        assert m["max_abs_z_F_settled"] < TUBE_M and m["last_quarter_max_abs_z_F"] < 0.05, name
+    adaptive, baseline = res["controllers"]["adaptive"], res["controllers"]["baseline"]
+    # settle times: adaptive ~26.6 s (tube entry ~25 s, ERRATA E17), baseline ~39.6 s (as over the
+    # whole run, test_converges_on_the_sine_path): the adaptive law settles > 10 s earlier
+    assert 20.0 < adaptive["settle_time_s"] < 35.0 and 30.0 < baseline["settle_time_s"] < 50.0
+    assert adaptive["settle_time_s"] < baseline["settle_time_s"] - 10.0
     assert res["step_s"] == H and res["figure"] == "compare.png"
     assert res["baseline_params"]["path"] == "sine"
     assert (out / "compare.png").stat().st_size > 20_000
@@ -400,9 +410,16 @@ def test_compare_function_runs_what_the_cli_runs(tmp_path, fmu_dir):
     from harness.compare import compare
     sc = load_scenario(_short(tmp_path, "sine", 5.0))
     res = compare(sc, tmp_path / "c", step_s=H, fmu_dir=fmu_dir)
+    """compare.json holds, per controller, the metrics of the run_cosim run of that controller, exactly."""
+    from harness.compare import METRIC_KEYS
     bp = sc.baseline_params()
-    r = run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp)
-    assert res["controllers"]["baseline"]["max_abs_M"] == summarize(r.columns, bp.u_d)["max_abs_M"]
+    runs = {"adaptive": (run_cosim(sc, H, fmu_dir=fmu_dir), sc.controller.u_d),
+            "baseline": (run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp), bp.u_d)}
+    for key, (r, u_d) in runs.items():
+        m = summarize(r.columns, u_d)
+        got = res["controllers"][key]
+        assert got["status"] == r.status == "ok" and got["steps"] == r.steps == 500, key
+        assert {k: got[k] for k in METRIC_KEYS} == {k: m.get(k) for k in METRIC_KEYS}, key
 
 
 def test_simulate_with_the_baseline_controller(tmp_path, fmu_dir):
@@ -414,7 +431,18 @@ def test_simulate_with_the_baseline_controller(tmp_path, fmu_dir):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "ok" and s["controller"] == "baseline" and s["steps"] == 1000
     assert s["figures"] == ["track.png", "velocities.png", "controls.png", "overview.png"]
-    assert load_scenario(sc).baseline_params().Kp_theta == 1200.0
+    # results.csv is the baseline run with the [baseline] table's Kp_theta = 1200 (not the default
+    # gain), to the last bit (17 significant digits)
+    scenario = load_scenario(sc)
+    bp = scenario.baseline_params()
+    assert bp.Kp_theta == 1200.0 != BaselineParams().Kp_theta
+    ref = run_cosim(scenario, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp).columns
+    got = read_csv(out / "results.csv")
+    for k in got:
+        np.testing.assert_array_equal(got[k], ref[k], err_msg=k)
+    default = run_cosim(scenario, H, fmu_dir=fmu_dir, t_end=1.0, system=BASELINE_SYSTEM,
+                        controller_params=dataclasses.replace(bp, Kp_theta=BaselineParams().Kp_theta)).columns
+    assert np.max(np.abs(default["M"] - got["M"][:101])) > 1.0     # N.m: the gain changes the torque
     assert main(["simulate", str(sc), "--controller", "baseline", "--engine", "monolithic",
                  "--out", str(tmp_path / "m")]) == 2
 

@@ -103,10 +103,8 @@ def loop(plant_fmu, controller_fmu, tmp_path):
         lp.close()
 
 
-@pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
-def test_state_flags_are_declared(which, request):
-    cs = read_model_description(str(request.getfixturevalue(which))).coSimulation
-    assert cs.canGetAndSetFMUstate is True and cs.canSerializeFMUstate is True
+# The flags canGetAndSetFMUstate and canSerializeFMUstate themselves are asserted in
+# tests/fmus/test_other_tools.py::test_capability_flags_are_declared_and_validate_clean.
 
 
 def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop):
@@ -132,14 +130,21 @@ def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop):
 
 
 def test_serialized_state_holds_every_internal_state(loop):
+    """The saved state holds the values the FMUs output at that moment, exactly (JSON keeps repr)."""
     lp = loop("b")
-    lp.run(0, N1)
+    rows = lp.run(0, N1)
     blobs = lp.serialize(lp.get())
     plant = json.loads(blobs["plant"])
     ctrl = json.loads(blobs["controller"])
     assert set(PLANT_OUTPUTS) | {"X", "M", "x0", "V_c", "_vehicle"} <= set(plant)
     assert {"s", *ESTIMATE_OUTPUTS, *CONTROLLER_INPUTS, "path", "adapt", "_meas_eval", "_dirty"} <= set(ctrl)
+    last = dict(zip(lp.out_names["plant"] + lp.out_names["controller"], rows[-1]))
+    assert {k: plant[k] for k in PLANT_OUTPUTS} == {k: last[k] for k in PLANT_OUTPUTS}
+    assert {k: ctrl[k] for k in ("s", *ESTIMATE_OUTPUTS)} == {k: last[k] for k in ("s", *ESTIMATE_OUTPUTS)}
+    # the controller last evaluated its law at the plant state it was given (the X_applied and
+    # M_applied inputs are left at 0 by this loop), and it is not waiting to re-evaluate
     assert len(ctrl["_meas_eval"]) == len(CONTROLLER_INPUTS)
+    assert ctrl["_meas_eval"][:6] == [last[k] for k in PLANT_OUTPUTS] and ctrl["_dirty"] is False
 
 
 def test_state_restored_into_other_instances_with_other_parameters(loop):

@@ -20,13 +20,13 @@ from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
 from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import describe
-from harness.cosim import load_system, run_cosim
+from harness.cosim import read_system, run_cosim
 from harness.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import DEFAULT_STEP_S, load_scenario
 
 
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
-def test_fmpy_validate_reports_no_problems(which, request):
+def test_plant_and_controller_fmus_pass_fmpy_validation(which, request):
     problems = validate_fmu(str(request.getfixturevalue(which)))
     assert problems == []
 
@@ -58,18 +58,17 @@ def test_ports_wire_by_name():
     """Each controller input reads the plant output of the same name and vice versa."""
     assert set(CONTROLLER_INPUTS) <= set(PLANT_ALL_OUTPUTS)
     assert set(PLANT_INPUTS) <= set(CONTROLLER_OUTPUTS)
-    conns = load_system()["connections"]
+    conns = read_system().connections
     assert sorted((s[1], d[1]) for s, d in conns) == sorted((n, n) for n in CONTROLLER_INPUTS + PLANT_INPUTS)
     assert all(s[1] == d[1] for s, d in conns)
 
 
-def test_declared_output_dependencies_match_perturbation(controller_fmu, plant_fmu, tmp_path):
+def test_controller_declared_output_dependencies_match_perturbation(controller_fmu, tmp_path):
     """Perturb each input of an initialised controller and see which outputs move (direct feedthrough)."""
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
     md = read_model_description(str(controller_fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    idx = {v.name: i + 1 for i, v in enumerate(md.modelVariables)}
     declared = {}
     for u in md.outputs:
         declared[u.variable.name] = {d.name for d in (u.dependencies or [])}
@@ -92,7 +91,6 @@ def test_declared_output_dependencies_match_perturbation(controller_fmu, plant_f
             moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
             expected = {n for n in outs if name in declared[n]}
             assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
-        assert idx  # value references resolved
     finally:
         fmu.terminate()
         fmu.freeInstance()
@@ -131,7 +129,15 @@ def test_outputs_right_at_t0(fmu_dir):
     # E16/E17: at t = 0 the slope start is 122 deg from the approach angle and q_d = -4.25 rad/s.
     assert c["theta_err"] == pytest.approx(2.1308, abs=1e-3)
     assert c["q_d"] == pytest.approx(-4.2503, abs=1e-3)
-    assert c["X"] != 0.0 and c["M"] != 0.0
+    # The commands at t = 0 are the law at the initial state, to the last bit (the FMU runs its
+    # bundled copy of the same code): M = -1305 N.m, the nose-up moment towards the path above.
+    from fmu_controller import law
+    from harness.monolithic import controller_path
+    cp = sc.controller
+    o = law.evaluate((pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0), cp.s0, cp.theta_hat0(), cp,
+                     controller_path(cp))
+    assert (c["X"], c["M"]) == (o.X, o.M)
+    assert c["M"] == pytest.approx(-1305.16, abs=0.01)
 
 
 def test_each_fmu_simulates_alone_in_fmpy(fmu_dir, plant_fmu, controller_fmu):

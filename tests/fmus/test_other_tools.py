@@ -381,7 +381,7 @@ def test_capability_flags_are_declared_and_validate_clean(which, request):
     assert cs.canHandleVariableCommunicationStepSize is True
     assert cs.canInterpolateInputs is False and cs.maxOutputDerivativeOrder == 0
     assert cs.canBeInstantiatedOnlyOncePerProcess is False
-    assert cs.canGetAndSetFMUstate is True and cs.canSerializeFMUstate is True   # tests/test_fmu_state.py
+    assert cs.canGetAndSetFMUstate is True and cs.canSerializeFMUstate is True   # tests/fmus/test_fmu_state.py
     assert validate_fmu(str(fmu)) == []
 
 
@@ -441,28 +441,7 @@ def test_input_derivatives_are_refused_not_used(plant_fmu, controller_fmu, tmp_p
             s.freeInstance()
 
 
-def test_two_instances_in_one_process_stay_independent(plant_fmu, tmp_path):
-    """canBeInstantiatedOnlyOncePerProcess = false: interleaved instances give what each gives alone."""
-    def run(slaves, n=50):
-        out = {id(s): [] for s, _ in slaves}
-        for k in range(n):
-            for s, vr in slaves:
-                s.doStep(k * H, H)
-                out[id(s)].append(s.getReal([vr["z"], vr["u"]]))
-        return [np.array(out[id(s)]) for s, _ in slaves]
-    made = []
-    try:
-        for name, X in (("a", 40.0), ("b", -25.0), ("alone", 40.0)):
-            s, vr = _slave(plant_fmu, name, tmp_path)
-            made.append(s)
-            s.setReal([vr["u0"]], [0.5 if name == "b" else 0.3])
-            s.exitInitializationMode()
-            s.setReal([vr["X"]], [X])
-        a, b = run([(made[0], vr), (made[1], vr)])
-        (alone,) = run([(made[2], vr)])
-    finally:
-        for s in made:
-            s.terminate()
-            s.freeInstance()
-    np.testing.assert_array_equal(a, alone)
-    assert not np.array_equal(a, b)
+
+# canBeInstantiatedOnlyOncePerProcess = false: interleaved instances of one FMU (plant and controller,
+# different parameters and inputs) equal each run alone, bit for bit, in
+# tests/fmus/test_reliability_fmus.py::test_two_instances_of_one_fmu_in_one_process_stay_independent.

@@ -5,11 +5,16 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from harness.cli import main
+from harness.metrics import summarize
+from harness.monolithic import simulate_monolithic
+from harness.plots import RUN_FIGURES
 from harness.results import read_csv
 from harness.sampled import RESULT_COLUMNS
+from harness.scenario import SCENARIO_DIR, load_scenario
 
 SUMMARY_KEYS = {"status", "engine", "master", "step_s", "t_end", "steps", "wall_s", "final", "settle_time_s",
                 "rms_z_F_settled", "max_abs_X", "max_abs_M", "mean_abs_M_last_20s"}
@@ -43,12 +48,22 @@ def test_simulate_writes_results_summary_and_figures(tmp_path, fmu_dir):
     assert set(s["final"]) == {"x_F", "z_F", "theta_err", "u_err"}
     cols = read_csv(out / "results.csv")
     assert list(cols) == list(RESULT_COLUMNS) and len(cols["time"]) == 3001
-    for f in ("track.png", "velocities.png", "controls.png", "errors.png", "estimates.png"):
+    np.testing.assert_allclose(cols["time"][-1], 30.0, rtol=0, atol=1e-9)      # 3000 steps of 0.01 s
+    # The summary is the metrics of the table written beside it, exactly (results.csv holds 17
+    # significant digits, a lossless round trip): final errors = the last row, u_err = u - u_d.
+    u_d = load_scenario(sc).controller.u_d
+    assert {k: s[k] for k in summarize(cols, u_d)} == summarize(cols, u_d)
+    assert s["final"]["z_F"] == cols["z_F"][-1] and s["final"]["u_err"] == cols["u"][-1] - u_d
+    assert s["max_abs_M"] == np.max(np.abs(cols["M"]))
+    assert s["figures"] == list(RUN_FIGURES)
+    for f in RUN_FIGURES:
         assert (out / f).stat().st_size > 10_000
     assert not list(out.glob(".*.tmp"))
 
 
-def test_results_are_byte_identical_across_runs_and_processes(tmp_path, fmu_dir):
+def test_sine_run_gives_identical_files_across_runs_and_processes(tmp_path, fmu_dir):
+    """The sine scenario (Gauss-Seidel, the default master); the slope, a profile, Jacobi and
+    failed runs are in tests/harness/test_reliability_harness.py."""
     sc = tmp_path / "short.toml"
     sc.write_text(pathlib_read("sine").replace("t_end = 280.0", "t_end = 10.0"))
     args = ["simulate", str(sc), "--step", "0.01", "--no-plots", "--fmu-dir", str(fmu_dir)]
@@ -58,6 +73,11 @@ def test_results_are_byte_identical_across_runs_and_processes(tmp_path, fmu_dir)
     subprocess.run([sys.executable, "-m", "harness.cli", *args, "--out", str(tmp_path / "c")], check=True, env=env)
     hashes = {_sha(tmp_path / d / "results.csv") for d in "abc"}
     assert len(hashes) == 1
+    summaries = [json.loads((tmp_path / d / "summary.json").read_text()) for d in "abc"]
+    for s in summaries:
+        s.pop("wall_s")
+    assert summaries[0] == summaries[1] == summaries[2]
+    assert summaries[0]["steps"] == 1000
 
 
 def test_monolithic_engine_from_the_cli(tmp_path):
@@ -67,17 +87,22 @@ def test_monolithic_engine_from_the_cli(tmp_path):
     assert main(["simulate", str(sc), "--engine", "monolithic", "--no-plots", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["engine"] == "monolithic" and s["status"] == "ok"
-    assert "V3" in read_csv(out / "results.csv")
+    # results.csv is the monolithic engine's run of the scenario file, to the last bit (17 digits)
+    scenario = load_scenario(sc)
+    ref = simulate_monolithic(scenario.plant, scenario.controller, 5.0).columns
+    cols = read_csv(out / "results.csv")
+    assert list(cols) == [c for c in RESULT_COLUMNS if c in ref] + ["V3"]
+    for k in cols:
+        np.testing.assert_array_equal(cols[k], ref[k], err_msg=k)
+    assert s["steps"] == len(cols["time"]) - 1 and cols["time"][-1] == 5.0
 
 
+# Out-of-bounds values are tests/harness/test_reliability_harness.py::test_cli_bad_parameter_is_one_line_and_exit_2.
 @pytest.mark.parametrize("table,key,value,needle", [
-    ("controller", "eps", "-1.0", "eps = -1.0"),
-    ("controller", "k5", "0.0", "k5 = 0.0"),
-    ("plant", "m_q", "-5.0", "m_q = -5.0"),
-    ("controller", "u_d", "0.05", "u_d = 0.05"),
-    ("controller", "no_such_gain", "1.0", "no_such_gain"),
+    ("controller", "no_such_gain", "1.0", "[controller] has unknown key 'no_such_gain'"),
+    ("plant", "no_such_mass", "1.0", "[plant] has unknown key 'no_such_mass'"),
 ])
-def test_bad_parameter_is_a_one_line_error_and_exit_2(tmp_path, capsys, table, key, value, needle):
+def test_unknown_parameter_key_is_a_one_line_error_and_exit_2(tmp_path, capsys, table, key, value, needle):
     text = pathlib_read("slope")
     text = text.replace(f"[{table}]\n", f"[{table}]\n{key} = {value}\n", 1)
     import re
@@ -89,9 +114,12 @@ def test_bad_parameter_is_a_one_line_error_and_exit_2(tmp_path, capsys, table, k
     assert rc == 2
     assert len(err.splitlines()) == 1 and needle in err and "bad.toml" in err
     assert "Traceback" not in err
+    assert not (tmp_path / "x").exists()
 
 
 def test_unknown_scenario_names_the_shipped_ones(capsys):
     assert main(["simulate", "nope", "--no-plots"]) == 2
-    err = capsys.readouterr().err
-    assert "slope" in err and "sine" in err
+    err = capsys.readouterr().err.strip()
+    shipped = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+    assert len(shipped) >= 6
+    assert err == f"auvbf: error: unknown scenario 'nope'; shipped: {', '.join(shipped)}, or give a .toml file"

@@ -433,7 +433,7 @@ def _sha(p):
 
 
 @pytest.mark.parametrize("case", ["ok-jacobi-profile", "failed-drift", "failed-raise"])
-def test_results_are_byte_identical_across_runs_and_processes(tmp_path, fmu_dir, faulty, case):
+def test_ok_and_failed_runs_give_identical_files_across_runs_and_processes(tmp_path, fmu_dir, faulty, case):
     """Also: the processes exit with the documented code (a fatal instance left alone at exit is harmless)."""
     if case == "ok-jacobi-profile":
         prof = tmp_path / "bottom.csv"

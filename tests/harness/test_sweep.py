@@ -66,17 +66,37 @@ def test_campaign_is_reproducible_from_the_seed(campaigns):
             assert row[name] == value               # the drawn values, exactly (repr round trip)
 
 
-def test_failing_runs_are_rows_with_reasons_and_the_campaign_goes_on(campaigns):
+def _direct_row(fmu_dir, i, **run_kw):
+    """Run i of the campaign run here, without Dask: (its result, summarize, convergence)."""
+    from harness.cosim import run_cosim
+    from harness.metrics import summarize
+    from harness.scenario import load_scenario
+    from harness.sweep import convergence, drawn_scenario
+    sc = drawn_scenario(load_scenario("slope"), draw_run(SEED, i))
+    r = run_cosim(sc, sc.step_s, "gauss-seidel", fmu_dir=fmu_dir, t_end=T_END, **run_kw)
+    return r, summarize(r.columns, sc.controller.u_d), convergence(r.columns, sc.controller.u_d)
+
+
+def test_failing_runs_are_rows_with_reasons_and_the_campaign_goes_on(campaigns, fmu_dir):
+    """Each row is the run it names: its metrics equal those of the same draws run here without
+    Dask, exactly (same code, same arithmetic; the CSV keeps repr), the failed ones included."""
     res = campaigns[0]
     rows = {int(r["run"]): r for r in read_sweep(res.out_dir / "sweep.csv")}
     assert rows[2]["status"] == "failed" and "divergence limit" in rows[2]["reason"]
-    assert rows[2]["t_reached_s"] > 0.0 and rows[2]["max_abs_M"] is not None   # its rows up to the fault
+    r, s, _ = _direct_row(fmu_dir, 2, divergence_limit_m=0.01)       # its rows up to the fault
+    assert r.status == "failed" and rows[2]["reason"] == r.reason
+    assert rows[2]["t_reached_s"] == r.t_end > 0.0 and rows[2]["max_abs_M"] == s["max_abs_M"]
     assert rows[4]["status"] == "failed" and rows[4]["reason"].startswith("ParameterError")
-    assert "m_u" in rows[4]["reason"]
+    assert "m_u" in rows[4]["reason"] and rows[4]["max_abs_M"] is None and rows[4]["t_reached_s"] == 0.0
     for i in set(range(RUNS)) - set(FAULTS):
         assert rows[i]["status"] == "ok", rows[i]["reason"]
-        assert rows[i]["reason"] == "" and rows[i]["t_reached_s"] == pytest.approx(T_END)
-        assert rows[i]["max_abs_M"] > 0.0 and rows[i]["converged"] in (0.0, 1.0)
+        assert rows[i]["reason"] == "" and rows[i]["t_reached_s"] == pytest.approx(T_END, abs=1e-9)
+        r, s, c = _direct_row(fmu_dir, i)
+        for k in ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "last_quarter_max_abs_z_F",
+                  "max_abs_M", "max_abs_X", "mean_abs_M_last_20s"):
+            assert rows[i][k] == s[k], (i, k)
+        assert rows[i]["final_u_err"] == s["final"]["u_err"] and rows[i]["final_z_F"] == s["final"]["z_F"], i
+        assert rows[i]["converged"] == (1.0 if c["converged"] else 0.0), i
     summary = json.loads((res.out_dir / "sweep.json").read_text())
     assert summary["ok"] == RUNS - len(FAULTS) and summary["failed"] == len(FAULTS)
     assert summary["workers_seen"] == 2

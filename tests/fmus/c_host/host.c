@@ -1,6 +1,6 @@
 /*
  * A minimal FMI 2.0 co-simulation importer in C: the "host that is not Python"
- * of tests/test_other_tools.py (docs/OTHER-TOOLS.md, "A C host").
+ * of tests/fmus/test_other_tools.py (docs/OTHER-TOOLS.md, "A C host").
  *
  * It dlopens the shared library of each (already unzipped) FMU, instantiates
  * it, applies parameter values, initializes the FMUs in the order given (each
