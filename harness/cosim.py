@@ -2,7 +2,7 @@
 
 Three layers:
 
-* **The system** (:func:`load_system`): a system description file
+* **The system** (:func:`harness.system.load_system`, re-exported here): a system description file
   (``harness/systems/closed_loop.toml``; ``closed_loop_baseline.toml`` puts the
   baseline controller in the controller's place) names the two FMUs and the
   connections between their ports; loading it resolves every connection, by
@@ -11,9 +11,9 @@ Three layers:
 * **The plain master** (:func:`co_simulate`): instantiate, set parameters,
   initialize, step, record, release.  Time is ``start + n * h`` from an
   integer step count; every get/set is one batched FMI call per FMU and
-  direction (:class:`_FMI2Calls`, the one place that goes around fmpy's
-  public API, and why); every FMI call's status is checked and a failure
-  raises :class:`FMUError` naming the instance, the function, the time and the
+  direction (:class:`harness.fmi2._FMI2Calls`, the one place that goes around
+  fmpy's public API, and why); every FMI call's status is checked and a failure
+  raises :class:`harness.fmi2.FMUError` naming the instance, the function, the time and the
   FMU's own log message; the instances are always ended as the FMI state
   machine allows (terminated and freed; after fmi2Fatal left alone, see
   ``_Instance.close``).  After every macro step the master calls its step
@@ -36,23 +36,21 @@ before the fault.  Ctrl-C is caught by a SIGINT handler while the loop runs
 landing inside the Python code of an FMU; a second Ctrl-C raises
 KeyboardInterrupt at once.
 """
-import ctypes
-import dataclasses
-import functools
 import math
-import pathlib
 import shutil
 import signal
 import sys
 import tempfile
 import threading
 import time
-import tomllib
 
 import numpy as np
 
 from auvcore.spec import describe
+from harness.fmi2 import FMUError, _FMI2Calls, _Instance  # noqa: F401 (tests patch _Instance.step)
 from harness.run import RESULT_COLUMNS, RunResult
+from harness.system import (BASELINE_SYSTEM, DEFAULT_SYSTEM, ROLES, FMUPorts, Link, System,  # noqa: F401
+                            SystemDescription, SystemError_, fmu_paths, load_system, read_system)
 
 __all__ = ["run_cosim", "co_simulate", "RunResult", "FMUError", "SystemError_", "SystemDescription", "System",
            "FMUPorts", "Link", "read_system", "load_system", "divergence_guard", "ProgressBar", "DEFAULT_SYSTEM",
@@ -60,406 +58,8 @@ __all__ = ["run_cosim", "co_simulate", "RunResult", "FMUError", "SystemError_", 
 
 #: The master orders (docs/EQUATIONS.md section 7); the one definition every engine and analysis uses.
 MASTERS = ("gauss-seidel", "jacobi")
-#: The two FMUs of a system, in the order they are instantiated (and stepped by Gauss-Seidel).
-ROLES = ("plant", "controller")
-DEFAULT_SYSTEM = pathlib.Path(__file__).resolve().parent / "systems" / "closed_loop.toml"
-#: The same loop with the baseline controller FMU (same ports, same connections).
-BASELINE_SYSTEM = DEFAULT_SYSTEM.with_name("closed_loop_baseline.toml")
 #: |z_F| beyond which a run is stopped as diverged (m).
 DIVERGENCE_LIMIT_M = 100.0
-
-
-#: Prefix of the message pythonfmu logs for an exception raised inside a slave.
-_PYTHONFMU_FATAL = "Fatal py exception encountered:"
-
-
-def _one_line(text):
-    """Collapse whitespace and newlines so that a message fits on one line."""
-    return " ".join(str(text).split())
-
-
-class FMUError(RuntimeError):
-    """An FMI call that did not return fmi2OK/fmi2Warning, or an FMU-side refusal.
-
-    ``messages`` are the instance's log messages of the failing call; the text
-    (always one line) quotes the slave's own explanation when it logged one
-    (e.g. ``parameter controller.eps = -1.0 violates bound > 0.0``), else
-    pythonfmu's report of the exception.
-    """
-
-    def __init__(self, instance, function, status, t, messages=()):
-        self.instance, self.function, self.status, self.t = instance, function, status, t
-        self.messages = tuple(messages)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(status))
-        msg = f"{instance}: {function} returned {label} at t = {t:.6g} s"
-        if self.messages:
-            msg += ": " + self.explanation
-        super().__init__(msg)
-
-    @property
-    def explanation(self):
-        """The most informative message: the slave's own ones, else pythonfmu's exception report."""
-        own = [m for m in self.messages if not m.startswith(_PYTHONFMU_FATAL)]
-        if not own:                         # pythonfmu's report: "Fatal py ...: [doStep] ...\nRepr(...)"
-            _, _, exc = self.messages[-1].partition("\n")
-            return _one_line(f"exception in the slave: {exc}" if exc and exc != "unknown error"
-                             else self.messages[-1])
-        prefix = f"{self.instance}: "
-        return _one_line("; ".join(m[len(prefix):] if m.startswith(prefix) else m for m in own))
-
-    @property
-    def interrupted(self):
-        """True when the failure is a KeyboardInterrupt raised inside the slave's Python code."""
-        return any("KeyboardInterrupt" in m for m in self.messages if m.startswith(_PYTHONFMU_FATAL))
-
-
-class SystemError_(ValueError):
-    """A system description that cannot be resolved (unknown FMU or port, a port of the wrong causality)."""
-
-
-# =============================================================================================
-# The system: its description file, resolved through the FMUs' model descriptions
-# =============================================================================================
-
-@dataclasses.dataclass(frozen=True)
-class SystemDescription:
-    """A system description file as written: FMU files by role and connections by port name."""
-
-    #: The file it was read from.
-    source: str
-    #: ``{role: FMU file name}`` for the roles in :data:`ROLES`.
-    fmus: dict
-    #: ``((src_fmu, src_port), (dst_fmu, dst_port))`` in the file's order.
-    connections: tuple
-
-
-@dataclasses.dataclass(frozen=True)
-class FMUPorts:
-    """One FMU of a system, from its modelDescription.xml."""
-
-    role: str
-    file: pathlib.Path
-    #: fmpy's ModelDescription (read once, reused by the instance).
-    md: object
-    #: Every output, in the model description's order, and its value reference.
-    outputs: tuple
-    output_vrs: tuple
-
-    def variable(self, name):
-        """The model variable ``name``; SystemError_ if the FMU has none."""
-        for v in self.md.modelVariables:
-            if v.name == name:
-                return v
-        raise SystemError_(f"{self.role} has no variable {name!r}")
-
-
-@dataclasses.dataclass(frozen=True)
-class Link:
-    """The resolved connections from one FMU to the other, in the description's order."""
-
-    #: Source and destination FMU roles.
-    src: str
-    dst: str
-    #: Names of the source's outputs and the position of each in ``FMUPorts.outputs`` of the source.
-    src_ports: tuple
-    src_index: tuple
-    #: Names and value references of the destination's inputs they feed.
-    dst_ports: tuple
-    dst_vrs: tuple
-
-
-@dataclasses.dataclass(frozen=True)
-class System:
-    """A resolved system (:func:`load_system`): both FMUs' ports and both directions' connections."""
-
-    description: SystemDescription
-    plant: FMUPorts
-    controller: FMUPorts
-    #: Plant outputs -> controller inputs, and controller outputs -> plant inputs.
-    to_controller: Link
-    to_plant: Link
-
-    @property
-    def source(self):
-        return self.description.source
-
-    @property
-    def fmus(self):
-        return self.description.fmus
-
-    @property
-    def connections(self):
-        return self.description.connections
-
-    def ports(self, role):
-        return self.plant if role == "plant" else self.controller
-
-
-def read_system(path=None):
-    """Read a system description file (default ``harness/systems/closed_loop.toml``) without resolving it.
-
-    Raises SystemError_ for a file that cannot be read or parsed, ``[fmus]`` not
-    naming exactly ``plant`` and ``controller``, or a connection not written
-    ``from = 'fmu.port'``, ``to = 'fmu.port'``.
-    """
-    path = pathlib.Path(path or DEFAULT_SYSTEM)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise SystemError_(f"system description {path}: {exc}") from None
-    fmus = data.get("fmus", {})
-    if set(fmus) != set(ROLES):
-        raise SystemError_(f"system description {path}: [fmus] must name 'plant' and 'controller', got {sorted(fmus)}")
-    conns = []
-    for c in data.get("connections", []):
-        try:
-            src, dst = c["from"], c["to"]
-            s_inst, s_port = src.split(".", 1)
-            d_inst, d_port = dst.split(".", 1)
-        except (KeyError, ValueError):
-            raise SystemError_(f"system description {path}: connection {c!r} needs from = 'fmu.port', "
-                               "to = 'fmu.port'") from None
-        conns.append(((s_inst, s_port), (d_inst, d_port)))
-    return SystemDescription(str(path), dict(fmus), tuple(conns))
-
-
-def load_system(path=None, fmu_dir=None):
-    """Read a system description and resolve its connections through each FMU's modelDescription.xml.
-
-    Parameters
-    ----------
-    path : path, optional
-        System description file (default ``harness/systems/closed_loop.toml``).
-    fmu_dir : path, optional
-        Folder holding the FMU files it names (default ``dist``).
-
-    Returns
-    -------
-    System
-        Each FMU's outputs and their value references, and for each direction
-        which source outputs feed which destination inputs (value references).
-
-    Raises
-    ------
-    FileNotFoundError
-        An FMU file is missing.
-    SystemError_
-        The description cannot be read; a connection names an unknown FMU or
-        port, joins an FMU to itself, does not go from an output to an input,
-        or feeds an input already fed.
-    FMUError
-        An FMU file that is not an FMU (empty, not a zip, no model
-        description): reported as the failed instantiation of that FMU
-        (``fmi2Instantiate returned error``), as docs/RELIABILITY.md lists it.
-    """
-    from fmpy import read_model_description
-    desc = read_system(path)
-    fmu_dir = pathlib.Path(fmu_dir or "dist")
-    files = {role: fmu_dir / desc.fmus[role] for role in ROLES}
-    for f in files.values():
-        if not f.exists():
-            raise FileNotFoundError(f"FMU {f} not found; build it with 'auvbf build --out {fmu_dir}'")
-    sides = {}
-    for role, f in files.items():
-        try:
-            md = read_model_description(str(f))
-        except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
-            raise FMUError(role, "fmi2Instantiate", 3, 0.0, [f"{f}: {type(exc).__name__}: {exc}"]) from None
-        outs = [v for v in md.modelVariables if v.causality == "output"]
-        sides[role] = FMUPorts(role, f, md, tuple(v.name for v in outs), tuple(v.valueReference for v in outs))
-    wires = {(s, d): [] for s in ROLES for d in ROLES if s != d}
-    for (si, sp), (di, dp) in desc.connections:
-        where = f"{desc.source}: connection {si}.{sp} -> {di}.{dp}"
-        if si not in sides or di not in sides:
-            raise SystemError_(f"{where} names an unknown FMU")
-        try:
-            src, dst = sides[si].variable(sp), sides[di].variable(dp)
-        except SystemError_ as exc:
-            raise SystemError_(f"{where}: {exc}") from None
-        if si == di:
-            raise SystemError_(f"{where} is not between the two FMUs")
-        if src.causality != "output" or dst.causality != "input":
-            raise SystemError_(f"{where} must go from an output to an input "
-                               f"({si}.{sp} is {src.causality}, {di}.{dp} is {dst.causality})")
-        if any(w[2] == dp for w in wires[(si, di)]):
-            raise SystemError_(f"{where}: {di}.{dp} is already connected")
-        wires[(si, di)].append((sp, sides[si].outputs.index(sp), dp, dst.valueReference))
-
-    def link(s, d):
-        w = wires[(s, d)]
-        return Link(s, d, tuple(x[0] for x in w), tuple(x[1] for x in w), tuple(x[2] for x in w),
-                    tuple(x[3] for x in w))
-    return System(desc, sides["plant"], sides["controller"], link("plant", "controller"), link("controller", "plant"))
-
-
-def fmu_paths(fmu_dir):
-    """``(plant_fmu, controller_fmu)`` paths inside ``fmu_dir`` (default ``dist``)."""
-    from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
-    d = pathlib.Path(fmu_dir or "dist")
-    return d / PLANT_FMU, d / CONTROLLER_FMU
-
-
-# =============================================================================================
-# FMU instances
-# =============================================================================================
-
-class _FMI2Calls:
-    """The stepping loop's FMI calls, straight into the FMU's shared library.
-
-    The one place that goes around fmpy's public API (fmpy 0.3.32); everything
-    else (instantiate, setupExperiment, initialization, parameters, terminate,
-    freeInstance) uses ``fmpy.fmi2.FMU2Slave``'s public methods.  Why the loop
-    does not: it makes six FMI calls per macro step (a get, a set and a doStep
-    per FMU), 10^5 to 10^6 per run, and
-
-    * ``FMU2Slave.getReal(vrs)`` / ``setReal(vrs, values)`` allocate two ctypes
-      arrays from Python lists on every call and return a list: about 3.5 us a
-      call more here, 10 % of a ~140 us macro step for the four.  fmpy has no
-      call that reads into or writes from arrays allocated once;
-    * its array-taking methods (``fmi2GetReal(c, vr, n, value)``, ...,
-      ``doStep``) go through ``_FMU._call``, which raises FMICallException on
-      discard, error and fatal, where the master wants the fmi2Status to check
-      itself (:meth:`_Instance.check`), and costs ~0.4 us a call.
-
-    So this class takes the C function pointers fmpy has already loaded
-    (``FMU2Slave._functions``, private), binds the instance's component to
-    them (``functools.partial``: no Python frame per call) and is called with
-    ctypes arrays allocated once per run (:meth:`batch`); each call returns
-    the raw fmi2Status:
-
-    * ``get_real(vrs, n, values)``, ``set_real(vrs, n, values)``: fmi2GetReal, fmi2SetReal;
-    * ``do_step(t, h, 1)``: fmi2DoStep (noSetFMUStatePriorToCurrentPoint = true).
-    """
-
-    def __init__(self, fmu):
-        f = fmu._functions               # fmpy-private: {"fmi2GetReal": ctypes function pointer, ...}
-        c = fmu.component
-        self.get_real = functools.partial(f["fmi2GetReal"], c)
-        self.set_real = functools.partial(f["fmi2SetReal"], c)
-        self.do_step = functools.partial(f["fmi2DoStep"], c)
-
-    @staticmethod
-    def batch(vrs):
-        """``(value references, values, n)``: ctypes arrays for one batched get or set of ``vrs``."""
-        n = len(vrs)
-        return (ctypes.c_uint * n)(*vrs), (ctypes.c_double * n)(), n
-
-
-class _Instance:
-    """One FMU instance with status-checked, batched FMI calls."""
-
-    def __init__(self, ports, unzip_root, log):
-        from fmpy import extract
-        from fmpy.fmi2 import FMU2Slave
-        self.name = instance_name = ports.role
-        self.log = log
-        self.mark = 0                      # log length when the current FMI call started
-        self.t = 0.0
-        self.live = False
-        self.worst = 0                     # worst fmi2Status returned so far
-        self.initialized = False           # fmi2ExitInitializationMode returned OK
-        self.md = ports.md
-        try:
-            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
-            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-            self.fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
-        except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
-            self.check("fmi2Instantiate", 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.live = True
-        fmi = _FMI2Calls(self.fmu)
-        self._get, self._set, self._step = fmi.get_real, fmi.set_real, fmi.do_step
-
-    def check(self, function, status, extra=()):
-        if status > 1:
-            self.worst = max(self.worst, status)
-            msgs = [m for (inst, _, m) in self.log[self.mark:] if inst == self.name]
-            raise FMUError(self.name, function, status, self.t, msgs[-3:] + list(extra))
-
-    def call(self, function, *args):
-        self.mark = len(self.log)
-        try:
-            getattr(self.fmu, function)(*args)
-        except Exception as exc:  # fmpy raises FMICallException (a bare Exception subclass)
-            status = getattr(exc, "status", 3)
-            self.check("fmi2" + function[0].upper() + function[1:], status if status > 1 else 3,
-                       [] if hasattr(exc, "status") else [f"{type(exc).__name__}: {exc}"])
-            raise
-        if function == "exitInitializationMode":
-            self.initialized = True
-
-    def get(self, batch):
-        vrs, vals, n = batch
-        self.check("fmi2GetReal", self._get(vrs, n, vals))
-        return vals
-
-    def set(self, batch):
-        vrs, vals, n = batch
-        self.check("fmi2SetReal", self._set(vrs, n, vals))
-
-    def step(self, t, h):
-        self.t = t
-        self.mark = len(self.log)
-        self.check("fmi2DoStep", self._step(t, h, 1))
-
-    def set_parameters(self, values):
-        reals, strings, bools = [], [], []
-        for name, value in values.items():
-            v = self.vars.get(name)
-            if v is None:
-                raise SystemError_(f"{self.name} has no parameter {name!r}")
-            (strings if v.type == "String" else bools if v.type == "Boolean" else reals).append((v, value))
-        if reals:
-            self.call("setReal", [v.valueReference for v, _ in reals], [float(x) for _, x in reals])
-        if strings:
-            self.call("setString", [v.valueReference for v, _ in strings], [str(x) for _, x in strings])
-        if bools:
-            self.call("setBoolean", [v.valueReference for v, _ in bools], [bool(x) for _, x in bools])
-
-    def close(self):
-        """End the instance as the FMI 2.0 state machine allows after its worst status.
-
-        * OK/warning/discard: fmi2Terminate (once initialized), then fmi2FreeInstance.
-        * fmi2Error: fmi2FreeInstance only (terminate is not allowed in the error state).
-        * fmi2Fatal: no call at all; the instance is abandoned (its library handle and
-          slave object stay in memory).  The standard allows no call after fatal, and
-          with pythonfmu 0.7.0 freeing an instance whose slave raised corrupts the
-          interpreter: the process crashes (segmentation fault) a few instantiations
-          later (docs/RELIABILITY.md).
-        """
-        if not self.live:
-            return
-        self.live = False
-        if self.worst >= 4:
-            return
-        if self.initialized and self.worst < 3:
-            try:
-                self.fmu.terminate()
-            except Exception:  # a refusal to terminate must not prevent freeing
-                pass
-        try:
-            self.fmu.freeInstance()
-        except Exception:
-            pass
-
-
-def _callbacks(log):
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy import calloc, free
-
-    def logger(env, instance, status, category, message):
-        log.append(((instance or b"").decode("utf-8", "replace"), int(status),
-                    (message or b"").decode("utf-8", "replace")))
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    cb._keep = logger  # keep the Python callable alive as long as the structure
-    return cb
 
 
 def _param_values(obj):

@@ -84,7 +84,7 @@ class Raw:
         from fmpy import read_model_description
         from fmpy.fmi2 import FMU2Slave
 
-        from harness.cosim import _callbacks
+        from harness.fmi2 import _callbacks
         self.md = read_model_description(str(fmu_file))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]

@@ -1,0 +1,220 @@
+"""FMU instances for the master: fmpy underneath, every status checked, errors that name the call.
+
+:class:`FMUError` is what every failed FMI call raises (instance, function,
+status, time and the FMU's own log message, on one line).  :class:`_Instance`
+wraps one fmpy ``FMU2Slave`` through its life (instantiate, parameters,
+initialization, steps, terminate and free as the FMI state machine allows);
+:class:`_FMI2Calls` is the one place that calls the FMU's shared library
+around fmpy's public API, and says why.
+"""
+import ctypes
+import functools
+import pathlib
+
+__all__ = ["FMUError", "SystemError_"]
+
+#: Prefix of the message pythonfmu logs for an exception raised inside a slave.
+_PYTHONFMU_FATAL = "Fatal py exception encountered:"
+
+
+def _one_line(text):
+    """Collapse whitespace and newlines so that a message fits on one line."""
+    return " ".join(str(text).split())
+
+
+class SystemError_(ValueError):
+    """A system description that cannot be resolved (unknown FMU or port, a port of the wrong causality)."""
+
+
+class FMUError(RuntimeError):
+    """An FMI call that did not return fmi2OK/fmi2Warning, or an FMU-side refusal.
+
+    ``messages`` are the instance's log messages of the failing call; the text
+    (always one line) quotes the slave's own explanation when it logged one
+    (e.g. ``parameter controller.eps = -1.0 violates bound > 0.0``), else
+    pythonfmu's report of the exception.
+    """
+
+    def __init__(self, instance, function, status, t, messages=()):
+        self.instance, self.function, self.status, self.t = instance, function, status, t
+        self.messages = tuple(messages)
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(status))
+        msg = f"{instance}: {function} returned {label} at t = {t:.6g} s"
+        if self.messages:
+            msg += ": " + self.explanation
+        super().__init__(msg)
+
+    @property
+    def explanation(self):
+        """The most informative message: the slave's own ones, else pythonfmu's exception report."""
+        own = [m for m in self.messages if not m.startswith(_PYTHONFMU_FATAL)]
+        if not own:                         # pythonfmu's report: "Fatal py ...: [doStep] ...\nRepr(...)"
+            _, _, exc = self.messages[-1].partition("\n")
+            return _one_line(f"exception in the slave: {exc}" if exc and exc != "unknown error"
+                             else self.messages[-1])
+        prefix = f"{self.instance}: "
+        return _one_line("; ".join(m[len(prefix):] if m.startswith(prefix) else m for m in own))
+
+    @property
+    def interrupted(self):
+        """True when the failure is a KeyboardInterrupt raised inside the slave's Python code."""
+        return any("KeyboardInterrupt" in m for m in self.messages if m.startswith(_PYTHONFMU_FATAL))
+
+
+class _FMI2Calls:
+    """The stepping loop's FMI calls, straight into the FMU's shared library.
+
+    The one place that goes around fmpy's public API (fmpy 0.3.32); everything
+    else (instantiate, setupExperiment, initialization, parameters, terminate,
+    freeInstance) uses ``fmpy.fmi2.FMU2Slave``'s public methods.  Why the loop
+    does not: it makes six FMI calls per macro step (a get, a set and a doStep
+    per FMU), 10^5 to 10^6 per run, and
+
+    * ``FMU2Slave.getReal(vrs)`` / ``setReal(vrs, values)`` allocate two ctypes
+      arrays from Python lists on every call and return a list: about 3.5 us a
+      call more here, 10 % of a ~140 us macro step for the four.  fmpy has no
+      call that reads into or writes from arrays allocated once;
+    * its array-taking methods (``fmi2GetReal(c, vr, n, value)``, ...,
+      ``doStep``) go through ``_FMU._call``, which raises FMICallException on
+      discard, error and fatal, where the master wants the fmi2Status to check
+      itself (:meth:`_Instance.check`), and costs ~0.4 us a call.
+
+    So this class takes the C function pointers fmpy has already loaded
+    (``FMU2Slave._functions``, private), binds the instance's component to
+    them (``functools.partial``: no Python frame per call) and is called with
+    ctypes arrays allocated once per run (:meth:`batch`); each call returns
+    the raw fmi2Status:
+
+    * ``get_real(vrs, n, values)``, ``set_real(vrs, n, values)``: fmi2GetReal, fmi2SetReal;
+    * ``do_step(t, h, 1)``: fmi2DoStep (noSetFMUStatePriorToCurrentPoint = true).
+    """
+
+    def __init__(self, fmu):
+        f = fmu._functions               # fmpy-private: {"fmi2GetReal": ctypes function pointer, ...}
+        c = fmu.component
+        self.get_real = functools.partial(f["fmi2GetReal"], c)
+        self.set_real = functools.partial(f["fmi2SetReal"], c)
+        self.do_step = functools.partial(f["fmi2DoStep"], c)
+
+    @staticmethod
+    def batch(vrs):
+        """``(value references, values, n)``: ctypes arrays for one batched get or set of ``vrs``."""
+        n = len(vrs)
+        return (ctypes.c_uint * n)(*vrs), (ctypes.c_double * n)(), n
+
+
+class _Instance:
+    """One FMU instance with status-checked, batched FMI calls."""
+
+    def __init__(self, ports, unzip_root, log):
+        from fmpy import extract
+        from fmpy.fmi2 import FMU2Slave
+        self.name = instance_name = ports.role
+        self.log = log
+        self.mark = 0                      # log length when the current FMI call started
+        self.t = 0.0
+        self.live = False
+        self.worst = 0                     # worst fmi2Status returned so far
+        self.initialized = False           # fmi2ExitInitializationMode returned OK
+        self.md = ports.md
+        try:
+            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
+            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
+            self.fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
+        except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
+            self.check("fmi2Instantiate", 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.live = True
+        fmi = _FMI2Calls(self.fmu)
+        self._get, self._set, self._step = fmi.get_real, fmi.set_real, fmi.do_step
+
+    def check(self, function, status, extra=()):
+        if status > 1:
+            self.worst = max(self.worst, status)
+            msgs = [m for (inst, _, m) in self.log[self.mark:] if inst == self.name]
+            raise FMUError(self.name, function, status, self.t, msgs[-3:] + list(extra))
+
+    def call(self, function, *args):
+        self.mark = len(self.log)
+        try:
+            getattr(self.fmu, function)(*args)
+        except Exception as exc:  # fmpy raises FMICallException (a bare Exception subclass)
+            status = getattr(exc, "status", 3)
+            self.check("fmi2" + function[0].upper() + function[1:], status if status > 1 else 3,
+                       [] if hasattr(exc, "status") else [f"{type(exc).__name__}: {exc}"])
+            raise
+        if function == "exitInitializationMode":
+            self.initialized = True
+
+    def get(self, batch):
+        vrs, vals, n = batch
+        self.check("fmi2GetReal", self._get(vrs, n, vals))
+        return vals
+
+    def set(self, batch):
+        vrs, vals, n = batch
+        self.check("fmi2SetReal", self._set(vrs, n, vals))
+
+    def step(self, t, h):
+        self.t = t
+        self.mark = len(self.log)
+        self.check("fmi2DoStep", self._step(t, h, 1))
+
+    def set_parameters(self, values):
+        reals, strings, bools = [], [], []
+        for name, value in values.items():
+            v = self.vars.get(name)
+            if v is None:
+                raise SystemError_(f"{self.name} has no parameter {name!r}")
+            (strings if v.type == "String" else bools if v.type == "Boolean" else reals).append((v, value))
+        if reals:
+            self.call("setReal", [v.valueReference for v, _ in reals], [float(x) for _, x in reals])
+        if strings:
+            self.call("setString", [v.valueReference for v, _ in strings], [str(x) for _, x in strings])
+        if bools:
+            self.call("setBoolean", [v.valueReference for v, _ in bools], [bool(x) for _, x in bools])
+
+    def close(self):
+        """End the instance as the FMI 2.0 state machine allows after its worst status.
+
+        * OK/warning/discard: fmi2Terminate (once initialized), then fmi2FreeInstance.
+        * fmi2Error: fmi2FreeInstance only (terminate is not allowed in the error state).
+        * fmi2Fatal: no call at all; the instance is abandoned (its library handle and
+          slave object stay in memory).  The standard allows no call after fatal, and
+          with pythonfmu 0.7.0 freeing an instance whose slave raised corrupts the
+          interpreter: the process crashes (segmentation fault) a few instantiations
+          later (docs/RELIABILITY.md).
+        """
+        if not self.live:
+            return
+        self.live = False
+        if self.worst >= 4:
+            return
+        if self.initialized and self.worst < 3:
+            try:
+                self.fmu.terminate()
+            except Exception:  # a refusal to terminate must not prevent freeing
+                pass
+        try:
+            self.fmu.freeInstance()
+        except Exception:
+            pass
+
+
+def _callbacks(log):
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy import calloc, free
+
+    def logger(env, instance, status, category, message):
+        log.append(((instance or b"").decode("utf-8", "replace"), int(status),
+                    (message or b"").decode("utf-8", "replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb._keep = logger  # keep the Python callable alive as long as the structure
+    return cb
