@@ -39,12 +39,9 @@ from auvcore import ports as _ports
 from auvcore import spec
 from auvcore.paths import ProfileError
 
-__all__ = ["PortSlave", "ControllerSlave", "InitializationRefused", "input_problem"]
+__all__ = ["PortSlave", "ControllerSlave", "InitializationRefused"]
 
 _MAKERS = {"real": Real, "string": String, "boolean": Boolean}
-
-input_problem = spec.input_problem   # one definition for every FMU
-
 
 def _non_finite(out):
     """Names of the fields of a law's output that are not finite: floats first, then rate vectors."""
@@ -125,10 +122,10 @@ class PortSlave(Fmi2Slave):
         for name, v in zip(self._input_names, values):
             setattr(self, name, v)
 
-    def _inputs_problem(self, t):
-        """None when every input is finite and within its port's limit, else the message naming it."""
-        for name, limit in zip(self._input_names, self._limits):
-            problem = input_problem(name, getattr(self, name), limit)
+    def _inputs_problem(self, t, values):
+        """None when every input value is finite and within its port's limit, else the message naming it."""
+        for name, value, limit in zip(self._input_names, values, self._limits):
+            problem = spec.input_problem(name, value, limit)
             if problem is not None:
                 return (f"{self.instance_name}: {problem}"
                         + (f" at t = {t!r} s" if t is not None else " at initialization"))
@@ -155,11 +152,12 @@ class PortSlave(Fmi2Slave):
         if problem is not None:
             self.log(f"{self.instance_name}: {problem}; step refused, state kept", Fmi2Status.error)
             return False
-        problem = self._inputs_problem(current_time)
+        inputs = self._inputs()
+        problem = self._inputs_problem(current_time, inputs)
         if problem is not None:
             self.log(problem + "; step refused, state kept", Fmi2Status.discard)
             return False
-        result = self._step(current_time, step_size, self._inputs())
+        result = self._step(current_time, step_size, inputs)
         if isinstance(result, str):
             self.log(f"{self.instance_name}: {result}; step refused, state kept", Fmi2Status.discard)
             return False
@@ -204,9 +202,10 @@ class ControllerSlave(PortSlave):
     # -- initialization -------------------------------------------------------
     def _initialize(self, params):
         self._ctrl = self._make_controller(params)
-        problem = self._inputs_problem(None)
+        meas = self._inputs()
+        problem = self._inputs_problem(None, meas)
         if problem is None:
-            out, meas, problem = self._law()
+            problem = self._law(meas)
             if problem is not None:
                 problem = f"{self.instance_name}: {problem} at the initial inputs {meas!r}"
         if problem is not None:
@@ -224,8 +223,11 @@ class ControllerSlave(PortSlave):
     def get_real(self, vrs):
         # Inputs that do_step would refuse, or a law that is undefined at them, leave the
         # outputs of the last valid evaluation in place (and the rates the next step uses).
-        if self._dirty and self._ctrl is not None and self._inputs_problem(None) is None:
-            out, meas, problem = self._law()
+        if self._dirty and self._ctrl is not None:
+            meas = self._inputs()
+            if self._inputs_problem(None, meas) is not None:
+                return super().get_real(vrs)
+            problem = self._law(meas)
             if problem is None:
                 self._publish(self._evaluated(meas))
             else:
@@ -233,28 +235,25 @@ class ControllerSlave(PortSlave):
                          "last valid evaluation", Fmi2Status.warning)
         return super().get_real(vrs)
 
-    def _law(self):
-        """Evaluate the law at the present inputs without publishing it.
+    def _law(self, meas):
+        """Evaluate the law at the inputs ``meas`` without publishing it.
 
-        Returns ``(out, meas, problem)``; ``problem`` is None, or says why the
-        evaluation cannot be used (an exception in the law, or a non-finite
+        Returns None, or a message saying why the evaluation cannot be used (an exception in the law, or a non-finite
         command, diagnostic or rate).  On a problem the controller's last good
         evaluation (whose rates the next ``advance`` uses) is kept.
         """
-        meas = self._inputs()
         ctrl = self._ctrl
         prev = ctrl.last
         try:
             out = ctrl.evaluate(meas)
         except (ArithmeticError, ValueError) as exc:
             ctrl.last = prev
-            return None, meas, f"the law is undefined ({type(exc).__name__}: {exc})"
+            return f"the law is undefined ({type(exc).__name__}: {exc})"
         bad = _non_finite(out)
         if bad:
             ctrl.last = prev
-            return out, meas, (f"the law gives non-finite {', '.join(bad)} "
-                               f"(X = {out.X!r}, M = {out.M!r})")
-        return out, meas, None
+            return f"the law gives non-finite {', '.join(bad)} (X = {out.X!r}, M = {out.M!r})"
+        return None
 
     def _evaluated(self, meas):
         """The outputs of the evaluation just made at ``meas``; the outputs are then current."""
@@ -265,15 +264,14 @@ class ControllerSlave(PortSlave):
     # -- stepping -------------------------------------------------------------
     def _step(self, current_time, step_size, inputs):
         ctrl = self._ctrl
-        saved = (ctrl.snapshot(), ctrl.last)
+        saved = ctrl.snapshot()
         ctrl.advance(step_size)
-        out, meas, problem = self._law()
+        problem = self._law(inputs)            # on a problem it keeps the last good evaluation
         if problem is not None:
-            ctrl.rollback(saved[0])
-            ctrl.last = saved[1]
+            ctrl.rollback(saved)
             return (f"{problem} after the step from t = {current_time!r} s "
-                    f"(h = {step_size!r} s, inputs {meas!r})")
-        return self._evaluated(meas)
+                    f"(h = {step_size!r} s, inputs {inputs!r})")
+        return self._evaluated(inputs)
 
     # -- saved state (canGetAndSetFMUstate, canSerializeFMUstate) -------------
     def _get_fmu_state(self):

@@ -125,15 +125,17 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
     # a = the vector field with the measured u and q, b = its derivative in u.
     cph, sph = math.cos(phi), math.sin(phi)
     V_c, theta_c = (cp.V_c, cp.theta_c) if current is None else current
-    th_cf = theta_c + th_f
-    gx = u_d * cph - w * sph + V_c * math.cos(th_cf)
+    th_cf = theta_c + th_f                                     # theta_CF (eq 7)
+    gx = u_d * cph - w * sph + V_c * math.cos(th_cf)           # nominal ground velocity G in {F} (E6)
     gz = u_d * sph + w * cph + V_c * math.sin(th_cf)
-    s_dot = gx + cp.k2 * x_F
+    s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5)
     a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     # heave is affine in u: d(w_dot)/du = [a(1, w) - a(0, w)] + [b(1) - b(0)] q
     a_1, b_1 = heave_terms(1.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     a_0, b_0 = heave_terms(0.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     a_1, b_1 = a_1 - a_0, b_1 - b_0
+    # direction a: eqs 6-7 in {F} (the ground velocity at the measured u is G + z1 (cos phi, sin phi)),
+    # heave of eq 3, theta_F_dot = c_c s_dot and c_c_dot = g_c s_dot (eq 4); direction b: d/du of each
     d_xF = Dual(x_F, gx + z1 * cph - s_dot * (1.0 + c_c * z_F), cph)
     d_zF = Dual(z_F, gz + z1 * sph + c_c * s_dot * x_F, sph)
     d_phi = Dual(phi, q + c_c * s_dot, 0.0)

@@ -34,5 +34,4 @@ PORTS = (
     port("theta_c_true", "output", "rad", "True current direction, from x towards z.", initial=("theta_c",)),
 )
 INPUTS = names(PORTS, "input")
-OUTPUTS = names(PORTS, "output")
-assert OUTPUTS[:len(STATES)] == STATES
+OUTPUTS = names(PORTS, "output")          # the states first (tests/core/test_ports.py)

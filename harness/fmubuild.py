@@ -27,7 +27,6 @@ controller (``BaselineController.fmu``, same ports).  For each FMU:
 import hashlib
 import pathlib
 import re
-import shutil
 import sys
 import tempfile
 import xml.etree.ElementTree as ET

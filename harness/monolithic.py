@@ -32,8 +32,6 @@ N_STATE = N_PLANT + 1 + len(THETA_NAMES)
 # the same name (law.LawOutput's fields carry the port names).
 _LAW_COLUMNS = tuple(n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields)
 _pick_law = itemgetter(*(law.LawOutput._fields.index(n) for n in _LAW_COLUMNS))
-assert set(controller_ports.OUTPUTS) == {*_LAW_COLUMNS, "s", *controller_ports.ESTIMATES}
-assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
 #: Columns of a monolithic run, in this order: the RESULT_COLUMNS it has (time, the plant
 #: states, every controller output), then the true Lyapunov function V3.
 MONOLITHIC_COLUMNS = tuple(c for c in RESULT_COLUMNS

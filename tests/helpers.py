@@ -328,3 +328,42 @@ def _profile(tmp_path, case, data):
     elif data is not None:
         f.write_bytes(data)
     return f
+
+
+def check_feedthrough_by_perturbation(fmu_path, table, inputs, unzip_dir, parameters=None):
+    """The model description declares exactly the output dependencies of the port table ``table``,
+    and perturbing each input (by 1e-3) of the initialised FMU moves exactly the outputs that
+    declare it.  ``inputs``: the input values set before initialization ends; ``parameters``:
+    extra reals set in initialization mode.  Returns the declared ``{output: set of inputs}``.
+    """
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    from auvcore.ports import dependencies
+    md = read_model_description(str(fmu_path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    declared = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
+    assert declared == {k: set(v) for k, v in dependencies(table.PORTS).items()}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path), unzipdir=str(unzip_dir)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="dep")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for name, value in (parameters or {}).items():
+            fmu.setReal([vr[name]], [value])
+        fmu.setReal([vr[n] for n in inputs], list(inputs.values()))
+        fmu.exitInitializationMode()
+        outs = list(declared)
+        y0 = fmu.getReal([vr[n] for n in outs])
+        for name in table.INPUTS:
+            fmu.setReal([vr[name]], [inputs[name] + 1e-3])
+            y1 = fmu.getReal([vr[n] for n in outs])
+            fmu.setReal([vr[name]], [inputs[name]])
+            moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
+            expected = {n for n in outs if name in declared[n]}
+            assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    return declared

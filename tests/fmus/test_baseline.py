@@ -32,9 +32,9 @@ from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from auvcore.paths import make_path
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
-from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import ParameterError, describe
 from fmu_plant.vehicle import Vehicle
+from tests.helpers import check_feedthrough_by_perturbation
 from harness.cli import main
 from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, read_system, run_cosim
 from harness.metrics import TUBE_M, summarize
@@ -187,36 +187,11 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
 
 def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
     """Perturb each input of an initialised baseline controller; see which outputs move."""
-    from auvcore.ports import dependencies
-    from fmu_baseline.ports import PORTS as _PORTS_fmu_baseline
-    OUTPUT_DEPENDENCIES = dependencies(_PORTS_fmu_baseline)
-    md = read_model_description(str(baseline_fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    declared = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
-    assert declared == {k: set(v) for k, v in OUTPUT_DEPENDENCIES.items()}
+    from fmu_baseline import ports
+    base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    declared = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b",
+                                                 parameters={"s0": 40.0})   # on the slope's rising segment
     assert not any({"X_applied", "M_applied"} & d for d in declared.values())   # read, not used
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(baseline_fmu), unzipdir=str(tmp_path / "b")),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="dep")
-    fmu.instantiate()
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setReal([vr["s0"]], [40.0])                     # on the slope's rising segment (theta_F != 0)
-        base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
-        fmu.setReal([vr[n] for n in base_in], list(base_in.values()))
-        fmu.exitInitializationMode()
-        outs = list(declared)
-        y0 = fmu.getReal([vr[n] for n in outs])
-        for name in CONTROLLER_INPUTS:
-            fmu.setReal([vr[name]], [base_in[name] + 1e-3])
-            y1 = fmu.getReal([vr[n] for n in outs])
-            fmu.setReal([vr[name]], [base_in[name]])
-            moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
-            expected = {n for n in outs if name in declared[n]}
-            assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
-    finally:
-        fmu.terminate()
-        fmu.freeInstance()
 
 
 def test_slave_refuses_bad_inputs_and_keeps_its_state():

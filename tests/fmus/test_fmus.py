@@ -12,9 +12,6 @@ from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from fmu_controller.ports import DIAGNOSTICS
 from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
-from auvcore.ports import dependencies
-from fmu_controller.ports import PORTS as _PORTS_fmu_controller
-OUTPUT_DEPENDENCIES = dependencies(_PORTS_fmu_controller)
 from fmu_plant.params import PlantParams
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
@@ -23,6 +20,7 @@ from auvcore.spec import describe
 from harness.cosim import read_system, run_cosim
 from harness.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import DEFAULT_STEP_S, load_scenario
+from tests.helpers import check_feedthrough_by_perturbation
 
 
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
@@ -65,35 +63,9 @@ def test_ports_wire_by_name():
 
 def test_controller_declared_output_dependencies_match_perturbation(controller_fmu, tmp_path):
     """Perturb each input of an initialised controller and see which outputs move (direct feedthrough)."""
-    from fmpy import extract
-    from fmpy.fmi2 import FMU2Slave
-    md = read_model_description(str(controller_fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    declared = {}
-    for u in md.outputs:
-        declared[u.variable.name] = {d.name for d in (u.dependencies or [])}
-    assert declared == {k: set(v) for k, v in OUTPUT_DEPENDENCIES.items()}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(controller_fmu), unzipdir=str(tmp_path / "c")),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="dep")
-    fmu.instantiate()
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
-        fmu.setReal([vr[n] for n in base_in], list(base_in.values()))
-        fmu.exitInitializationMode()
-        outs = list(declared)
-        y0 = np.array(fmu.getReal([vr[n] for n in outs]))
-        for name in CONTROLLER_INPUTS:
-            fmu.setReal([vr[name]], [base_in[name] + 1e-3])
-            y1 = np.array(fmu.getReal([vr[n] for n in outs]))
-            fmu.setReal([vr[name]], [base_in[name]])
-            moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
-            expected = {n for n in outs if name in declared[n]}
-            assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
-    finally:
-        fmu.terminate()
-        fmu.freeInstance()
+    from fmu_controller import ports
+    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    check_feedthrough_by_perturbation(controller_fmu, ports, base_in, tmp_path / "c")
 
 
 def test_fmus_run_their_bundled_code_not_the_masters(fmu_dir):

@@ -24,23 +24,20 @@ from hypothesis import strategies as st
 
 from auvcore import dual, model
 from auvcore.frame import errors_in_frame, wrap_angle
-from fmu_controller import law
-from fmu_controller.params import ControllerParams
-from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from auvcore.paths import ProfileError, make_path, read_profile
 from auvcore.ports import limits
-from fmu_controller.ports import PORTS as _PORTS_fmu_controller
-CONTROLLER_LIMITS = limits(_PORTS_fmu_controller)
-from fmu_plant import dynamics
-from fmu_plant.params import PlantParams
-from fmu_plant.ports import INPUTS as PLANT_INPUTS
-from auvcore.ports import limits
-from fmu_plant.ports import PORTS as _PORTS_fmu_plant
-PLANT_LIMITS = limits(_PORTS_fmu_plant)
-from fmu_plant.slave import MAX_SUBSTEPS
 from auvcore.spec import ParameterError, check_value
-
+from fmu_controller import law
+from fmu_controller import ports as controller_ports
+from fmu_controller.params import ControllerParams
+from fmu_plant import dynamics
+from fmu_plant import ports as plant_ports
+from fmu_plant.params import PlantParams
+from fmu_plant.slave import MAX_SUBSTEPS
 from tests.helpers import Raw, forget_fmu_modules
+
+CONTROLLER_INPUTS, CONTROLLER_LIMITS = controller_ports.INPUTS, limits(controller_ports.PORTS)
+PLANT_INPUTS, PLANT_LIMITS = plant_ports.INPUTS, limits(plant_ports.PORTS)
 
 PI = math.pi
 FAST = settings(max_examples=300, deadline=None, derandomize=True,

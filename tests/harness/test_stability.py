@@ -31,7 +31,6 @@ import pytest
 import scipy.linalg
 
 from fmu_controller import law
-from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import MEASURED as CONTROLLER_MEASURED
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS

@@ -1,0 +1,34 @@
+"""The port tables (auvcore.ports, fmu_*/ports.py) and what is generated from them."""
+from auvcore import ports
+from fmu_baseline import ports as baseline_ports
+from fmu_controller import law
+from fmu_controller import ports as controller_ports
+from fmu_controller.params import THETA_NAMES
+from fmu_plant import ports as plant_ports
+
+
+def test_plant_outputs_begin_with_the_state_vector():
+    """Vehicle.outputs and the plant slave's initial outputs put the six states first."""
+    assert plant_ports.OUTPUTS[:len(plant_ports.STATES)] == plant_ports.STATES == ("x", "z", "theta", "u", "w", "q")
+
+
+def test_every_controller_input_is_a_plant_output_and_every_plant_input_a_controller_output():
+    """The wiring is by name, for both controllers."""
+    for table in (controller_ports, baseline_ports):
+        assert set(table.INPUTS) <= set(plant_ports.OUTPUTS)
+        assert set(plant_ports.INPUTS) <= set(table.OUTPUTS)
+
+
+def test_controller_outputs_are_law_fields_s_and_the_estimates():
+    """harness.monolithic and DiscreteController.outputs pick the law's outputs by port name."""
+    assert set(controller_ports.OUTPUTS) == ({n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields}
+                                             | {"s"} | set(controller_ports.ESTIMATES))
+    assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
+
+
+def test_dependencies_name_only_inputs_and_limits_cover_every_input():
+    for table in (plant_ports, controller_ports, baseline_ports):
+        inputs = set(table.INPUTS)
+        assert all(set(d) <= inputs for d in ports.dependencies(table.PORTS).values())
+        lim = ports.limits(table.PORTS)
+        assert set(lim) == inputs and all(v > 0.0 for v in lim.values())
