@@ -7,8 +7,10 @@ Builds the FMUs into a temporary folder from this tree, runs each shipped
 scenario (and the baseline controller on slope and sine) through the fmpy
 master, Gauss-Seidel, at h = 0.0025 s, and records the SHA-256 of the whole
 results.csv and of every column.  ``--check FILE`` compares against an
-earlier record and exits 1 naming every column that differs: that is how a
-refactoring shows it left every result as it was, to the last digit.
+earlier record and exits 1 naming every recorded column that differs or is
+missing: that is how a refactoring shows it left every result as it was, to
+the last digit.  Columns added since the record (new output ports, e.g. the
+thrusts of issue 12) are listed, not compared.
 """
 import argparse
 import concurrent.futures as cf
@@ -67,7 +69,7 @@ def main(argv=None):
         pathlib.Path(a.out).write_text(json.dumps({"step_s": STEP_S, "runs": record}, indent=1) + "\n")
     if a.check:
         ref = json.loads(pathlib.Path(a.check).read_text())["runs"]
-        bad = []
+        bad, added = [], set()
         for k, v in ref.items():
             got = record.get(k)
             if got is None:
@@ -76,8 +78,11 @@ def main(argv=None):
             for col, d in v["columns"].items():
                 if got["columns"].get(col) != d:
                     bad.append(f"{k}: column {col} differs")
-            for col in set(got["columns"]) - set(v["columns"]):
-                bad.append(f"{k}: new column {col}")
+            new = sorted(set(got["columns"]) - set(v["columns"]))
+            if new:
+                added.add(", ".join(new))
+        if added:
+            print("columns added since the record (not compared): " + "; ".join(sorted(added)))
         print("identical to the record" if not bad else "DIFFERENCES:\n  " + "\n  ".join(bad))
         return 1 if bad else 0
     return 0

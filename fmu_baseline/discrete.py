@@ -1,6 +1,7 @@
 """The baseline controller as a sampled-data system (same semantics as fmu_controller.discrete)."""
 from operator import itemgetter
 
+from auvcore.allocation import allocate, split
 from auvcore.paths import make_path
 from fmu_baseline import law
 from fmu_baseline.ports import DIAGNOSTICS
@@ -20,16 +21,30 @@ class DiscreteBaseline:
         self.s = bp.s0
         self.integrals = [0.0, 0.0, 0.0]
         self.last = None
+        self.thrusts = (0.0, 0.0)
+        self.saturated = (0, 0)
 
     def evaluate(self, meas):
-        """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused."""
-        self.last = law.evaluate(meas[:6], self.s, self.integrals, self.cp, self.path)
-        return self.last
+        """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused.
+
+        The commands are allocated to the thrusters (:mod:`auvcore.allocation`); with
+        ``actuators = "thrusters"`` the side on which X (M) is clipped is kept for the
+        anti-windup of :meth:`advance` (EQUATIONS 14.6).
+        """
+        bp = self.cp
+        out = self.last = law.evaluate(meas[:6], self.s, self.integrals, bp, self.path)
+        if bp.actuators == "thrusters":
+            T1, T2, X_a, M_a = allocate(out.X, out.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max)
+            self.thrusts = (T1, T2)
+            self.saturated = ((out.X > X_a) - (out.X < X_a), (out.M > M_a) - (out.M < M_a))
+        else:
+            self.thrusts = split(out.X, out.M, bp.thruster_d)
+        return out
 
     def outputs(self):
         """The output values in port order (fmu_baseline.ports.OUTPUTS)."""
         o = self.last
-        return (o.X, o.M, self.s) + _PICK(o)
+        return (o.X, o.M, self.s) + _PICK(o) + self.thrusts
 
     def snapshot(self):
         return self.s, list(self.integrals)
@@ -41,6 +56,14 @@ class DiscreteBaseline:
         """Explicit Euler step with the last evaluation's rates; integrators clamped (anti-windup)."""
         out, bp, it = self.last, self.cp, self.integrals
         self.s += h * out.s_dot
+        sx, sm = self.saturated
+        # conditional integration: an integrator whose growth would push a clipped command further
+        # out is held (the pitch integrator and the ILOS integrator with M, the surge one with X)
+        hold = (sm != 0 and out.int_dot[0] * bp.k_iz * sm < 0.0,   # z_int raises chi_d by -z_int: M falls
+                sm != 0 and out.int_dot[1] * sm > 0.0,
+                sx != 0 and out.int_dot[2] * sx > 0.0)
         for i, bound in enumerate((bp.z_int_max, bp.theta_int_max, bp.u_int_max)):
+            if hold[i]:
+                continue
             v = it[i] + h * out.int_dot[i]
             it[i] = bound if v > bound else -bound if v < -bound else v

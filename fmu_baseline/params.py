@@ -1,10 +1,9 @@
 """Parameters of the baseline controller (docs/EQUATIONS.md section 12)."""
 from dataclasses import dataclass
 
-from auvcore.spec import param
+from auvcore.spec import ParameterError, param
 
 __all__ = ["BaselineParams"]
-
 
 
 @dataclass(frozen=True)
@@ -31,6 +30,18 @@ class BaselineParams:
     u_int_max: float = param(10.0, "m", "Anti-windup bound on the surge-error integral.", "EQUATIONS 12", min=0.0)
     X_uu_nom: float = param(-4.8931, "kg/m", "Nominal surge drag coefficient for the feed-forward -X_uu u_d|u_d|.",
                             "EQUATIONS 12", max=0.0)
+    theta_max: float = param(4.0, "rad", "Pitch limit on the desired pitch theta_d (the default 4 rad never binds; "
+                             "real vehicles: 20-30 deg, REALISM.md).", "EQUATIONS 12, 14.6", min=0.0,
+                             min_exclusive=True)
+    actuators: str = param("force", "", "Actuators: 'force' (X, M; T1, T2 their exact split) or 'thrusters' (T1, T2 "
+                           "allocated within the limits, pitch first, with anti-windup of the integrators).",
+                           "EQUATIONS 14.1", kind="string")
+    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the axis.", "EQUATIONS 14.1",
+                              min=0.05, max=5.0)
+    T_fwd_max: float = param(50.0, "N", "Forward thrust limit of one thruster.", "EQUATIONS 14.1", min=0.0,
+                             min_exclusive=True)
+    T_rev_max: float = param(40.0, "N", "Reverse thrust limit of one thruster.", "EQUATIONS 14.1", min=0.0,
+                             min_exclusive=True)
     path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
                       "section 4", kind="string")
     altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
@@ -38,3 +49,8 @@ class BaselineParams:
                                   min=0.0, min_exclusive=True, max=50.0)
     sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)
     s0: float = param(0.0, "m", "Initial arc length of the virtual target.", "E16")
+
+    def check_relations(self, owner=None):
+        if self.actuators not in ("force", "thrusters"):
+            raise ParameterError("actuators", self.actuators, "one of ('force', 'thrusters')",
+                                 owner or type(self).__name__)

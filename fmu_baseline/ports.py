@@ -2,12 +2,13 @@
 
 The inputs of the adaptive controller (:data:`auvcore.ports.CONTROLLER_INPUT_PORTS`),
 so that it plugs into the same plant by name; the outputs X, M and a subset of
-the adaptive controller's diagnostics with the same names and meanings.  The
-applied force and torque are read (and checked) but feed no output.
+the adaptive controller's diagnostics with the same names and meanings, then
+the thrust commands T1, T2 (the same allocation as the adaptive controller).
+The applied force and torque are read (and checked) but feed no output.
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
 
-__all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS"]
+__all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS", "THRUSTS"]
 
 PORTS = CONTROLLER_INPUT_PORTS + (
     port("X", "output", "N", "Commanded surge force: drag feed-forward plus surge PI (read by the plant input X).",
@@ -25,7 +26,12 @@ PORTS = CONTROLLER_INPUT_PORTS + (
     port("theta_rel", "output", "rad", "Pitch relative to the path, theta + theta_F (eq 7).", ("theta",)),
     port("z1", "output", "m/s", "Surge error u - u_d.", ("u",)),
     port("path_complete", "output", "1", "1 once the virtual target has passed the end of the path, else 0."),
+    port("T1", "output", "N", "Thrust command of the upper stern thruster (allocation of X, M, pitch first; "
+         "EQUATIONS 14.1).", ("x", "z", "theta", "u", "q")),
+    port("T2", "output", "N", "Thrust command of the lower stern thruster (allocation of X, M, pitch first; "
+         "EQUATIONS 14.1).", ("x", "z", "theta", "u", "q")),
 )
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")
-DIAGNOSTICS = OUTPUTS[2:]
+THRUSTS = ("T1", "T2")                   # the last two outputs
+DIAGNOSTICS = OUTPUTS[2:-2]

@@ -14,6 +14,12 @@ Semantics of one communication step from t_n to t_n + h:
 * ``evaluate(y)`` then computes the outputs for t_n + h from the inputs now
   present.
 
+With ``design = "sampled"`` (docs/EQUATIONS.md section 14) the law is
+:class:`fmu_controller.sampled_design.SampledDesign`: evaluated at the state
+predicted to the middle of the hold, its internal states integrated across
+the step by RK4 substeps.  Either design's X, M are allocated to the thrust
+commands T1, T2 (:mod:`auvcore.allocation`).
+
 Beyond the paper (docs/EQUATIONS.md section 13): with ``estimate_current`` the
 law uses the current estimated by :class:`CurrentObserver` (advanced with the
 same Euler step); the adaptation of the surge (pitch) parameters is gated off
@@ -23,9 +29,11 @@ plant sits at it.
 """
 from operator import itemgetter
 
+from auvcore.allocation import allocate, split
 from auvcore.paths import make_path
 from fmu_controller import law
 from fmu_controller.current_observer import CurrentObserver
+from fmu_controller.sampled_design import SampledDesign
 from fmu_controller.params import THETA_NAMES
 from fmu_controller.ports import DIAGNOSTICS
 
@@ -50,6 +58,9 @@ class DiscreteController:
         self.last = None
         self.observer = None
         self.gated = (False, False)
+        self.thrusts = (0.0, 0.0)
+        #: The sampled design's filter, compensators and hold (docs/EQUATIONS.md 14); None: the paper's design.
+        self.design = SampledDesign(cp, self.path) if cp.design == "sampled" else None
 
     def evaluate(self, meas):
         """Evaluate the law at the measurement ``meas`` (x, z, theta, u, w, q[, X_applied, M_applied])."""
@@ -60,7 +71,16 @@ class DiscreteController:
                 self.observer = CurrentObserver(cp.L1, cp.L2, meas[0], meas[1])
             self.observer.evaluate(meas)
             current = self.observer.polar()
+        if self.design is not None:
+            out = self.design.evaluate(meas[:6], self.s, self.theta_hat, current)
+            self.thrusts = (out.T1, out.T2)
+            self.last = out
+            return out
         out = law.evaluate(meas[:6], self.s, self.theta_hat, cp, self.path, current)
+        if cp.actuators == "thrusters":          # the paper's law on the thrusters: allocated, pitch first
+            self.thrusts = allocate(out.X, out.M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)[:2]
+        else:
+            self.thrusts = split(out.X, out.M, cp.thruster_d)
         applied = meas[6:8] if len(meas) >= 8 else (0.0, 0.0)
         gx = abs(out.X) > cp.X_max or abs(applied[0]) >= cp.X_max * (1.0 - 1e-9)
         gm = abs(out.M) > cp.M_max or abs(applied[1]) >= cp.M_max * (1.0 - 1e-9)
@@ -74,9 +94,14 @@ class DiscreteController:
         return out
 
     def advance(self, h):
-        """One explicit Euler step of s and the estimates with the last evaluation's rates."""
+        """Move the internal state over h: the paper's design by one explicit Euler step with the last
+        evaluation's rates; the sampled design integrates s, its filter and compensators by RK4 substeps
+        (docs/EQUATIONS.md 14.5), the estimates with the midpoint rates."""
         out = self.last
-        self.s += h * out.s_dot
+        if self.design is not None:
+            self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])
+        else:
+            self.s += h * out.s_dot
         th = self.theta_hat
         th[:] = [a + h * r for a, r in zip(th, out.theta_hat_dot)]    # in place: same list object
         m_min = self.cp.m_min
@@ -90,23 +115,28 @@ class DiscreteController:
     def outputs(self):
         """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates."""
         o = self.last
-        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat)
+        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts
 
     def snapshot(self):
         """The internal state, for :meth:`rollback` after a refused step."""
-        obs = self.observer
-        return self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates)
+        obs, des = self.observer, self.design
+        return (self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates),
+                None if des is None else des.state())
 
     def rollback(self, snap):
-        self.s, theta_hat, obs = snap
+        self.s, theta_hat, obs, des = snap
         self.theta_hat[:] = theta_hat
         if obs is not None:                    # the current observer's step undone too
             self.observer.restore(obs[0])
             self.observer.rates = obs[1]
+        if des is not None:
+            self.design.restore(des)
 
     def state(self):
         """Internal state as a dict (saved and restored with the FMU state)."""
         d = {"s": self.s}
+        if self.design is not None:
+            d.update(self.design.state())
         d.update({n + "_hat": v for n, v in zip(THETA_NAMES, self.theta_hat)})
         if self.observer is not None:
             d.update(self.observer.state())

@@ -24,7 +24,7 @@ from auvcore.dual import Dual, atan, atan2, cos, sin, sinc, sqrt
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, surge_damping
 
-__all__ = ["approach_angle", "LawOutput", "evaluate", "lyapunov_kinematic"]
+__all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "lyapunov_kinematic"]
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -114,36 +114,9 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
         Commands X (N), M (N.m), the target rate s_dot (m/s), the estimate
         rates theta_hat_dot and the diagnostics.
     """
-    x, z, theta, u, w, q = meas
-    xp, zp, th_f, c_c, g_c = path.frame(s)
-    x_F, z_F = errors_in_frame(x, z, xp, zp, th_f)
-    phi = theta + th_f
-    u_d = cp.u_d
-    z1 = u - u_d
-
-    # Seeds of the two tangent directions (docs/EQUATIONS.md section 5.4):
-    # a = the vector field with the measured u and q, b = its derivative in u.
-    cph, sph = math.cos(phi), math.sin(phi)
-    V_c, theta_c = (cp.V_c, cp.theta_c) if current is None else current
-    th_cf = theta_c + th_f                                     # theta_CF (eq 7)
-    gx = u_d * cph - w * sph + V_c * math.cos(th_cf)           # nominal ground velocity G in {F} (E6)
-    gz = u_d * sph + w * cph + V_c * math.sin(th_cf)
-    s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5)
-    a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
-    # heave is affine in u: d(w_dot)/du = [a(1, w) - a(0, w)] + [b(1) - b(0)] q
-    a_1, b_1 = heave_terms(1.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
-    a_0, b_0 = heave_terms(0.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
-    a_1, b_1 = a_1 - a_0, b_1 - b_0
-    # direction a: eqs 6-7 in {F} (the ground velocity at the measured u is G + z1 (cos phi, sin phi)),
-    # heave of eq 3, theta_F_dot = c_c s_dot and c_c_dot = g_c s_dot (eq 4); direction b: d/du of each
-    d_xF = Dual(x_F, gx + z1 * cph - s_dot * (1.0 + c_c * z_F), cph)
-    d_zF = Dual(z_F, gz + z1 * sph + c_c * s_dot * x_F, sph)
-    d_phi = Dual(phi, q + c_c * s_dot, 0.0)
-    d_w = Dual(w, a_u + b_u * q, a_1 + b_1 * q)
-    d_thf = Dual(th_f, c_c * s_dot, 0.0)
-    d_cc = Dual(c_c, g_c * s_dot, 0.0)
-    qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c)
-
+    (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, _) = kinematic_duals(
+        meas, s, cp, path, current)
+    u, w, q = meas[3], meas[4], meas[5]
     q_d, q_d_dot, q1 = qd.v, qd.a, qd.b          # q_d, its exact time derivative, d(q_d_dot)/du
     q0 = q_d_dot - z1 * q1                       # part of q_d_dot at u = u_d
     ev, sig = e.v, sigma.v
@@ -173,6 +146,50 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
     V = lyapunov_kinematic(x_F, z_F, ev, cp.k1) + 0.5 * m_u * z1 * z1 + 0.5 * m_q * z2 * z2
     return LawOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_d, q_d_dot,
                      sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0)
+
+
+def kinematic_duals(meas, s, cp, path, current=None):
+    """The kinematic design (section 5) at one instant, on dual numbers seeded with the closed loop.
+
+    The two tangent directions (docs/EQUATIONS.md section 5.4): ``a`` is the
+    vector field with the measured u and q, ``b`` its derivative in u.  Shared
+    by the paper design (:func:`evaluate`) and the sampled design
+    (:mod:`fmu_controller.sampled_design`).
+
+    Returns ``(x_F, z_F, theta_F, c_c, phi, cos phi, sin phi, s_dot, z1, q_d, e, sigma, U, chi, delta, G_x)``:
+    floats up to ``z1``, Duals from ``q_d`` to ``delta``, and the float G_x (the
+    along-path nominal ground velocity of E6).
+    """
+    x, z, theta, u, w, q = meas
+    xp, zp, th_f, c_c, g_c = path.frame(s)
+    x_F, z_F = errors_in_frame(x, z, xp, zp, th_f)
+    phi = theta + th_f
+    u_d = cp.u_d
+    z1 = u - u_d
+
+    # Seeds of the two tangent directions (docs/EQUATIONS.md section 5.4):
+    # a = the vector field with the measured u and q, b = its derivative in u.
+    cph, sph = math.cos(phi), math.sin(phi)
+    V_c, theta_c = (cp.V_c, cp.theta_c) if current is None else current
+    th_cf = theta_c + th_f                                     # theta_CF (eq 7)
+    gx = u_d * cph - w * sph + V_c * math.cos(th_cf)           # nominal ground velocity G in {F} (E6)
+    gz = u_d * sph + w * cph + V_c * math.sin(th_cf)
+    s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5)
+    a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    # heave is affine in u: d(w_dot)/du = [a(1, w) - a(0, w)] + [b(1) - b(0)] q
+    a_1, b_1 = heave_terms(1.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    a_0, b_0 = heave_terms(0.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    a_1, b_1 = a_1 - a_0, b_1 - b_0
+    # direction a: eqs 6-7 in {F} (the ground velocity at the measured u is G + z1 (cos phi, sin phi)),
+    # heave of eq 3, theta_F_dot = c_c s_dot and c_c_dot = g_c s_dot (eq 4); direction b: d/du of each
+    d_xF = Dual(x_F, gx + z1 * cph - s_dot * (1.0 + c_c * z_F), cph)
+    d_zF = Dual(z_F, gz + z1 * sph + c_c * s_dot * x_F, sph)
+    d_phi = Dual(phi, q + c_c * s_dot, 0.0)
+    d_w = Dual(w, a_u + b_u * q, a_1 + b_1 * q)
+    d_thf = Dual(th_f, c_c * s_dot, 0.0)
+    d_cc = Dual(c_c, g_c * s_dot, 0.0)
+    qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c)
+    return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx
 
 
 def lyapunov_kinematic(x_F, z_F, e, k1):

@@ -8,7 +8,12 @@ from dataclasses import dataclass
 
 from auvcore.spec import ParameterError, param
 
-__all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS"]
+__all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS", "DESIGNS", "ACTUATORS"]
+
+#: Values of the ``design`` parameter (docs/EQUATIONS.md section 14).
+DESIGNS = ("paper", "sampled")
+#: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
+ACTUATORS = ("force", "thrusters")
 
 #: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
 THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq", "M_wabsq",
@@ -62,6 +67,32 @@ class ControllerParams:
                          "EQUATIONS 13.1", min=0.0, min_exclusive=True)
     M_max: float = param(1.0e7, "N.m", "Pitch moment limit the controller is told (adaptation gating).",
                          "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    # --- actuators and the sampled design (docs/EQUATIONS.md section 14) ------
+    design: str = param("paper", "", "Law: 'paper' (eqs 8-15 made consistent, continuous design evaluated once a "
+                        "step) or 'sampled' (command-filtered, predicted over the hold, for real actuators and "
+                        "autopilot rates).", "EQUATIONS 14", kind="string")
+    actuators: str = param("force", "", "Actuators the controller drives: 'force' (X, M; T1, T2 are their exact "
+                           "split) or 'thrusters' (T1, T2 allocated within the thruster limits, pitch first).",
+                           "EQUATIONS 14.1", kind="string")
+    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the axis, as the controller is told.",
+                              "EQUATIONS 14.1", min=0.05, max=5.0)
+    T_fwd_max: float = param(50.0, "N", "Forward thrust limit of one thruster, as the controller is told.",
+                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    T_rev_max: float = param(40.0, "N", "Reverse thrust limit of one thruster, as the controller is told.",
+                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    q_max: float = param(0.15, "rad/s", "Sampled design: magnitude limit of the filtered pitch-rate command q_c.",
+                         "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=10.0)
+    q_dot_max: float = param(0.08, "rad/s2", "Sampled design: rate limit of the filtered pitch-rate command.",
+                             "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=100.0)
+    filter_omega: float = param(2.0, "rad/s", "Sampled design: natural frequency of the command filter.",
+                                "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=1000.0)
+    filter_zeta: float = param(0.9, "1", "Sampled design: damping ratio of the command filter.", "EQUATIONS 14.3",
+                               min=0.1, max=10.0)
+    predict: bool = param(True, "", "Sampled design: evaluate the law at the state predicted to the middle of the "
+                          "hold (false: at the measured state).", "EQUATIONS 14.2", kind="boolean")
+    measurement_delay: float = param(0.0, "s", "Sampled design: age of the inputs when they are read (a Jacobi "
+                                     "master: one step), added to the prediction horizon.", "EQUATIONS 14.2",
+                                     min=0.0, max=10.0)
     # --- heave model, treated as known (E8, E11) -----------------------------
     m_w: float = param(411.6, "kg", "Heave mass m - Z_wdot known to the controller (Table 1).", "Table 1, E8",
                        min=0.0, min_exclusive=True)
@@ -115,6 +146,10 @@ class ControllerParams:
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
+        if self.design not in DESIGNS:
+            raise ParameterError("design", self.design, f"one of {DESIGNS}", owner)
+        if self.actuators not in ACTUATORS:
+            raise ParameterError("actuators", self.actuators, f"one of {ACTUATORS}", owner)
         if not self.u_d > self.u_min:
             raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:

@@ -2,19 +2,19 @@
 
 Inputs: :data:`auvcore.ports.CONTROLLER_INPUT_PORTS`, read from the plant
 outputs of the same names.  Outputs: the commands X, M (read by the plant
-inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9 and
-one estimate per adapted parameter.  ``depends`` is the direct feedthrough
-(a test perturbs every input of a live FMU and checks it).
+inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9,
+one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.1).
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
 
 from .params import ESTIMATE_UNITS, THETA_NAMES
 
-__all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES"]
+__all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES", "THRUSTS",
+           "PAPER_FEEDTHROUGH"]
 
 _M = ("x", "z", "theta", "u", "w", "q")          # the measured state (the law's direct feedthrough)
 
-PORTS = CONTROLLER_INPUT_PORTS + (
+_PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
     port("X", "output", "N", "Commanded surge force (eq 11/14 corrected; read by the plant input X).", _M),
     port("M", "output", "N.m",
          "Commanded pitch moment, positive nose-down (eq 11/14 corrected; read by the plant input M).", _M),
@@ -39,11 +39,28 @@ PORTS = CONTROLLER_INPUT_PORTS + (
     port("V", "output", "1", "Lyapunov value V1 + m_u_hat z1^2/2 + m_q_hat z2^2/2 with the estimates.", _M),
     port("path_complete", "output", "1", "1 once the virtual target has passed the end of the path, else 0."),
 ) + tuple(port(n + "_hat", "output", u, f"Adapted estimate of {n} (eq 15).")
-          for n, u in zip(THETA_NAMES, ESTIMATE_UNITS))
+          for n, u in zip(THETA_NAMES, ESTIMATE_UNITS)) + (
+    port("T1", "output", "N", "Thrust command of the upper stern thruster (allocation of X, M; EQUATIONS 14.1; "
+         "read by the plant input T1).", _M),
+    port("T2", "output", "N", "Thrust command of the lower stern thruster (allocation of X, M; EQUATIONS 14.1; "
+         "read by the plant input T2).", _M),
+)
+
+#: The paper design's exact direct feedthrough (output -> inputs), as the table above states it
+#: (a test perturbs every input of the FMU with design = "paper" and checks it).
+PAPER_FEEDTHROUGH = {p.name: p.depends for p in _PAPER_PORTS if p.causality == "output"}
+#: What the model description declares: the union over both designs.  The sampled design
+#: evaluates the law at the state predicted over the hold (docs/EQUATIONS.md 14.2), in which
+#: every measured input moves every quantity derived from the vehicle's state or the target's
+#: position; the arc length s, path_complete and the estimates stay free of direct feedthrough.
+_NO_FEEDTHROUGH = ("s", "path_complete") + tuple(n + "_hat" for n in THETA_NAMES)
+PORTS = tuple(p if p.causality == "input" or p.name in _NO_FEEDTHROUGH else p._replace(depends=_M)
+              for p in _PAPER_PORTS)
 
 INPUTS = names(PORTS, "input")
 MEASURED = _M
 OUTPUTS = names(PORTS, "output")
 COMMANDS = OUTPUTS[:2]
 ESTIMATES = tuple(n + "_hat" for n in THETA_NAMES)
-DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES)]
+THRUSTS = ("T1", "T2")                   # the last two outputs
+DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS)]

@@ -31,19 +31,23 @@ class BottomFollowingController(fmi.ControllerSlave):
 
     PARAMS = ControllerParams
     PORTS = PORTS
-    EXTRA_STATE_KEYS = ("_observer",)
+    EXTRA_STATE_KEYS = ("_observer", "_design")
 
     def _make_controller(self, params):
         return DiscreteController(params)
 
     def _extra_state(self):
-        obs = self._ctrl.observer
-        return {"_observer": obs.state() if obs is not None else None}
+        obs, des = self._ctrl.observer, self._ctrl.design
+        return {"_observer": obs.state() if obs is not None else None,
+                "_design": des.state() if des is not None else None}
 
     def _restore_internal(self, extra):
         ctrl = self._ctrl
         ctrl.s = self.s
         ctrl.theta_hat = [getattr(self, n) for n in ESTIMATES]
+        design = extra.get("_design")
+        if design is not None and ctrl.design is not None:             # filter, compensators, hold
+            ctrl.design.restore(design)
         observer = extra.get("_observer")
         if observer is not None and self._meas_eval is not None:   # the current observer's saved state
             cp = ctrl.cp

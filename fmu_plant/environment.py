@@ -5,6 +5,9 @@ docs/EQUATIONS.md section 13.
 * **Actuators.** The applied force and torque follow the commands through a
   saturation and a rate limit, updated at every RK4 substep and held within
   it: ``applied <- applied + clamp(clamp(cmd, +-limit) - applied, +-rate dt)``.
+* **Thrusters** (``actuators = "thrusters"``, section 14.1): two stern
+  thrusters at +-d, each clamped to its forward/reverse limit and lagged by a
+  first-order spin-up: :func:`integrate_thrusters`.
 * **Current drift.** Each inertial component of the current is a first-order
   Gauss-Markov (Ornstein-Uhlenbeck) process around the mean
   ``(V_c cos theta_c, V_c sin theta_c)`` with standard deviation ``sigma`` and
@@ -19,7 +22,7 @@ import random
 
 from . import dynamics
 
-__all__ = ["actuate", "integrate_actuated", "GaussMarkovCurrent", "Noise"]
+__all__ = ["actuate", "integrate_actuated", "integrate_thrusters", "GaussMarkovCurrent", "Noise"]
 
 
 def actuate(cmd, applied, limit, rate, dt):
@@ -48,6 +51,39 @@ def integrate_actuated(state, X_cmd, M_cmd, applied, p, h, V_c=None, theta_c=Non
         Ma = actuate(M_cmd, Ma, p.M_max, p.M_rate_max, dt)
         state = dynamics.rk4_step(state, Xa, Ma, p, dt, V_c, theta_c)
     return state, (Xa, Ma)
+
+
+def integrate_thrusters(state, T_cmd, thrust, p, h, V_c=None, theta_c=None):
+    """Advance the plant over h driven by two stern thrusters (docs/EQUATIONS.md 14.1).
+
+    Each thrust follows its command clamped to ``[-T_rev_max, T_fwd_max]``
+    through the first-order lag ``tau T_dot = T_target - T``, solved exactly
+    over each RK4 substep of ``dt``; the substep is driven by the mean thrust
+    over it, ``T_target + (T - T_target) (1 - e^-a) / a`` with ``a = dt / tau``
+    (the exact impulse), and X = T1 + T2, M = d (T1 - T2) are held within it.
+
+    Returns ``(state, (X_applied, M_applied), (T1, T2))``: the state, the mean
+    force and moment over the last substep and the thrusts at the end of the step.
+    """
+    n = max(1, int(math.ceil(h / p.max_substep - 1e-9)))
+    dt = h / n
+    fwd, rev, d = p.T_fwd_max, p.T_rev_max, p.thruster_d
+    c1, c2 = T_cmd
+    g1 = fwd if c1 > fwd else -rev if c1 < -rev else c1
+    g2 = fwd if c2 > fwd else -rev if c2 < -rev else c2
+    a = dt / p.thruster_tau
+    decay = math.exp(-a)
+    mean = -math.expm1(-a) / a                    # (1 - e^-a) / a without cancellation
+    T1, T2 = thrust
+    Xa = Ma = 0.0
+    for _ in range(n):
+        m1 = g1 + (T1 - g1) * mean
+        m2 = g2 + (T2 - g2) * mean
+        Xa, Ma = m1 + m2, d * (m1 - m2)
+        state = dynamics.rk4_step(state, Xa, Ma, p, dt, V_c, theta_c)
+        T1 = g1 + (T1 - g1) * decay
+        T2 = g2 + (T2 - g2) * decay
+    return state, (Xa, Ma), (T1, T2)
 
 
 class GaussMarkovCurrent:

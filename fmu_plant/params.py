@@ -13,9 +13,12 @@ lambda = (160/30.48)**(1/3) = 1.7383, and Table 1 of the paper kept exactly
 """
 from dataclasses import dataclass
 
-from auvcore.spec import param
+from auvcore.spec import ParameterError, param
 
-__all__ = ["PlantParams", "LAMBDA"]
+__all__ = ["PlantParams", "LAMBDA", "ACTUATORS"]
+
+#: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
+ACTUATORS = ("force", "thrusters")
 
 #: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
 LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
@@ -82,6 +85,18 @@ class PlantParams:
                               "EQUATIONS 13.1", min=0.0, min_exclusive=True)
     M_rate_max: float = param(1.0e12, "N.m/s", "Rate limit of the applied pitch moment (default: no limit).",
                               "EQUATIONS 13.1", min=0.0, min_exclusive=True)
+    # --- beyond the paper: two stern thrusters (docs/EQUATIONS.md section 14.1) ----
+    actuators: str = param("force", "", "Actuators: 'force' applies the X, M inputs (the paper's, with the limits "
+                           "above); 'thrusters' applies the T1, T2 inputs through two stern thrusters at +-d.",
+                           "EQUATIONS 14.1", kind="string")
+    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the longitudinal axis (REALISM.md).",
+                              "EQUATIONS 14.1", min=0.05, max=5.0)
+    T_fwd_max: float = param(50.0, "N", "Largest forward thrust of one thruster (T200 class: ~5 kgf; REALISM.md).",
+                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    T_rev_max: float = param(40.0, "N", "Largest reverse thrust of one thruster (T200 class: ~4 kgf; REALISM.md).",
+                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    thruster_tau: float = param(0.1, "s", "Time constant of the first-order spin-up lag of each thruster.",
+                                "EQUATIONS 14.1", min=1e-4, max=10.0)
     # --- beyond the paper: drifting current (section 13.2) -----------------
     current_sigma: float = param(0.0, "m/s", "Standard deviation of each Gauss-Markov current component (0: constant).",
                                  "EQUATIONS 13.2", min=0.0, max=5.0)
@@ -107,3 +122,7 @@ class PlantParams:
     # --- integration ---------------------------------------------------------
     max_substep: float = param(0.005, "s", "Largest internal RK4 step inside one communication step.",
                                "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)
+
+    def check_relations(self, owner=None):
+        if self.actuators not in ACTUATORS:
+            raise ParameterError("actuators", self.actuators, f"one of {ACTUATORS}", owner or type(self).__name__)

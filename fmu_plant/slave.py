@@ -61,10 +61,10 @@ class AUVPlant(fmi.PortSlave):
         return problem
 
     def _step(self, current_time, step_size, inputs):
-        X, M = inputs
+        X, M, T1, T2 = inputs
         vehicle = self._vehicle
         try:
-            proposal = vehicle.propose(X, M, step_size)
+            proposal = vehicle.propose(X, M, step_size, T1, T2)
         except (ArithmeticError, ValueError) as exc:   # e.g. cos(inf) once the state has overflowed
             return (f"the dynamics are undefined in the step from t = {current_time!r} s "
                     f"(h = {step_size!r} s, {type(exc).__name__}: {exc})")

@@ -3,7 +3,7 @@
 Used by the plant slave and by the plain-Python twin of the co-simulation
 (``harness/sampled.py``), so the two agree bit for bit.  One communication
 step advances the true state with RK4 substeps through the actuators
-(saturation and rate limit), then the drifting current, and forms the outputs:
+(saturation and rate limit, or the two stern thrusters), then the drifting current, and forms the outputs:
 the measured state (true state plus seeded noise), the applied force and
 torque, the altimeter reading and the true position (docs/EQUATIONS.md 13).
 With the default parameters (no limits, no drift, no noise) it is exactly
@@ -14,7 +14,7 @@ import math
 from auvcore.paths import make_path
 
 from . import dynamics
-from .environment import GaussMarkovCurrent, Noise, integrate_actuated
+from .environment import GaussMarkovCurrent, Noise, integrate_actuated, integrate_thrusters
 
 __all__ = ["Vehicle"]
 
@@ -26,6 +26,8 @@ class Vehicle:
         self.pp = pp
         self.state = (pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0)
         self.applied = (0.0, 0.0)
+        self.thrust = (0.0, 0.0)
+        self.thrusters = pp.actuators == "thrusters"
         self.current = GaussMarkovCurrent(pp.V_c, pp.theta_c, pp.current_sigma, pp.current_tau,
                                           int(pp.current_seed))
         self.noise = Noise((pp.sigma_x, pp.sigma_z, pp.sigma_theta, pp.sigma_u, pp.sigma_w, pp.sigma_q,
@@ -42,39 +44,47 @@ class Vehicle:
             return math.nan
         return self.bottom.zfun(x)[0] + self.pp.bottom_offset - z
 
-    def propose(self, X, M, h):
-        """The state and applied commands after one step of h with X, M held (nothing changed yet)."""
+    def propose(self, X, M, h, T1=0.0, T2=0.0):
+        """The state, applied commands and thrusts after one step of h with the inputs held (nothing changed yet).
+
+        With ``actuators = "force"`` X, M drive the plant (T1, T2 unused); with
+        ``"thrusters"`` the thrust commands T1, T2 do (X, M unused).
+        """
         pp = self.pp
         vc, tc = self.current.polar() if pp.current_sigma > 0.0 else (pp.V_c, pp.theta_c)
+        if self.thrusters:
+            return integrate_thrusters(self.state, (T1, T2), self.thrust, pp, h, vc, tc)
         if self.limited:
-            return integrate_actuated(self.state, X, M, self.applied, pp, h, vc, tc)
-        return dynamics.integrate(self.state, X, M, pp, h, vc, tc), (X, M)
+            return integrate_actuated(self.state, X, M, self.applied, pp, h, vc, tc) + (self.thrust,)
+        return dynamics.integrate(self.state, X, M, pp, h, vc, tc), (X, M), self.thrust
 
     def commit(self, proposal, h):
         """Accept a proposal: move the state, drift the current, draw the noise; return the outputs."""
-        self.state, self.applied = proposal
+        self.state, self.applied, self.thrust = proposal
         self.current.advance(h)
         return self.measure()
 
-    def step(self, X, M, h):
-        """Advance over one communication step with the commands X, M held; return the outputs."""
-        return self.commit(self.propose(X, M, h), h)
+    def step(self, X, M, h, T1=0.0, T2=0.0):
+        """Advance over one communication step with the inputs held; return the outputs."""
+        return self.commit(self.propose(X, M, h, T1, T2), h)
 
     def measure(self):
         """The outputs in port order (fmu_plant.ports.OUTPUTS): measured state, applied commands, altimeter, truth."""
         x, z = self.state[0], self.state[1]
         meas = self.noise.apply(self.state + (self.altitude(x, z),))
         vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)
-        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc)
+        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc) + self.thrust
         return self.outputs
 
     def save(self):
-        return {"state": list(self.state), "applied": list(self.applied), "current": self.current.state(),
+        return {"state": list(self.state), "applied": list(self.applied), "thrust": list(self.thrust),
+                "current": self.current.state(),
                 "noise": self.noise.state(), "outputs": list(self.outputs)}
 
     def restore(self, d):
         self.state = tuple(d["state"])
         self.applied = tuple(d["applied"])
+        self.thrust = tuple(d.get("thrust", (0.0, 0.0)))
         self.current.restore(d["current"])
         self.noise.restore(d["noise"])
         self.outputs = tuple(d["outputs"])

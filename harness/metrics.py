@@ -29,7 +29,8 @@ def summarize(columns, u_d):
     Returns a dict with ``t_end``, ``final`` (x_F, z_F, theta_err, u_err),
     ``settle_time_s``, ``rms_z_F_settled``, ``max_abs_z_F_settled``,
     ``last_quarter_max_abs_x_F``, ``last_quarter_max_abs_z_F``, ``max_abs_X``,
-    ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``.
+    ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``; with thrusters also
+    ``int_abs_T`` (the integral of |T1| + |T2|), ``max_abs_X_applied``, ``max_abs_M_applied``.
     """
     t = columns["time"]
     if len(t) == 0:
@@ -54,4 +55,16 @@ def summarize(columns, u_d):
         "mean_abs_M_last_20s": _f(np.mean(np.abs(M[last20]))),
         "int_abs_M": _f(np.sum(0.5 * (np.abs(M[1:]) + np.abs(M[:-1])) * dt)),
         "int_abs_X": _f(np.sum(0.5 * (np.abs(X[1:]) + np.abs(X[:-1])) * dt)),
+        **_thrust_metrics(columns, dt),
     }
+
+
+def _thrust_metrics(columns, dt):
+    """With the thrusters' columns (docs/EQUATIONS.md 14.1): the integral of |T1| + |T2| applied (N.s, the
+    effort a battery pays for) and the largest applied |X|, |M|; empty for a table without them."""
+    if "T1_applied" not in columns or not np.any(columns["T1_applied"]) and not np.any(columns["T2_applied"]):
+        return {}
+    T = np.abs(columns["T1_applied"]) + np.abs(columns["T2_applied"])
+    return {"int_abs_T": _f(np.sum(0.5 * (T[1:] + T[:-1]) * dt)),
+            "max_abs_X_applied": _f(np.max(np.abs(columns["X_applied"]))),
+            "max_abs_M_applied": _f(np.max(np.abs(columns["M_applied"])))}

@@ -16,6 +16,7 @@ from scipy.integrate import solve_ivp
 from fmu_controller import law
 from fmu_controller import ports as controller_ports
 from fmu_controller.params import THETA_NAMES
+from auvcore.allocation import split
 from auvcore.paths import make_path
 from fmu_plant import dynamics
 from fmu_plant import ports as plant_ports
@@ -65,16 +66,32 @@ def initial_state(pp, cp):
 
 def _diagnostics(t, y, pp, cp, path):
     """The law's outputs (_LAW_COLUMNS) and V3 at every sample of the states ``y``."""
-    cols = {k: np.empty(len(t)) for k in _LAW_COLUMNS + ("V3",)}
+    cols = {k: np.empty(len(t)) for k in _LAW_COLUMNS + controller_ports.THRUSTS + ("V3",)}
     law_cols = [cols[k] for k in _LAW_COLUMNS]
-    v3 = cols["V3"]
+    v3, T1, T2 = cols["V3"], cols["T1"], cols["T2"]
     for j in range(len(t)):
         yj = y[:, j]
         out = law.evaluate(tuple(yj[:N_PLANT]), yj[N_PLANT], tuple(yj[N_PLANT + 1:]), cp, path)
         for col, v in zip(law_cols, _pick_law(out)):
             col[j] = v
+        T1[j], T2[j] = split(out.X, out.M, cp.thruster_d)      # the exact split (force actuators, 14.1)
         v3[j] = lyapunov_V3(out, yj[N_PLANT + 1:], pp, cp)
     return cols
+
+
+def check_continuous(pp, cp):
+    """Refuse what the continuous loop cannot represent: the sampled design, the thrusters.
+
+    The sampled design (docs/EQUATIONS.md 14) is a discrete-time controller by
+    construction (prediction over the hold, filter states advanced per step) and
+    the thrusters add lag states; use the ``fmu`` or ``sampled`` engine for them.
+    """
+    if cp.design != "paper":
+        raise ValueError(f"controller design = {cp.design!r}: the monolithic engine integrates the continuous "
+                         "paper design only (design = 'paper'); use the fmu or sampled engine")
+    if pp.actuators != "force":
+        raise ValueError(f"plant actuators = {pp.actuators!r}: the monolithic engine applies X, M directly "
+                         "(actuators = 'force'); use the fmu or sampled engine")
 
 
 def simulate_monolithic(pp, cp, t_end, dt_out=0.05, rtol=1e-8, atol=1e-9, method="DOP853",
@@ -106,6 +123,7 @@ def simulate_monolithic(pp, cp, t_end, dt_out=0.05, rtol=1e-8, atol=1e-9, method
         intervals; ``step_s`` and ``master`` None.  A solver failure is status
         "failed", phase "integration", solve_ivp's message as the reason.
     """
+    check_continuous(pp, cp)
     path = controller_path(cp)
     f = closed_loop_rhs(pp, cp, path)
     n_out = int(round(t_end / dt_out))

@@ -63,6 +63,9 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     pick = [plant_ports.OUTPUTS.index(n) for n in controller_ports.INPUTS]   # the wiring by name
     sel = (lambda v: tuple(v[i] for i in pick)) if pick != list(range(len(pick))) else (lambda v: v[:len(pick)])
     out = ctrl.evaluate(sel(y))
+    # plant inputs (X, M, T1, T2) from the controller outputs of the same names
+    iX, iM, iT1, iT2 = [controller_ports.OUTPUTS.index(n) for n in plant_ports.INPUTS]
+    outputs = ctrl.outputs
     # Rows go into a preallocated array, as in the FMU master (no per-step list or dict).
     rows = np.empty((n_steps + 1 if record else 1, len(RESULT_COLUMNS)))
     rows[0] = (0.0, *y, *ctrl.outputs())
@@ -72,8 +75,9 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     status, reason, done = "ok", "", n_steps
     for n in range(n_steps):
         try:
-            y_next = step(out.X, out.M, step_s)              # plant: X, M held over the step
-            advance(step_s)                                  # controller state: explicit Euler
+            c = outputs()
+            y_next = step(c[iX], c[iM], step_s, c[iT1], c[iT2])   # plant: X, M, T1, T2 held over the step
+            advance(step_s)                                  # controller state (discrete.py)
             out = evaluate(sel(y_next if gauss_seidel else y))   # Jacobi: the plant one step late
         except (ArithmeticError, ValueError) as exc:         # the loop has diverged (e.g. cos(inf))
             status, reason, done = "failed", f"{type(exc).__name__} at t = {(n + 1) * step_s:.6g} s: {exc}", n

@@ -29,7 +29,8 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 #: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
 DEFAULT_STEP_S = 0.0025
 #: Fields of the baseline's parameters taken from the scenario's controller (the task, not the gains).
-BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude", "s0", "u_d")
+BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude", "s0", "u_d", "actuators", "thruster_d",
+                            "T_fwd_max", "T_rev_max")
 
 
 class ScenarioError(ValueError):

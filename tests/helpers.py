@@ -154,8 +154,8 @@ def raw(unzipped, role, name=None, **kw):
 GOOD_Y = {"x": 0.6, "z": 39.0, "theta": 0.9, "u": 0.5, "w": 0.02, "q": -0.3, "X_applied": 20.0, "M_applied": -5.0}
 GOOD_Y2 = {"x": 0.65, "z": 38.9, "theta": 0.88, "u": 0.52, "w": 0.025, "q": -0.31, "X_applied": 21.0,
             "M_applied": -4.5}
-GOOD_U = {"X": 20.0, "M": -5.0}
-GOOD_U2 = {"X": 25.0, "M": -4.0}
+GOOD_U = {"X": 20.0, "M": -5.0, "T1": 5.0, "T2": 15.0}
+GOOD_U2 = {"X": 25.0, "M": -4.0, "T1": 4.5, "T2": 20.5}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -330,11 +330,15 @@ def _profile(tmp_path, case, data):
     return f
 
 
-def check_feedthrough_by_perturbation(fmu_path, table, inputs, unzip_dir, parameters=None):
+def check_feedthrough_by_perturbation(fmu_path, table, inputs, unzip_dir, parameters=None, expected=None,
+                                      subset=False):
     """The model description declares exactly the output dependencies of the port table ``table``,
     and perturbing each input (by 1e-3) of the initialised FMU moves exactly the outputs that
-    declare it.  ``inputs``: the input values set before initialization ends; ``parameters``:
-    extra reals set in initialization mode.  Returns the declared ``{output: set of inputs}``.
+    declare it (``expected``: the exact map for these parameters when the declaration is a union
+    over parameter values; ``subset``: only check that nothing moves that is not declared).
+    ``inputs``: the input values set before initialization ends; ``parameters``: extra reals
+    (or strings) set in initialization mode.  Returns ``(declared, moved)``, each
+    ``{output: set of inputs}``.
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
@@ -351,19 +355,30 @@ def check_feedthrough_by_perturbation(fmu_path, table, inputs, unzip_dir, parame
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         for name, value in (parameters or {}).items():
-            fmu.setReal([vr[name]], [value])
+            if isinstance(value, str):
+                fmu.setString([vr[name]], [value])
+            else:
+                fmu.setReal([vr[name]], [value])
         fmu.setReal([vr[n] for n in inputs], list(inputs.values()))
         fmu.exitInitializationMode()
         outs = list(declared)
+        exact = declared if expected is None else {k: set(v) for k, v in expected.items()}
         y0 = fmu.getReal([vr[n] for n in outs])
+        moved_by = {n: set() for n in outs}
         for name in table.INPUTS:
             fmu.setReal([vr[name]], [inputs[name] + 1e-3])
             y1 = fmu.getReal([vr[n] for n in outs])
             fmu.setReal([vr[name]], [inputs[name]])
             moved = {n for n, a, b in zip(outs, y0, y1) if a != b}
-            expected = {n for n in outs if name in declared[n]}
-            assert moved == expected, f"input {name}: moved {sorted(moved)}, declared {sorted(expected)}"
+            for n in moved:
+                moved_by[n].add(name)
+            want = {n for n in outs if name in exact[n]}
+            if subset:
+                allowed = {n for n in outs if name in declared[n]}
+                assert moved <= allowed, f"input {name}: moved {sorted(moved - allowed)} that do not declare it"
+            else:
+                assert moved == want, f"input {name}: moved {sorted(moved)}, declared {sorted(want)}"
     finally:
         fmu.terminate()
         fmu.freeInstance()
-    return declared
+    return declared, moved_by

@@ -4,6 +4,7 @@ from fmu_baseline import ports as baseline_ports
 from fmu_controller import law
 from fmu_controller import ports as controller_ports
 from fmu_controller.params import THETA_NAMES
+from fmu_controller.sampled_design import SampledOutput
 from fmu_plant import ports as plant_ports
 
 
@@ -19,11 +20,17 @@ def test_every_controller_input_is_a_plant_output_and_every_plant_input_a_contro
         assert set(plant_ports.INPUTS) <= set(table.OUTPUTS)
 
 
-def test_controller_outputs_are_law_fields_s_and_the_estimates():
+def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
     """harness.monolithic and DiscreteController.outputs pick the law's outputs by port name."""
     assert set(controller_ports.OUTPUTS) == ({n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields}
-                                             | {"s"} | set(controller_ports.ESTIMATES))
+                                             | {"s"} | set(controller_ports.ESTIMATES)
+                                             | set(controller_ports.THRUSTS))
     assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
+    # the thrust commands are the last outputs of both controllers (appended: the recorded columns keep their order)
+    for table in (controller_ports, baseline_ports):
+        assert table.OUTPUTS[-2:] == table.THRUSTS == ("T1", "T2")
+    # the sampled design's output carries every law field under the same name, first
+    assert SampledOutput._fields[:len(law.LawOutput._fields)] == law.LawOutput._fields
 
 
 def test_dependencies_name_only_inputs_and_limits_cover_every_input():

@@ -14,6 +14,7 @@ import io
 import json
 import pathlib
 
+import numpy as np
 import pytest
 
 from harness.results import write_csv
@@ -22,6 +23,9 @@ from harness.scenario import load_scenario
 
 RECORD = json.loads((pathlib.Path(__file__).resolve().parents[2] / "docs" / "results_checksums.json").read_text())
 SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sine-limited")
+#: Columns added to results.csv after the record was made (issue 12: the two stern thrusters), each
+#: a new output port; every recorded column must stay as recorded.
+ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2")
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -34,6 +38,14 @@ def test_shipped_scenario_results_are_unchanged_to_the_last_digit(name, tmp_path
     assert len(rows) - 1 == rec["rows"]
     got = {h: hashlib.sha256("\n".join(row[i] for row in rows[1:]).encode()).hexdigest()
            for i, h in enumerate(rows[0])}
-    assert list(got) == list(rec["columns"])
+    # The recorded columns, in their recorded order, then only the columns added on purpose since.
+    assert [c for c in got if c in rec["columns"]] == list(rec["columns"])
+    assert sorted(set(got) - set(rec["columns"])) == sorted(ADDED_COLUMNS)
     changed = [c for c, d in rec["columns"].items() if got[c] != d]
     assert not changed, f"{name}: columns differ from the record: {changed}"
+    # The added columns of a paper scenario: thrust outputs of a plant driven by X, M (force
+    # actuators), so zero; the controller's T1, T2 are the exact split of its X, M (eq 14.1).
+    assert not np.any(r.columns["T1_applied"]) and not np.any(r.columns["T2_applied"])
+    d = load_scenario(name).controller.thruster_d
+    np.testing.assert_allclose(r.columns["T1"] + r.columns["T2"], r.columns["X"], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(d * (r.columns["T1"] - r.columns["T2"]), r.columns["M"], rtol=1e-12, atol=1e-6)

@@ -28,6 +28,7 @@ from fmu_baseline import law
 from fmu_baseline.discrete import DiscreteBaseline
 from fmu_baseline.params import BaselineParams
 from fmu_baseline.ports import DIAGNOSTICS as BASELINE_DIAGNOSTICS
+from fmu_baseline.ports import THRUSTS as BASELINE_THRUSTS
 from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from auvcore.paths import make_path
@@ -43,7 +44,7 @@ from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
 H = 0.01
 #: Columns the baseline FMU fills (the plant's outputs and the controller's).
-BASELINE_COLUMNS = PLANT_ALL_OUTPUTS + CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS
+BASELINE_COLUMNS = PLANT_ALL_OUTPUTS + CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS
 
 
 @pytest.fixture(scope="session")
@@ -171,7 +172,7 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
     adaptive = read_model_description(str(controller_fmu))
     assert byc["input"] == [v.name for v in adaptive.modelVariables if v.causality == "input"]
     assert byc["input"] == list(CONTROLLER_INPUTS)
-    assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS)
+    assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS)
     assert byc["parameter"] == [n for n, _, _ in describe(BaselineParams)]
     units = {u.name for u in md.unitDefinitions}
     a_units = {v.name: v.unit for v in adaptive.modelVariables}
@@ -189,8 +190,8 @@ def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, 
     """Perturb each input of an initialised baseline controller; see which outputs move."""
     from fmu_baseline import ports
     base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
-    declared = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b",
-                                                 parameters={"s0": 40.0})   # on the slope's rising segment
+    declared, _ = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b",
+                                                    parameters={"s0": 40.0})   # on the slope's rising segment
     assert not any({"X_applied", "M_applied"} & d for d in declared.values())   # read, not used
 
 
@@ -289,31 +290,36 @@ def _plain_loop(sc, bp, h, n_steps, master):
     v, c = Vehicle(sc.plant), DiscreteBaseline(bp)
     y = v.outputs
     out = c.evaluate(y[:6])
-    rows = []
-
-    def row(y, out):
-        return (*y, out.X, out.M, c.s, out.s_dot, out.x_F, out.z_F, out.theta_F, out.c_c, out.theta_rel, out.z1,
-                out.path_complete)
-    rows.append(row(y, out))
+    rows = [(*y, *c.outputs())]
     for _ in range(n_steps):
-        y_next = v.step(out.X, out.M, h)
+        T1, T2 = c.thrusts
+        y_next = v.step(out.X, out.M, h, T1, T2)
         c.advance(h)
         out = c.evaluate((y_next if master == "gauss-seidel" else y)[:6])
         y = y_next
-        rows.append(row(y, out))
+        rows.append((*y, *c.outputs()))
     a = np.array(rows)
     return {name: a[:, i] for i, name in enumerate(BASELINE_COLUMNS)}
 
 
-@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
-def test_cosim_equals_plain_python_loop_bit_for_bit(fmu_dir, master):
-    sc = load_scenario("slope")
+@pytest.mark.parametrize("name, master", [("slope", "gauss-seidel"), ("slope", "jacobi"),
+                                          ("slope-real", "gauss-seidel")])
+def test_cosim_equals_plain_python_loop_bit_for_bit(fmu_dir, name, master):
+    """The baseline FMU under the master is its plain-Python loop, also on the thrusters (slope-real)."""
+    sc = load_scenario(name)
     bp = sc.baseline_params()
-    r = run_cosim(sc, H, master, fmu_dir=fmu_dir, t_end=25.0, system=BASELINE_SYSTEM, controller_params=bp)
-    assert r.status == "ok" and r.steps == 2500, r.reason
-    ref = _plain_loop(sc, bp, H, 2500, master)
+    h = H if name == "slope" else sc.step_s
+    n = int(round(25.0 / h))
+    r = run_cosim(sc, h, master, fmu_dir=fmu_dir, t_end=25.0, system=BASELINE_SYSTEM, controller_params=bp)
+    assert r.status == "ok" and r.steps == n, r.reason
+    ref = _plain_loop(sc, bp, h, n, master)
     for k in BASELINE_COLUMNS:
         np.testing.assert_array_equal(r.columns[k], ref[k], err_msg=k)
+    if name == "slope-real":          # the thrusts are within the limits and make the applied force and moment
+        d, fwd, rev = bp.thruster_d, bp.T_fwd_max, bp.T_rev_max
+        for k in ("T1", "T2", "T1_applied", "T2_applied"):
+            assert np.all(r.columns[k] <= fwd) and np.all(r.columns[k] >= -rev), k
+        assert np.max(np.abs(r.columns["M_applied"])) <= d * (fwd + rev) * (1 + 1e-12)
     assert np.isnan(r.columns["theta_err"]).all()          # the adaptive law's diagnostics: not there
     # the FMU ran its own bundled copies, not the master's fmu_baseline / fmu_controller
     assert any(n.startswith("blctrl_") and n.endswith("_core.fmi") for n in sys.modules)

@@ -5,8 +5,9 @@ the outputs are byte-identical, for the state kept in memory, for the state
 serialized to bytes and deserialized, and for that state restored into other
 instances initialized with other parameters.  The stretch t1..t2 moves every
 internal state (plant states, the arc length s, the 13 adaptation estimates),
-so a state left out of the saved state would show.  There is no filter in
-either FMU.
+so a state left out of the saved state would show.  The sampled design
+(docs/EQUATIONS.md 14) adds its command filter, compensators and hold to the
+saved state; slope-real runs the same checks with it and the thrusters.
 """
 import json
 
@@ -54,8 +55,8 @@ class _Loop:
         (p, pv, _), (c, cv, _) = self.slaves["plant"], self.slaves["controller"]
         self.y_p = [pv[k].valueReference for k in PLANT_OUTPUTS]
         self.y_c = [cv[k].valueReference for k in CONTROLLER_INPUTS]
-        self.u_c = [cv[k].valueReference for k in ("X", "M")]
-        self.u_p = [pv[k].valueReference for k in ("X", "M")]
+        self.u_c = [cv[k].valueReference for k in ("X", "M", "T1", "T2")]
+        self.u_p = [pv[k].valueReference for k in ("X", "M", "T1", "T2")]
         p.exitInitializationMode()
         c.setReal(self.y_c, p.getReal(self.y_p))
         c.exitInitializationMode()
@@ -107,8 +108,9 @@ def loop(plant_fmu, controller_fmu, tmp_path):
 # tests/fmus/test_other_tools.py::test_capability_flags_are_declared_and_validate_clean.
 
 
-def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop):
-    lp = loop("a")
+@pytest.mark.parametrize("scenario", [None, "slope-real"])
+def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop, scenario):
+    lp = loop("a", load_scenario(scenario) if scenario else None)
     lp.run(0, N1)
     saved = lp.get()
     blobs = lp.serialize(saved)
@@ -127,6 +129,10 @@ def test_restore_in_memory_and_from_bytes_reruns_byte_identically(loop):
         assert col[0] != col[-1], f"{k} did not move over t1..t2"
     for i, k in enumerate(PLANT_OUTPUTS):
         assert first[0, i] != first[-1, i], k
+    if scenario:        # the filter state (q_d = q_c, q_d_dot = r_c) and the thrusts moved too
+        for k in ("q_d", "q_d_dot", "T1", "T2"):
+            col = first[:, n_p + c_outs.index(k)]
+            assert col[0] != col[-1], f"{k} did not move over t1..t2"
 
 
 def test_serialized_state_holds_every_internal_state(loop):

@@ -12,6 +12,8 @@ from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from fmu_controller.ports import DIAGNOSTICS
 from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
+from fmu_controller.ports import OUTPUTS as CONTROLLER_ALL_OUTPUTS
+from fmu_controller.ports import THRUSTS
 from fmu_plant.params import PlantParams
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
@@ -55,7 +57,7 @@ def test_model_description_units_descriptions_bounds(which, request):
 def test_ports_wire_by_name():
     """Each controller input reads the plant output of the same name and vice versa."""
     assert set(CONTROLLER_INPUTS) <= set(PLANT_ALL_OUTPUTS)
-    assert set(PLANT_INPUTS) <= set(CONTROLLER_OUTPUTS)
+    assert set(PLANT_INPUTS) <= set(CONTROLLER_ALL_OUTPUTS)
     conns = read_system().connections
     assert sorted((s[1], d[1]) for s, d in conns) == sorted((n, n) for n in CONTROLLER_INPUTS + PLANT_INPUTS)
     assert all(s[1] == d[1] for s, d in conns)
@@ -65,7 +67,22 @@ def test_controller_declared_output_dependencies_match_perturbation(controller_f
     """Perturb each input of an initialised controller and see which outputs move (direct feedthrough)."""
     from fmu_controller import ports
     base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
-    check_feedthrough_by_perturbation(controller_fmu, ports, base_in, tmp_path / "c")
+    check_feedthrough_by_perturbation(controller_fmu, ports, base_in, tmp_path / "c",
+                                      expected=ports.PAPER_FEEDTHROUGH)
+
+
+def test_sampled_design_moves_only_declared_outputs_and_predicts_with_every_input(controller_fmu, tmp_path):
+    """design = "sampled" with a prediction horizon (measurement_delay > 0, active at initialization):
+    no output moves with an input it does not declare, and the law's outputs move with all six
+    measured inputs (the prediction over the hold mixes them, EQUATIONS 14.2)."""
+    from fmu_controller import ports
+    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    _, moved = check_feedthrough_by_perturbation(
+        controller_fmu, ports, base_in, tmp_path / "c", subset=True,
+        parameters={"design": "sampled", "measurement_delay": 0.05, "actuators": "thrusters"})
+    for name in ("X", "M", "z_F", "delta", "theta_err", "V"):          # (T1, T2 sit at a thrust limit here)
+        assert moved[name] == set(ports.MEASURED), (name, moved[name])
+    assert not moved["s"] and not moved["m_q_hat"]
 
 
 def test_fmus_run_their_bundled_code_not_the_masters(fmu_dir):
@@ -147,4 +164,4 @@ def test_modelstructure_lists_every_output_once(plant_fmu, controller_fmu):
         assert len(root.find("ModelStructure/InitialUnknowns")) == n_out
     md = read_model_description(str(controller_fmu))
     names = [v.name for v in md.modelVariables if v.causality == "output"]
-    assert names == list(CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS)
+    assert names == list(CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS + THRUSTS)

@@ -1,0 +1,212 @@
+"""The sampled design of the law (``design = "sampled"``): docs/EQUATIONS.md section 14.
+
+Pure functions and one small state class (standard library and :mod:`auvcore`
+only).  The kinematic design is the paper's (section 5, the same
+:func:`fmu_controller.law.kinematic_duals`); what changes is how the law is
+sampled and how it respects what the actuators can give:
+
+* **Prediction over the hold (14.2).**  The command computed at t_n is held
+  over [t_n, t_n + h].  The law is evaluated at the state predicted to the
+  middle of that interval, tau = h/2 (+ ``measurement_delay``), with the
+  controller's own model (kinematics, known heave, the estimated surge and
+  pitch equations) driven by the force and moment it holds, so that the held
+  value is the continuous law's value at the midpoint: a hold error of O(h^2)
+  instead of O(h).  h is the length of the step just taken (0 before the
+  first step: no prediction at initialization).
+* **Command filter (14.3).**  The raw virtual control q_d0 of eq (12)
+  (corrected) is not differentiated; it passes a second-order filter with a
+  magnitude limit q_max and a rate limit q_dot_max,
+
+      q_c_dot = r_c,   r_c_dot = 2 zeta w (S_R(w / (2 zeta) (S_M(q_d0) - q_c)) - r_c),
+
+  whose states give the pitch-rate command q_c and its derivative r_c
+  (|r_c| <= q_dot_max), so the torque the law asks for stays bounded.
+* **Compensated errors (14.4).**  xi_e, xi_1, xi_2 remove from the errors the
+  part caused by the filter and by the actuator limits:
+
+      xi_e_dot = -k3 xi_e + sigma (q_c - q_d0 + xi_2)
+      xi_1_dot = (-k4 xi_1 + X_a - X) / m_u_hat
+      xi_2_dot = (-k5 xi_2 + M_a - M) / m_q_hat
+
+  with X_a, M_a what the allocation (or the told limits) can give; the
+  adaptation runs on z1_bar = z1 - xi_1 and z2_bar = z2 - xi_2 (anti-windup
+  by construction: a saturated actuator does not drive the estimates), the
+  cross term of M on e_bar = e - xi_e.
+* **Accurate internal states (14.5).**  s, the filter and the compensators
+  are integrated across the step by RK4 substeps (|lambda dt| <= 0.25 for
+  their fastest rate), s along the vehicle position predicted with the
+  midpoint velocity; the estimates with the midpoint rates.
+"""
+import math
+from collections import namedtuple
+
+from auvcore.allocation import allocate, split
+from auvcore.frame import errors_in_frame
+from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
+from fmu_controller.law import LawOutput, kinematic_duals, lyapunov_kinematic
+
+__all__ = ["SampledOutput", "SampledDesign", "predict", "command_filter_rates", "allocate_commands"]
+
+#: The law's output fields (port names), then the thrust commands, what the actuators give, and
+#: the forcing the step integration needs (``aux``).
+SampledOutput = namedtuple("SampledOutput", LawOutput._fields + ("T1", "T2", "X_a", "M_a", "aux"))
+
+_NO_RATES = (0.0,) * 13
+
+
+def _model_rates(y, X, M, th, cp, V_c, theta_c):
+    """Rates of (x, z, theta, u, w, q) under the controller's model: eq (1), eq (3) with the estimates."""
+    _, _, theta, u, w, q = y
+    m_u, m_q, m_wq, M_uw, M_uabsw, M_ww, M_wabsw, M_uq, M_wabsq, M_qabsq, X_uu, X_ww, X_qq = th
+    xd, zd, thd = kinematics(theta, u, w, q, V_c, theta_c)
+    a, b = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    return (xd, zd, thd, (X + surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)) / m_u, a + b * q,
+            (M + pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)) / m_q)
+
+
+def predict(y, tau, X, M, th, cp, V_c, theta_c):
+    """The measured state ``y`` carried forward by ``tau`` (s) with X, M held: one midpoint (RK2) step."""
+    k1 = _model_rates(y, X, M, th, cp, V_c, theta_c)
+    ym = tuple(a + 0.5 * tau * b for a, b in zip(y, k1))
+    k2 = _model_rates(ym, X, M, th, cp, V_c, theta_c)
+    return tuple(a + tau * b for a, b in zip(y, k2))
+
+
+def command_filter_rates(q_c, r_c, q_cmd, cp):
+    """(q_c_dot, r_c_dot) of the magnitude- and rate-limited second-order filter (14.3)."""
+    q_max, r_max = cp.q_max, cp.q_dot_max
+    target = q_max if q_cmd > q_max else -q_max if q_cmd < -q_max else q_cmd
+    zw = cp.filter_zeta * cp.filter_omega
+    r_ref = 0.5 * cp.filter_omega / cp.filter_zeta * (target - q_c)
+    r_ref = r_max if r_ref > r_max else -r_max if r_ref < -r_max else r_ref
+    return r_c, 2.0 * zw * (r_ref - r_c)
+
+
+def allocate_commands(X, M, cp):
+    """``(T1, T2, X_a, M_a)``: the thrusts for (X, M) and what they give (14.1).
+
+    With ``actuators = "thrusters"`` the allocation of :func:`auvcore.allocation.allocate`
+    (pitch first); with ``"force"`` the exact split and X, M clipped to the told X_max, M_max.
+    """
+    if cp.actuators == "thrusters":
+        return allocate(X, M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)
+    X_a = cp.X_max if X > cp.X_max else -cp.X_max if X < -cp.X_max else X
+    M_a = cp.M_max if M > cp.M_max else -cp.M_max if M < -cp.M_max else M
+    T1, T2 = split(X, M, cp.thruster_d)
+    return T1, T2, X_a, M_a
+
+
+class SampledDesign:
+    """Internal state of the sampled design beyond s and the estimates, and its evaluation.
+
+    ``f = [q_c, r_c, xi_e, xi_1, xi_2]`` (rad/s, rad/s2, rad, m/s, rad/s); ``held``:
+    the force and moment the actuators give over the current step (N, N.m);
+    ``h``: the length of the last step (s).
+    """
+
+    def __init__(self, cp, path):
+        self.cp = cp
+        self.path = path
+        self.f = [0.0, 0.0, 0.0, 0.0, 0.0]
+        self.held = (0.0, 0.0)
+        self.h = 0.0
+
+    def evaluate(self, meas, s, theta_hat, current):
+        """The commands, diagnostics and rates at the measurement ``meas`` (x, z, theta, u, w, q)."""
+        cp, path = self.cp, self.path
+        V_c, theta_c = (cp.V_c, cp.theta_c) if current is None else current
+        q_c, r_c, xi_e, xi_1, xi_2 = self.f
+        tau = (0.5 * self.h if cp.predict else 0.0) + cp.measurement_delay
+        if tau > 0.0:
+            X_h, M_h = self.held
+            y = predict(meas, tau, X_h, M_h, theta_hat, cp, V_c, theta_c)
+            xp, zp, th_f, _, _ = path.frame(s)                 # s carried forward with its rate at t_n
+            x_F, _ = errors_in_frame(meas[0], meas[1], xp, zp, th_f)
+            phi = meas[2] + th_f
+            gx = (cp.u_d * math.cos(phi) - meas[4] * math.sin(phi) + V_c * math.cos(theta_c + th_f))
+            s_p = s + tau * (gx + cp.k2 * x_F)
+            q_c_p = q_c + tau * r_c
+        else:
+            y, s_p, q_c_p = tuple(meas), s, q_c
+        (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx) = kinematic_duals(
+            y, s_p, cp, path, current)
+        u, w, q = y[3], y[4], y[5]
+        q_d0, ev, sig = qd.v, e.v, sigma.v
+        e_bar = ev - xi_e
+        z2 = q - q_c_p
+        (m_u, m_q, m_wq, M_uw, M_uabsw, M_ww, M_wabsw, M_uq, M_wabsq, M_qabsq, X_uu, X_ww,
+         X_qq) = theta_hat
+        d_u_hat = surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)                   # eq 3 with the estimates
+        d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
+        cross = x_F * cph + z_F * sph + cp.k1 * e_bar * e.b                         # z1 terms of V1_dot (14.4)
+        X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross                          # (14.4a)
+        M = m_q * r_c - d_q_hat - cp.k1 * sig * e_bar - cp.k5 * z2                   # (14.4b)
+        T1, T2, X_a, M_a = allocate_commands(X, M, cp)
+        z1b, z2b = z1 - xi_1, z2 - xi_2
+        if cp.adapt:
+            H = cp.gains_H()
+            au, aw, aq = abs(u), abs(w), abs(q)
+            reg = (-cp.u_d_dot * z1b, -r_c * z2b, w * q * z1b, u * w * z2b, u * aw * z2b, w * w * z2b,
+                   w * aw * z2b, u * q * z2b, w * aq * z2b, q * aq * z2b, u * au * z1b, w * w * z1b,
+                   q * q * z1b)                                                     # (14.4c)
+            rates = [hh * g for hh, g in zip(H, reg)]
+            for i in (0, 1):                                                       # projection (E13)
+                if theta_hat[i] <= cp.m_min and rates[i] < 0.0:
+                    rates[i] = 0.0
+            rates = tuple(rates)
+        else:
+            rates = _NO_RATES
+        xd, zd, _ = kinematics(y[2], u, w, q, V_c, theta_c)      # the midpoint velocity, for s across the step
+        V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
+        aux = (q_d0, sig, gx, xd, zd, meas[0], meas[1])
+        return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
+                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, T1, T2, X_a, M_a, aux)
+
+    def substeps(self, h, m_u_hat, m_q_hat):
+        """RK4 substeps for a step h: the fastest rate of the internal states times dt at most 0.25."""
+        cp = self.cp
+        lam = max(cp.k2, 2.0 * cp.filter_zeta * cp.filter_omega, cp.filter_omega / cp.filter_zeta, cp.k3,
+                  cp.k4 / m_u_hat, cp.k5 / m_q_hat)
+        return max(1, int(math.ceil(h * lam / 0.25 - 1e-9)))
+
+    def advance(self, out, s, h, m_u_hat, m_q_hat):
+        """Integrate s and the filter and compensator states over h with the forcing of ``out``; return s."""
+        cp, path = self.cp, self.path
+        q_d0, sig, gx, xd, zd, x0, z0 = out.aux
+        dX = (out.X_a - out.X) / m_u_hat
+        dM = (out.M_a - out.M) / m_q_hat
+        k2, k3, a1, a2 = cp.k2, cp.k3, cp.k4 / m_u_hat, cp.k5 / m_q_hat
+        frame = path.frame
+
+        def rates(t, st):
+            s_, q_c, r_c, xi_e, xi_1, xi_2 = st
+            xp, zp, th_f, _, _ = frame(s_)
+            x_F, _ = errors_in_frame(x0 + xd * t, z0 + zd * t, xp, zp, th_f)
+            dq, dr = command_filter_rates(q_c, r_c, q_d0, cp)
+            return (gx + k2 * x_F, dq, dr, -k3 * xi_e + sig * (q_c - q_d0 + xi_2), -a1 * xi_1 + dX,
+                    -a2 * xi_2 + dM)
+
+        n = self.substeps(h, m_u_hat, m_q_hat)
+        dt = h / n
+        st = (s,) + tuple(self.f)
+        t = 0.0
+        for _ in range(n):
+            k1 = rates(t, st)
+            k2_ = rates(t + 0.5 * dt, tuple(a + 0.5 * dt * b for a, b in zip(st, k1)))
+            k3_ = rates(t + 0.5 * dt, tuple(a + 0.5 * dt * b for a, b in zip(st, k2_)))
+            k4 = rates(t + dt, tuple(a + dt * b for a, b in zip(st, k3_)))
+            st = tuple(a + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                       for a, b1, b2, b3, b4 in zip(st, k1, k2_, k3_, k4))
+            t += dt
+        self.f = list(st[1:])
+        self.held = (out.X_a, out.M_a)
+        self.h = h
+        return st[0]
+
+    def state(self):
+        return {"f": list(self.f), "held": list(self.held), "h": self.h}
+
+    def restore(self, d):
+        self.f = [float(v) for v in d["f"]]
+        self.held = tuple(float(v) for v in d["held"])
+        self.h = float(d["h"])

@@ -1,0 +1,130 @@
+"""The sampled design of the law (design = "sampled", docs/EQUATIONS.md 14), as pure functions."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from fmu_controller.discrete import DiscreteController
+from fmu_controller.params import THETA_NAMES, ControllerParams
+from fmu_controller.sampled_design import command_filter_rates, predict
+from fmu_plant import dynamics
+from fmu_plant.params import PlantParams
+from fmu_plant.vehicle import Vehicle
+from harness.scenario import load_scenario
+from auvcore.spec import ParameterError, check
+
+
+def _true_model(pp):
+    """Controller parameters whose known heave model and current are the plant's; the true estimates."""
+    cp = ControllerParams(m_w=pp.m_w, m_uq=pp.m_uq, Z_uw=pp.Z_uw, Z_wabsw=pp.Z_wabsw, V_c=pp.V_c,
+                          theta_c=pp.theta_c)
+    return cp, tuple(getattr(pp, n) for n in THETA_NAMES)
+
+
+def test_prediction_with_the_true_model_is_the_plant_to_third_order():
+    """One midpoint step of the controller's model against the plant's RK4 over the same tau."""
+    pp = PlantParams()
+    cp, theta = _true_model(pp)
+    y = (3.0, 36.0, 0.4, 0.8, 0.05, -0.2)
+    errs = []
+    for tau in (0.05, 0.025):
+        exact = dynamics.integrate(y, 20.0, -5.0, pp, tau)
+        got = predict(y, tau, 20.0, -5.0, theta, cp, pp.V_c, pp.theta_c)
+        errs.append(max(abs(a - b) for a, b in zip(got, exact)))
+    assert errs[0] < 1e-4
+    assert errs[0] / errs[1] == pytest.approx(8.0, rel=0.25)      # local error O(tau^3)
+    assert predict(y, 0.0, 20.0, -5.0, theta, cp, pp.V_c, pp.theta_c) == y
+
+
+def _filter(cp, q_cmd, t_end, dt=1e-3):
+    q, r, qs, rs = 0.0, 0.0, [], []
+    for _ in range(int(round(t_end / dt))):
+        k1 = command_filter_rates(q, r, q_cmd, cp)
+        k2 = command_filter_rates(q + 0.5 * dt * k1[0], r + 0.5 * dt * k1[1], q_cmd, cp)
+        k3 = command_filter_rates(q + 0.5 * dt * k2[0], r + 0.5 * dt * k2[1], q_cmd, cp)
+        k4 = command_filter_rates(q + dt * k3[0], r + dt * k3[1], q_cmd, cp)
+        q += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        r += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        qs.append(q)
+        rs.append(r)
+    return np.array(qs), np.array(rs)
+
+
+def test_command_filter_bounds_the_command_and_its_rate():
+    cp = ControllerParams()                        # q_max 0.15 rad/s, q_dot_max 0.08 rad/s2
+    q, r = _filter(cp, 5.0, 10.0)                  # a raw command far beyond q_max
+    assert np.max(np.abs(r)) <= cp.q_dot_max * (1 + 1e-9)
+    assert np.max(q) <= cp.q_max * 1.002            # zeta = 0.9: overshoot exp(-pi zeta/sqrt(1-zeta^2)) = 0.15 %
+    assert q[-1] == pytest.approx(cp.q_max, rel=1e-3)
+    # it takes about q_max / q_dot_max = 1.9 s to get there: the rate limit binds
+    assert np.argmax(q > 0.95 * cp.q_max) * 1e-3 == pytest.approx(0.95 * cp.q_max / cp.q_dot_max + 0.5, abs=0.4)
+
+
+def test_command_filter_is_the_linear_second_order_filter_for_small_commands():
+    cp = ControllerParams()
+    w, z, a = cp.filter_omega, cp.filter_zeta, 0.01      # 0.01 rad/s: neither limit binds
+    q, _ = _filter(cp, a, 5.0)
+    t = np.arange(1, len(q) + 1) * 1e-3
+    wd = w * math.sqrt(1 - z * z)
+    step = a * (1 - np.exp(-z * w * t) * (np.cos(wd * t) + z * w / wd * np.sin(wd * t)))
+    np.testing.assert_allclose(q, step, atol=1e-9)
+
+
+def _run(sc, h, n):
+    v, c = Vehicle(sc.plant), DiscreteController(sc.controller)
+    y = v.outputs
+    c.evaluate(y[:8])
+    xi = []
+    for _ in range(n):
+        o = c.last
+        y = v.step(o.X, o.M, h, *c.thrusts)
+        c.advance(h)
+        c.evaluate(y[:8])
+        xi.append(list(c.design.f))
+    return c, np.array(xi)
+
+
+def test_compensators_stay_zero_without_limits_and_move_when_the_thrusters_clip():
+    """xi_1, xi_2 are driven only by X_a - X, M_a - M (EQUATIONS 14.4)."""
+    sc = load_scenario("slope-real")
+    free = sc.replace(plant={"actuators": "force"}, controller={"actuators": "force"})
+    _, xi = _run(free, 0.05, 100)
+    assert not np.any(xi[:, 3:])                           # exactly zero: nothing was clipped
+    assert np.max(np.abs(xi[:, 2])) > 1e-3                  # xi_e: the filter's lag (q_max binds at the start)
+    c, xi = _run(sc, 0.05, 100)                            # the thrusters clip M in the first seconds
+    assert np.max(np.abs(xi[:, 4])) > 1e-3 and np.max(np.abs(xi[:, 3])) > 1e-3
+    assert c.last.T1 + c.last.T2 == pytest.approx(c.last.X_a, abs=1e-12)
+
+
+def test_outputs_are_the_demand_its_allocation_and_the_filtered_command():
+    sc = load_scenario("slope-real")
+    c, _ = _run(sc, 0.05, 40)
+    o = c.last
+    out = dict(zip(("X", "M", "s"), c.outputs()[:3]))
+    assert out["X"] == o.X and out["M"] == o.M and out["s"] == c.s
+    assert c.outputs()[-2:] == (o.T1, o.T2)
+    d = sc.controller.thruster_d
+    assert -40.0 <= o.T1 <= 50.0 and -40.0 <= o.T2 <= 50.0
+    assert d * (o.T1 - o.T2) == pytest.approx(o.M_a, abs=1e-12)
+    assert o.q_d == pytest.approx(c.design.f[0] + 0.5 * 0.05 * c.design.f[1], abs=1e-15)   # q_c at the midpoint
+
+
+def test_snapshot_and_rollback_restore_the_sampled_state_exactly():
+    sc = load_scenario("slope-real")
+    c, _ = _run(sc, 0.05, 30)
+    meas = (5.0, 38.0, 0.2, 0.9, 0.02, 0.01, 3.0, 1.0)
+    before = c.evaluate(meas)
+    snap = c.snapshot()
+    c.advance(0.05)
+    c.evaluate(meas)
+    c.rollback(snap)
+    assert c.evaluate(meas) == before
+
+
+def test_design_and_actuators_are_checked_naming_the_value():
+    with pytest.raises(ParameterError, match="design") as exc:
+        check(dataclasses.replace(ControllerParams(), design="fast"))
+    assert "'fast'" in str(exc.value) and "sampled" in str(exc.value)
+    with pytest.raises(ParameterError, match="actuators"):
+        check(dataclasses.replace(ControllerParams(), actuators="planes"))
