@@ -32,10 +32,11 @@ sampled and how it respects what the actuators can give:
   adaptation runs on z1_bar = z1 - xi_1 and z2_bar = z2 - xi_2 (anti-windup
   by construction: a saturated actuator does not drive the estimates), the
   cross term of M on e_bar = e - xi_e.
-* **Accurate internal states (14.5).**  s, the filter and the compensators
-  are integrated across the step by RK4 substeps (|lambda dt| <= 0.25 for
-  their fastest rate), s along the vehicle position predicted with the
-  midpoint velocity; the estimates with the midpoint rates.
+* **Accurate internal states (14.5).**  s by the exact solution of its
+  error dynamics with the midpoint coefficients frozen over the step (an
+  exponential integrator: the stiff rate k2 is solved, not stepped); the
+  filter and the compensators by RK4 substeps (|lambda dt| <= 0.25 for their
+  fastest rate); the estimates with the midpoint rates.
 """
 import math
 from collections import namedtuple
@@ -110,6 +111,7 @@ class SampledDesign:
         self.f = [0.0, 0.0, 0.0, 0.0, 0.0]
         self.held = (0.0, 0.0)
         self.h = 0.0
+        self.s_rate = None          # s_dot at the end of the last step (None before the first)
 
     def evaluate(self, meas, s, theta_hat, current):
         """The commands, diagnostics and rates at the measurement ``meas`` (x, z, theta, u, w, q)."""
@@ -120,11 +122,14 @@ class SampledDesign:
         if tau > 0.0:
             X_h, M_h = self.held
             y = predict(meas, tau, X_h, M_h, theta_hat, cp, V_c, theta_c)
-            xp, zp, th_f, _, _ = path.frame(s)                 # s carried forward with its rate at t_n
-            x_F, _ = errors_in_frame(meas[0], meas[1], xp, zp, th_f)
-            phi = meas[2] + th_f
-            gx = (cp.u_d * math.cos(phi) - meas[4] * math.sin(phi) + V_c * math.cos(theta_c + th_f))
-            s_p = s + tau * (gx + cp.k2 * x_F)
+            s_rate = self.s_rate
+            if s_rate is None:                                 # before the first step: s_dot at t_n
+                xp, zp, th_f, _, _ = path.frame(s)
+                x_F, _ = errors_in_frame(meas[0], meas[1], xp, zp, th_f)
+                phi = meas[2] + th_f
+                s_rate = cp.u_d * math.cos(phi) - meas[4] * math.sin(phi) + V_c * math.cos(theta_c + th_f) \
+                    + cp.k2 * x_F
+            s_p = s + tau * s_rate                             # s carried forward with its rate at t_n
             q_c_p = q_c + tau * r_c
         else:
             y, s_p, q_c_p = tuple(meas), s, q_c
@@ -156,57 +161,72 @@ class SampledDesign:
             rates = tuple(rates)
         else:
             rates = _NO_RATES
-        xd, zd, _ = kinematics(y[2], u, w, q, V_c, theta_c)      # the midpoint velocity, for s across the step
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
-        aux = (q_d0, sig, gx, xd, zd, meas[0], meas[1])
+        # for s across the step (14.5): G_x, the vehicle's along-path ground velocity G_x + z1 cos phi,
+        # kappa = 1 + c_c z_F (x_F_dot = V_t - kappa s_dot, eq 6), x_F at the midpoint and its time tau
+        aux = (q_d0, sig, gx, gx + z1 * cph, 1.0 + c_c * z_F, x_F, tau)
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
                              sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, T1, T2, X_a, M_a, aux)
 
     def substeps(self, h, m_u_hat, m_q_hat):
         """RK4 substeps for a step h: the fastest rate of the internal states times dt at most 0.25."""
         cp = self.cp
-        lam = max(cp.k2, 2.0 * cp.filter_zeta * cp.filter_omega, cp.filter_omega / cp.filter_zeta, cp.k3,
+        lam = max(2.0 * cp.filter_zeta * cp.filter_omega, cp.filter_omega / cp.filter_zeta, cp.k3,
                   cp.k4 / m_u_hat, cp.k5 / m_q_hat)
         return max(1, int(math.ceil(h * lam / 0.25 - 1e-9)))
 
     def advance(self, out, s, h, m_u_hat, m_q_hat):
-        """Integrate s and the filter and compensator states over h with the forcing of ``out``; return s."""
-        cp, path = self.cp, self.path
-        q_d0, sig, gx, xd, zd, x0, z0 = out.aux
+        """Integrate s and the filter and compensator states over h with the forcing of ``out``; return s.
+
+        s: the exact solution of s_dot = G_x + k2 x_F, x_F_dot = V_t - kappa s_dot with the
+        coefficients of the midpoint evaluation frozen over the step (an exponential
+        integrator: the target's stiff rate k2 kappa is solved, not stepped).  The filter and
+        the compensators: RK4 substeps (14.5).
+        """
+        cp = self.cp
+        q_d0, sig, gx, v_t, kappa, x_mid, tau = out.aux
+        k2 = cp.k2
+        a = k2 * kappa                                   # decay rate of x_F about its equilibrium
+        if a > 1e-9:
+            x_inf = (v_t - kappa * gx) / a
+            x0 = x_inf + (x_mid - x_inf) * math.exp(a * tau)      # x_F at t_n, from its value at t_n + tau
+            dec = math.exp(-a * h)
+            s_new = s + (gx + k2 * x_inf) * h + k2 * (x0 - x_inf) * (-math.expm1(-a * h)) / a
+            x_end = x_inf + (x0 - x_inf) * dec
+        else:                                            # kappa <= 0 only far off a tight curve: step it
+            x0 = x_mid - tau * (v_t - kappa * (gx + k2 * x_mid))
+            s_new = s + h * (gx + k2 * x0)
+            x_end = x0 + h * (v_t - kappa * (gx + k2 * x0))
+        self.s_rate = gx + k2 * x_end
         dX = (out.X_a - out.X) / m_u_hat
         dM = (out.M_a - out.M) / m_q_hat
-        k2, k3, a1, a2 = cp.k2, cp.k3, cp.k4 / m_u_hat, cp.k5 / m_q_hat
-        frame = path.frame
+        k3, a1, a2 = cp.k3, cp.k4 / m_u_hat, cp.k5 / m_q_hat
 
-        def rates(t, st):
-            s_, q_c, r_c, xi_e, xi_1, xi_2 = st
-            xp, zp, th_f, _, _ = frame(s_)
-            x_F, _ = errors_in_frame(x0 + xd * t, z0 + zd * t, xp, zp, th_f)
+        def rates(st):
+            q_c, r_c, xi_e, xi_1, xi_2 = st
             dq, dr = command_filter_rates(q_c, r_c, q_d0, cp)
-            return (gx + k2 * x_F, dq, dr, -k3 * xi_e + sig * (q_c - q_d0 + xi_2), -a1 * xi_1 + dX,
-                    -a2 * xi_2 + dM)
+            return (dq, dr, -k3 * xi_e + sig * (q_c - q_d0 + xi_2), -a1 * xi_1 + dX, -a2 * xi_2 + dM)
 
         n = self.substeps(h, m_u_hat, m_q_hat)
         dt = h / n
-        st = (s,) + tuple(self.f)
-        t = 0.0
+        st = tuple(self.f)
         for _ in range(n):
-            k1 = rates(t, st)
-            k2_ = rates(t + 0.5 * dt, tuple(a + 0.5 * dt * b for a, b in zip(st, k1)))
-            k3_ = rates(t + 0.5 * dt, tuple(a + 0.5 * dt * b for a, b in zip(st, k2_)))
-            k4 = rates(t + dt, tuple(a + dt * b for a, b in zip(st, k3_)))
+            k1 = rates(st)
+            k2_ = rates(tuple(a + 0.5 * dt * b for a, b in zip(st, k1)))
+            k3_ = rates(tuple(a + 0.5 * dt * b for a, b in zip(st, k2_)))
+            k4 = rates(tuple(a + dt * b for a, b in zip(st, k3_)))
             st = tuple(a + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
                        for a, b1, b2, b3, b4 in zip(st, k1, k2_, k3_, k4))
-            t += dt
-        self.f = list(st[1:])
+        self.f = list(st)
         self.held = (out.X_a, out.M_a)
         self.h = h
-        return st[0]
+        return s_new
 
     def state(self):
-        return {"f": list(self.f), "held": list(self.held), "h": self.h}
+        return {"f": list(self.f), "held": list(self.held), "h": self.h, "s_rate": self.s_rate}
 
     def restore(self, d):
         self.f = [float(v) for v in d["f"]]
         self.held = tuple(float(v) for v in d["held"])
         self.h = float(d["h"])
+        self.s_rate = None if d.get("s_rate") is None else float(d["s_rate"])
