@@ -17,7 +17,10 @@ Pinned to one CPU (``os.sched_setaffinity``).  For the slope (200 s) and sine
 Real-time factor = simulated time / wall time.  Each is the best of
 ``--repeat`` runs (the least disturbed; all runs are in the JSON).  The issue's
 target is checked on the first row: slope through the FMUs at h = 0.01 s in
-under 1 s (real-time factor above 200).
+under 1 s (real-time factor above 200).  The real scenarios (slope-real 220 s,
+sine-real 300 s, design = "sampled") are timed at their own step (0.05 s) and
+at 0.1 s, FMUs and plain loop (the monolithic engine cannot run them); issue
+12's aim: slope-real through the FMUs at 0.05 s with a real-time factor of 400.
 """
 import sys
 import time
@@ -25,12 +28,14 @@ import time
 from _common import base_parser, build_fmus, machine, median, pin_one_core, table, write_json
 
 TARGET_WALL_S = 1.0
+#: Issue 12's aim: the slope-real mission (220 s) through the FMUs at its 20 Hz step, RTF >= 400.
+TARGET_RTF_REAL = 400.0
 
 
 def main(argv=None):
     ap = base_parser(__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--scenarios", default="slope,sine")
+    ap.add_argument("--scenarios", default="slope,sine,slope-real,sine-real")
     args = ap.parse_args(argv)
     cpu = pin_one_core(args.cpu)
     print(f"pinned to CPU {cpu} (os.sched_setaffinity); best of {args.repeat}")
@@ -43,9 +48,14 @@ def main(argv=None):
     rows = []
     for name in args.scenarios.split(","):
         sc = load_scenario(name)
-        cases = [(f"FMUs + fmpy master, h = {h:g} s", "fmu", h) for h in (0.01, DEFAULT_STEP_S)]
-        cases += [(f"plain loop (no FMI), h = {h:g} s", "sampled", h) for h in (0.01, DEFAULT_STEP_S)]
-        cases += [("monolithic DOP853, rtol 1e-8 (default)", "monolithic", None)]
+        if sc.controller.design == "sampled":        # the real scenarios: their own step and 10 Hz; no continuous loop
+            steps = (sc.step_s, 0.1)
+            cases = [(f"FMUs + fmpy master, h = {h:g} s", "fmu", h) for h in steps]
+            cases += [(f"plain loop (no FMI), h = {h:g} s", "sampled", h) for h in steps]
+        else:
+            cases = [(f"FMUs + fmpy master, h = {h:g} s", "fmu", h) for h in (0.01, DEFAULT_STEP_S)]
+            cases += [(f"plain loop (no FMI), h = {h:g} s", "sampled", h) for h in (0.01, DEFAULT_STEP_S)]
+            cases += [("monolithic DOP853, rtol 1e-8 (default)", "monolithic", None)]
         for label, engine, h in cases:
             walls = []
             for _ in range(args.repeat):
@@ -81,6 +91,14 @@ def main(argv=None):
                          "target_wall_s": TARGET_WALL_S, "met": met}
         print(f"\ntarget (slope through both FMUs at h = 0.01 s in < {TARGET_WALL_S:g} s, RTF > 200): "
               f"{first['best_wall_s']:.2f} s, RTF {first['rtf']:.0f}: {'MET' if met else 'NOT MET'}")
+    real = [r for r in res["runs"] if r["scenario"] == "slope-real" and r["engine"] == "fmu"]
+    if real:
+        real = min(real, key=lambda r: r["step_s"])          # the scenario's own step (0.05 s)
+        met = real["rtf"] >= TARGET_RTF_REAL
+        res["target_real"] = {"slope_real_fmu_step_s": real["step_s"], "wall_s": real["best_wall_s"],
+                              "rtf": real["rtf"], "target_rtf": TARGET_RTF_REAL, "met": met}
+        print(f"target (slope-real through both FMUs at h = {real['step_s']:g} s, RTF >= {TARGET_RTF_REAL:g}): "
+              f"{real['best_wall_s']:.2f} s, RTF {real['rtf']:.0f}: {'MET' if met else 'NOT MET'}")
     write_json(args.out, res)
     return 0
 

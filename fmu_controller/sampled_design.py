@@ -132,7 +132,7 @@ class SampledDesign:
             s_p = s + tau * s_rate                             # s carried forward with its rate at t_n
             q_c_p = q_c + tau * r_c
         else:
-            y, s_p, q_c_p = tuple(meas), s, q_c
+            y, s_p, q_c_p, s_rate = tuple(meas), s, q_c, 0.0
         (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx) = kinematic_duals(
             y, s_p, cp, path, current)
         u, w, q = y[3], y[4], y[5]
@@ -162,9 +162,11 @@ class SampledDesign:
         else:
             rates = _NO_RATES
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
-        # for s across the step (14.5): G_x, the vehicle's along-path ground velocity G_x + z1 cos phi,
-        # kappa = 1 + c_c z_F (x_F_dot = V_t - kappa s_dot, eq 6), x_F at the midpoint and its time tau
-        aux = (q_d0, sig, gx, gx + z1 * cph, 1.0 + c_c * z_F, x_F, tau)
+        # for s across the step (14.5): G_x, the vehicle's along-path ground velocity V_t = G_x + z1 cos phi,
+        # kappa = 1 + c_c z_F (x_F_dot = V_t - kappa s_dot, eq 6), and x_F at t_n: the midpoint value less
+        # the motion the prediction added (the vehicle by tau V_t along the path, the target by tau s_rate)
+        v_t, kappa = gx + z1 * cph, 1.0 + c_c * z_F
+        aux = (q_d0, sig, gx, v_t, kappa, x_F - tau * (v_t - kappa * s_rate))
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
                              sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, T1, T2, X_a, M_a, aux)
 
@@ -184,17 +186,15 @@ class SampledDesign:
         the compensators: RK4 substeps (14.5).
         """
         cp = self.cp
-        q_d0, sig, gx, v_t, kappa, x_mid, tau = out.aux
+        q_d0, sig, gx, v_t, kappa, x0 = out.aux
         k2 = cp.k2
         a = k2 * kappa                                   # decay rate of x_F about its equilibrium
         if a > 1e-9:
             x_inf = (v_t - kappa * gx) / a
-            x0 = x_inf + (x_mid - x_inf) * math.exp(a * tau)      # x_F at t_n, from its value at t_n + tau
             dec = math.exp(-a * h)
             s_new = s + (gx + k2 * x_inf) * h + k2 * (x0 - x_inf) * (-math.expm1(-a * h)) / a
             x_end = x_inf + (x0 - x_inf) * dec
         else:                                            # kappa <= 0 only far off a tight curve: step it
-            x0 = x_mid - tau * (v_t - kappa * (gx + k2 * x_mid))
             s_new = s + h * (gx + k2 * x0)
             x_end = x0 + h * (v_t - kappa * (gx + k2 * x0))
         self.s_rate = gx + k2 * x_end

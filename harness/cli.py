@@ -5,7 +5,7 @@
                             [--master gauss-seidel|jacobi] [--step H] [--out DIR] [--no-plots]
                             [--fmu-dir DIR]
     auvbf compare SCENARIO [--out DIR] [--step H] [--fmu-dir DIR]
-    auvbf stability SCENARIO [--out DIR] [--engine fmu|sampled] [--fmu-dir DIR] [--no-plots]
+    auvbf stability SCENARIO [--out DIR] [--engine fmu|sampled] [--fmu-dir DIR] [--no-plots] [--no-mission]
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
     auvbf scenarios
@@ -83,6 +83,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     if engine not in ("fmu", "monolithic"):
         raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
     h = check_inputs(scenario, step_s, controller)
+    if engine == "monolithic":
+        from harness.monolithic import check_continuous
+        check_continuous(scenario.plant, scenario.controller)   # EngineError before anything is written
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -205,13 +208,15 @@ def _cmd_stability(args):
     Parameters
     ----------
     args : argparse.Namespace
-        ``scenario``, ``out``, ``engine``, ``fmu_dir``, ``no_plots``.
+        ``scenario``, ``out``, ``engine``, ``fmu_dir``, ``no_plots``, ``no_mission``.
 
     Returns
     -------
     int
         0 when the reference point is stable and the co-simulation confirms
-        the step limit of both master orders, else 1.
+        the step limit of both master orders, else 1.  The mission step limit
+        is information: a mission limit below the linear one does not make
+        the command fail.
     """
     import functools
     from harness.scenario import load_scenario
@@ -228,7 +233,8 @@ def _cmd_stability(args):
             from harness.fmubuild import build_all
             build_all(fmu_dir)
         runner = functools.partial(run_cosim, fmu_dir=fmu_dir)
-    rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False))
+    rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False),
+                        mission=not getattr(args, "no_mission", False))
     ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"])
     print(f"{scenario.name}: straight line, true parameters: {'stable' if rep['stable'] else 'UNSTABLE'}")
     print(f"  eigenvalues: {ev}")
@@ -240,6 +246,12 @@ def _cmd_stability(args):
         conf = rep["cosim_checks"]["step_limit"].get(m, {}).get("confirmed")
         print(f"  largest stable step ({m}): {_fmt(h, 'none')} s "
               f"(co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: {'confirms' if conf else 'does NOT confirm'})")
+    for m, r in rep.get("mission_step_limit", {}).items():
+        lim = (f">= {r['limit_s']:.4g} s" if r["status"] == "at least h_hi" else
+               f"{r['limit_s']:.4g} s (fails at {r['first_failing_s']:.4g} s)" if r["limit_s"] is not None else
+               f"none ({r['reason']})")
+        print(f"  mission step limit ({m}, whole scenario converges): {lim} beside the linear "
+              f"{_fmt(rep['max_stable_step_s'].get(m), 'none')} s; {len(r['runs'])} runs, {r['wall_s']:.0f} s wall")
     print(f"  Jacobian cross-check: max rel diff {rep['jacobian_max_rel_diff']:.3g}")
     print(f"  linear vs co-simulation z_F from a {Z_OFFSET_M} m offset: max |diff| "
           f"{_fmt(rep['linear_vs_cosim_max_abs_diff_m'], 'n/a')} m")
@@ -275,11 +287,13 @@ def build_parser():
                     help="co-simulation for the checks: the FMUs (default) or the plain-Python loop")
     st.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
     st.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    st.add_argument("--no-mission", action="store_true",
+                    help="skip the mission step limit (the whole scenario co-simulated at steps found by bisection)")
     st.set_defaults(func=_cmd_stability)
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.export", "harness.sweep", "harness.animate", "harness.compare"):
+    for mod in ("harness.export", "harness.sweep", "harness.animate", "harness.compare", "harness.roa"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
@@ -293,11 +307,12 @@ def build_parser():
 def main(argv=None):
     from auvcore.paths import ProfileError
     from auvcore.spec import ParameterError
+    from harness.run import EngineError
     from harness.scenario import ScenarioError
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, ScenarioError, ProfileError, OSError) as exc:
+    except (ParameterError, ScenarioError, ProfileError, EngineError, OSError) as exc:
         print(f"auvbf: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

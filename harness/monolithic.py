@@ -20,9 +20,9 @@ from auvcore.allocation import split
 from auvcore.paths import make_path
 from fmu_plant import dynamics
 from fmu_plant import ports as plant_ports
-from harness.run import RESULT_COLUMNS, RunResult
+from harness.run import RESULT_COLUMNS, EngineError, RunResult
 
-__all__ = ["closed_loop_rhs", "simulate_monolithic", "true_theta", "lyapunov_V3",
+__all__ = ["EngineError", "check_continuous", "closed_loop_rhs", "simulate_monolithic", "true_theta", "lyapunov_V3",
            "lyapunov_V3_dot_formula", "controller_path", "MONOLITHIC_COLUMNS"]
 
 N_PLANT = len(plant_ports.STATES)
@@ -87,10 +87,10 @@ def check_continuous(pp, cp):
     the thrusters add lag states; use the ``fmu`` or ``sampled`` engine for them.
     """
     if cp.design != "paper":
-        raise ValueError(f"controller design = {cp.design!r}: the monolithic engine integrates the continuous "
+        raise EngineError(f"controller design = {cp.design!r}: the monolithic engine integrates the continuous "
                          "paper design only (design = 'paper'); use the fmu or sampled engine")
     if pp.actuators != "force":
-        raise ValueError(f"plant actuators = {pp.actuators!r}: the monolithic engine applies X, M directly "
+        raise EngineError(f"plant actuators = {pp.actuators!r}: the monolithic engine applies X, M directly "
                          "(actuators = 'force'); use the fmu or sampled engine")
 
 

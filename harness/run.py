@@ -13,7 +13,11 @@ import numpy as np
 from fmu_controller import ports as controller_ports
 from fmu_plant import ports as plant_ports
 
-__all__ = ["RunResult", "RESULT_COLUMNS", "ENGINES"]
+__all__ = ["EngineError", "RunResult", "RESULT_COLUMNS", "ENGINES"]
+
+
+class EngineError(ValueError):
+    """A run the chosen engine cannot represent; the message names the parameter, its value and the way out."""
 
 #: Columns of every results table (co-simulation, sampled loop and CSV files): time, then every
 #: plant output and every controller output, in their port tables' order.

@@ -4,10 +4,12 @@ This module holds :func:`offset_scenario` (the scenario of the co-simulation
 checks: horizontal straight path, frozen adaptation, offset start), the
 co-simulation runner and the step-limit check (``_default_runner``, ``_run``,
 ``_step_limit_check``), the per-point report and the method notes of
-``stability.json`` (``_point_report``, ``_method_notes``) and
-:func:`run_stability`, which runs the whole analysis and writes
-``stability.json`` and the figures, with the offset, step factors and
-Jacobian tolerance of the checks.
+``stability.json`` (``_point_report``, ``_method_notes``), the two step
+limits side by side with what each promises (``_step_limits``) and
+:func:`run_stability`, which runs the whole analysis (with the mission step
+limit of :mod:`harness.stability.mission`) and writes ``stability.json`` and
+the figures, with the offset, step factors and Jacobian tolerance of the
+checks.
 """
 import functools
 import math
@@ -22,13 +24,15 @@ from harness.cosim import MASTERS
 from harness.stability.figures import FIGURES, _plot_all
 from harness.stability.linearize import CD_STEP, LINEARIZE_EPS, linearize_point, modal_table
 from harness.stability.margins import _finite, loop_margins, loop_transfer
+from harness.stability.mission import mission_step_limit
 from harness.stability.operating_points import analysis_points, trim
 from harness.stability.sampled_data import (STEP_SEARCH_MAX_S, continuous_offset_response, max_stable_step,
                                             predict_offset_response, spectral_radius)
 from harness.stability.systems import (ERROR_STATES, FRAME_INPUTS, StabilityError, _to_inertial,
                                        frozen_controller, true_estimates)
 
-__all__ = ["offset_scenario", "run_stability", "JACOBIAN_RTOL", "Z_OFFSET_M", "STEP_FACTORS"]
+__all__ = ["offset_scenario", "run_stability", "JACOBIAN_RTOL", "Z_OFFSET_M", "STEP_FACTORS", "MISSION_MASTERS",
+           "LINEAR_PROMISE"]
 
 #: Largest accepted row-normalised disagreement between the two Jacobians.
 JACOBIAN_RTOL = 1e-5
@@ -36,6 +40,15 @@ JACOBIAN_RTOL = 1e-5
 Z_OFFSET_M = 0.2
 #: Factors of the predicted largest stable step for the co-simulation runs (below, above).
 STEP_FACTORS = (0.8, 1.25)
+#: Master orders whose mission step limit run_stability searches by default.  Gauss-Seidel only: each search
+#: co-simulates the whole scenario 10-12 times, its first run at the scenario's own step (about 10 s through the
+#: FMUs for the slope's 200 s), which roughly doubles the cost of ``auvbf stability``; a Jacobi search would
+#: double it again.  ``run_stability(..., mission_masters=MASTERS)`` adds it.
+MISSION_MASTERS = ("gauss-seidel",)
+#: What max_stable_step_s (the linear limit) promises.
+LINEAR_PROMISE = ("the sampled-data loop linearised around the horizontal straight line with the true parameters "
+                  "(adaptation frozen) is stable at every step below it: small offsets from that line only, not "
+                  "the mission's start, curved path or adaptation")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -203,7 +216,27 @@ def _method_notes(scenario):
     }
 
 
-def run_stability(scenario, out_dir, runner=None, plots=True):
+def _step_limits(linear, missions, masters):
+    """``stability.json``'s ``step_limits``: the linear and the mission limit side by side, with their promises.
+
+    The flat keys are those of the first of ``masters`` (gauss-seidel when
+    none); ``by_master`` holds the same keys for every master order.
+    """
+    def one(m):
+        r = missions.get(m)
+        lin = linear.get(m)
+        mis = r["limit_s"] if r else None
+        return {"linear_s": lin, "linear_promise": LINEAR_PROMISE,
+                "mission_s": mis, "mission_first_failing_s": r["first_failing_s"] if r else None,
+                "mission_status": r["status"] if r else "not computed",
+                "mission_promise": r["promise"] if r else "not computed (mission=False, or the master order is "
+                                                          "not in mission_masters)",
+                "mission_over_linear": (mis / lin) if (mis is not None and lin) else None}
+    master = masters[0] if masters else "gauss-seidel"
+    return {"master": master, **one(master), "by_master": {m: one(m) for m in MASTERS}}
+
+
+def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, mission_masters=MISSION_MASTERS):
     """Run the whole analysis for one scenario; write ``stability.json`` and the figures.
 
     Parameters
@@ -219,6 +252,13 @@ def run_stability(scenario, out_dir, runner=None, plots=True):
         :func:`harness.sampled.run_sampled`.
     plots : bool
         Write the figures (:data:`FIGURES`).
+    mission : bool
+        Also search the mission step limit (:func:`harness.stability.mission.mission_step_limit`
+        with its defaults, through ``runner``): the largest step at which the
+        whole scenario still meets the convergence numbers.
+    mission_masters : sequence of str
+        The master orders of that search (default :data:`MISSION_MASTERS`,
+        Gauss-Seidel only; each order costs one search).
 
     Returns
     -------
@@ -228,7 +268,11 @@ def run_stability(scenario, out_dir, runner=None, plots=True):
         horizontal straight-line point with the true parameters;
         ``operating_points`` holds every point; ``jacobian_max_rel_diff`` is
         the largest over all points; ``linear_vs_cosim_max_abs_diff_m`` is the
-        largest |z_F| difference of check 5a.
+        largest |z_F| difference of check 5a.  With ``mission``,
+        ``mission_step_limit`` is ``{master: result}`` for each of
+        ``mission_masters``; ``step_limits`` (always) puts the linear limit and
+        the mission limit side by side with what each promises
+        (:data:`LINEAR_PROMISE`, the search's ``promise``).
     """
     runner = _default_runner() if runner is None else runner
     out_dir = pathlib.Path(out_dir)
@@ -297,6 +341,9 @@ def run_stability(scenario, out_dir, runner=None, plots=True):
         t_b = float(max(20.0, 400 * STEP_FACTORS[1] * hm))
         check_b[m] = _step_limit_check(runner, scenario, primary, m, hm, offset, t_b)
 
+    # The mission step limit: the whole scenario, by bisection on the step.
+    missions = {m: mission_step_limit(scenario, runner, master=m) for m in mission_masters} if mission else {}
+
     report = {
         "scenario": scenario.name, "description": scenario.description, "runner": _runner_name(runner),
         "method": _method_notes(scenario),
@@ -315,6 +362,9 @@ def run_stability(scenario, out_dir, runner=None, plots=True):
         "cosim_checks": {"offset_response": check_a, "step_limit": check_b},
         "figures": list(FIGURES) if plots else [],
     }
+    if mission:
+        report["mission_step_limit"] = missions
+    report["step_limits"] = _step_limits(prim["max_stable_step_s"], missions, tuple(mission_masters) if mission else ())
     if plots:
         _plot_all(report, lins, primary, out_dir)
     from harness.results import write_json

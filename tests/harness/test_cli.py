@@ -123,3 +123,21 @@ def test_unknown_scenario_names_the_shipped_ones(capsys):
     shipped = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
     assert len(shipped) >= 6
     assert err == f"auvbf: error: unknown scenario 'nope'; shipped: {', '.join(shipped)}, or give a .toml file"
+
+
+@pytest.mark.parametrize("name, override, needle", [
+    ("slope-real", "", "design = 'sampled'"),
+    ("slope", "\n[plant]\nactuators = \"thrusters\"\n", "actuators = 'thrusters'"),
+])
+def test_monolithic_engine_refuses_what_it_cannot_integrate(tmp_path, capsys, name, override, needle):
+    """The continuous loop has neither the sampled design nor thruster lags: exit 2, one line, nothing written."""
+    text = (SCENARIO_DIR / f"{name}.toml").read_text()
+    if override:                        # append to the [plant] table by rewriting its header
+        text = text.replace("[plant]\n", override.lstrip("\n"), 1)
+    f = tmp_path / f"{name}.toml"
+    f.write_text(text)
+    out = tmp_path / "out"
+    assert main(["simulate", str(f), "--engine", "monolithic", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and needle in err and "use the fmu or sampled engine" in err
+    assert not out.exists()

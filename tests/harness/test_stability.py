@@ -535,17 +535,45 @@ def test_fmu_cosimulation_confirms_the_largest_stable_step(reports, name, master
     assert c["confirmed"]
 
 
-def test_cli(fmu_dir, tmp_path):
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_report_puts_the_mission_limit_beside_the_linear_limit(reports, name):
+    """The whole scenario through the FMUs, by bisection (harness/stability/mission.py).
+
+    Measured: slope converges up to 0.02018 s, fails at 0.02088 s; sine 0.01018 / 0.01053 s; the linear
+    limits are 0.0667 and 0.04 s (2/k2).  tests/harness/test_mission_limit.py tests the search itself.
+    """
+    from harness.stability.report import LINEAR_PROMISE
+    rep, d = reports[name]
+    assert set(rep["mission_step_limit"]) == {"gauss-seidel"}
+    r = rep["mission_step_limit"]["gauss-seidel"]
+    assert r["runner"] == "harness.cosim.run_cosim" and r["status"] == "found" and r["tolerance_met"]
+    assert r["first_failing_s"] / r["limit_s"] - 1 <= r["rel_tol"] == 0.05
+    sl = rep["step_limits"]
+    assert sl["master"] == "gauss-seidel" and sl["linear_s"] == rep["max_stable_step_s"]["gauss-seidel"]
+    assert sl["linear_promise"] == LINEAR_PROMISE and sl["mission_promise"] == r["promise"]
+    assert sl["mission_s"] == r["limit_s"] and sl["mission_first_failing_s"] == r["first_failing_s"]
+    assert load_scenario(name).step_s < sl["mission_s"] < sl["mission_first_failing_s"] < sl["linear_s"]
+    assert sl["by_master"]["gauss-seidel"] == {k: v for k, v in sl.items() if k not in ("master", "by_master")}
+    assert sl["by_master"]["jacobi"]["mission_s"] is None
+    assert sl["by_master"]["jacobi"]["mission_status"] == "not computed"
+    print(name, "mission limit", r["limit_s"], "first failing", r["first_failing_s"], "linear", sl["linear_s"],
+          "wall", r["wall_s"])
+
+
+def test_cli(fmu_dir, tmp_path, capsys):
     from harness import cli
     ap = cli.build_parser()
     args = ap.parse_args(["stability", "sine", "--out", str(tmp_path / "s"), "--fmu-dir", str(fmu_dir),
-                          "--no-plots"])
+                          "--no-plots", "--no-mission"])
     assert args.func is cli._cmd_stability
     assert args.func(args) == 0
     rep = json.loads((tmp_path / "s" / "stability.json").read_text())
     assert rep["scenario"] == "sine" and rep["figures"] == []
+    assert "mission_step_limit" not in rep and rep["step_limits"]["mission_s"] is None  # --no-mission
+    assert "mission step limit" not in capsys.readouterr().out
     args = ap.parse_args(["stability", "slope"])
     assert args.out is None            # _cmd_stability then writes out/stability-slope
+    assert args.no_mission is False    # the mission limit is searched by default
 
 
 def test_every_public_argument_is_documented():
