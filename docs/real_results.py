@@ -18,7 +18,9 @@ FMUs under the fmpy master (Gauss-Seidel):
    pitch offsets +-0.6 rad, u0 = 0 and 1 m/s) and other bottoms at 20 Hz: a
    straight path from 10 m off, and a synthetic rough bottom (slopes up to
    about 17 deg, at 5 m altitude; written by this script, seeded);
-4. adaptive against baseline at 20 Hz on both real scenarios.
+4. adaptive against baseline at 20 Hz on both real scenarios;
+5. the mission step limit (harness.stability.mission, on the plain-Python
+   loop) of the paper's and the real scenarios under both designs.
 
 Writes ``real_results.json`` and ``real_results.md`` into ``--out``.
 """
@@ -84,6 +86,30 @@ def _job(job):
     return out
 
 
+LIMITS = [("slope", "paper", None, 0.2), ("sine", "paper", None, 0.2),
+          ("slope", "sampled", {"design": "sampled", "q_max": 2.0, "q_dot_max": 2.0}, 0.2),
+          ("sine", "sampled", {"design": "sampled", "q_max": 2.0, "q_dot_max": 2.0}, 0.2),
+          ("slope-real", "sampled", None, 0.5), ("sine-real", "sampled", None, 0.5),
+          ("slope-real", "paper", {"design": "paper"}, 0.5), ("sine-real", "paper", {"design": "paper"}, 0.5)]
+
+
+def _limit(job):
+    """The mission step limit (harness.stability.mission) of one scenario and design, on the plain loop."""
+    from harness.sampled import run_sampled
+    from harness.scenario import load_scenario
+    from harness.stability.mission import mission_step_limit
+    name, design, controller, h_hi = job
+    sc = load_scenario(name)
+    if controller:
+        sc = sc.replace(controller=controller)
+    t0 = time.perf_counter()
+    r = mission_step_limit(sc, run_sampled, h_lo=min(sc.step_s, 0.0025 if design == "paper" else sc.step_s),
+                           h_hi=h_hi)
+    return {"scenario": name, "design": design, "controller": controller, "limit_s": r["limit_s"],
+            "first_failing_s": r["first_failing_s"], "status": r.get("status"), "reason": r.get("reason"),
+            "runs": len(r["runs"]), "wall_s": time.perf_counter() - t0}
+
+
 def _mono(name, controller=None):
     from harness.metrics import summarize
     from harness.monolithic import simulate_monolithic
@@ -136,7 +162,7 @@ def _fmt(v, f="{:.3g}"):
     return "-" if v is None else f.format(v)
 
 
-def write_md(res, path, max_slope_deg):
+def write_md(res, path, max_slope_deg, limits=()):
     L = ["# Real actuators at an autopilot's rate: measured (issue 12)", "",
          "Made by `python docs/real_results.py` (through the FMUs, Gauss-Seidel); the numbers are in "
          "`docs/real_results.json`. Converged: stays in the 0.1 m tube after first entering it, last-quarter "
@@ -196,6 +222,18 @@ def write_md(res, path, max_slope_deg):
                      f"{'yes' if c['converged'] else 'no (' + ', '.join(k for k in ('stays', 'last_quarter_ok', 'u_ok') if not c[k]) + ')'} | "
                      f"{_fmt(c['settle_time_s'], '{:.2f}')} | {_fmt(s['rms_z_F_settled'], '{:.4f}')} | "
                      f"{_fmt(s['max_abs_z_F_settled'], '{:.4f}')} | {s.get('int_abs_T', 0) / 1e3:.2f} |")
+    if limits:
+        L += ["", "## 5. Mission step limits (the whole scenario still converges), Gauss-Seidel", "",
+              "Found by `harness.stability.mission.mission_step_limit` (log bisection to 5 %, two check runs "
+              "below) on the plain-Python loop, which the FMUs equal bit for bit. The linear limits are in "
+              "each scenario's `auvbf stability` report (stability.json, `step_limits`).", "",
+              "| scenario | design | mission limit (s) | first failing (s) | runs | wall (s) |", "|" + "---|" * 6]
+        for r in limits:
+            lim = "-" if r["limit_s"] is None else (f">= {r['limit_s']:g}" if r["status"] == "at least h_hi"
+                                                    else f"{r['limit_s']:.4g}")
+            L.append(f"| {r['scenario']} | {r['design']}{' (paper gains, q limits 2)' if r['controller'] and r['controller'].get('q_max') else ''} | "
+                     f"{lim} | {_fmt(r['first_failing_s'], '{:.4g}')} | {r['runs']} | {r['wall_s']:.0f} |"
+                     + (f" {r['reason']}" if r["limit_s"] is None and r.get("reason") else ""))
     pathlib.Path(path).write_text("\n".join(L) + "\n")
 
 
@@ -208,6 +246,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "docs"))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--fmu-dir", default=None)
+    ap.add_argument("--no-limits", action="store_true", help="skip the mission step limits (section 5)")
     a = ap.parse_args(argv)
     from harness.fmubuild import build_all
     out = pathlib.Path(a.out)
@@ -224,13 +263,14 @@ def main(argv=None):
             monos = {n: ex.submit(_mono, n) for n in ("slope", "sine")}
             res = list(ex.map(_job, J))
             res_mono = {n: f.result() for n, f in monos.items()}
+            limits = list(ex.map(_limit, LIMITS)) if not a.no_limits else []
     for r in res:
         if r["job"].get("controller", {}).get("path", "").endswith("rough_bottom.csv"):
             r["job"]["controller"]["path"] = "rough_bottom.csv (synthetic, seed 12)"
     doc = {"runs": res, "paper_design_monolithic": res_mono, "rough_bottom_max_slope_deg": max_slope,
-           "wall_s": time.perf_counter() - t0}
+           "mission_step_limits": limits, "wall_s": time.perf_counter() - t0}
     (out / "real_results.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
-    write_md(res, out / "real_results.md", max_slope)
+    write_md(res, out / "real_results.md", max_slope, limits)
     print((out / "real_results.md").read_text())
     print(f"wall {doc['wall_s']:.0f} s")
     return 0

@@ -8,11 +8,13 @@
     auvbf stability SCENARIO [--out DIR] [--engine fmu|sampled] [--fmu-dir DIR] [--no-plots] [--no-mission]
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
+    auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
 broken profile file, a communication step that is not finite and > 0, an
-output folder that cannot be written) end with a one-line message on stderr
+output folder that cannot be written, an engine that cannot run the
+scenario's design or actuators) end with a one-line message on stderr
 and exit code 2, before any FMU is instantiated; a run that does not complete
 (an FMU refusal or fault, divergence, Ctrl-C) exits 1 after writing the rows
 it computed to results.csv and ``status: "failed"``, the reason and the time
