@@ -89,7 +89,7 @@ def _job(job):
 LIMITS = [("slope", "paper", None, 0.2), ("sine", "paper", None, 0.2),
           ("slope", "sampled", {"design": "sampled", "q_max": 2.0, "q_dot_max": 2.0}, 0.2),
           ("sine", "sampled", {"design": "sampled", "q_max": 2.0, "q_dot_max": 2.0}, 0.2),
-          ("slope-real", "sampled", None, 0.5), ("sine-real", "sampled", None, 0.5),
+          ("slope-real", "sampled", None, 1.2), ("sine-real", "sampled", None, 1.2),
           ("slope-real", "paper", {"design": "paper"}, 0.5), ("sine-real", "paper", {"design": "paper"}, 0.5)]
 
 

@@ -215,7 +215,8 @@ def _cmd_stability(args):
     Returns
     -------
     int
-        0 when the reference point is stable and the co-simulation confirms
+        0 when the reference point is stable (with design = "sampled": the design's one-step map at the
+        scenario's step) and the co-simulation confirms
         the step limit of both master orders, else 1.  The mission step limit
         is information: a mission limit below the linear one does not make
         the command fail.
@@ -238,27 +239,46 @@ def _cmd_stability(args):
     rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False),
                         mission=not getattr(args, "no_mission", False))
     ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"])
-    print(f"{scenario.name}: straight line, true parameters: {'stable' if rep['stable'] else 'UNSTABLE'}")
+    # --- summary labels: with design = "sampled" the paper-law lines are labelled, the linear limit is the map's ---
+    sdl = rep.get("sampled_design_linear")
+    paper_tag = " [paper law with these gains, not this scenario's design]" if sdl else ""
+    stable = rep.get("paper_law_stable", rep["stable"])
+    print(f"{scenario.name}: straight line, true parameters: {'stable' if stable else 'UNSTABLE'}{paper_tag}")
     print(f"  eigenvalues: {ev}")
     for ch, m in rep["margins"].items():
         print(f"  loop at {ch}: gain margin lower {_fmt(m['gain_margin_lower_db'], 'none')} dB, upper "
               f"{_fmt(m['gain_margin_upper_db'], 'inf')} dB; phase margin {_fmt(m['phase_margin_deg'], 'inf')} deg; "
               f"disk alpha {_fmt(m['disk_alpha'], 'inf')}")
-    for m, h in rep["max_stable_step_s"].items():
+    def confirms(m):
         conf = rep["cosim_checks"]["step_limit"].get(m, {}).get("confirmed")
-        print(f"  largest stable step ({m}): {_fmt(h, 'none')} s "
-              f"(co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: {'confirms' if conf else 'does NOT confirm'})")
+        return (f"co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: "
+                + ("not computed" if conf is None else "confirms" if conf else "does NOT confirm"))
+    for m, h in rep["max_stable_step_s"].items():
+        print(f"  largest stable step ({m}){' of the paper law' if sdl else ''}: {_fmt(h, 'none')} s"
+              + ("" if sdl else f" ({confirms(m)})"))
+    sl = rep["step_limits"]
+    if sdl:
+        print(f"  linear step limit ({sdl['master']}): {_fmt(sl['by_master'][sdl['master']]['linear_s'], 'none')} s "
+              f"[sampled design's own one-step map, linearised around its straight-line trim, adaptation frozen; "
+              f"{sdl['status']}; rho {_fmt(sdl['rho_at_scenario_step'], 'n/a')} at the scenario's "
+              f"{scenario.step_s:g} s; {'one crossing' if sdl['single_crossing'] else 'SEVERAL crossings'} of "
+              f"rho = 1 on the {len(sdl['scan'])}-step scan; {sdl['wall_s']:.1f} s wall] ({confirms(sdl['master'])})")
+    else:
+        print(f"  linear step limit ({sl['master']}): {_fmt(sl['linear_s'], 'none')} s "
+              f"[paper law: ZOH of its linearisation around the straight line, adaptation frozen]")
     for m, r in rep.get("mission_step_limit", {}).items():
         lim = (f">= {r['limit_s']:.4g} s" if r["status"] == "at least h_hi" else
                f"{r['limit_s']:.4g} s (fails at {r['first_failing_s']:.4g} s)" if r["limit_s"] is not None else
                f"none ({r['reason']})")
         print(f"  mission step limit ({m}, whole scenario converges): {lim} beside the linear "
-              f"{_fmt(rep['max_stable_step_s'].get(m), 'none')} s; {len(r['runs'])} runs, {r['wall_s']:.0f} s wall")
-    print(f"  Jacobian cross-check: max rel diff {rep['jacobian_max_rel_diff']:.3g}")
-    print(f"  linear vs co-simulation z_F from a {Z_OFFSET_M} m offset: max |diff| "
+              f"{_fmt(sl['by_master'][m]['linear_s'], 'none')} s; {len(r['runs'])} runs, {r['wall_s']:.0f} s wall")
+    law = " (paper law's)" if sdl else ""
+    print(f"  Jacobian cross-check{law}: max rel diff {rep['jacobian_max_rel_diff']:.3g}")
+    print(f"  linear{law} vs co-simulation z_F from a {Z_OFFSET_M} m offset: max |diff| "
           f"{_fmt(rep['linear_vs_cosim_max_abs_diff_m'], 'n/a')} m")
+    # --- end summary labels ---
     print(f"  wrote {pathlib.Path(out) / 'stability.json'}")
-    ok = rep["stable"] and all(c.get("confirmed") for c in rep["cosim_checks"]["step_limit"].values())
+    ok = rep["stable"] and all(c.get("confirmed") is not False for c in rep["cosim_checks"]["step_limit"].values())
     return 0 if ok else 1
 
 

@@ -24,7 +24,7 @@ from harness.cosim import MASTERS
 from harness.stability.figures import FIGURES, _plot_all
 from harness.stability.linearize import CD_STEP, LINEARIZE_EPS, linearize_point, modal_table
 from harness.stability.margins import _finite, loop_margins, loop_transfer
-from harness.stability.mission import mission_step_limit
+from harness.stability.mission import MISSION_H_HI_S, mission_step_limit
 from harness.stability.operating_points import analysis_points, trim
 from harness.stability.sampled_data import (STEP_SEARCH_MAX_S, continuous_offset_response, max_stable_step,
                                             predict_offset_response, spectral_radius)
@@ -120,8 +120,11 @@ def _deviation(columns, point):
     return d
 
 
-def _step_limit_check(runner, scenario, lin, master, h_max, offset, t_end):
-    """Co-simulate at STEP_FACTORS x h_max; classify bounded (below) and growing (above)."""
+def _step_limit_check(runner, scenario, lin, master, h_max, offset, t_end, rho_of=None):
+    """Co-simulate at STEP_FACTORS x h_max; classify bounded (below) and growing (above).
+
+    ``rho_of(h)``: the spectral radius the limit comes from (default: the paper law's
+    ZOH linearisation ``lin``; the sampled design passes its one-step map's)."""
     out = {"h_max_s": h_max}
     d0 = float(np.max(np.abs(offset[:2])))
     for tag, factor in zip(("below", "above"), STEP_FACTORS):
@@ -136,19 +139,44 @@ def _step_limit_check(runner, scenario, lin, master, h_max, offset, t_end):
         grew = status != "ok" or not math.isfinite(max_dev) or max_dev > 10.0 * d0
         bounded = status == "ok" and math.isfinite(max_dev) and max_dev <= 5.0 * d0 and final_dev < d0
         out[tag] = {"factor": factor, "step_s": h, "status": status, "reason": reason,
-                    "rho": spectral_radius(lin, h, master), "initial_deviation_m": d0,
+                    "rho": spectral_radius(lin, h, master) if rho_of is None else rho_of(h),
+                    "initial_deviation_m": d0,
                     "max_deviation_m": _finite(max_dev), "final_deviation_m": _finite(final_dev),
                     "bounded": bool(bounded), "grew": bool(grew),
                     "time": cols["time"].tolist() if cols is not None else [],
                     "deviation_m": [v if math.isfinite(v) else None for v in dev.tolist()]
                     if cols is not None else []}
-    out["confirmed"] = bool(out["below"]["bounded"] and out["above"]["grew"])
+    above = out["above"]
+    if rho_of is None:
+        out["confirmed"] = bool(out["below"]["bounded"] and above["grew"])
+    else:
+        # thrusters saturate: past the limit the offset ends in a bounded oscillation larger than it
+        # started, not in unbounded growth; "not decaying" is the signature then
+        not_decaying = above["grew"] or (above["final_deviation_m"] or 0.0) > d0
+        above["not_decaying"] = bool(not_decaying)
+        out["confirmed"] = bool(out["below"]["bounded"] and not_decaying)
+        out["criterion"] = ("below: bounded by 5x the offset and ending below it; above: growing past 10x the "
+                            "offset or ending above it (the thrusters' limits bound the growth)")
     return out
 
 
 # ---------------------------------------------------------------------------------------------
 # Report.
 # ---------------------------------------------------------------------------------------------
+
+def _map_rho(straight, h_limit):
+    """``rho(h)`` of the sampled design's one-step map; past the limit the trim run cannot settle, so the
+    fixed point is found by Newton from the one at the limit (Newton does not need it stable)."""
+    from harness.stability.discrete_map import linearize_map
+    base = linearize_map(straight, h_limit)
+
+    def rho(h):
+        try:
+            return linearize_map(straight, h, guess=base.x).rho
+        except StabilityError:
+            return None
+    return rho
+
 
 def _point_report(lin, step_s):
     pt = lin.point
@@ -272,7 +300,14 @@ def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, miss
         ``mission_step_limit`` is ``{master: result}`` for each of
         ``mission_masters``; ``step_limits`` (always) puts the linear limit and
         the mission limit side by side with what each promises
-        (:data:`LINEAR_PROMISE`, the search's ``promise``).
+        (:data:`LINEAR_PROMISE`, the search's ``promise``).  With
+        ``design = "sampled"`` the linearisation above is the paper law's
+        with the scenario's gains (``paper_law_note``);
+        ``sampled_design_linear`` holds
+        :func:`harness.stability.discrete_map.linear_step_limit` (the design's
+        own one-step map) and ``step_limits``' Gauss-Seidel ``linear_s`` and
+        ``linear_promise`` come from it (the paper law's value kept as
+        ``paper_law_linear_s``; Jacobi: not computed).
     """
     runner = _default_runner() if runner is None else runner
     out_dir = pathlib.Path(out_dir)
@@ -331,18 +366,29 @@ def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, miss
                "time_continuous": t_lin[:: max(1, n_a // 400)].tolist(),
                "z_F_continuous_linear": cont_pred[:, 1].tolist()}
 
-    # Check 5b: co-simulations just below and above the predicted step limit.
+    # Check 5b: co-simulations just below and above the predicted step limit.  With design = "sampled"
+    # the limit tested is the design's own (its one-step map, discrete_map.py; Gauss-Seidel only).
+    sdl = None
+    if cp0.design == "sampled":
+        from harness.stability.discrete_map import linear_step_limit, straight_scenario
+        sdl = linear_step_limit(scenario)
+        straight = straight_scenario(scenario)
     check_b = {}
     for m in MASTERS:
-        hm = prim["max_stable_step_s"][m]
+        hm = prim["max_stable_step_s"][m] if sdl is None else (sdl["limit_s"] if m == sdl["master"] else None)
         if hm is None:
-            check_b[m] = {"h_max_s": None, "confirmed": False, "reason": "no finite stability limit"}
+            why = ("no finite stability limit" if sdl is None else
+                   f"not computed: the sampled design's one-step map is built for the {sdl['master']} order only")
+            check_b[m] = {"h_max_s": None, "confirmed": None if sdl is not None else False, "reason": why}
             continue
-        t_b = float(max(20.0, 400 * STEP_FACTORS[1] * hm))
-        check_b[m] = _step_limit_check(runner, scenario, primary, m, hm, offset, t_b)
+        rho_of = None if sdl is None else _map_rho(straight, hm)
+        t_b = float(max(20.0, 400 * STEP_FACTORS[1] * hm)) if sdl is None else float(max(60.0, 60 * hm))
+        check_b[m] = _step_limit_check(runner, scenario, primary, m, hm, offset, t_b, rho_of=rho_of)
 
     # The mission step limit: the whole scenario, by bisection on the step.
-    missions = {m: mission_step_limit(scenario, runner, master=m) for m in mission_masters} if mission else {}
+    # (the sampled design is searched up to its linear limit: the default 0.2 s is below what it reaches)
+    mkw = {} if sdl is None or not sdl["limit_s"] else {"h_hi": max(MISSION_H_HI_S, float(sdl["limit_s"]))}
+    missions = {m: mission_step_limit(scenario, runner, master=m, **mkw) for m in mission_masters} if mission else {}
 
     report = {
         "scenario": scenario.name, "description": scenario.description, "runner": _runner_name(runner),
@@ -365,6 +411,35 @@ def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, miss
     if mission:
         report["mission_step_limit"] = missions
     report["step_limits"] = _step_limits(prim["max_stable_step_s"], missions, tuple(mission_masters) if mission else ())
+    # --- design = "sampled": the linear limit from the design's own one-step map (discrete_map.py) -------------
+    # The analysis above linearises the PAPER law (law.evaluate on force actuators) with this scenario's gains; it
+    # stays in the report under its old keys, labelled, and step_limits' linear limit comes from the one-step map.
+    if cp0.design == "sampled":
+        from harness.stability.discrete_map import SAMPLED_DESIGN_PROMISE
+        report["sampled_design_linear"] = sdl
+        report["stable"] = bool(sdl["rho_at_scenario_step"] is not None and sdl["rho_at_scenario_step"] < 1.0)
+        report["paper_law_stable"] = prim["stable"]
+        report["paper_law_note"] = (
+            "design = 'sampled': eigenvalues, modes, margins, max_stable_step_s, spectral_radius_at_scenario_step, "
+            "operating_points and the cosim_checks' predictions are those of the PAPER law (fmu_controller/law.py "
+            "on free X, M, no thrusters) with this scenario's gains, not of the design this scenario flies; the "
+            "design's own linear limit is sampled_design_linear (its one-step map), step_limits.linear_s is that, "
+            "cosim_checks.step_limit co-simulates the design at 0.8 and 1.25 x it, and stable is its one-step map's "
+            "rho < 1 at the scenario's step (paper_law_stable: the paper law's).")
+        report["method"]["sampled_design_linear"] = sdl["method"]
+        sl = report["step_limits"]
+        for m, entry in [(sl["master"], sl)] + list(sl["by_master"].items()):
+            entry["paper_law_linear_s"] = entry["linear_s"]
+            if m == sdl["master"]:
+                entry["linear_s"], entry["linear_promise"] = sdl["limit_s"], SAMPLED_DESIGN_PROMISE
+                entry["linear_source"] = f"sampled_design_linear (one-step map, status: {sdl['status']})"
+            else:
+                entry["linear_s"], entry["linear_source"] = None, "not computed"
+                entry["linear_promise"] = (f"not computed: the sampled design's one-step map is built for the "
+                                           f"{sdl['master']} order only")
+            mis, lin_s = entry["mission_s"], entry["linear_s"]
+            entry["mission_over_linear"] = (mis / lin_s) if (mis is not None and lin_s) else None
+    # --- end design = "sampled" ---------------------------------------------------------------------------------
     if plots:
         _plot_all(report, lins, primary, out_dir)
     from harness.results import write_json

@@ -38,6 +38,9 @@ __all__ = ["plant_system", "controller_system", "closed_loop", "frame_plant_syst
 ERROR_STATES = ("x_F", "z_F", "theta_rel", "u", "w", "q")
 #: Inputs of the plant seen from the moving frame: surge force (N), pitch moment (N.m), target rate (m/s).
 FRAME_INPUTS = ("X", "M", "s_dot")
+#: The plant's inputs this continuous system has: the force actuators' X, M (the thrust inputs T1, T2
+#: are the lagged thrusters of docs/EQUATIONS.md 14.1, which the continuous paper-law analysis leaves out).
+PLANT_FORCE_INPUTS = tuple(n for n in PLANT_INPUTS if n in ("X", "M"))
 
 
 class StabilityError(RuntimeError):
@@ -77,7 +80,7 @@ def plant_system(pp, name="plant"):
     def outfcn(t, x, u, params):
         return x
 
-    return ct.nlsys(updfcn, outfcn, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS, states=PLANT_STATES,
+    return ct.nlsys(updfcn, outfcn, inputs=PLANT_FORCE_INPUTS, outputs=PLANT_OUTPUTS, states=PLANT_STATES,
                     params=as_dict(pp), name=name)
 
 

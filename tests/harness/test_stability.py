@@ -80,7 +80,8 @@ def _points(name):
 def test_plant_system_is_dynamics_derivatives():
     pp = load_scenario("slope").plant
     sysd = st.plant_system(pp)
-    assert tuple(sysd.input_labels) == PLANT_INPUTS
+    # the force inputs, named as the FMU's (its thrust inputs T1, T2 belong to the lagged thrusters)
+    assert tuple(sysd.input_labels) == ("X", "M") == tuple(n for n in PLANT_INPUTS if n not in ("T1", "T2"))
     assert tuple(sysd.output_labels) == PLANT_OUTPUTS
     rng = np.random.default_rng(1)
     for _ in range(5):
