@@ -27,7 +27,6 @@ Writes ``real_results.json`` and ``real_results.md`` into ``--out``.
 import argparse
 import concurrent.futures as cf
 import json
-import math
 import pathlib
 import sys
 import tempfile

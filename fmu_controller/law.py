@@ -24,7 +24,7 @@ from auvcore.dual import Dual, atan, atan2, cos, sin, sinc, sqrt
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, surge_damping
 
-__all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "lyapunov_kinematic"]
+__all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic"]
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -124,24 +124,13 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
 
     (m_u, m_q, m_wq, M_uw, M_uabsw, M_ww, M_wabsw, M_uq, M_wabsq, M_qabsq, X_uu, X_ww,
      X_qq) = theta_hat
-    au, aw, aq = abs(u), abs(w), abs(q)
     d_u_hat = surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)                  # eq 3 with the estimates
     d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
     cross = x_F * cph + z_F * sph + cp.k1 * ev * e.b           # z1 terms of V1_dot
     X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross + m_q * q1 * z2        # eq 11/14 corrected
     M = m_q * q0 - d_q_hat - cp.k1 * sig * ev - cp.k5 * z2                    # eq 11/14 corrected
 
-    if cp.adapt:
-        H = cp.gains_H()
-        reg = (-cp.u_d_dot * z1, -q_d_dot * z2, w * q * z1, u * w * z2, u * aw * z2, w * w * z2,
-               w * aw * z2, u * q * z2, w * aq * z2, q * aq * z2, u * au * z1, w * w * z1, q * q * z1)
-        rates = [h * g for h, g in zip(H, reg)]
-        for i in (0, 1):                                       # projection of m_u, m_q (E13)
-            if theta_hat[i] <= cp.m_min and rates[i] < 0.0:
-                rates[i] = 0.0
-        rates = tuple(rates)
-    else:
-        rates = _NO_RATES
+    rates = adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_d_dot)       # eq 15 corrected
 
     V = lyapunov_kinematic(x_F, z_F, ev, cp.k1) + 0.5 * m_u * z1 * z1 + 0.5 * m_q * z2 * z2
     return LawOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_d, q_d_dot,
@@ -190,6 +179,25 @@ def kinematic_duals(meas, s, cp, path, current=None):
     d_cc = Dual(c_c, g_c * s_dot, 0.0)
     qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c)
     return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx
+
+
+def adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_ref_dot):
+    """Xi^_dot = H Gamma (eq 15 corrected, E10, E11), with the projection of m_u^, m_q^ (E13).
+
+    Gamma = (-u_d_dot z1, -q_ref_dot z2, w q z1, u w z2, u|w| z2, w^2 z2, w|w| z2, u q z2, w|q| z2,
+    q|q| z2, u|u| z1, w^2 z1, q^2 z1): the paper design passes z1, z2 and q_d_dot, the sampled
+    design the compensated errors and r_c (docs/EQUATIONS.md 14.4).  Zero rates with ``adapt`` off.
+    """
+    if not cp.adapt:
+        return _NO_RATES
+    au, aw, aq = abs(u), abs(w), abs(q)
+    reg = (-cp.u_d_dot * z1, -q_ref_dot * z2, w * q * z1, u * w * z2, u * aw * z2, w * w * z2,
+           w * aw * z2, u * q * z2, w * aq * z2, q * aq * z2, u * au * z1, w * w * z1, q * q * z1)
+    rates = [h * g for h, g in zip(cp.gains_H(), reg)]
+    for i in (0, 1):                                           # projection of m_u, m_q (E13)
+        if theta_hat[i] <= cp.m_min and rates[i] < 0.0:
+            rates[i] = 0.0
+    return tuple(rates)
 
 
 def lyapunov_kinematic(x_F, z_F, e, k1):

@@ -44,16 +44,13 @@ from collections import namedtuple
 from auvcore.allocation import allocate, split
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
-from fmu_controller.law import LawOutput, kinematic_duals, lyapunov_kinematic
+from fmu_controller.law import LawOutput, adaptation_rates, kinematic_duals, lyapunov_kinematic
 
 __all__ = ["SampledOutput", "SampledDesign", "predict", "command_filter_rates", "allocate_commands"]
 
 #: The law's output fields (port names), then the thrust commands, what the actuators give, and
 #: the forcing the step integration needs (``aux``).
 SampledOutput = namedtuple("SampledOutput", LawOutput._fields + ("T1", "T2", "X_a", "M_a", "aux"))
-
-_NO_RATES = (0.0,) * 13
-
 
 def _model_rates(y, X, M, th, cp, V_c, theta_c):
     """Rates of (x, z, theta, u, w, q) under the controller's model: eq (1), eq (3) with the estimates."""
@@ -148,19 +145,7 @@ class SampledDesign:
         M = m_q * r_c - d_q_hat - cp.k1 * sig * e_bar - cp.k5 * z2                   # (14.4b)
         T1, T2, X_a, M_a = allocate_commands(X, M, cp)
         z1b, z2b = z1 - xi_1, z2 - xi_2
-        if cp.adapt:
-            H = cp.gains_H()
-            au, aw, aq = abs(u), abs(w), abs(q)
-            reg = (-cp.u_d_dot * z1b, -r_c * z2b, w * q * z1b, u * w * z2b, u * aw * z2b, w * w * z2b,
-                   w * aw * z2b, u * q * z2b, w * aq * z2b, q * aq * z2b, u * au * z1b, w * w * z1b,
-                   q * q * z1b)                                                     # (14.4c)
-            rates = [hh * g for hh, g in zip(H, reg)]
-            for i in (0, 1):                                                       # projection (E13)
-                if theta_hat[i] <= cp.m_min and rates[i] < 0.0:
-                    rates[i] = 0.0
-            rates = tuple(rates)
-        else:
-            rates = _NO_RATES
+        rates = adaptation_rates(theta_hat, cp, u, w, q, z1b, z2b, r_c)             # (14.4c)
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
         # for s across the step (14.5): G_x, the vehicle's along-path ground velocity V_t = G_x + z1 cos phi,
         # kappa = 1 + c_c z_F (x_F_dot = V_t - kappa s_dot, eq 6), and x_F at t_n: the midpoint value less

@@ -9,13 +9,14 @@ temporary file of ``mkstemp`` is private, 0600).
 """
 import io
 import json
+import math
 import os
 import pathlib
 import tempfile
 
 import numpy as np
 
-__all__ = ["write_csv", "write_json", "read_csv", "atomic_write_bytes"]
+__all__ = ["write_csv", "write_json", "read_csv", "atomic_write_bytes", "write_rows_csv", "read_rows_csv"]
 
 
 def _umask():
@@ -76,3 +77,52 @@ def read_csv(path):
 def write_json(path, obj):
     """Write JSON (sorted keys, indented) atomically."""
     return atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode("utf-8"))
+
+
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    return str(v)
+
+
+def write_rows_csv(path, title, columns, rows):
+    """A table of runs (sweep.csv, roa.csv): a ``#`` title line, one ``#`` line describing each column
+    (``columns``: ``(name, unit, description)``), a header, one row per dict in ``rows`` (None: empty)."""
+    import csv
+    buf = io.StringIO()
+    buf.write(f"# {title}\n")
+    for name, unit, desc in columns:
+        buf.write(f"# {name}" + (f" [{unit}]" if unit else "") + f": {desc}\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([n for n, _, _ in columns])
+    for r in rows:
+        w.writerow([_cell(r.get(n)) for n, _, _ in columns])
+    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+
+
+def read_rows_csv(path, text=()):
+    """The rows of :func:`write_rows_csv`'s file as dicts: the ``text`` columns as written, the others as
+    floats (empty cells None; a cell that is not a number stays text)."""
+    import csv
+    with open(path, encoding="utf-8") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
+    out = []
+    for r in csv.DictReader(lines):
+        row = {}
+        for k, v in r.items():
+            if k in text:
+                row[k] = v
+            elif v == "":
+                row[k] = None
+            else:
+                try:
+                    row[k] = float(v)
+                except ValueError:
+                    row[k] = v
+        out.append(row)
+    return out
+

@@ -51,9 +51,7 @@ a cross; the scenario's own start marked by a star; the converged fraction of
 the panel in its title).
 """
 import argparse
-import csv
 import dataclasses
-import io
 import math
 import os
 import pathlib
@@ -438,29 +436,16 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
 # --------------------------------------------------------------------------- files
 def write_roa_csv(path, rows, scenario_name, grid, step_s, t_end):
     """roa.csv: ``#`` lines naming the map and describing every column, a header, one row per run."""
-    from harness.results import atomic_write_bytes
-    from harness.sweep import _cell
-    buf = io.StringIO()
-    buf.write(f"# auvbf roa {scenario_name}: grid {len(grid.dz0)} dz0 x {len(grid.dtheta0)} dtheta0 x "
-              f"{len(grid.u0)} u0, h = {step_s:g} s, gauss-seidel, t_end = {t_end:g} s\n")
-    for name, unit, desc in ROA_COLUMNS:
-        buf.write(f"# {name}" + (f" [{unit}]" if unit else "") + f": {desc}\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow([n for n, _, _ in ROA_COLUMNS])
-    for r in rows:
-        w.writerow([_cell(r.get(n)) for n, _, _ in ROA_COLUMNS])
-    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    from harness.results import write_rows_csv
+    return write_rows_csv(path, f"auvbf roa {scenario_name}: grid {len(grid.dz0)} dz0 x {len(grid.dtheta0)} dtheta0 x "
+                                f"{len(grid.u0)} u0, h = {step_s:g} s, gauss-seidel, t_end = {t_end:g} s",
+                          ROA_COLUMNS, rows)
 
 
 def read_roa(path):
     """Rows of a roa.csv as dicts (numbers as floats, empty cells as None; controller, status, reason as text)."""
-    with open(path, encoding="utf-8") as fh:
-        lines = [ln for ln in fh if not ln.startswith("#")]
-    out = []
-    for r in csv.DictReader(lines):
-        out.append({k: (v if k in ("controller", "status", "reason") else (None if v == "" else float(v)))
-                    for k, v in r.items()})
-    return out
+    from harness.results import read_rows_csv
+    return read_rows_csv(path, text=("controller", "status", "reason"))
 
 
 # --------------------------------------------------------------------------- figure

@@ -62,23 +62,24 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     ctrl = DiscreteController(cp)
     pick = [plant_ports.OUTPUTS.index(n) for n in controller_ports.INPUTS]   # the wiring by name
     sel = (lambda v: tuple(v[i] for i in pick)) if pick != list(range(len(pick))) else (lambda v: v[:len(pick)])
-    out = ctrl.evaluate(sel(y))
+    ctrl.evaluate(sel(y))
     # plant inputs (X, M, T1, T2) from the controller outputs of the same names
     iX, iM, iT1, iT2 = [controller_ports.OUTPUTS.index(n) for n in plant_ports.INPUTS]
     outputs = ctrl.outputs
     # Rows go into a preallocated array, as in the FMU master (no per-step list or dict).
     rows = np.empty((n_steps + 1 if record else 1, len(RESULT_COLUMNS)))
-    rows[0] = (0.0, *y, *ctrl.outputs())
+    c = outputs()
+    rows[0] = (0.0, *y, *c)
     step, advance, evaluate = plant.step, ctrl.advance, ctrl.evaluate
     gauss_seidel = master == "gauss-seidel"
     t0 = time.perf_counter()
     status, reason, done = "ok", "", n_steps
     for n in range(n_steps):
         try:
-            c = outputs()
             y_next = step(c[iX], c[iM], step_s, c[iT1], c[iT2])   # plant: X, M, T1, T2 held over the step
             advance(step_s)                                  # controller state (discrete.py)
-            out = evaluate(sel(y_next if gauss_seidel else y))   # Jacobi: the plant one step late
+            evaluate(sel(y_next if gauss_seidel else y))     # Jacobi: the plant one step late
+            c = outputs()
         except (ArithmeticError, ValueError) as exc:         # the loop has diverged (e.g. cos(inf))
             status, reason, done = "failed", f"{type(exc).__name__} at t = {(n + 1) * step_s:.6g} s: {exc}", n
             if record:
@@ -87,7 +88,7 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
             break
         y = y_next
         if record:
-            rows[n + 1] = ((n + 1) * step_s, *y, *ctrl.outputs())
+            rows[n + 1] = ((n + 1) * step_s, *y, *c)
     wall = time.perf_counter() - t0
     if not record:
         rows[0] = (n_steps * step_s, *y, *ctrl.outputs())

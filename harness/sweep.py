@@ -43,9 +43,7 @@ the summary metrics; its ``#`` header lines describe every column),
 their drawn values, failures marked).
 """
 import argparse
-import csv
 import dataclasses
-import io
 import math
 import os
 import pathlib
@@ -322,50 +320,17 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
 
 
 # --------------------------------------------------------------------------- files
-def _cell(v):
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "1" if v else "0"
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else str(v)
-    return str(v)
-
-
 def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end):
     """sweep.csv: ``#`` lines naming the campaign and describing every column, a header, one row per run."""
-    from harness.results import atomic_write_bytes
-    buf = io.StringIO()
-    buf.write(f"# auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, "
-              f"t_end = {t_end:g} s\n")
-    for name, unit, desc in SWEEP_COLUMNS:
-        buf.write(f"# {name}" + (f" [{unit}]" if unit else "") + f": {desc}\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow([n for n, _, _ in SWEEP_COLUMNS])
-    for r in rows:
-        w.writerow([_cell(r.get(n)) for n, _, _ in SWEEP_COLUMNS])
-    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    from harness.results import write_rows_csv
+    return write_rows_csv(path, f"auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, "
+                                f"t_end = {t_end:g} s", SWEEP_COLUMNS, rows)
 
 
 def read_sweep(path):
     """Rows of a sweep.csv as dicts (numbers as floats, empty cells as None)."""
-    with open(path, encoding="utf-8") as fh:
-        lines = [ln for ln in fh if not ln.startswith("#")]
-    out = []
-    for r in csv.DictReader(lines):
-        row = {}
-        for k, v in r.items():
-            if k in ("status", "reason", "worker"):
-                row[k] = v
-            elif v == "":
-                row[k] = None
-            else:
-                try:
-                    row[k] = float(v)
-                except ValueError:
-                    row[k] = v
-        out.append(row)
-    return out
+    from harness.results import read_rows_csv
+    return read_rows_csv(path, text=("status", "reason", "worker"))
 
 
 # --------------------------------------------------------------------------- figures
