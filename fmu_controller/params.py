@@ -80,9 +80,9 @@ class ControllerParams:
                              "EQUATIONS 14.1", min=0.0, min_exclusive=True)
     T_rev_max: float = param(40.0, "N", "Reverse thrust limit of one thruster, as the controller is told.",
                              "EQUATIONS 14.1", min=0.0, min_exclusive=True)
-    q_max: float = param(0.15, "rad/s", "Sampled design: magnitude limit of the filtered pitch-rate command q_c.",
+    q_max: float = param(0.3, "rad/s", "Sampled design: magnitude limit of the filtered pitch-rate command q_c.",
                          "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=10.0)
-    q_dot_max: float = param(0.08, "rad/s2", "Sampled design: rate limit of the filtered pitch-rate command.",
+    q_dot_max: float = param(0.3, "rad/s2", "Sampled design: rate limit of the filtered pitch-rate command.",
                              "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=100.0)
     filter_omega: float = param(2.0, "rad/s", "Sampled design: natural frequency of the command filter.",
                                 "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=1000.0)

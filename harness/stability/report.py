@@ -165,10 +165,10 @@ def _step_limit_check(runner, scenario, lin, master, h_max, offset, t_end, rho_o
 # ---------------------------------------------------------------------------------------------
 
 def _map_rho(straight, h_limit):
-    """``rho(h)`` of the sampled design's one-step map; past the limit the trim run cannot settle, so the
-    fixed point is found by Newton from the one at the limit (Newton does not need it stable)."""
+    """``rho(h)`` of the sampled design's one-step map; near and past the limit a trim run cannot settle,
+    so the fixed point is found by Newton from the one at 0.8 x the limit (Newton does not need it stable)."""
     from harness.stability.discrete_map import linearize_map
-    base = linearize_map(straight, h_limit)
+    base = linearize_map(straight, STEP_FACTORS[0] * h_limit)
 
     def rho(h):
         try:

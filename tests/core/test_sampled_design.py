@@ -52,7 +52,7 @@ def _filter(cp, q_cmd, t_end, dt=1e-3):
 
 
 def test_command_filter_bounds_the_command_and_its_rate():
-    cp = ControllerParams()                        # q_max 0.15 rad/s, q_dot_max 0.08 rad/s2
+    cp = ControllerParams(q_max=0.15, q_dot_max=0.08)   # a rate limit that binds for most of the rise
     q, r = _filter(cp, 5.0, 10.0)                  # a raw command far beyond q_max
     assert np.max(np.abs(r)) <= cp.q_dot_max * (1 + 1e-9)
     assert np.max(q) <= cp.q_max * 1.002            # zeta = 0.9: overshoot exp(-pi zeta/sqrt(1-zeta^2)) = 0.15 %
