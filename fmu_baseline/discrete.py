@@ -21,25 +21,23 @@ class DiscreteBaseline:
         self.s = bp.s0
         self.integrals = [0.0, 0.0, 0.0]
         self.last = None
-        self.thrusts = (0.0, 0.0)
-        self.saturated = (0, 0)
 
     def evaluate(self, meas):
-        """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused.
+        """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused."""
+        self.last = law.evaluate(meas[:6], self.s, self.integrals, self.cp, self.path)
+        return self.last
 
-        The commands are allocated to the thrusters (:mod:`auvcore.allocation`); with
-        ``actuators = "thrusters"`` the side on which X (M) is clipped is kept for the
-        anti-windup of :meth:`advance` (EQUATIONS 14.6).
-        """
-        bp = self.cp
-        out = self.last = law.evaluate(meas[:6], self.s, self.integrals, bp, self.path)
+    def _allocation(self):
+        """(T1, T2, X_a, M_a) of the last evaluation's X, M (auvcore.allocation; the exact split with force)."""
+        o, bp = self.last, self.cp
         if bp.actuators == "thrusters":
-            T1, T2, X_a, M_a = allocate(out.X, out.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max)
-            self.thrusts = (T1, T2)
-            self.saturated = ((out.X > X_a) - (out.X < X_a), (out.M > M_a) - (out.M < M_a))
-        else:
-            self.thrusts = split(out.X, out.M, bp.thruster_d)
-        return out
+            return allocate(o.X, o.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max)
+        return split(o.X, o.M, bp.thruster_d) + (o.X, o.M)
+
+    @property
+    def thrusts(self):
+        """The thrust commands (T1, T2) of the last evaluation (EQUATIONS 14.1)."""
+        return self._allocation()[:2]
 
     def outputs(self):
         """The output values in port order (fmu_baseline.ports.OUTPUTS)."""
@@ -56,7 +54,8 @@ class DiscreteBaseline:
         """Explicit Euler step with the last evaluation's rates; integrators clamped (anti-windup)."""
         out, bp, it = self.last, self.cp, self.integrals
         self.s += h * out.s_dot
-        sx, sm = self.saturated
+        _, _, X_a, M_a = self._allocation()           # the side on which X (M) is clipped, if it is (14.6)
+        sx, sm = (out.X > X_a) - (out.X < X_a), (out.M > M_a) - (out.M < M_a)
         # conditional integration: an integrator whose growth would push a clipped command further
         # out is held (the pitch integrator and the ILOS integrator with M, the surge one with X)
         hold = (sm != 0 and out.int_dot[0] * bp.k_iz * sm < 0.0,   # z_int raises chi_d by -z_int: M falls

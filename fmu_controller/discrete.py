@@ -58,7 +58,6 @@ class DiscreteController:
         self.last = None
         self.observer = None
         self.gated = (False, False)
-        self.thrusts = (0.0, 0.0)
         #: The sampled design's filter, compensators and hold (docs/EQUATIONS.md 14); None: the paper's design.
         self.design = SampledDesign(cp, self.path) if cp.design == "sampled" else None
 
@@ -73,14 +72,9 @@ class DiscreteController:
             current = self.observer.polar()
         if self.design is not None:
             out = self.design.evaluate(meas[:6], self.s, self.theta_hat, current)
-            self.thrusts = (out.T1, out.T2)
             self.last = out
             return out
         out = law.evaluate(meas[:6], self.s, self.theta_hat, cp, self.path, current)
-        if cp.actuators == "thrusters":          # the paper's law on the thrusters: allocated, pitch first
-            self.thrusts = allocate(out.X, out.M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)[:2]
-        else:
-            self.thrusts = split(out.X, out.M, cp.thruster_d)
         applied = meas[6:8] if len(meas) >= 8 else (0.0, 0.0)
         gx = abs(out.X) > cp.X_max or abs(applied[0]) >= cp.X_max * (1.0 - 1e-9)
         gm = abs(out.M) > cp.M_max or abs(applied[1]) >= cp.M_max * (1.0 - 1e-9)
@@ -112,8 +106,19 @@ class DiscreteController:
         if self.observer is not None:
             self.observer.advance(h)
 
+    @property
+    def thrusts(self):
+        """The thrust commands (T1, T2) of the last evaluation (EQUATIONS 14.1): the sampled design's
+        allocation; for the paper's law, its X, M allocated pitch first (thrusters) or split exactly (force)."""
+        o, cp = self.last, self.cp
+        if self.design is not None:
+            return o.T1, o.T2
+        if cp.actuators == "thrusters":
+            return allocate(o.X, o.M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)[:2]
+        return split(o.X, o.M, cp.thruster_d)
+
     def outputs(self):
-        """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates."""
+        """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates, thrusts."""
         o = self.last
         return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts
 
