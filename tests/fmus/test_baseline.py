@@ -24,6 +24,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from auvcore.allocation import allocate
 from fmu_baseline import law
 from fmu_baseline.discrete import DiscreteBaseline
 from fmu_baseline.params import BaselineParams
@@ -440,3 +441,29 @@ def test_baseline_table_is_checked(tmp_path, capsys):
     # Without a [baseline] table: the scenario's path and speed, the default gains.
     sc = load_scenario("sine")
     assert sc.baseline_params() == BaselineParams(path="sine", u_d=1.0, sine_end=300.0, s0=0.0)
+
+
+def test_anti_windup_holds_the_integrators_that_would_push_a_clipped_command_further():
+    """Conditional integration (EQUATIONS 14.6): with thrusters, while M is clipped high, the pitch
+    integrator does not grow further; the same start with force actuators (nothing clipped) integrates."""
+    sc = load_scenario("slope-real")
+    bp = sc.baseline_params()
+    free = dataclasses.replace(bp, actuators="force")
+    meas = (0.0, 45.0, 0.5, 1.0, 0.0, 0.0)           # 10 m deep and nose-down: a pitch error 22.5 N.m cannot cover
+    held, integ = DiscreteBaseline(bp), DiscreteBaseline(free)
+    for c in (held, integ):
+        c.evaluate(meas)
+    T1, T2, X_a, M_a = allocate(held.last.X, held.last.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max)
+    assert abs(held.last.M) > abs(M_a) + 1.0                # the demand is clipped
+    e_th = held.last.int_dot[1]
+    assert e_th * held.last.M > 0.0                        # and the pitch integral would push it further out
+    for c in (held, integ):
+        c.advance(0.05)
+    assert held.integrals[1] == 0.0                        # held
+    assert integ.integrals[1] == pytest.approx(0.05 * e_th, rel=1e-12)   # integrated with nothing clipped
+    # the ILOS integral of z_F (10 m below the path) lowers theta_d, pushing the clipped M further: held too
+    z_F = held.last.int_dot[0]
+    assert z_F > 5.0 and held.integrals[0] == 0.0
+    assert integ.integrals[0] == pytest.approx(min(0.05 * z_F, free.z_int_max), rel=1e-12)
+    assert held.integrals[2] == integ.integrals[2]          # X is not clipped: the surge integral runs in both
+    assert (T1, T2) == held.thrusts and -bp.T_rev_max <= T1 <= bp.T_fwd_max
