@@ -117,8 +117,23 @@ class PlantParams:
                               min=0.0)
     bottom: str = param("slope", "", "Bottom for the altimeter: 'slope', 'sine', 'straight' or a profile CSV file.",
                         "EQUATIONS 13.3", kind="string")
-    bottom_offset: float = param(8.0, "m", "Depth of the bottom below that path (0 for a profile file's own bottom).",
-                                 "EQUATIONS 13.3")
+    bottom_offset: float = param(8.0, "m", "Depth of the bottom below a built-in path (slope, sine, straight); a "
+                                 "profile file is the bottom itself and is not moved.", "EQUATIONS 13.3, 15.1")
+    # --- beyond the paper: bottom sensors (docs/EQUATIONS.md section 15.1) ---
+    altimeter_axis: str = param("vertical", "", "Altimeter ray: 'vertical' or 'body' (along the body's down axis).",
+                                "EQUATIONS 15.1", kind="string")
+    altimeter_rate: float = param(0.0, "Hz", "Altimeter sample rate, held between samples (0: every step; a DVL: "
+                                  "5 Hz, REALISM.md).", "EQUATIONS 15.1", min=0.0, max=1000.0)
+    altimeter_max_range: float = param(1.0e6, "m", "Altimeter range beyond which it has no return (a dropout).",
+                                       "EQUATIONS 15.1", min=0.0, min_exclusive=True)
+    sounder_angle: float = param(0.5236, "rad", "Down-look angle of the forward echo sounder below the body x axis.",
+                                 "EQUATIONS 15.1", min=-1.5707963267948966, max=1.5707963267948966)
+    sounder_rate: float = param(5.0, "Hz", "Forward echo sounder sample rate, held between samples (Imagenex 852: "
+                                "5 Hz, REALISM.md; 0: every step).", "EQUATIONS 15.1", min=0.0, max=1000.0)
+    sounder_max_range: float = param(50.0, "m", "Forward echo sounder range beyond which it has no return.",
+                                     "EQUATIONS 15.1", min=0.0, min_exclusive=True)
+    sigma_sounder: float = param(0.0, "m", "Standard deviation of the forward echo sounder's noise.",
+                                 "EQUATIONS 15.1", min=0.0)
     # --- integration ---------------------------------------------------------
     max_substep: float = param(0.005, "s", "Largest internal RK4 step inside one communication step.",
                                "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)
@@ -126,3 +141,6 @@ class PlantParams:
     def check_relations(self, owner=None):
         if self.actuators not in ACTUATORS:
             raise ParameterError("actuators", self.actuators, f"one of {ACTUATORS}", owner or type(self).__name__)
+        if self.altimeter_axis not in ("vertical", "body"):
+            raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')",
+                                 owner or type(self).__name__)

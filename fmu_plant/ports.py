@@ -42,6 +42,13 @@ PORTS = (
     port("theta_c_true", "output", "rad", "True current direction, from x towards z.", initial=("theta_c",)),
     port("T1_applied", "output", "N", "Thrust of the upper stern thruster (0 with actuators = 'force')."),
     port("T2_applied", "output", "N", "Thrust of the lower stern thruster (0 with actuators = 'force')."),
+    port("altitude_valid", "output", "1", "1 when the altimeter's last sample found the bottom, 0 after a dropout "
+         "(altitude then holds its last valid sample)."),
+    port("range_forward", "output", "m", "Forward echo sounder: range to the bottom along its down-look ray "
+         "(held between samples; its last valid sample after a dropout)."),
+    port("range_forward_valid", "output", "1", "1 when the forward echo sounder's last sample found the bottom "
+         "within its range, 0 after a dropout."),
+    port("altitude_true", "output", "m", "True vertical distance from the vehicle down to the bottom."),
 )
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")          # the states first (tests/core/test_ports.py)

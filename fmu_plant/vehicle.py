@@ -15,6 +15,7 @@ from auvcore.paths import make_path
 
 from . import dynamics
 from .environment import GaussMarkovCurrent, Noise, integrate_actuated, integrate_thrusters
+from .sensors import SampledSensor, ray_range
 
 __all__ = ["Vehicle"]
 
@@ -30,9 +31,17 @@ class Vehicle:
         self.thrusters = pp.actuators == "thrusters"
         self.current = GaussMarkovCurrent(pp.V_c, pp.theta_c, pp.current_sigma, pp.current_tau,
                                           int(pp.current_seed))
+        # a sampled altimeter draws its noise per sample (its own stream); at every step it is the 7th output noise
+        sampled_alt = pp.altimeter_rate > 0.0
         self.noise = Noise((pp.sigma_x, pp.sigma_z, pp.sigma_theta, pp.sigma_u, pp.sigma_w, pp.sigma_q,
-                            pp.sigma_altitude), int(pp.noise_seed))
+                            0.0 if sampled_alt else pp.sigma_altitude), int(pp.noise_seed))
         self.bottom = make_path(pp.bottom) if pp.bottom else None
+        # a profile file is the bottom itself; bottom_offset lowers a built-in path (EQUATIONS 15.1)
+        self.offset = 0.0 if self.bottom is None or self.bottom.name.startswith("profile:") else pp.bottom_offset
+        self.t = 0.0
+        self.altimeter = SampledSensor(pp.altimeter_rate, pp.sigma_altitude if sampled_alt else 0.0,
+                                       int(pp.noise_seed) + 101)
+        self.sounder = SampledSensor(pp.sounder_rate, pp.sigma_sounder, int(pp.noise_seed) + 202)
         self.limited = not (pp.X_max >= 1.0e6 and pp.M_max >= 1.0e7 and pp.X_rate_max >= 1.0e12
                             and pp.M_rate_max >= 1.0e12)
         self.outputs = None
@@ -42,7 +51,25 @@ class Vehicle:
         """Vertical distance from the vehicle down to the bottom (m)."""
         if self.bottom is None:
             return math.nan
-        return self.bottom.zfun(x)[0] + self.pp.bottom_offset - z
+        return self.bottom.zfun(x)[0] + self.offset - z
+
+    def bottom_z(self, x):
+        """Depth of the bottom at x (m, z down)."""
+        return self.bottom.zfun(x)[0] + self.offset
+
+    def _altimeter_range(self, x, z, theta, alt):
+        pp = self.pp
+        if self.bottom is None:
+            return None
+        if pp.altimeter_axis == "vertical":
+            return alt if alt <= pp.altimeter_max_range else None
+        return ray_range(self.bottom_z, x, z, -math.sin(theta), math.cos(theta), pp.altimeter_max_range)
+
+    def _sounder_range(self, x, z, theta):
+        if self.bottom is None:
+            return None
+        a = theta + self.pp.sounder_angle
+        return ray_range(self.bottom_z, x, z, math.cos(a), math.sin(a), self.pp.sounder_max_range)
 
     def propose(self, X, M, h, T1=0.0, T2=0.0):
         """The state, applied commands and thrusts after one step of h with the inputs held (nothing changed yet).
@@ -62,6 +89,7 @@ class Vehicle:
         """Accept a proposal: move the state, drift the current, draw the noise; return the outputs."""
         self.state, self.applied, self.thrust = proposal
         self.current.advance(h)
+        self.t += h
         return self.measure()
 
     def step(self, X, M, h, T1=0.0, T2=0.0):
@@ -70,14 +98,19 @@ class Vehicle:
 
     def measure(self):
         """The outputs in port order (fmu_plant.ports.OUTPUTS): measured state, applied commands, altimeter, truth."""
-        x, z = self.state[0], self.state[1]
-        meas = self.noise.apply(self.state + (self.altitude(x, z),))
+        x, z, theta = self.state[0], self.state[1], self.state[2]
+        alt_true = self.altitude(x, z)
+        alt, alt_valid = self.altimeter.update(self.t, lambda: self._altimeter_range(x, z, theta, alt_true))
+        rng, rng_valid = self.sounder.update(self.t, lambda: self._sounder_range(x, z, theta))
+        meas = self.noise.apply(self.state + (alt,))
         vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)
-        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc) + self.thrust
+        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc) + self.thrust + (alt_valid, rng, rng_valid,
+                                                                                          alt_true)
         return self.outputs
 
     def save(self):
         return {"state": list(self.state), "applied": list(self.applied), "thrust": list(self.thrust),
+                "t": self.t, "altimeter": self.altimeter.state(), "sounder": self.sounder.state(),
                 "current": self.current.state(),
                 "noise": self.noise.state(), "outputs": list(self.outputs)}
 
@@ -85,6 +118,10 @@ class Vehicle:
         self.state = tuple(d["state"])
         self.applied = tuple(d["applied"])
         self.thrust = tuple(d.get("thrust", (0.0, 0.0)))
+        self.t = float(d.get("t", 0.0))
+        if "altimeter" in d:
+            self.altimeter.restore(d["altimeter"])
+            self.sounder.restore(d["sounder"])
         self.current.restore(d["current"])
         self.noise.restore(d["noise"])
         self.outputs = tuple(d["outputs"])

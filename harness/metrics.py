@@ -30,7 +30,8 @@ def summarize(columns, u_d):
     ``settle_time_s``, ``rms_z_F_settled``, ``max_abs_z_F_settled``,
     ``last_quarter_max_abs_x_F``, ``last_quarter_max_abs_z_F``, ``max_abs_X``,
     ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``; with thrusters also
-    ``int_abs_T`` (the integral of |T1| + |T2|), ``max_abs_X_applied``, ``max_abs_M_applied``.
+    ``int_abs_T`` (the integral of |T1| + |T2|), ``max_abs_X_applied``, ``max_abs_M_applied``; with a bottom
+    ``min_altitude_m`` (the smallest true altitude).
     """
     t = columns["time"]
     if len(t) == 0:
@@ -56,7 +57,17 @@ def summarize(columns, u_d):
         "int_abs_M": _f(np.sum(0.5 * (np.abs(M[1:]) + np.abs(M[:-1])) * dt)),
         "int_abs_X": _f(np.sum(0.5 * (np.abs(X[1:]) + np.abs(X[:-1])) * dt)),
         **_thrust_metrics(columns, dt),
+        **_altitude_metrics(columns),
     }
+
+
+def _altitude_metrics(columns):
+    """With a bottom (the plant's altitude_true column, docs/EQUATIONS.md 15.1): ``min_altitude_m``, the smallest
+    true vertical distance to the bottom over the run; empty without the column or without a bottom."""
+    a = columns.get("altitude_true")
+    if a is None or not np.isfinite(a).any():
+        return {}
+    return {"min_altitude_m": _f(np.nanmin(a))}
 
 
 def _thrust_metrics(columns, dt):

@@ -8,6 +8,7 @@ from auvcore.allocation import allocate, split
 from fmu_plant import dynamics
 from fmu_plant.environment import integrate_thrusters
 from fmu_plant.params import PlantParams
+from fmu_plant.ports import OUTPUTS
 from fmu_plant.vehicle import Vehicle
 from auvcore.spec import ParameterError, check
 
@@ -78,10 +79,11 @@ def test_force_actuators_ignore_the_thrust_inputs_and_thrusters_ignore_x_m():
     pp = PlantParams()
     a, b = Vehicle(pp), Vehicle(pp)
     ya, yb = a.step(20.0, -5.0, 0.05), b.step(20.0, -5.0, 0.05, 999.0, -999.0)
-    assert ya == yb and ya[-2:] == (0.0, 0.0)
+    assert repr(ya) == repr(yb)                               # (repr: a sensor without a return reads NaN)
+    assert (ya[OUTPUTS.index("T1_applied")], ya[OUTPUTS.index("T2_applied")]) == (0.0, 0.0)
     pt = PlantParams(actuators="thrusters")
     a, b = Vehicle(pt), Vehicle(pt)
-    assert a.step(0.0, 0.0, 0.05, 10.0, 5.0) == b.step(1e5, -1e5, 0.05, 10.0, 5.0)
+    assert repr(a.step(0.0, 0.0, 0.05, 10.0, 5.0)) == repr(b.step(1e5, -1e5, 0.05, 10.0, 5.0))
     # force actuators without limits are exactly the plain RK4 integration with X, M held
     c = Vehicle(pp)
     assert c.step(20.0, -5.0, 0.05, 3.0, 4.0)[:6] == dynamics.integrate(a_state(pp), 20.0, -5.0, pp, 0.05)

@@ -23,9 +23,11 @@ from harness.scenario import load_scenario
 
 RECORD = json.loads((pathlib.Path(__file__).resolve().parents[2] / "docs" / "results_checksums.json").read_text())
 SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sine-limited")
-#: Columns added to results.csv after the record was made (issue 12: the two stern thrusters), each
+#: Columns added to results.csv after the record was made (issue 12: the two stern thrusters; issue 13:
+#: the bottom sensors), each
 #: a new output port; every recorded column must stay as recorded.
-ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2")
+ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
+                 "altitude_true")
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -1,0 +1,112 @@
+"""The plant's bottom sensors (docs/EQUATIONS.md 15.1): rate, hold, range limit, noise seed, dropout flag."""
+import math
+
+import numpy as np
+import pytest
+
+from fmu_plant.params import PlantParams
+from fmu_plant.sensors import SampledSensor, ray_range
+from fmu_plant.vehicle import Vehicle
+from auvcore.spec import ParameterError, check
+
+FLAT = 50.0                       # a flat bottom at z = 50 m
+
+
+def _flat(x):
+    return FLAT
+
+
+def test_ray_range_on_a_flat_bottom_is_the_geometry():
+    for angle in (0.3, 0.7, 1.2, math.pi / 2):
+        r = ray_range(_flat, 0.0, 40.0, math.cos(angle), math.sin(angle), 100.0)
+        assert r == pytest.approx(10.0 / math.sin(angle), abs=1e-5)
+    assert ray_range(_flat, 0.0, 40.0, 1.0, 0.0, 100.0) is None          # looking level: no return
+    assert ray_range(_flat, 0.0, 40.0, math.cos(0.1), math.sin(0.1), 30.0) is None   # 100 m away, range 30 m
+    assert ray_range(_flat, 0.0, 55.0, 0.0, 1.0, 30.0) == 0.0            # at or below the bottom
+
+
+def test_ray_range_finds_the_first_crossing_of_a_ridge():
+    def ridge(x):                 # a 5 m ridge between x = 10 and 12 m in front of a deep bottom
+        return 45.0 if 10.0 <= x <= 12.0 else 80.0
+    r = ray_range(ridge, 0.0, 40.0, math.cos(0.4), math.sin(0.4), 150.0)   # the far bottom would be at x = 95 m
+    x_hit = r * math.cos(0.4)
+    assert 10.0 - 1e-5 <= x_hit <= 12.0                                   # the ridge, not the far bottom
+
+
+def test_sampled_sensor_samples_at_its_rate_and_holds():
+    s = SampledSensor(5.0, 0.0, 1)
+    calls, values = [], []
+    for n in range(21):                                                    # 1 s at 20 Hz
+        t = n * 0.05
+        values.append(s.update(t, lambda t=t: calls.append(t) or t)[0])
+    assert calls == pytest.approx([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])         # k / rate, at the first step at or after
+    assert values[:5] == [0.0] * 4 + [pytest.approx(0.2)] and values[7] == pytest.approx(0.2)
+
+
+def test_dropout_keeps_the_last_valid_sample_and_flags_it():
+    s = SampledSensor(0.0, 0.0, 1)                                         # every step
+    assert s.update(0.0, lambda: 3.0) == (3.0, 1.0)
+    assert s.update(0.05, lambda: None) == (3.0, 0.0)                       # no return: held, flagged
+    assert s.update(0.10, lambda: 4.0) == (4.0, 1.0)
+    assert math.isnan(SampledSensor(5.0, 0.0, 1).update(0.0, lambda: None)[0])   # nothing valid yet: NaN
+
+
+def test_noise_is_reproducible_for_a_seed_and_drawn_per_sample():
+    def run(seed):
+        s = SampledSensor(5.0, 0.1, seed)
+        return [s.update(n * 0.05, lambda: 10.0)[0] for n in range(40)]
+    a, b, c = run(7), run(7), run(8)
+    assert a == b and a != c
+    assert len(set(a)) == 10                                                # 10 samples in 2 s, held in between
+    assert np.std(np.array(sorted(set(a))) - 10.0) == pytest.approx(0.1, rel=0.6)
+
+
+def _vehicle(**kw):
+    pp = PlantParams(x0=0.0, z0=0.0, theta0=0.0, u0=1.0, V_c=0.0, bottom="straight", bottom_offset=20.0, **kw)
+    return pp, Vehicle(pp)
+
+
+def test_plant_sensors_read_the_bottom_at_their_rates():
+    """Level 20 m above a flat bottom (the straight path z = 0 lowered 20 m): altimeter 20 m every step,
+    the sounder 20 / sin(a) at first, sampled at 5 Hz and held between samples, valid."""
+    pp, v = _vehicle(sounder_angle=0.5, q0=0.2)                           # pitching: each sample differs
+    names = ("altitude", "altitude_valid", "range_forward", "range_forward_valid", "altitude_true")
+    from fmu_plant.ports import OUTPUTS
+    idx = [OUTPUTS.index(n) for n in names]
+    rows = [dict(zip(names, (v.outputs[i] for i in idx)))]
+    for _ in range(8):
+        y = v.step(20.0, 0.0, 0.05)
+        rows.append(dict(zip(names, (y[i] for i in idx))))
+    assert rows[0]["altitude"] == pytest.approx(20.0) and rows[0]["altitude_valid"] == 1.0
+    assert rows[0]["range_forward"] == pytest.approx(20.0 / math.sin(0.5), abs=1e-5)
+    assert all(r["altitude"] == r["altitude_true"] for r in rows)        # vertical, every step, no noise
+    fwd = [r["range_forward"] for r in rows]
+    assert fwd[1:4] == [fwd[0]] * 3 and fwd[4] != fwd[0]                  # held for 0.2 s, then sampled again
+
+
+def test_altimeter_beyond_its_range_is_a_flagged_dropout():
+    pp, v = _vehicle(altimeter_max_range=15.0)
+    from fmu_plant.ports import OUTPUTS
+    assert v.outputs[OUTPUTS.index("altitude_valid")] == 0.0
+    assert math.isnan(v.outputs[OUTPUTS.index("altitude")])              # no valid sample yet
+    assert v.outputs[OUTPUTS.index("altitude_true")] == pytest.approx(20.0)
+
+
+def test_a_profile_file_is_the_bottom_itself(tmp_path):
+    """bottom_offset lowers a built-in path only: over a profile file the altimeter reads that file's bottom."""
+    f = tmp_path / "bottom.csv"
+    f.write_text("x,depth\n0,50\n1000,50\n")
+    v = Vehicle(PlantParams(x0=0.0, z0=42.0, theta0=0.0, bottom=str(f)))   # bottom_offset keeps its 8 m default
+    from fmu_plant.ports import OUTPUTS
+    assert v.outputs[OUTPUTS.index("altitude")] == pytest.approx(8.0)
+
+
+def test_body_axis_altimeter_reads_the_slant_range():
+    pp, v = _vehicle(altimeter_axis="body")
+    v2 = Vehicle(PlantParams(x0=0.0, z0=0.0, theta0=0.4, u0=1.0, V_c=0.0, bottom="straight", bottom_offset=20.0,
+                             altimeter_axis="body"))
+    from fmu_plant.ports import OUTPUTS
+    assert v.outputs[OUTPUTS.index("altitude")] == pytest.approx(20.0, abs=1e-5)
+    assert v2.outputs[OUTPUTS.index("altitude")] == pytest.approx(20.0 / math.cos(0.4), abs=1e-5)
+    with pytest.raises(ParameterError, match="altimeter_axis"):
+        check(PlantParams(altimeter_axis="slant"))
