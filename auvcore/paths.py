@@ -325,12 +325,32 @@ def straight_path(z=0.0, length=1000.0):
     return SmoothedPolyline(((0.0, z), (length, z)), 1.0, name="straight")
 
 
+def _header_cell(cell):
+    """A header cell as (name, unit): ``x``, ``x_m``, ``x (m)``, ``x [m]``, ``Depth_m`` -> ('x', ''), ('x', 'm'), ...
+
+    The unit is what follows the name after ``_``, a space, or inside ``()`` / ``[]``; names are compared
+    in lower case.
+    """
+    c = cell.strip().lower()
+    for opening, closing in (("(", ")"), ("[", "]")):
+        if c.endswith(closing) and opening in c:
+            i = c.rindex(opening)
+            return c[:i].strip().rstrip("_").strip(), c[i + 1:-1].strip()
+    for sep in ("_", " "):
+        if sep in c:
+            name, unit = c.rsplit(sep, 1)
+            return name.strip(), unit.strip()
+    return c, ""
+
+
 def read_profile(filename):
     """Read a bottom profile CSV of (x, depth) pairs, depth positive down, in m.
 
     Lines starting with ``#`` and blank lines are ignored.  The first other
     line may be a header naming the columns; it must then contain ``x`` and
-    ``depth`` (or ``z``).  Without a header the first two columns are x and
+    ``depth`` (or ``z``), with or without a unit suffix in metres (``x_m``,
+    ``depth (m)``, ``Depth [m]``; another unit is refused, naming it); other
+    columns are ignored.  Without a header the first two columns are x and
     depth.  Raises :class:`ProfileError` naming the file and line for a missing
     or empty file, wrong columns, non-numeric or non-finite cells, x not
     strictly increasing, or fewer than 2 points.
@@ -355,7 +375,13 @@ def read_profile(filename):
             try:
                 float(cells[0])
             except ValueError:
-                names = [c.lower() for c in cells]
+                names = []
+                for c in cells:
+                    name, unit = _header_cell(c)
+                    if unit not in ("", "m") and name in ("x", "depth", "z"):
+                        raise ProfileError(filename, lineno, f"column {c!r} is in {unit!r}; x and depth must be "
+                                           "in metres (m)") from None
+                    names.append(name)
                 if "x" not in names or not ("depth" in names or "z" in names):
                     raise ProfileError(filename, lineno,
                                        f"header {cells!r} must name columns 'x' and 'depth'") from None

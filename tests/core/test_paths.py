@@ -251,6 +251,9 @@ def test_profile_reads_points_and_applies_altitude(profile_file, all_paths):
     ("0,50\n10,40\n", [(0.0, 50.0), (10.0, 40.0)]),                    # no header: x, depth
     ("depth;x\n50;0\n40;10\n", [(0.0, 50.0), (10.0, 40.0)]),           # header in the other order, ';'
     ("X , Z\n0, 50\n10 ,40\n", [(0.0, 50.0), (10.0, 40.0)]),           # 'z' alias, case, spaces
+    ("x_m,depth_m\n0,50\n10,40\n", [(0.0, 50.0), (10.0, 40.0)]),         # unit-suffixed headers
+    ("lat,x (m),Depth [m]\n1,0,50\n1,10,40\n", [(0.0, 50.0), (10.0, 40.0)]),   # units in brackets, extra column
+    ("# survey line 3\nid;x_m;z_m\n7;0;50\n8;10;40\n", [(0.0, 50.0), (10.0, 40.0)]),
 ])
 def test_profile_formats(tmp_path, text, expected):
     f = tmp_path / "p.csv"
@@ -263,6 +266,7 @@ def test_profile_formats(tmp_path, text, expected):
 PATH_PROFILE_CASES = [
     ("only-comments", b"# nothing\n\n   \n", 0, "holds no data rows"),
     ("header-without-depth", b"x,height\n0,1\n1,2\n", 1, "must name columns 'x' and 'depth'"),
+    ("depth-in-feet", b"x_m,depth_ft\n0,150\n10,140\n", 1, "column 'depth_ft' is in 'ft'; x and depth must be"),
     ("line-numbers-count-comments", b"# c\n\n0,50\n# c\n10,xyz\n", 5, "depth cell 'xyz' is not a number"),
 ]
 ALL_PROFILE_CASES = PROFILE_CASES + PATH_PROFILE_CASES
