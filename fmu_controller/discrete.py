@@ -16,8 +16,9 @@ Semantics of one communication step from t_n to t_n + h:
 
 With ``design = "sampled"`` (docs/EQUATIONS.md section 14) the law is
 :class:`fmu_controller.sampled_design.SampledDesign`: evaluated at the state
-predicted to the middle of the hold, its internal states integrated across
-the step by RK4 substeps.  Either design's X, M are allocated to the thrust
+predicted to the middle of the hold, s integrated across the step exactly
+(its error dynamics frozen over the step), the filter and compensators by RK4
+substeps (section 14.5).  Either design's X, M are allocated to the thrust
 commands T1, T2 (:mod:`auvcore.allocation`).
 
 Beyond the paper (docs/EQUATIONS.md section 13): with ``estimate_current`` the
@@ -89,8 +90,8 @@ class DiscreteController:
 
     def advance(self, h):
         """Move the internal state over h: the paper's design by one explicit Euler step with the last
-        evaluation's rates; the sampled design integrates s, its filter and compensators by RK4 substeps
-        (docs/EQUATIONS.md 14.5), the estimates with the midpoint rates."""
+        evaluation's rates; the sampled design integrates s exactly and its filter and compensators by
+        RK4 substeps (docs/EQUATIONS.md 14.5), the estimates with the midpoint rates."""
         out = self.last
         if self.design is not None:
             self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])

@@ -10,7 +10,9 @@ are recomputed lazily when an input has been set and an output is read, and
 at the end of every ``do_step``.  ``do_step`` first advances the internal
 state (s and the 13 estimates) by one explicit Euler step with the rates of
 the evaluation that produced the latest outputs, then evaluates the law once
-at the new state with the inputs present.  That glue (ports, lazy
+at the new state with the inputs present; with ``design = "sampled"`` the
+step integration and the evaluation are those of docs/EQUATIONS.md section 14
+(:class:`fmu_controller.sampled_design.SampledDesign`).  That glue (ports, lazy
 feedthrough, input and parameter checks, refusals, saved state) is
 :class:`auvcore.fmi.ControllerSlave`, shared with the baseline controller;
 the ports are :data:`fmu_controller.ports.PORTS`.
