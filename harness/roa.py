@@ -341,7 +341,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
     from harness.cli import check_inputs
     from harness.cosim import check_time
     from harness.scenario import load_scenario
-    from harness.sweep import _client
+    from harness.sweep import _client, campaign_fmu_dir
     if workers is not None and scheduler is not None:
         raise RoaError("give workers or scheduler, not both")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -359,11 +359,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
         _needed_fmus(fmu_dir, controllers)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
-    if fmu_dir is None:
-        from harness.fmubuild import build_all
-        fmu_dir = out / "fmus"
-        build_all(fmu_dir)
-    fmu_dir = str(pathlib.Path(fmu_dir).resolve())
+    fmu_dir = campaign_fmu_dir(out, fmu_dir)
     tasks = [{"index": i, "controller": c, "dz0": p[0], "dtheta0": p[1], "u0": p[2], "scenario": starts[p],
               "fmu_dir": fmu_dir, "step_s": h, "t_end": t_end}
              for i, (c, p) in enumerate((c, p) for c in controllers for p in g.points())]

@@ -204,6 +204,16 @@ def run_one(task):
 
 
 # --------------------------------------------------------------------------- campaign
+def campaign_fmu_dir(out, fmu_dir):
+    """The FMU folder of a campaign, as an absolute path every worker can reach: ``fmu_dir`` if given,
+    else the three FMUs built once into ``out/fmus``."""
+    if fmu_dir is None:
+        from harness.fmubuild import build_all
+        fmu_dir = pathlib.Path(out) / "fmus"
+        build_all(fmu_dir)
+    return str(pathlib.Path(fmu_dir).resolve())
+
+
 def _client(workers, scheduler):
     from dask.distributed import Client, LocalCluster
     if scheduler:
@@ -261,11 +271,7 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
-    if fmu_dir is None:
-        from harness.fmubuild import build_all
-        fmu_dir = out / "fmus"
-        build_all(fmu_dir)
-    fmu_dir = str(pathlib.Path(fmu_dir).resolve())
+    fmu_dir = campaign_fmu_dir(out, fmu_dir)
     h = scenario.step_s if step_s is None else float(step_s)
     t_end = scenario.t_end if t_end is None else float(t_end)
     overrides = overrides or {}
