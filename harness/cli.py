@@ -102,7 +102,10 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                "changes_from_paper": list(scenario.changes),
                "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
                              for k in ("path", "altitude", "path_smoothing", "sine_end")}}
-    summary.update(summarize(columns, u_d))
+    cp = scenario.controller
+    # the target altitude: the controller's altitude above a profile it follows, over that same bottom
+    target = (cp.altitude if cp.path not in BUILTIN_PATHS and scenario.plant.bottom == cp.path else None)
+    summary.update(summarize(columns, u_d, target))
     if r.status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
         summary["failed_phase"] = r.phase

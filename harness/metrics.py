@@ -23,7 +23,7 @@ def _f(x):
     return x if math.isfinite(x) else None
 
 
-def summarize(columns, u_d):
+def summarize(columns, u_d, target_altitude=None):
     """Metrics of issue 3 (summary.json) from a results table.
 
     Returns a dict with ``t_end``, ``final`` (x_F, z_F, theta_err, u_err),
@@ -31,7 +31,7 @@ def summarize(columns, u_d):
     ``last_quarter_max_abs_x_F``, ``last_quarter_max_abs_z_F``, ``max_abs_X``,
     ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``; with thrusters also
     ``int_abs_T`` (the integral of |T1| + |T2|), ``max_abs_X_applied``, ``max_abs_M_applied``; with a bottom
-    ``min_altitude_m`` (the smallest true altitude).
+    ``min_altitude_m`` (the smallest true altitude) and, given ``target_altitude`` (m), ``rms_altitude_error_m``.
     """
     t = columns["time"]
     if len(t) == 0:
@@ -57,17 +57,29 @@ def summarize(columns, u_d):
         "int_abs_M": _f(np.sum(0.5 * (np.abs(M[1:]) + np.abs(M[:-1])) * dt)),
         "int_abs_X": _f(np.sum(0.5 * (np.abs(X[1:]) + np.abs(X[:-1])) * dt)),
         **_thrust_metrics(columns, dt),
-        **_altitude_metrics(columns),
+        **_altitude_metrics(columns, target_altitude),
     }
 
 
-def _altitude_metrics(columns):
+#: Half-width of the band around the target altitude whose first entry starts ``rms_altitude_error_m`` (m).
+ALTITUDE_BAND_M = 1.0
+
+
+def _altitude_metrics(columns, target=None):
     """With a bottom (the plant's altitude_true column, docs/EQUATIONS.md 15.1): ``min_altitude_m``, the smallest
-    true vertical distance to the bottom over the run; empty without the column or without a bottom."""
+    true vertical distance to the bottom over the run; with a ``target`` altitude also ``rms_altitude_error_m``,
+    the RMS of (true altitude - target) from the first entry into the band |error| < ALTITUDE_BAND_M on (None
+    if it never enters).  Empty without the column or without a bottom."""
     a = columns.get("altitude_true")
     if a is None or not np.isfinite(a).any():
         return {}
-    return {"min_altitude_m": _f(np.nanmin(a))}
+    out = {"min_altitude_m": _f(np.nanmin(a))}
+    if target is not None:
+        err = np.asarray(a, dtype=float) - float(target)
+        inside = np.abs(err) < ALTITUDE_BAND_M
+        out["rms_altitude_error_m"] = (_f(np.sqrt(np.mean(err[np.argmax(inside):] ** 2))) if inside.any()
+                                       else None)
+    return out
 
 
 def _thrust_metrics(columns, dt):

@@ -110,3 +110,17 @@ def test_body_axis_altimeter_reads_the_slant_range():
     assert v2.outputs[OUTPUTS.index("altitude")] == pytest.approx(20.0 / math.cos(0.4), abs=1e-5)
     with pytest.raises(ParameterError, match="altimeter_axis"):
         check(PlantParams(altimeter_axis="slant"))
+
+
+def test_altitude_metrics_min_and_rms_after_the_band():
+    from harness.metrics import summarize
+    t = np.arange(0.0, 10.0, 0.5)
+    alt = np.where(t < 3.0, 10.0 - t, 5.0 + 0.1 * np.sin(t))      # descends to the 5 m target, then +-0.1 m
+    cols = {"time": t, "x_F": np.zeros_like(t), "z_F": np.zeros_like(t), "X": np.zeros_like(t),
+            "M": np.zeros_like(t), "theta_err": np.zeros_like(t), "u": np.ones_like(t), "altitude_true": alt}
+    s = summarize(cols, 1.0, target_altitude=5.0)
+    assert s["min_altitude_m"] == pytest.approx(alt.min())
+    first = int(np.argmax(np.abs(alt - 5.0) < 1.0))             # first inside the 1 m band at t = 3 s
+    assert s["rms_altitude_error_m"] == pytest.approx(np.sqrt(np.mean((alt[first:] - 5.0) ** 2)), rel=1e-12)
+    assert "rms_altitude_error_m" not in summarize(cols, 1.0)    # no target: no error
+    assert summarize({**cols, "altitude_true": alt + 50.0}, 1.0, 5.0)["rms_altitude_error_m"] is None
