@@ -18,7 +18,36 @@ vehicle on its path and off the bottom; a shortfall of surge force only slows
 the vehicle, and the speed loop recovers it once the pitch demand falls.
 Both controllers use this one function, so their comparison is on equal terms.
 """
-__all__ = ["allocate", "split"]
+from auvcore.spec import ParameterError, param
+
+__all__ = ["allocate", "split", "ACTUATORS", "check_actuators", "thruster_d_param", "T_fwd_param", "T_rev_param"]
+
+#: Values of the plant's and the controllers' ``actuators`` parameter.
+ACTUATORS = ("force", "thrusters")
+
+
+def check_actuators(value, owner):
+    """Refuse an ``actuators`` value that is not one of :data:`ACTUATORS` (ParameterError naming it)."""
+    if value not in ACTUATORS:
+        raise ParameterError("actuators", value, f"one of {ACTUATORS}", owner)
+
+
+# The thruster geometry and limits, declared once for the plant and both controllers (REALISM.md:
+# a T200-class thruster gives about 5 kgf forward and 4 kgf reverse; +-0.25 m from the axis).
+# ``told``: what the owner adds to the description (the controllers are told the plant's values).
+def thruster_d_param(told=""):
+    return param(0.25, "m", f"Distance of each stern thruster from the longitudinal axis{told} (REALISM.md).",
+                 "EQUATIONS 14.1", min=0.05, max=5.0)
+
+
+def T_fwd_param(told=""):
+    return param(50.0, "N", f"Largest forward thrust of one thruster{told} (T200 class: ~5 kgf; REALISM.md).",
+                 "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+
+
+def T_rev_param(told=""):
+    return param(40.0, "N", f"Largest reverse thrust of one thruster{told} (T200 class: ~4 kgf; REALISM.md).",
+                 "EQUATIONS 14.1", min=0.0, min_exclusive=True)
 
 
 def split(X, M, d):

@@ -1,7 +1,8 @@
 """Parameters of the baseline controller (docs/EQUATIONS.md section 12)."""
 from dataclasses import dataclass
 
-from auvcore.spec import ParameterError, param
+from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.spec import param
 
 __all__ = ["BaselineParams"]
 
@@ -36,12 +37,9 @@ class BaselineParams:
     actuators: str = param("force", "", "Actuators: 'force' (X, M; T1, T2 their exact split) or 'thrusters' (T1, T2 "
                            "allocated within the limits, pitch first, with anti-windup of the integrators).",
                            "EQUATIONS 14.1", kind="string")
-    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the axis.", "EQUATIONS 14.1",
-                              min=0.05, max=5.0)
-    T_fwd_max: float = param(50.0, "N", "Forward thrust limit of one thruster.", "EQUATIONS 14.1", min=0.0,
-                             min_exclusive=True)
-    T_rev_max: float = param(40.0, "N", "Reverse thrust limit of one thruster.", "EQUATIONS 14.1", min=0.0,
-                             min_exclusive=True)
+    thruster_d: float = thruster_d_param()
+    T_fwd_max: float = T_fwd_param()
+    T_rev_max: float = T_rev_param()
     path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
                       "section 4", kind="string")
     altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
@@ -51,6 +49,4 @@ class BaselineParams:
     s0: float = param(0.0, "m", "Initial arc length of the virtual target.", "E16")
 
     def check_relations(self, owner=None):
-        if self.actuators not in ("force", "thrusters"):
-            raise ParameterError("actuators", self.actuators, "one of ('force', 'thrusters')",
-                                 owner or type(self).__name__)
+        check_actuators(self.actuators, owner or type(self).__name__)

@@ -6,6 +6,8 @@ Standard library only (bundled into the controller FMU).
 """
 from dataclasses import dataclass
 
+from auvcore import allocation
+from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS", "DESIGNS", "ACTUATORS"]
@@ -13,7 +15,7 @@ __all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS", "DESIGNS", "ACTU
 #: Values of the ``design`` parameter (docs/EQUATIONS.md section 14).
 DESIGNS = ("paper", "sampled")
 #: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
-ACTUATORS = ("force", "thrusters")
+ACTUATORS = allocation.ACTUATORS
 
 #: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
 THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq", "M_wabsq",
@@ -74,12 +76,9 @@ class ControllerParams:
     actuators: str = param("force", "", "Actuators the controller drives: 'force' (X, M; T1, T2 are their exact "
                            "split) or 'thrusters' (T1, T2 allocated within the thruster limits, pitch first).",
                            "EQUATIONS 14.1", kind="string")
-    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the axis, as the controller is told.",
-                              "EQUATIONS 14.1", min=0.05, max=5.0)
-    T_fwd_max: float = param(50.0, "N", "Forward thrust limit of one thruster, as the controller is told.",
-                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
-    T_rev_max: float = param(40.0, "N", "Reverse thrust limit of one thruster, as the controller is told.",
-                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    thruster_d: float = thruster_d_param(", as the controller is told")
+    T_fwd_max: float = T_fwd_param(", as the controller is told")
+    T_rev_max: float = T_rev_param(", as the controller is told")
     q_max: float = param(0.3, "rad/s", "Sampled design: magnitude limit of the filtered pitch-rate command q_c.",
                          "EQUATIONS 14.3", min=0.0, min_exclusive=True, max=10.0)
     q_dot_max: float = param(0.3, "rad/s2", "Sampled design: rate limit of the filtered pitch-rate command.",
@@ -148,8 +147,7 @@ class ControllerParams:
         owner = owner or type(self).__name__
         if self.design not in DESIGNS:
             raise ParameterError("design", self.design, f"one of {DESIGNS}", owner)
-        if self.actuators not in ACTUATORS:
-            raise ParameterError("actuators", self.actuators, f"one of {ACTUATORS}", owner)
+        check_actuators(self.actuators, owner)
         if not self.u_d > self.u_min:
             raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:

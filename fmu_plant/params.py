@@ -13,12 +13,14 @@ lambda = (160/30.48)**(1/3) = 1.7383, and Table 1 of the paper kept exactly
 """
 from dataclasses import dataclass
 
+from auvcore import allocation
+from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["PlantParams", "LAMBDA", "ACTUATORS"]
 
 #: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
-ACTUATORS = ("force", "thrusters")
+ACTUATORS = allocation.ACTUATORS
 
 #: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
 LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
@@ -89,12 +91,9 @@ class PlantParams:
     actuators: str = param("force", "", "Actuators: 'force' applies the X, M inputs (the paper's, with the limits "
                            "above); 'thrusters' applies the T1, T2 inputs through two stern thrusters at +-d.",
                            "EQUATIONS 14.1", kind="string")
-    thruster_d: float = param(0.25, "m", "Distance of each stern thruster from the longitudinal axis (REALISM.md).",
-                              "EQUATIONS 14.1", min=0.05, max=5.0)
-    T_fwd_max: float = param(50.0, "N", "Largest forward thrust of one thruster (T200 class: ~5 kgf; REALISM.md).",
-                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
-    T_rev_max: float = param(40.0, "N", "Largest reverse thrust of one thruster (T200 class: ~4 kgf; REALISM.md).",
-                             "EQUATIONS 14.1", min=0.0, min_exclusive=True)
+    thruster_d: float = thruster_d_param()
+    T_fwd_max: float = T_fwd_param()
+    T_rev_max: float = T_rev_param()
     thruster_tau: float = param(0.1, "s", "Time constant of the first-order spin-up lag of each thruster.",
                                 "EQUATIONS 14.1", min=1e-4, max=10.0)
     # --- beyond the paper: drifting current (section 13.2) -----------------
@@ -139,8 +138,7 @@ class PlantParams:
                                "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)
 
     def check_relations(self, owner=None):
-        if self.actuators not in ACTUATORS:
-            raise ParameterError("actuators", self.actuators, f"one of {ACTUATORS}", owner or type(self).__name__)
+        check_actuators(self.actuators, owner or type(self).__name__)
         if self.altimeter_axis not in ("vertical", "body"):
             raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')",
                                  owner or type(self).__name__)

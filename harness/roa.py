@@ -341,7 +341,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
     from harness.cli import check_inputs
     from harness.cosim import check_time
     from harness.scenario import load_scenario
-    from harness.sweep import _client, campaign_fmu_dir
+    from harness.sweep import campaign_fmu_dir, map_on_dask
     if workers is not None and scheduler is not None:
         raise RoaError("give workers or scheduler, not both")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -365,40 +365,18 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
              for i, (c, p) in enumerate((c, p) for c in controllers for p in g.points())]
     if workers is None and scheduler is None:
         workers = os.cpu_count() or 1
-    client, cluster = _client(workers, scheduler)
-    rows = {}
-    try:
-        from concurrent.futures import CancelledError
-        from dask.distributed import KilledWorker, as_completed
-        n_workers = len(client.nthreads())
-        t_compute = time.perf_counter()
-        stamp = time.time_ns()
-        futures = {client.submit(run_cell, task, key=f"auvbf-roa-{task['index']}-{stamp}", pure=False,
-                                 retries=0): task for task in tasks}
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=len(tasks), unit="run", desc=f"roa {scenario.name}", file=sys.stderr)
-        for fut in as_completed(futures):
-            task = futures[fut]
-            try:
-                row = fut.result()
-            except (KilledWorker, CancelledError, OSError, TimeoutError) as exc:  # the worker died, lost
-                row = {**{n: None for n, _, _ in ROA_COLUMNS},
-                       **{k: task[k] for k in ("controller", "dz0", "dtheta0", "u0")},
-                       "status": "failed", "reason": " ".join(f"{type(exc).__name__}: {exc}".split()),
-                       "t_reached_s": 0.0, "converged": 0}
-            rows[task["index"]] = row
-            if bar is not None:
-                bar.update(1)
-        if bar is not None:
-            bar.close()
-        compute_s = time.perf_counter() - t_compute
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    ordered = [rows[i] for i in range(len(tasks))]
+    from concurrent.futures import CancelledError
+    from dask.distributed import KilledWorker
+
+    def failed_row(task, exc):          # the worker died or was lost
+        return {**{n: None for n, _, _ in ROA_COLUMNS}, **{k: task[k] for k in ("controller", "dz0", "dtheta0", "u0")},
+                "status": "failed", "reason": " ".join(f"{type(exc).__name__}: {exc}".split()),
+                "t_reached_s": 0.0, "converged": 0}
+    stamp = time.time_ns()
+    ordered, n_workers, compute_s = map_on_dask(
+        run_cell, tasks, lambda task: f"auvbf-roa-{task['index']}-{stamp}", failed_row, workers, scheduler,
+        errors=(KilledWorker, CancelledError, OSError, TimeoutError),
+        desc=f"roa {scenario.name}" if progress else None)
     counts, fractions = {}, {}
     for c in controllers:
         mine = [r for r in ordered if r["controller"] == c]

@@ -214,6 +214,47 @@ def campaign_fmu_dir(out, fmu_dir):
     return str(pathlib.Path(fmu_dir).resolve())
 
 
+def map_on_dask(fn, tasks, key, failed_row, workers, scheduler, errors, desc=None, show_failed=False):
+    """Run ``fn(task)`` for every task on a Dask cluster (:func:`_client`); rows in task order.
+
+    Each task is submitted once (``pure=False``, no retries) under ``key(task)``;
+    a future that raises one of ``errors`` (a dead worker, a task that could
+    not run) becomes ``failed_row(task, exc)``.  ``desc``: the label of a tqdm
+    progress bar on stderr (None: no bar); ``show_failed``: the bar counts the
+    rows whose status is not "ok".  Returns ``(rows, workers_seen, compute_s)``.
+    The cluster a local run starts is closed however the loop ends.
+    """
+    from dask.distributed import as_completed
+    client, cluster = _client(workers, scheduler)
+    rows = {}
+    try:
+        n_workers = len(client.nthreads())              # worker processes the scheduler knows
+        t_compute = time.perf_counter()
+        futures = {client.submit(fn, task, key=key(task), pure=False, retries=0): i for i, task in enumerate(tasks)}
+        bar = None
+        if desc is not None:
+            from tqdm import tqdm
+            bar = tqdm(total=len(tasks), unit="run", desc=desc, file=sys.stderr)
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                rows[i] = fut.result()
+            except errors as exc:
+                rows[i] = failed_row(tasks[i], exc)
+            if bar is not None:
+                bar.update(1)
+                if show_failed:
+                    bar.set_postfix(failed=sum(1 for r in rows.values() if r["status"] != "ok"), refresh=False)
+        if bar is not None:
+            bar.close()
+        compute_s = time.perf_counter() - t_compute
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return [rows[i] for i in range(len(tasks))], n_workers, compute_s
+
+
 def _client(workers, scheduler):
     from dask.distributed import Client, LocalCluster
     if scheduler:
@@ -279,38 +320,15 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
               "master": master, "t_end": t_end, "overrides": overrides.get(i)} for i in range(runs)]
     if workers is None and scheduler is None:
         workers = os.cpu_count() or 1
-    client, cluster = _client(workers, scheduler)
-    rows = {}
-    try:
-        from dask.distributed import as_completed
-        n_workers = len(client.nthreads())              # worker processes the scheduler knows
-        t_compute = time.perf_counter()
-        futures = {client.submit(run_one, task, key=f"auvbf-run-{seed}-{task['run']}-{time.time_ns()}",
-                                 pure=False, retries=0): task for task in tasks}
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=runs, unit="run", desc=f"sweep {scenario.name}", file=sys.stderr)
-        for fut in as_completed(futures):
-            task = futures[fut]
-            try:
-                row = fut.result()
-            except Exception as exc:  # the worker died (KilledWorker) or the task could not run
-                row = {"run": task["run"], "status": "failed", "reason": f"{type(exc).__name__}: {exc}",
-                       "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS},
-                       "wall_s": None, "worker": ""}
-            rows[row["run"]] = row
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix(failed=sum(1 for r in rows.values() if r["status"] != "ok"), refresh=False)
-        if bar is not None:
-            bar.close()
-        compute_s = time.perf_counter() - t_compute
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    ordered = [rows[i] for i in range(runs)]
+
+    def failed_row(task, exc):          # the worker died (KilledWorker) or the task could not run
+        return {"run": task["run"], "status": "failed", "reason": f"{type(exc).__name__}: {exc}",
+                "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS},
+                "wall_s": None, "worker": ""}
+    stamp = time.time_ns()
+    ordered, n_workers, compute_s = map_on_dask(
+        run_one, tasks, lambda task: f"auvbf-run-{seed}-{task['run']}-{stamp}", failed_row, workers, scheduler,
+        errors=(Exception,), desc=f"sweep {scenario.name}" if progress else None, show_failed=True)
     write_sweep_csv(out / "sweep.csv", ordered, scenario.name, runs, seed, h, master, t_end)
     figures = plot_sweep(ordered, out, scenario.name) if plots else []
     wall = time.perf_counter() - t_start
