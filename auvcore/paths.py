@@ -16,7 +16,7 @@ import os
 
 from auvcore.dual import sinc
 
-__all__ = ["Path", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
+__all__ = ["Path", "graph_frame", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
            "FrozenArcPath", "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
            "SLOPE_POINTS"]
 
@@ -61,6 +61,17 @@ class Path:
     def point(self, s):
         x, z, _, _, _ = self.frame(s)
         return x, z
+
+
+def graph_frame(x, z, t, z2, z3):
+    """The frame ``(x, z, theta_F, c_c, g_c)`` of a graph z = f(x) at x, from z and its derivatives (eq 4).
+
+    With t = z', z2 = z'', z3 = z''': theta_F = -atan(t), c_c = -z2 / (1 + t^2)^(3/2) and
+    g_c = d c_c / ds = -(z3 (1 + t^2) - 3 t z2^2) / (1 + t^2)^3 (docs/EQUATIONS.md section 4).
+    """
+    g = 1.0 + t * t
+    return (x, z, -math.atan(t), -z2 / (g * math.sqrt(g)),
+            -(z3 * g - 3.0 * t * z2 * z2) / (g * g * g))
 
 
 class GraphPath(Path):
@@ -164,9 +175,7 @@ class GraphPath(Path):
             z, t, _, _ = self.zfun(end)
             return x, z + t * (x - end), -math.atan(t), 0.0, 0.0
         z, t, z2, z3 = self.zfun(x)
-        g = 1.0 + t * t
-        return (x, z, -math.atan(t), -z2 / (g * math.sqrt(g)),
-                -(z3 * g - 3.0 * t * z2 * z2) / (g * g * g))
+        return graph_frame(x, z, t, z2, z3)
 
 
 class SmoothedPolyline(GraphPath):
@@ -440,7 +449,14 @@ def _file_stamp(spec):
 
 
 def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
-    """Path from a controller parameter string: ``slope``, ``sine``, ``straight`` or a CSV file name."""
+    """Path from a controller parameter string: ``slope``, ``sine``, ``straight`` or a CSV file name.
+
+    ``measured`` is not a fixed path: the controller builds it online from its sensor inputs
+    (:mod:`fmu_controller.terrain_path`), so it is refused here.
+    """
+    if spec == "measured":
+        raise ValueError("path = 'measured' is built online by the controller from its sensor inputs; "
+                         "it has no fixed geometry")
     key = (spec, float(altitude), float(w), float(sine_end), _file_stamp(spec))
     path = _CACHE.get(key)
     if path is None:

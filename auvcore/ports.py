@@ -80,7 +80,8 @@ def limits(ports):
 
 
 #: Inputs of both controller FMUs: the measured state, then the applied force and
-#: torque (which gate the adaptation: docs/EQUATIONS.md 13.1).  The speeds and the rate
+#: torque (which gate the adaptation: docs/EQUATIONS.md 13.1), then the bottom sensors
+#: (the path built from them, path = "measured": docs/EQUATIONS.md 16).  The speeds and the rate
 #: limits are far beyond what a 160 kg AUV reaches; x, z and theta only keep the
 #: arithmetic sane (docs/RELIABILITY.md).
 CONTROLLER_INPUT_PORTS = (
@@ -98,4 +99,12 @@ CONTROLLER_INPUT_PORTS = (
          limit=1.0e6),
     port("M_applied", "input", "N.m",
          "Pitch moment the plant actually applied (read from the plant output M_applied).", limit=1.0e7),
+    port("altitude", "input", "m", "Altimeter reading, held between samples (read from the plant output altitude; "
+         "used with path = 'measured').", limit=1.0e6),
+    port("altitude_valid", "input", "1", "1 when the altimeter's last sample found the bottom, else 0 (read from "
+         "the plant output altitude_valid).", limit=1.0),
+    port("range_forward", "input", "m", "Forward echo sounder range, held between samples (read from the plant "
+         "output range_forward; used with path = 'measured').", limit=1.0e6),
+    port("range_forward_valid", "input", "1", "1 when the forward echo sounder's last sample found the bottom, "
+         "else 0 (read from the plant output range_forward_valid).", limit=1.0),
 )

@@ -33,7 +33,7 @@ NOISE_LEVELS_M = (0.0, 0.005, 0.01, 0.02, 0.05)
 
 def true_errors(cols, cp):
     """x_F, z_F of the true position (x_true, z_true) in the target's frame."""
-    path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+    path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
     xf, zf = np.empty(len(cols["time"])), np.empty(len(cols["time"]))
     for i, (x, z, s) in enumerate(zip(cols["x_true"], cols["z_true"], cols["s"])):
         xp, zp, th, _, _ = path.frame(s)

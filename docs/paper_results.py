@@ -58,7 +58,7 @@ def main(argv=None):
             "min_u": float(mono.columns["u"].min()),
             "step_s": DEFAULT_STEP_S,
         }
-        path = make_path(sc.controller.path, sc.controller.altitude, sc.controller.path_smoothing,
+        path = make_path(sc.controller.path, sc.controller.altitude_d, sc.controller.path_smoothing,
                          sc.controller.sine_end)
         d = figs / name
         plot_run(cos.columns, path, d, title=f"{name}: FMUs, Gauss-Seidel, h = {DEFAULT_STEP_S} s",

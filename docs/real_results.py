@@ -146,7 +146,7 @@ def jobs(fmu_dir, bottom_file):
               "plant": {"z0": 10.0, "x0": 0.0}, "controller": {"path": "straight"}, "t_end": 150.0})
     J.append({"group": "bottoms", "scenario": "slope-real", "h": 0.05, "start": ["rough bottom", 0.0],
               "plant": {"z0": 50.0, "theta0": 0.0, "x0": 0.0},
-              "controller": {"path": bottom_file, "altitude": 5.0}, "t_end": 560.0})
+              "controller": {"path": bottom_file, "altitude_d": 5.0}, "t_end": 560.0})
     for name in ("slope", "sine"):
         J.append({"group": "paper_sampled", "scenario": name, "h": 0.05, "variant": "paper gains",
                   "controller": {"design": "sampled", "q_max": 2.0, "q_dot_max": 2.0}})

@@ -51,7 +51,7 @@ def _start(args):
     from harness.sweep import convergence
     sc = load_scenario(name)
     if start == "rough":
-        sc = sc.replace(plant={"z0": 50.0, "theta0": 0.0}, controller={**ctrl, "path": bottom, "altitude": 5.0},
+        sc = sc.replace(plant={"z0": 50.0, "theta0": 0.0}, controller={**ctrl, "path": bottom, "altitude_d": 5.0},
                         t_end=560.0)
     else:
         pp = sc.plant

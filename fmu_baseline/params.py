@@ -42,7 +42,7 @@ class BaselineParams:
     T_rev_max: float = T_rev_param()
     path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
                       "section 4", kind="string")
-    altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
+    altitude_d: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
     path_smoothing: float = param(2.0, "m", "Softplus fillet width w_s at polyline corners.", "E15",
                                   min=0.0, min_exclusive=True, max=50.0)
     sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)

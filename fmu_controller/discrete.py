@@ -36,6 +36,7 @@ from fmu_controller import law
 from fmu_controller.current_observer import CurrentObserver
 from fmu_controller.sampled_design import SampledDesign
 from fmu_controller.params import THETA_NAMES
+from fmu_controller.terrain_path import TerrainPath
 from fmu_controller.ports import DIAGNOSTICS
 
 __all__ = ["DiscreteController"]
@@ -52,8 +53,14 @@ class DiscreteController:
 
     def __init__(self, cp, path=None):
         self.cp = cp
-        self.path = path if path is not None else make_path(cp.path, cp.altitude, cp.path_smoothing,
-                                                             cp.sine_end)
+        #: The path built from the sensors (path = "measured", docs/EQUATIONS.md 16); None: a fixed path.
+        self.terrain = TerrainPath(cp) if path is None and cp.path == "measured" else None
+        if self.terrain is not None:
+            self.path = self.terrain
+        else:
+            self.path = path if path is not None else make_path(cp.path, cp.altitude_d, cp.path_smoothing,
+                                                                 cp.sine_end)
+        self.meas = None
         self.s = cp.s0
         self.theta_hat = list(cp.theta_hat0())
         self.last = None
@@ -66,6 +73,10 @@ class DiscreteController:
         """Evaluate the law at the measurement ``meas`` (x, z, theta, u, w, q[, X_applied, M_applied])."""
         cp = self.cp
         current = None
+        self.meas = meas
+        terrain = self.terrain
+        if terrain is not None and not terrain.updated:   # the initial path, from the inputs at the start
+            terrain.start(meas)
         if cp.estimate_current:
             if self.observer is None:                  # starts at the first measured position
                 self.observer = CurrentObserver(cp.L1, cp.L2, meas[0], meas[1])
@@ -93,6 +104,8 @@ class DiscreteController:
         evaluation's rates; the sampled design integrates s exactly and its filter and compensators by
         RK4 substeps (docs/EQUATIONS.md 14.5), the estimates with the midpoint rates."""
         out = self.last
+        if self.terrain is not None:           # the samples of the last evaluation; the path ahead of the lock
+            self.terrain.update(self.meas, self.s, h)
         if self.design is not None:
             self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])
         else:
@@ -118,19 +131,31 @@ class DiscreteController:
             return allocate(o.X, o.M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)[:2]
         return split(o.X, o.M, cp.thruster_d)
 
+    def path_outputs(self):
+        """(x_p, z_p, bottom_hat, path_mode) at the virtual target (docs/EQUATIONS.md 16.6)."""
+        xp, zp = self.path.point(self.s)
+        t = self.terrain
+        if t is None:
+            return xp, zp, zp + self.cp.altitude_d, 0.0
+        b = t.bottom_estimate(xp)
+        return xp, zp, (b if b == b else zp + self.cp.altitude_d), float(t.mode(self.s))
+
     def outputs(self):
-        """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates, thrusts."""
+        """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates,
+        thrusts, the target's point, the bottom below it and the path's mode."""
         o = self.last
-        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts
+        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts + self.path_outputs()
 
     def snapshot(self):
         """The internal state, for :meth:`rollback` after a refused step."""
-        obs, des = self.observer, self.design
+        obs, des, ter = self.observer, self.design, self.terrain
         return (self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates),
-                None if des is None else des.state())
+                None if des is None else des.state(), None if ter is None else ter.state())
 
     def rollback(self, snap):
-        self.s, theta_hat, obs, des = snap
+        self.s, theta_hat, obs, des, ter = snap
+        if ter is not None:
+            self.terrain.restore(ter)
         self.theta_hat[:] = theta_hat
         if obs is not None:                    # the current observer's step undone too
             self.observer.restore(obs[0])

@@ -103,10 +103,37 @@ class ControllerParams:
     sigma_min: float = param(0.05, "1", "Floor on the pitch-rate gain sigma of q in d(chi)/dt.",
                              "docs/EQUATIONS.md section 5.3", min=0.0, min_exclusive=True, max=1.0)
     # --- path ----------------------------------------------------------------
-    path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
-                      "section 4, docs/EQUATIONS.md section 4", kind="string")
-    altitude: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom (profiles only).",
-                            "section 4", min=0.0)
+    path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight', a bottom-profile CSV file name, or "
+                      "'measured' (built online from the altimeter and forward echo sounder inputs).",
+                      "section 4, docs/EQUATIONS.md sections 4, 16", kind="string")
+    altitude_d: float = param(0.0, "m", "Altitude h of the path above the bottom (a profile file's, or the measured "
+                            "one with path = 'measured').", "section 4, EQUATIONS 16", min=0.0)
+    # --- path = "measured": the path built from the sensors (docs/EQUATIONS.md section 16) ---
+    min_altitude: float = param(1.5, "m", "Measured path: least altitude above the estimated bottom, kept before "
+                                "tracking and before the curvature bound (DUNE: 0.8 m on a 2 m LAUV, REALISM.md; "
+                                "x 1.74 for this vehicle's length).", "EQUATIONS 16.3", min=0.0, min_exclusive=True)
+    climb_slope_max: float = param(0.364, "1", "Measured path: largest climb or dive slope dz/dx (tan 20 deg: "
+                                   "DUNE's safe pitch, REALISM.md).", "EQUATIONS 16.4", min=0.0, min_exclusive=True,
+                                   max=5.0)
+    path_curvature_max: float = param(0.05, "1/m", "Measured path: curvature bound of the path built (radius 20 m: "
+                                      "|q| = u_d c <= 0.05 rad/s at 1 m/s).", "EQUATIONS 16.2",
+                                      min=0.0, min_exclusive=True, max=10.0)
+    path_filter_length: float = param(6.0, "m", "Measured path: length scale of the critically damped tracker "
+                                      "that shapes the path (its natural frequency is 1/length per metre).",
+                                      "EQUATIONS 16.4", min=0.1, max=1000.0)
+    path_knot: float = param(1.0, "m", "Measured path: knot spacing of the B-spline and cell size of the terrain "
+                             "estimate.", "EQUATIONS 16.1", min=0.05, max=50.0)
+    sensor_timeout: float = param(5.0, "s", "Measured path: time without any valid return after which the path "
+                                  "climbs to safe_altitude (DUNE: 5 s, REALISM.md).", "EQUATIONS 16.5", min=0.0,
+                                  min_exclusive=True)
+    safe_altitude: float = param(15.0, "m", "Measured path: altitude above the shallowest bottom seen in the last "
+                                 "100 m that the path climbs to after the sensor timeout.", "EQUATIONS 16.5",
+                                 min=0.0, min_exclusive=True)
+    altimeter_axis: str = param("vertical", "", "Measured path: the altimeter's ray as the controller is told "
+                                "('vertical' or 'body').", "EQUATIONS 15.1, 16", kind="string")
+    sounder_angle: float = param(0.5236, "rad", "Measured path: down-look angle of the forward echo sounder below "
+                                 "the body x axis, as the controller is told.", "EQUATIONS 15.1, 16",
+                                 min=-1.5707963267948966, max=1.5707963267948966)
     path_smoothing: float = param(2.0, "m", "Softplus fillet width w_s at polyline corners.", "E15",
                                   min=0.0, min_exclusive=True, max=50.0)
     sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)
@@ -148,6 +175,20 @@ class ControllerParams:
         if self.design not in DESIGNS:
             raise ParameterError("design", self.design, f"one of {DESIGNS}", owner)
         check_actuators(self.actuators, owner)
+        if self.altimeter_axis not in ("vertical", "body"):
+            raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')", owner)
+        if self.path == "measured":
+            if not self.altitude_d > self.min_altitude:
+                raise ParameterError("altitude_d", self.altitude_d, f"> min_altitude = {self.min_altitude!r} "
+                                     "(path = 'measured')", owner)
+            if not self.path_filter_length >= 2.0 * self.path_knot:
+                raise ParameterError("path_filter_length", self.path_filter_length,
+                                     f">= 2 path_knot = {2.0 * self.path_knot!r} m (the tracker steps once a knot)",
+                                     owner)
+            if self.design == "sampled" and not self.path_curvature_max * self.u_d <= self.q_max:
+                raise ParameterError("path_curvature_max", self.path_curvature_max,
+                                     f"<= q_max / u_d = {self.q_max / self.u_d!r} 1/m (the pitch rate the "
+                                     "command filter allows at u_d)", owner)
         if not self.u_d > self.u_min:
             raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:

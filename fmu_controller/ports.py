@@ -3,13 +3,14 @@
 Inputs: :data:`auvcore.ports.CONTROLLER_INPUT_PORTS`, read from the plant
 outputs of the same names.  Outputs: the commands X, M (read by the plant
 inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9,
-one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.1).
+one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.1), then
+the virtual target's point, the bottom below it and the measured path's mode (section 16).
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
 
 from .params import ESTIMATE_UNITS, THETA_NAMES
 
-__all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES", "THRUSTS",
+__all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES", "THRUSTS", "PATH_OUTPUTS",
            "PAPER_FEEDTHROUGH"]
 
 _M = ("x", "z", "theta", "u", "w", "q")          # the measured state (the law's direct feedthrough)
@@ -44,6 +45,13 @@ _PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
          "read by the plant input T1).", _M),
     port("T2", "output", "N", "Thrust command of the lower stern thruster (allocation of X, M; EQUATIONS 14.1; "
          "read by the plant input T2).", _M),
+    port("x_p", "output", "m", "Horizontal position of the virtual target on the path (eq 4)."),
+    port("z_p", "output", "m", "Depth of the virtual target on the path (eq 4)."),
+    port("bottom_hat", "output", "m", "Bottom depth below the virtual target: the terrain estimate with path = "
+         "'measured' (EQUATIONS 16), else z_p + altitude."),
+    port("path_mode", "output", "1", "Measured path at the target: 0 following, 1 lifted by the climb limit or the "
+         "minimum altitude, 2 no forward return (holding), 3 safe climb after the timeout (EQUATIONS 16.6); 0 for "
+         "a fixed path."),
 )
 
 #: The paper design's exact direct feedthrough (output -> inputs), as the table above states it
@@ -53,7 +61,8 @@ PAPER_FEEDTHROUGH = {p.name: p.depends for p in _PAPER_PORTS if p.causality == "
 #: evaluates the law at the state predicted over the hold (docs/EQUATIONS.md 14.2), in which
 #: every measured input moves every quantity derived from the vehicle's state or the target's
 #: position; the arc length s, path_complete and the estimates stay free of direct feedthrough.
-_NO_FEEDTHROUGH = ("s", "path_complete") + tuple(n + "_hat" for n in THETA_NAMES)
+_NO_FEEDTHROUGH = ("s", "path_complete", "x_p", "z_p", "bottom_hat", "path_mode") + tuple(
+    n + "_hat" for n in THETA_NAMES)
 PORTS = tuple(p if p.causality == "input" or p.name in _NO_FEEDTHROUGH else p._replace(depends=_M)
               for p in _PAPER_PORTS)
 
@@ -62,5 +71,6 @@ MEASURED = _M
 OUTPUTS = names(PORTS, "output")
 COMMANDS = OUTPUTS[:2]
 ESTIMATES = tuple(n + "_hat" for n in THETA_NAMES)
-THRUSTS = ("T1", "T2")                   # the last two outputs
-DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS)]
+THRUSTS = ("T1", "T2")                   # after the estimates
+PATH_OUTPUTS = ("x_p", "z_p", "bottom_hat", "path_mode")     # the last four outputs
+DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS) - len(PATH_OUTPUTS)]

@@ -33,20 +33,24 @@ class BottomFollowingController(fmi.ControllerSlave):
 
     PARAMS = ControllerParams
     PORTS = PORTS
-    EXTRA_STATE_KEYS = ("_observer", "_design")
+    EXTRA_STATE_KEYS = ("_observer", "_design", "_terrain")
 
     def _make_controller(self, params):
         return DiscreteController(params)
 
     def _extra_state(self):
-        obs, des = self._ctrl.observer, self._ctrl.design
+        obs, des, ter = self._ctrl.observer, self._ctrl.design, self._ctrl.terrain
         return {"_observer": obs.state() if obs is not None else None,
-                "_design": des.state() if des is not None else None}
+                "_design": des.state() if des is not None else None,
+                "_terrain": ter.state() if ter is not None else None}
 
     def _restore_internal(self, extra):
         ctrl = self._ctrl
         ctrl.s = self.s
         ctrl.theta_hat = [getattr(self, n) for n in ESTIMATES]
+        terrain = extra.get("_terrain")
+        if terrain is not None and ctrl.terrain is not None:           # the terrain estimate and the path built
+            ctrl.terrain.restore(terrain)
         design = extra.get("_design")
         if design is not None and ctrl.design is not None:             # filter, compensators, hold
             ctrl.design.restore(design)

@@ -14,7 +14,7 @@ Each samples at its own rate (``*_rate`` Hz; 0: at every communication step)
 and holds the sample between samples; seeded Gaussian noise is added to a
 sample; a ray that meets no bottom within the sensor's maximum range is a
 dropout: the output keeps its last valid sample and its ``*_valid`` output is
-0 (a held number never passes for a fresh one).  Sample instants are
+0 (a held number never passes for a fresh one; before the first return the value is 0 with the flag 0).  Sample instants are
 ``k / rate`` on the plant's time axis; a sample is taken at the first
 communication point at or after each instant.
 """
@@ -58,7 +58,8 @@ def ray_range(bottom_z, x, z, dx, dz, r_max):
 class SampledSensor:
     """Sample-and-hold of a range measurement with noise and dropouts.
 
-    ``value`` is the last valid sample (NaN before the first), ``valid`` 1.0
+    ``value`` is the last valid sample (0.0 before the first: a port must carry a finite number, and FMI
+    masters, ours included, refuse NaN on an input; the flag says it is no return), ``valid`` 1.0
     when the last sample found the bottom, 0.0 after a dropout.
     """
 
@@ -67,7 +68,7 @@ class SampledSensor:
         self.sigma = sigma
         self.rng = random.Random(seed)
         self.k = 0                      # index of the next sample instant k * period
-        self.value = math.nan
+        self.value = 0.0
         self.valid = 0.0
 
     def update(self, t, measure):

@@ -58,9 +58,13 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
     cols = read_csv(run_dir / "results.csv")
     summary = json.loads((run_dir / "summary.json").read_text())
     spec = summary.get("path_spec") or {"path": summary.get("scenario", "slope")}
-    path = make_path(spec.get("path", "slope"), spec.get("altitude", 0.0), spec.get("path_smoothing", 2.0),
-                     spec.get("sine_end", 300.0))
-    altitude = spec.get("altitude", 0.0) or DRAW_ALTITUDE_M
+    if spec.get("path") == "measured":                # the path the run built (its recorded x_p, z_p)
+        from harness.plots import RecordedPath
+        path = RecordedPath(cols)
+    else:
+        path = make_path(spec.get("path", "slope"), spec.get("altitude_d", spec.get("altitude", 0.0)),
+                         spec.get("path_smoothing", 2.0), spec.get("sine_end", 300.0))
+    altitude = spec.get("altitude_d", spec.get("altitude", 0.0)) or DRAW_ALTITUDE_M
     s = np.linspace(-10.0, path.length + 10.0, 1200)
     pxz = np.array([path.point(v) for v in s])
     t = cols["time"]

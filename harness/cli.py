@@ -101,10 +101,10 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                "engine": r.engine, "master": r.master, "step_s": r.step_s, "steps": r.steps, "wall_s": wall,
                "changes_from_paper": list(scenario.changes),
                "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
-                             for k in ("path", "altitude", "path_smoothing", "sine_end")}}
+                             for k in ("path", "altitude_d", "path_smoothing", "sine_end")}}
     cp = scenario.controller
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
-    target = (cp.altitude if cp.path not in BUILTIN_PATHS and scenario.plant.bottom == cp.path else None)
+    target = target_altitude(scenario)
     summary.update(summarize(columns, u_d, target))
     if r.status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
@@ -113,14 +113,15 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     write_json(out / "summary.json", summary)           # results are safe before any figure
     if plots and len(columns["time"]) > 1:
         try:
-            from auvcore.paths import make_path
-            from harness.plots import plot_run
+            from harness.plots import plot_measured, plot_run
             cp = bp if bp is not None else scenario.controller
-            path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
-            figs = plot_run(columns, path, out, title=f"{scenario.name} ({r.engine}"
-                            + (", baseline" if bp is not None else "")
-                            + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"),
+            title = (f"{scenario.name} ({r.engine}" + (", baseline" if bp is not None else "")
+                     + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"))
+            figs = plot_run(columns, figure_path(cp, columns), out, title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
+            if cp.path == "measured":
+                figs.append(plot_measured(columns, plant_bottom(scenario.plant), out / "measured.png", title,
+                                          cp.altitude_d, cp.min_altitude))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -141,6 +142,44 @@ def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params):
 
 
 BUILTIN_PATHS = ("slope", "sine", "straight")
+#: Paths that are not a file: the built-in ones and the one built from the sensors (EQUATIONS 16).
+NOT_FILE_PATHS = BUILTIN_PATHS + ("measured",)
+
+
+def figure_path(cp, columns):
+    """The desired path to draw for controller parameters ``cp``: the fixed path, or the one a run built."""
+    if cp.path == "measured":
+        from harness.plots import RecordedPath
+        return RecordedPath(columns)
+    from auvcore.paths import make_path
+    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+
+
+def plant_bottom(pp):
+    """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered."""
+    from fmu_plant.vehicle import Vehicle
+    v = Vehicle(pp)
+    if v.bottom is None:
+        return None
+
+    class _Bottom:
+        name = "bottom"
+
+        def zfun(self, x):
+            return (v.bottom_z(x), 0.0, 0.0, 0.0)
+    return _Bottom()
+
+
+def target_altitude(scenario):
+    """The altitude the controller holds above the plant's bottom, or None when it follows no bottom.
+
+    The controller's ``altitude`` when it builds its path from the sensors (path = 'measured') or follows a
+    profile file that is the plant's bottom itself.
+    """
+    cp = scenario.controller
+    if cp.path == "measured" or (cp.path not in BUILTIN_PATHS and scenario.plant.bottom == cp.path):
+        return cp.altitude_d
+    return None
 
 
 def check_inputs(scenario, step_s=None, controller="adaptive"):
@@ -167,8 +206,10 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
     if controller == "baseline":
         paths.append(check(scenario.baseline_params(), owner=f"{src} [baseline]").path)
     for p in dict.fromkeys(paths):
-        if p not in BUILTIN_PATHS:
+        if p not in NOT_FILE_PATHS:
             read_profile(p)
+    if scenario.plant.bottom not in ("",) + BUILTIN_PATHS:
+        read_profile(scenario.plant.bottom)
     return h
 
 

@@ -69,7 +69,8 @@ def _altitude_metrics(columns, target=None):
     """With a bottom (the plant's altitude_true column, docs/EQUATIONS.md 15.1): ``min_altitude_m``, the smallest
     true vertical distance to the bottom over the run; with a ``target`` altitude also ``rms_altitude_error_m``,
     the RMS of (true altitude - target) from the first entry into the band |error| < ALTITUDE_BAND_M on (None
-    if it never enters).  Empty without the column or without a bottom."""
+    if it never enters) and ``max_abs_altitude_error_m``, the largest |error| over the same span.  Empty without
+    the column or without a bottom."""
     a = columns.get("altitude_true")
     if a is None or not np.isfinite(a).any():
         return {}
@@ -77,8 +78,9 @@ def _altitude_metrics(columns, target=None):
     if target is not None:
         err = np.asarray(a, dtype=float) - float(target)
         inside = np.abs(err) < ALTITUDE_BAND_M
-        out["rms_altitude_error_m"] = (_f(np.sqrt(np.mean(err[np.argmax(inside):] ** 2))) if inside.any()
-                                       else None)
+        after = err[np.argmax(inside):]
+        out["rms_altitude_error_m"] = _f(np.sqrt(np.mean(after ** 2))) if inside.any() else None
+        out["max_abs_altitude_error_m"] = _f(np.max(np.abs(after))) if inside.any() else None
     return out
 
 

@@ -41,7 +41,7 @@ MONOLITHIC_COLUMNS = tuple(c for c in RESULT_COLUMNS
 
 def controller_path(cp):
     """The path object the controller uses for parameters ``cp``."""
-    return make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
 
 
 def true_theta(pp):
@@ -66,9 +66,11 @@ def initial_state(pp, cp):
 
 def _diagnostics(t, y, pp, cp, path):
     """The law's outputs (_LAW_COLUMNS) and V3 at every sample of the states ``y``."""
-    cols = {k: np.empty(len(t)) for k in _LAW_COLUMNS + controller_ports.THRUSTS + ("V3",)}
+    cols = {k: np.empty(len(t)) for k in _LAW_COLUMNS + controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
+            + ("V3",)}
     law_cols = [cols[k] for k in _LAW_COLUMNS]
     v3, T1, T2 = cols["V3"], cols["T1"], cols["T2"]
+    x_p, z_p = cols["x_p"], cols["z_p"]
     for j in range(len(t)):
         yj = y[:, j]
         out = law.evaluate(tuple(yj[:N_PLANT]), yj[N_PLANT], tuple(yj[N_PLANT + 1:]), cp, path)
@@ -76,6 +78,9 @@ def _diagnostics(t, y, pp, cp, path):
             col[j] = v
         T1[j], T2[j] = split(out.X, out.M, cp.thruster_d)      # the exact split (force actuators, 14.1)
         v3[j] = lyapunov_V3(out, yj[N_PLANT + 1:], pp, cp)
+        x_p[j], z_p[j] = path.point(yj[N_PLANT])
+    cols["bottom_hat"] = z_p + cp.altitude_d                      # a fixed path: the bottom it implies (16.6)
+    cols["path_mode"] = np.zeros(len(t))
     return cols
 
 
@@ -89,6 +94,9 @@ def check_continuous(pp, cp):
     if cp.design != "paper":
         raise EngineError(f"controller design = {cp.design!r}: the monolithic engine integrates the continuous "
                          "paper design only (design = 'paper'); use the fmu or sampled engine")
+    if cp.path == "measured":
+        raise EngineError("controller path = 'measured': the path is built from sampled sensors step by step "
+                          "(docs/EQUATIONS.md 16); use the fmu or sampled engine")
     if pp.actuators != "force":
         raise EngineError(f"plant actuators = {pp.actuators!r}: the monolithic engine applies X, M directly "
                          "(actuators = 'force'); use the fmu or sampled engine")

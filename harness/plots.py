@@ -31,8 +31,8 @@ import numpy as np  # noqa: E402
 
 from fmu_controller.params import THETA_NAMES  # noqa: E402
 
-__all__ = ["plot_run", "plot_comparison", "plot_convergence", "RUN_FIGURES", "DPI", "TUBE_M",
-           "SYMLOG_RATIO"]
+__all__ = ["plot_run", "plot_comparison", "plot_convergence", "plot_measured", "RecordedPath", "RUN_FIGURES", "DPI",
+           "TUBE_M", "SYMLOG_RATIO"]
 
 #: File names written by :func:`plot_run`, in order.
 RUN_FIGURES = ("track.png", "velocities.png", "controls.png", "errors.png", "estimates.png",
@@ -547,4 +547,92 @@ def plot_convergence(table_rows, out_path):
     ax.grid(True, which="both", alpha=0.35)
     if all_h:
         ax.legend(loc="best", fontsize="small")
+    return _save(fig, out_path)
+
+
+class RecordedPath:
+    """The path a run's controller built (path = 'measured'), from its recorded x_p, z_p against s (drawing only).
+
+    ``frame(s)`` interpolates the recorded points linearly; ``length`` is the last recorded s.
+    """
+
+    name = "measured (as built)"
+
+    def __init__(self, columns):
+        s = np.asarray(columns["s"], dtype=float)
+        ok = np.isfinite(s) & np.isfinite(columns["x_p"]) & np.isfinite(columns["z_p"])
+        s, x, z = s[ok], np.asarray(columns["x_p"])[ok], np.asarray(columns["z_p"])[ok]
+        keep = np.concatenate(([True], np.diff(s) > 0.0)) if s.size else np.zeros(0, bool)
+        self._s, self._x, self._z = s[keep], x[keep], z[keep]
+        self.length = float(self._s[-1]) if self._s.size else 0.0
+
+    def frame(self, s):
+        return (float(np.interp(s, self._s, self._x)), float(np.interp(s, self._s, self._z)), 0.0, 0.0, 0.0)
+
+
+#: path_mode values and their legend text (docs/EQUATIONS.md 16.6).
+_MODE_TEXT = ("following", "lifted (climb / min altitude)", "no forward return", "safe climb (timeout)")
+
+
+@_closes_on_error
+def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitude=None, known=None):
+    """The measured-bottom figure (docs/EQUATIONS.md 16): bottom, estimated bottom, path and track; altitude(t).
+
+    Parameters
+    ----------
+    columns : dict of str to numpy.ndarray
+        One run with path = 'measured' (``x``, ``z``, ``x_p``, ``z_p``, ``bottom_hat``, ``path_mode``,
+        ``altitude_true``, ``time``).
+    bottom : auvcore.paths.Path or None
+        The plant's bottom (true), drawn as a filled seabed.
+    out_path : path
+        PNG file to write.
+    altitude, min_altitude : float, optional
+        The target and the minimum altitude (m), drawn dashed on the altitude panel.
+    known : dict of str to numpy.ndarray, optional
+        The same run with the bottom known in advance; its track and altitude are overlaid.
+    """
+    x, z = _col(columns, "x"), _col(columns, "z")
+    t = _col(columns, "time")
+    fig = plt.figure(figsize=(11.0, 8.0), layout="constrained")
+    gs = fig.add_gridspec(2, 1, height_ratios=(1.4, 1.0))
+    ax = fig.add_subplot(gs[0])
+    ax_a = fig.add_subplot(gs[1])
+    xs = np.linspace(float(np.nanmin(x)) - 5.0, float(np.nanmax(x)) + 25.0, 1500)
+    if bottom is not None:
+        zb = np.array([bottom.zfun(float(v))[0] for v in xs])
+        ax.fill_between(xs, zb, np.nanmax(zb) + 5.0, color="0.8", lw=0)
+        ax.plot(xs, zb, color="0.35", lw=1.2, label="bottom (true, not given to the controller)")
+    ax.plot(_col(columns, "x_p"), _col(columns, "bottom_hat"), color="C1", lw=1.0, ls=":",
+            label="bottom estimated from the altimeter and the forward sounder")
+    ax.plot(_col(columns, "x_p"), _col(columns, "z_p"), color=_PATH_COLOR, lw=2.2, alpha=0.5,
+            label="path built online (at the target)")
+    ax.plot(x, z, color=_RUN_COLOR, lw=1.1, label="vehicle")
+    if known is not None:
+        ax.plot(_col(known, "x"), _col(known, "z"), color="C2", lw=1.0, ls="--", label="vehicle, bottom known")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z, depth (m)")
+    ax.invert_yaxis()
+    ax.legend(fontsize=8, loc="best")
+    at = _col(columns, "altitude_true")
+    ax_a.plot(t, at, color=_RUN_COLOR, lw=1.1, label="true altitude, measured bottom")
+    if known is not None:
+        ax_a.plot(_col(known, "time"), _col(known, "altitude_true"), color="C2", lw=1.0, ls="--",
+                  label="true altitude, bottom known")
+    if altitude is not None:
+        ax_a.axhline(altitude, color="0.3", ls="--", lw=0.9, label=f"target {altitude:g} m")
+    if min_altitude is not None:
+        ax_a.axhline(min_altitude, color="C3", ls="--", lw=0.9, label=f"minimum {min_altitude:g} m")
+    mode = _col(columns, "path_mode")
+    for m in (1, 2, 3):
+        on = mode == m
+        if on.any():
+            ax_a.fill_between(t, 0, 1, where=on, transform=ax_a.get_xaxis_transform(), color=f"C{m + 3}",
+                              alpha=0.15, lw=0, label=f"path_mode {m}: {_MODE_TEXT[m]}")
+    ax_a.set_ylim(bottom=0.0)
+    ax_a.set_xlabel("t (s)")
+    ax_a.set_ylabel("altitude (m)")
+    ax_a.legend(fontsize=8, loc="upper right", ncol=2)
+    if title:
+        fig.suptitle(title, fontsize=11)
     return _save(fig, out_path)

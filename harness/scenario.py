@@ -6,7 +6,7 @@ optional step_s, and ``changes``, the list of departures from the paper),
 ``[controller]`` (overrides of :class:`fmu_controller.params.ControllerParams`),
 and an optional fourth, ``[baseline]`` (overrides of
 :class:`fmu_baseline.params.BaselineParams` for the baseline controller, whose
-path, path_smoothing, sine_end, altitude, s0 and u_d otherwise come from the
+path, path_smoothing, sine_end, altitude_d, s0 and u_d otherwise come from the
 ``[controller]`` table: :meth:`Scenario.baseline_params`).
 Unknown keys and out-of-bounds values are refused with an error naming the
 file, the table, the key, the value and the bound.
@@ -29,7 +29,7 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 #: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
 DEFAULT_STEP_S = 0.0025
 #: Fields of the baseline's parameters taken from the scenario's controller (the task, not the gains).
-BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude", "s0", "u_d", "actuators", "thruster_d",
+BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude_d", "s0", "u_d", "actuators", "thruster_d",
                             "T_fwd_max", "T_rev_max")
 
 
@@ -79,10 +79,33 @@ def scenario_names():
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 
+#: Old parameter names still read from scenario files: ``altitude`` became ``altitude_d`` when the
+#: controllers gained the altimeter input port ``altitude`` (FMI needs unique variable names).
+_RENAMED = {"altitude": "altitude_d"}
+#: Parameters naming a profile file: a relative name is looked up beside the scenario file first.
+_FILE_KEYS = {"plant": ("bottom",), "controller": ("path",)}
+_NOT_FILES = ("", "slope", "sine", "straight", "measured")
+
+
+def _resolve_file(value, source):
+    """A profile file name as given, or beside the scenario file ``source`` when it is there."""
+    if not isinstance(value, str) or value in _NOT_FILES or pathlib.Path(value).is_absolute():
+        return value
+    beside = pathlib.Path(source).resolve().parent / value
+    return str(beside) if beside.exists() else value
+
+
 def _apply(cls, base, table, source, section):
     names = {f.name: f for f in dataclasses.fields(cls)}
     changes = {}
     for key, value in table.items():
+        if key in _RENAMED and _RENAMED[key] in names and key not in names:
+            if _RENAMED[key] in table:
+                raise ScenarioError(f"{source}: [{section}] sets both {key!r} and {_RENAMED[key]!r}; "
+                                    f"{key!r} is the old name of {_RENAMED[key]!r}")
+            key = _RENAMED[key]
+        if key in _FILE_KEYS.get(section, ()):
+            value = _resolve_file(value, source)
         if key not in names:
             raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}; known: {', '.join(sorted(names))}")
         kind = names[key].metadata.get("kind", "real")

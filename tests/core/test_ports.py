@@ -24,11 +24,14 @@ def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
     """harness.monolithic and DiscreteController.outputs pick the law's outputs by port name."""
     assert set(controller_ports.OUTPUTS) == ({n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields}
                                              | {"s"} | set(controller_ports.ESTIMATES)
-                                             | set(controller_ports.THRUSTS))
+                                             | set(controller_ports.THRUSTS)
+                                             | set(controller_ports.PATH_OUTPUTS))
     assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
-    # the thrust commands are the last outputs of both controllers (appended: the recorded columns keep their order)
-    for table in (controller_ports, baseline_ports):
-        assert table.OUTPUTS[-2:] == table.THRUSTS == ("T1", "T2")
+    # appended outputs (the recorded columns keep their order): the thrust commands, then (adaptive controller)
+    # the target's point, the bottom below it and the measured path's mode
+    assert baseline_ports.OUTPUTS[-2:] == baseline_ports.THRUSTS == ("T1", "T2")
+    assert controller_ports.OUTPUTS[-6:] == controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
+    assert controller_ports.PATH_OUTPUTS == ("x_p", "z_p", "bottom_hat", "path_mode")
     # the sampled design's output carries every law field under the same name, first
     assert SampledOutput._fields[:len(law.LawOutput._fields)] == law.LawOutput._fields
 

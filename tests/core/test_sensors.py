@@ -48,7 +48,7 @@ def test_dropout_keeps_the_last_valid_sample_and_flags_it():
     assert s.update(0.0, lambda: 3.0) == (3.0, 1.0)
     assert s.update(0.05, lambda: None) == (3.0, 0.0)                       # no return: held, flagged
     assert s.update(0.10, lambda: 4.0) == (4.0, 1.0)
-    assert math.isnan(SampledSensor(5.0, 0.0, 1).update(0.0, lambda: None)[0])   # nothing valid yet: NaN
+    assert SampledSensor(5.0, 0.0, 1).update(0.0, lambda: None) == (0.0, 0.0)   # nothing valid yet: 0, flagged
 
 
 def test_noise_is_reproducible_for_a_seed_and_drawn_per_sample():
@@ -88,7 +88,7 @@ def test_altimeter_beyond_its_range_is_a_flagged_dropout():
     pp, v = _vehicle(altimeter_max_range=15.0)
     from fmu_plant.ports import OUTPUTS
     assert v.outputs[OUTPUTS.index("altitude_valid")] == 0.0
-    assert math.isnan(v.outputs[OUTPUTS.index("altitude")])              # no valid sample yet
+    assert v.outputs[OUTPUTS.index("altitude")] == 0.0                    # no valid sample yet: 0, flagged 0
     assert v.outputs[OUTPUTS.index("altitude_true")] == pytest.approx(20.0)
 
 

@@ -438,7 +438,7 @@ def test_ok_and_failed_runs_give_identical_files_across_runs_and_processes(tmp_p
     if case == "ok-jacobi-profile":
         prof = tmp_path / "bottom.csv"
         prof.write_text("x,depth\n0,45\n30,40\n70,50\n100,47\n", encoding="utf-8")
-        f = scenario_file(tmp_path, t_end=5.0, controller={"path": str(prof), "altitude": 10.0})
+        f = scenario_file(tmp_path, t_end=5.0, controller={"path": str(prof), "altitude_d": 10.0})
         args = ["--master", "jacobi", "--fmu-dir", str(fmu_dir)]
         rc = 0
     else:

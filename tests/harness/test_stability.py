@@ -95,7 +95,7 @@ def test_plant_system_is_dynamics_derivatives():
 def test_controller_system_is_law_evaluate(adapt):
     sc = load_scenario("sine")
     cp = dataclasses.replace(sc.controller, adapt=adapt)
-    path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+    path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
     sysd = st.controller_system(cp, path)
     assert tuple(sysd.input_labels) == CONTROLLER_MEASURED
     assert tuple(sysd.output_labels) == CONTROLLER_OUTPUTS
@@ -164,7 +164,7 @@ def test_frame_rates_are_the_time_derivative_of_the_error_coordinates():
 def test_frozen_arc_matches_the_scenario_path_at_its_points(name):
     """FrozenArcPath has the point's theta_F and c_c, and follows the path to third order nearby."""
     cp = load_scenario(name).controller
-    path = make_path(cp.path, cp.altitude, cp.path_smoothing, cp.sine_end)
+    path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
     for p in st.analysis_points(cp)[1:]:
         arc = st.FrozenArcPath(p["theta_F"], p["c_c_path"])
         assert arc.frame(0.0)[2:4] == (p["theta_F"], p["c_c_path"])

@@ -1,0 +1,115 @@
+"""Write the shipped bottom profiles of harness/profiles/ (docs/EQUATIONS.md 16.7).
+
+    python docs/make_profiles.py            # (re)write them
+    python docs/make_profiles.py --check    # exit 1 if a shipped file differs from what this writes
+
+Every file is a plain CSV with a unit-suffixed header ``x_m,depth_m`` (depth
+positive down, metres) after ``#`` comment lines that say what it is.
+
+* ``slope.csv``, ``sine.csv``, ``step.csv``, ``rough.csv``: synthetic bottoms.
+* ``jacksboro.csv``: a real terrain transect.  It is row 112, columns 250-349
+  of the digital elevation model ``jacksboro_fault_dem.npz`` that matplotlib
+  distributes as sample data (``matplotlib.cbook.get_sample_data``; 3 arc-second
+  cells, the Jacksboro Fault area of Campbell County, Tennessee, USA), turned
+  into a depth (higher ground = shallower) and scaled 1:20 in both directions,
+  so its slopes are the terrain's own.  Licence: distributed with matplotlib
+  under the matplotlib licence (PSF-based, BSD-compatible); the elevations are
+  a US Geological Survey digital elevation model (matplotlib's examples name
+  the area, not the survey; a USGS product is a US Government work in the
+  public domain).  The same command rebuilds the file from the installed
+  matplotlib.
+"""
+import argparse
+import math
+import pathlib
+import random
+import sys
+
+OUT = pathlib.Path(__file__).resolve().parent.parent / "harness" / "profiles"
+
+#: The real transect: DEM row, first column, number of samples, scale (both axes), depth of the first sample.
+JACKSBORO = {"row": 112, "col0": 250, "n": 100, "scale": 20.0, "depth0": 40.0}
+
+
+def _fmt(rows):
+    return "".join(f"{x:.3f},{d:.3f}\n" for x, d in rows)
+
+
+def slope():
+    pts = [(0.0, 40.0), (80.0, 40.0), (130.0, 25.0), (230.0, 25.0), (280.0, 37.0), (400.0, 37.0)]
+    return ("# synthetic slope: level 40 m, a 0.3 rise to 25 m, level, a 0.24 descent to 37 m\n", pts)
+
+
+def sine():
+    pts = [(float(x), 40.0 + 5.0 * math.sin(2.0 * math.pi * x / 120.0)) for x in range(0, 401, 2)]
+    return ("# synthetic sine: depth 40 + 5 sin(2 pi x / 120 m)\n", pts)
+
+
+def step():
+    pts = [(0.0, 40.0), (150.0, 40.0), (153.0, 32.0), (300.0, 32.0), (303.0, 40.0), (400.0, 40.0)]
+    return ("# synthetic step: an 8 m rise over 3 m at x = 150 m (slope 2.7, far steeper than the vehicle can\n"
+            "# climb) and an 8 m drop at x = 300 m\n", pts)
+
+
+def rough():
+    rng = random.Random(13)
+    waves = [(rng.uniform(1.0, 3.0), rng.uniform(20.0, 80.0), rng.uniform(0.0, 2 * math.pi)) for _ in range(4)]
+    pts = []
+    for x in range(0, 401, 2):
+        d = 40.0 + sum(a * math.sin(2 * math.pi * x / lam + ph) for a, lam, ph in waves) + rng.gauss(0.0, 0.15)
+        pts.append((float(x), d))
+    return ("# synthetic rough bottom: four seeded sines (1-3 m, 20-80 m) and 0.15 m seeded roughness every 2 m\n",
+            pts)
+
+
+def jacksboro():
+
+    import numpy as np
+    from matplotlib import cbook
+    j = JACKSBORO
+    with np.load(cbook.get_sample_data("jacksboro_fault_dem.npz", asfileobj=False)) as dem:
+        elev = dem["elevation"][j["row"], j["col0"]:j["col0"] + j["n"]].astype(float)
+        lat_step = (float(dem["ymax"]) - float(dem["ymin"])) / (dem["elevation"].shape[0] - 1)
+        lat = float(dem["ymin"]) + j["row"] * lat_step
+        lon0 = float(dem["xmin"]) + j["col0"] * float(dem["dx"])
+        cell = float(dem["dx"]) * 111320.0 * math.cos(math.radians(lat))       # m per DEM column
+    pts = [(i * cell / j["scale"], j["depth0"] - (e - elev[0]) / j["scale"]) for i, e in enumerate(elev)]
+    head = (f"# real terrain transect, scaled 1:{j['scale']:g} in x and depth (slopes unchanged): row {j['row']}, "
+            f"columns {j['col0']}-{j['col0'] + j['n'] - 1} of matplotlib's sample DEM jacksboro_fault_dem.npz\n"
+            f"# (Jacksboro Fault area, Tennessee, USA; latitude {lat:.4f}, "
+            f"longitude {lon0:.4f} eastwards, 3 arc-second cells of {cell:.1f} m)\n"
+            "# depth = 40 m - (elevation - first elevation) / 20; licence: matplotlib licence (sample data), "
+            "elevations from a USGS DEM (public domain); docs/make_profiles.py\n")
+    return head, pts
+
+
+PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "jacksboro": jacksboro}
+
+
+def render(name):
+    head, pts = PROFILES[name]()
+    return head + "x_m,depth_m\n" + _fmt(pts)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="compare with the shipped files instead of writing")
+    a = ap.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    bad = []
+    for name in PROFILES:
+        text, f = render(name), OUT / f"{name}.csv"
+        if a.check:
+            if not f.exists() or f.read_text(encoding="utf-8") != text:
+                bad.append(f.name)
+        else:
+            f.write_text(text, encoding="utf-8")
+            print(f"wrote {f}")
+    if bad:
+        print(f"differ from docs/make_profiles.py: {', '.join(bad)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,382 @@
+"""The desired path built online from the vehicle's own bottom sensors (``path = "measured"``).
+
+docs/EQUATIONS.md section 16.  Standard library only (bundled into the controller FMU).
+
+The controller is not given the bottom.  From its inputs (position x, z, pitch
+theta, the altimeter's altitude and the forward echo sounder's range, each with
+its valid flag) it keeps a **terrain estimate**: one cell per knot (spacing
+``path_knot``), each the running mean of the last ``TERRAIN_AVERAGE`` bottom
+points that fell in it.  A sample is taken as new when its reading or its valid
+flag changes (the sensors hold between samples, plant docs/EQUATIONS.md 15.1).
+
+The path is a **uniform quartic B-spline** z_p(x) = sum_i P_i N_i(x) over the
+knots x_k = x_0 + k dx (16.1): segment j = [x_j, x_j+1] is the quartic
+sum_{m=0..4} P_{j-2+m} B_m(u), u = (x - x_j)/dx.  It is C3 everywhere, so the
+curvature c_c and its derivative g_c (what the law needs, eq 4) are continuous,
+and by the B-spline's derivative and convex-hull properties
+
+* |z_p'| <= max |P_i+1 - P_i| / dx, |z_p''| <= max |P_i+1 - 2 P_i + P_i-1| / dx^2,
+  so |c_c| <= |z_p''| <= path_curvature_max when every second difference is
+  within path_curvature_max dx^2 (16.2);
+* z_p(x) on segment j lies between the least and the largest of P_j-2..P_j+2,
+  so z_p <= (estimated bottom) - min_altitude on the segment when each of those
+  control points is at most its **cap** U_i, the shallowest estimated bottom over
+  the support [x_i-2, x_i+3] of N_i less min_altitude (16.3).
+
+**Updates without jumps (16.4).**  At each step the control points that shape
+the segment holding the virtual target, and LOCK_MARGIN knots beyond it, are
+frozen; only those ahead are recomputed, by a pass that starts from the frozen
+ones: a target T_i = (bottom estimate at the B-spline's Greville point
+x_i + dx/2) - altitude, clipped to the cap; a climb envelope
+E_i = min_{j >= i} (T_j + S dx (j - i)) that starts the climb before a rise
+steeper than the climb slope S = climb_slope_max; then a second-order tracker
+with increments limited to S dx and second differences to path_curvature_max
+dx^2, critically damped over ``path_filter_length``, that follows the
+envelope's least value over the distance it needs to reach full climb slope
+(its slope fed forward).  Where the tracker would still pass below a cap, the
+cap wins: the minimum altitude first, the curvature bound second, and
+``path_mode`` says so.  The arc length s is tabulated per segment (5-point
+Gauss-Legendre) from the first recomputed segment on, so s, the frame at the
+target and the commands are unchanged by an update.
+
+**Dropouts (16.5).**  Past the last cell with data the target is the last
+estimate (the path levels off: it holds).  With no valid sample from either
+sensor for ``sensor_timeout`` s, every recomputed control point targets the
+shallowest bottom seen within ``SAFE_LOOKBACK`` m behind the target less
+``safe_altitude`` (a climb to a safe altitude), until a return comes back.
+
+``path_mode`` (at the virtual target): 0 following at the altitude; 1 lifted
+above it by the climb limit or the minimum altitude (the bottom ahead rises
+faster than the vehicle can climb); 2 no forward return (the path ahead holds
+the last estimate); 3 climbing to the safe altitude after the timeout.
+"""
+import bisect
+import math
+
+from auvcore.paths import Path, graph_frame
+
+__all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN"]
+
+#: path_mode values (docs/EQUATIONS.md 16.6).
+MODES = {0: "following", 1: "lifted (climb limit or minimum altitude)", 2: "no forward return (holding)",
+         3: "safe climb after the sensor timeout"}
+#: Samples averaged per terrain cell (DUNE averages the forward range over 7, REALISM.md).
+TERRAIN_AVERAGE = 7
+#: Knots frozen beyond those that shape the target's segment (covers the hold's prediction and a step of s).
+LOCK_MARGIN = 2
+#: Metres of path kept ahead of the last cell with data (the path levels off there).
+AHEAD = 20.0
+#: Metres of knots before the first measured position.
+BEHIND = 20.0
+#: Metres behind the target over which the shallowest bottom seen sets the safe climb (16.5).
+SAFE_LOOKBACK = 100.0
+#: A control point lifted more than this above its altitude target sets path_mode 1 (m).
+LIFT_TOL = 0.25
+
+# 5-point Gauss-Legendre nodes and weights on [0, 1] (as auvcore.paths).
+_GL = ((0.046910077030668, 0.118463442528095), (0.230765344947158, 0.239314335249683), (0.5, 0.284444444444444),
+       (0.769234655052842, 0.239314335249683), (0.953089922969332, 0.118463442528095))
+
+
+def _coefficients(p0, p1, p2, p3, p4):
+    """Power-basis coefficients (a0..a4) in u of the uniform quartic B-spline segment on P_j-2..P_j+2 (16.1).
+
+    B0 = (1-u)^4/24, B1 = (-4u^4+12u^3-6u^2-12u+11)/24, B2 = (6u^4-12u^3-6u^2+12u+11)/24,
+    B3 = (-4u^4+4u^3+6u^2+4u+1)/24, B4 = u^4/24.
+    """
+    a0 = (p0 + 11.0 * p1 + 11.0 * p2 + p3) / 24.0
+    a1 = (-4.0 * p0 - 12.0 * p1 + 12.0 * p2 + 4.0 * p3) / 24.0
+    a2 = (6.0 * p0 - 6.0 * p1 - 6.0 * p2 + 6.0 * p3) / 24.0
+    a3 = (-4.0 * p0 + 12.0 * p1 - 12.0 * p2 + 4.0 * p3) / 24.0
+    a4 = (p0 - 4.0 * p1 + 6.0 * p2 - 4.0 * p3 + p4) / 24.0
+    return a0, a1, a2, a3, a4
+
+
+class TerrainPath(Path):
+    """The path built from the sensors (docs/EQUATIONS.md 16): a :class:`auvcore.paths.Path` that grows.
+
+    Call :meth:`start` with the first measurement (again until the first :meth:`update`), then
+    :meth:`update` once per step with the measurement of the last evaluation.
+    """
+
+    name = "measured"
+    length = math.inf              # never complete: the path goes on as long as data arrive
+
+    def __init__(self, cp):
+        self.cp = cp
+        self.dx = cp.path_knot
+        self.started = False
+        self.updated = False
+
+    # ------------------------------------------------------------------ start
+    def start(self, meas):
+        """Build the initial path from the first measurement: level at the altitude above the bottom below."""
+        cp, dx = self.cp, self.dx
+        x, z = meas[0], meas[1]
+        self.x0 = x - BEHIND
+        self.k_start = int(round(BEHIND / dx))           # the knot at the first measured x (s = 0 there)
+        self.cells = {}                                   # knot index -> [mean bottom depth, samples]
+        self._known = []                                  # sorted knot indices of the cells with data
+        self.last_alt = self.last_fwd = None
+        self.t = 0.0
+        self.t_valid = 0.0                                # time of the last valid sample of either sensor
+        self.fwd_ok = False
+        self._ingest(meas)
+        level = self._estimate(self.k_start) - cp.altitude_d if self.cells else z
+        n = self.k_start + int(math.ceil(AHEAD / dx)) + 5
+        self.P = [level] * n
+        self.flags = [0] * n
+        self.coef = [None] * n
+        self.S = [0.0] * n
+        self._rebuild_from(2)
+        self.started = True
+
+    # ------------------------------------------------------------ the terrain
+    def _bottom_points(self, meas):
+        """(x, depth) bottom points of the samples in ``meas`` that are new, and whether the sounder returned."""
+        cp = self.cp
+        x, z, theta = meas[0], meas[1], meas[2]
+        alt, alt_ok, rng, rng_ok = meas[8], meas[9], meas[10], meas[11]
+        pts = []
+        if (alt, alt_ok) != self.last_alt:
+            self.last_alt = (alt, alt_ok)
+            if alt_ok > 0.5:
+                if cp.altimeter_axis == "body":         # along the body's down axis (-sin theta, cos theta)
+                    pts.append((x - alt * math.sin(theta), z + alt * math.cos(theta)))
+                else:
+                    pts.append((x, z + alt))
+        if (rng, rng_ok) != self.last_fwd:
+            self.last_fwd = (rng, rng_ok)
+            if rng_ok > 0.5:                             # along the body x axis turned down by sounder_angle
+                a = theta + cp.sounder_angle
+                pts.append((x + rng * math.cos(a), z + rng * math.sin(a)))
+        return pts, alt_ok > 0.5 or rng_ok > 0.5, rng_ok > 0.5
+
+    def _ingest(self, meas):
+        pts, any_ok, fwd_ok = self._bottom_points(meas)
+        if any_ok:
+            self.t_valid = self.t
+        self.fwd_ok = fwd_ok
+        dx, cells = self.dx, self.cells
+        for xb, zb in pts:
+            k = int(round((xb - self.x0) / dx))
+            c = cells.get(k)
+            if c is None:
+                cells[k] = [zb, 1]
+            else:
+                n = min(c[1] + 1, TERRAIN_AVERAGE)
+                c[0] += (zb - c[0]) / n
+                c[1] = n
+        if pts:
+            self._known = sorted(cells)
+
+    def _estimate(self, k):
+        """Estimated bottom depth at knot k: the cell's mean, linear between known cells, level past the ends."""
+        known = self._known
+        i = bisect.bisect_left(known, k)
+        if i < len(known) and known[i] == k:
+            return self.cells[k][0]
+        if i == 0:
+            return self.cells[known[0]][0]
+        if i == len(known):
+            return self.cells[known[-1]][0]
+        k0, k1 = known[i - 1], known[i]
+        z0, z1 = self.cells[k0][0], self.cells[k1][0]
+        return z0 + (z1 - z0) * (k - k0) / (k1 - k0)
+
+    def bottom_estimate(self, x):
+        """Estimated bottom depth at x (m), linear between knots; NaN before any return."""
+        if not self.cells:
+            return math.nan
+        f = (x - self.x0) / self.dx
+        k = int(math.floor(f))
+        e0 = self._estimate(k)
+        return e0 + (self._estimate(k + 1) - e0) * (f - k)
+
+    # ------------------------------------------------------------------ update
+    def update(self, meas, s, h):
+        """Take in the samples of ``meas`` (the last evaluation's inputs), then rebuild the path ahead of the lock.
+
+        ``s``: the virtual target's arc length now; ``h``: the step just taken (s).
+        """
+        self.t += h
+        self.updated = True
+        self._ingest(meas)
+        cp, dx = self.cp, self.dx
+        j_t = self._segment(self._x_of_s(s))
+        i0 = j_t + 3 + LOCK_MARGIN                        # first control point that may change
+        k_data = self._known[-1] if self.cells else i0
+        i_end = k_data + int(math.ceil(AHEAD / dx))      # the path reaches AHEAD past the last data
+        while len(self.P) <= i_end + 2:                  # room for the segments that use P up to i_end + 2
+            self.P.append(self.P[-1])
+            self.flags.append(self.flags[-1])
+            self.coef.append(None)
+            self.S.append(0.0)
+        n = len(self.P)
+        if i0 >= n - 2:
+            return
+        timed_out = self.t - self.t_valid > cp.sensor_timeout
+        if not self.cells:                                 # never a return: hold the depth
+            T = [self.P[i0 - 1]] * n
+            U = [math.inf] * n
+            H = T
+        else:
+            est = [self._estimate(k) for k in range(i0 - 2, n + 3)]      # est[k - (i0 - 2)]
+            base = i0 - 2
+            U = [math.inf] * n                                # caps (16.3)
+            H = [0.0] * n                                     # the path at the altitude (16.4)
+            T = [0.0] * n                                     # targets: H within the caps
+            for i in range(i0, n):
+                lo, hi = i - 2 - base, i + 3 - base
+                U[i] = min(est[lo:hi + 1]) - cp.min_altitude
+                H[i] = 0.5 * (est[i - base] + est[i + 1 - base]) - cp.altitude_d
+                T[i] = min(H[i], U[i])
+            if timed_out:
+                k_lo = int(math.floor((self._x_of_s(s) - SAFE_LOOKBACK - self.x0) / dx))
+                seen = [self.cells[k][0] for k in self._known if k >= k_lo] or [self.cells[self._known[-1]][0]]
+                z_safe = min(seen) - cp.safe_altitude
+                for i in range(i0, n):
+                    T[i] = min(T[i], z_safe)
+        V = cp.climb_slope_max * dx                        # largest increment of P per knot (climb slope)
+        A = cp.path_curvature_max * dx * dx                # largest second difference (curvature bound, 16.2)
+        E = [0.0] * n                                      # climb envelope: the least of T_j + V (j - i), j >= i
+        run = math.inf
+        for i in range(n - 1, i0 - 1, -1):
+            run = min(run + V, T[i])
+            E[i] = run
+        n_a = int(math.ceil(V / A)) + 1                    # knots the tracker needs to reach full climb slope
+        G = [min(E[i:i + n_a]) for i in range(i0, n)]      # the goal: the envelope's least value ahead
+        G.append(G[-1])
+        wd = dx / cp.path_filter_length                   # the tracker's natural frequency per knot
+        kp, kd = wd * wd, 2.0 * wd                         # critically damped, with the goal's slope fed forward
+        P, flags = self.P, self.flags
+        v = P[i0 - 1] - P[i0 - 2]
+        for i in range(i0, n):
+            g = G[i - i0]
+            a = kp * (g - P[i - 1]) + kd * (G[i - i0 + 1] - g - v)
+            v_new = v + max(-A, min(A, a))
+            v_new = max(-V, min(V, v_new))
+            p = P[i - 1] + v_new
+            if p > U[i]:                                  # the minimum altitude first, the curvature bound second
+                p = U[i]
+            flags[i] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
+            v = p - P[i - 1]
+            P[i] = p
+        self._rebuild_from(i0 - 2)
+
+    def _rebuild_from(self, j0):
+        """Recompute the segments j >= j0 (their coefficients and the arc length at their knots)."""
+        P, coef, S, dx = self.P, self.coef, self.S, self.dx
+        n = len(P)
+        j0 = max(j0, 2)
+        for j in range(j0, n - 2):
+            coef[j] = _coefficients(P[j - 2], P[j - 1], P[j], P[j + 1], P[j + 2])
+        if j0 <= self.k_start:                            # the arc length origin: s = 0 at the first x
+            S[self.k_start] = 0.0
+            for j in range(self.k_start - 1, 1, -1):
+                S[j] = S[j + 1] - self._seg_length(j, 1.0)
+            j0 = self.k_start
+        for j in range(j0, n - 2):
+            S[j + 1] = S[j] + self._seg_length(j, 1.0)
+        self.j_last = n - 3                               # last segment with coefficients
+
+    # ------------------------------------------------------------ geometry
+    def _slope(self, j, u):
+        a0, a1, a2, a3, a4 = self.coef[j]
+        return (a1 + u * (2.0 * a2 + u * (3.0 * a3 + u * 4.0 * a4))) / self.dx
+
+    def _seg_length(self, j, u_end):
+        """Arc length over segment j from u = 0 to u_end (5-point Gauss-Legendre)."""
+        acc = 0.0
+        for t, w in _GL:
+            sl = self._slope(j, t * u_end)
+            acc += w * math.sqrt(1.0 + sl * sl)
+        return acc * u_end * self.dx
+
+    def _segment(self, x):
+        j = int(math.floor((x - self.x0) / self.dx))
+        return min(max(j, 2), self.j_last)
+
+    def _x_of_s(self, s):
+        S = self.S
+        j = bisect.bisect_right(S, s, 2, self.j_last + 1) - 1
+        j = min(max(j, 2), self.j_last)
+        ds = s - S[j]
+        if ds < 0.0 or ds > S[j + 1] - S[j]:             # outside the built segments: along the end tangent
+            u = 0.0 if ds < 0.0 else 1.0
+            sl = self._slope(j, u)
+            return self.x0 + (j + u) * self.dx + (ds - (0.0 if ds < 0.0 else S[j + 1] - S[j])) / math.sqrt(
+                1.0 + sl * sl)
+        u = ds / (S[j + 1] - S[j])
+        for _ in range(8):                                # Newton on the arc length within the segment
+            sl = self._slope(j, u)
+            f = self._seg_length(j, u) - ds
+            du = f / (math.sqrt(1.0 + sl * sl) * self.dx)
+            u -= du
+            if abs(du) < 1e-13:
+                break
+        return self.x0 + (j + u) * self.dx
+
+    def zfun(self, x):
+        """(z, z', z'', z''') of the path at x; along the end tangent outside the built segments."""
+        dx = self.dx
+        f = (x - self.x0) / dx
+        j = int(math.floor(f))
+        if j < 2 or j > self.j_last:
+            j = 2 if j < 2 else self.j_last
+            u_end = 0.0 if f < 2 else 1.0
+            a0, a1, a2, a3, a4 = self.coef[j]
+            z_end = a0 + u_end * (a1 + u_end * (a2 + u_end * (a3 + u_end * a4)))
+            t = self._slope(j, u_end)
+            return z_end + t * (x - (self.x0 + (j + u_end) * dx)), t, 0.0, 0.0
+        u = f - j
+        a0, a1, a2, a3, a4 = self.coef[j]
+        z = a0 + u * (a1 + u * (a2 + u * (a3 + u * a4)))
+        z1 = (a1 + u * (2.0 * a2 + u * (3.0 * a3 + u * 4.0 * a4))) / dx
+        z2 = (2.0 * a2 + u * (6.0 * a3 + u * 12.0 * a4)) / (dx * dx)
+        z3 = (6.0 * a3 + u * 24.0 * a4) / (dx * dx * dx)
+        return z, z1, z2, z3
+
+    def frame(self, s):
+        x = self._x_of_s(s)
+        return graph_frame(x, *self.zfun(x))
+
+    def mode(self, s):
+        """path_mode at the target s (docs/EQUATIONS.md 16.6)."""
+        j = self._segment(self._x_of_s(s))
+        m = max(self.flags[j - 2:j + 3])
+        if m == 3:
+            return 3
+        if not self.fwd_ok:
+            return max(m, 2)
+        return m
+
+    # ------------------------------------------------------------ saved state
+    def state(self):
+        if not self.started:
+            return {"started": False}
+        return {"started": True, "updated": self.updated, "x0": self.x0, "k_start": self.k_start,
+                "cells": [[k, v[0], v[1]] for k, v in sorted(self.cells.items())],
+                "last_alt": list(self.last_alt) if self.last_alt else None,
+                "last_fwd": list(self.last_fwd) if self.last_fwd else None,
+                "t": self.t, "t_valid": self.t_valid, "fwd_ok": self.fwd_ok,
+                "P": list(self.P), "flags": list(self.flags)}
+
+    def restore(self, d):
+        self.started = bool(d["started"])
+        if not self.started:
+            self.updated = False
+            return
+        self.updated = bool(d["updated"])
+        self.x0, self.k_start = float(d["x0"]), int(d["k_start"])
+        self.cells = {int(k): [float(v), int(n)] for k, v, n in d["cells"]}
+        self._known = sorted(self.cells)
+        self.last_alt = tuple(d["last_alt"]) if d["last_alt"] else None
+        self.last_fwd = tuple(d["last_fwd"]) if d["last_fwd"] else None
+        self.t, self.t_valid, self.fwd_ok = float(d["t"]), float(d["t_valid"]), bool(d["fwd_ok"])
+        self.P = [float(p) for p in d["P"]]
+        self.flags = [int(f) for f in d["flags"]]
+        n = len(self.P)
+        self.coef = [None] * n
+        self.S = [0.0] * n
+        self._rebuild_from(2)
