@@ -6,7 +6,7 @@
 Every file is a plain CSV with a unit-suffixed header ``x_m,depth_m`` (depth
 positive down, metres) after ``#`` comment lines that say what it is.
 
-* ``slope.csv``, ``sine.csv``, ``step.csv``, ``rough.csv``: synthetic bottoms.
+* ``slope.csv``, ``sine.csv``, ``step.csv``, ``rough.csv``, ``trench.csv``: synthetic bottoms.
 * ``jacksboro.csv``: a real terrain transect.  It is row 112, columns 250-349
   of the digital elevation model ``jacksboro_fault_dem.npz`` that matplotlib
   distributes as sample data (``matplotlib.cbook.get_sample_data``; 3 arc-second
@@ -83,7 +83,13 @@ def jacksboro():
     return head, pts
 
 
-PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "jacksboro": jacksboro}
+def trench():
+    pts = [(0.0, 40.0), (120.0, 40.0), (125.0, 62.0), (200.0, 62.0), (204.0, 40.0), (400.0, 40.0)]
+    return ("# synthetic trench: 22 m deep between x = 125 and 200 m, beyond a 15 m sensor range, with walls of\n"
+            "# slope 4.4 and 5.5 (the dropout and rising-wall case)\n", pts)
+
+
+PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "trench": trench, "jacksboro": jacksboro}
 
 
 def render(name):

@@ -6,8 +6,11 @@ The controller is not given the bottom.  From its inputs (position x, z, pitch
 theta, the altimeter's altitude and the forward echo sounder's range, each with
 its valid flag) it keeps a **terrain estimate**: one cell per knot (spacing
 ``path_knot``), each the running mean of the last ``TERRAIN_AVERAGE`` bottom
-points that fell in it.  A sample is taken as new when its reading or its valid
-flag changes (the sensors hold between samples, plant docs/EQUATIONS.md 15.1).
+points that fell in it.  Every step's valid reading is a point, placed with the
+pose of that step: the controller cannot tell a fresh sample from a held one
+(the sensors hold between samples, docs/EQUATIONS.md 15.1), and a held reading
+is misplaced by at most the distance flown over the hold (0.2 m at 5 Hz and
+1 m/s).
 
 The path is a **uniform quartic B-spline** z_p(x) = sum_i P_i N_i(x) over the
 knots x_k = x_0 + k dx (16.1): segment j = [x_j, x_j+1] is the quartic
@@ -32,15 +35,15 @@ E_i = min_{j >= i} (T_j + S dx (j - i)) that starts the climb before a rise
 steeper than the climb slope S = climb_slope_max; then a second-order tracker
 with increments limited to S dx and second differences to path_curvature_max
 dx^2, critically damped over ``path_filter_length``, that follows the
-envelope's least value over the distance it needs to reach full climb slope
-(its slope fed forward).  Where the tracker would still pass below a cap, the
+envelope with its slope fed forward (exact on a ramp).  Where the tracker would still pass below a cap, the
 cap wins: the minimum altitude first, the curvature bound second, and
 ``path_mode`` says so.  The arc length s is tabulated per segment (5-point
 Gauss-Legendre) from the first recomputed segment on, so s, the frame at the
 target and the commands are unchanged by an update.
 
-**Dropouts (16.5).**  Past the last cell with data the target is the last
-estimate (the path levels off: it holds).  With no valid sample from either
+**Dropouts (16.5).**  Past the last cell with data the estimate continues the
+trend of its last ``TREND`` knots (within the climb slope); with no new data
+the path ahead is the one built (it holds).  With no valid sample from either
 sensor for ``sensor_timeout`` s, every recomputed control point targets the
 shallowest bottom seen within ``SAFE_LOOKBACK`` m behind the target less
 ``safe_altitude`` (a climb to a safe altitude), until a return comes back.
@@ -60,10 +63,13 @@ __all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN"]
 #: path_mode values (docs/EQUATIONS.md 16.6).
 MODES = {0: "following", 1: "lifted (climb limit or minimum altitude)", 2: "no forward return (holding)",
          3: "safe climb after the sensor timeout"}
-#: Samples averaged per terrain cell (DUNE averages the forward range over 7, REALISM.md).
-TERRAIN_AVERAGE = 7
+#: Readings averaged per terrain cell: 28 steps at 20 Hz are the 1.4 s over which DUNE averages the forward
+#: range (7 samples at 5 Hz, REALISM.md).
+TERRAIN_AVERAGE = 28
 #: Knots frozen beyond those that shape the target's segment (covers the hold's prediction and a step of s).
 LOCK_MARGIN = 2
+#: Knots over which the trend of the estimate is taken past the last cell with data (16.5).
+TREND = 5
 #: Metres of path kept ahead of the last cell with data (the path levels off there).
 AHEAD = 20.0
 #: Metres of knots before the first measured position.
@@ -117,7 +123,6 @@ class TerrainPath(Path):
         self.k_start = int(round(BEHIND / dx))           # the knot at the first measured x (s = 0 there)
         self.cells = {}                                   # knot index -> [mean bottom depth, samples]
         self._known = []                                  # sorted knot indices of the cells with data
-        self.last_alt = self.last_fwd = None
         self.t = 0.0
         self.t_valid = 0.0                                # time of the last valid sample of either sensor
         self.fwd_ok = False
@@ -133,23 +138,19 @@ class TerrainPath(Path):
 
     # ------------------------------------------------------------ the terrain
     def _bottom_points(self, meas):
-        """(x, depth) bottom points of the samples in ``meas`` that are new, and whether the sounder returned."""
+        """(x, depth) bottom points of the valid readings in ``meas``, whether any and whether the sounder returned."""
         cp = self.cp
         x, z, theta = meas[0], meas[1], meas[2]
         alt, alt_ok, rng, rng_ok = meas[8], meas[9], meas[10], meas[11]
         pts = []
-        if (alt, alt_ok) != self.last_alt:
-            self.last_alt = (alt, alt_ok)
-            if alt_ok > 0.5:
-                if cp.altimeter_axis == "body":         # along the body's down axis (-sin theta, cos theta)
-                    pts.append((x - alt * math.sin(theta), z + alt * math.cos(theta)))
-                else:
-                    pts.append((x, z + alt))
-        if (rng, rng_ok) != self.last_fwd:
-            self.last_fwd = (rng, rng_ok)
-            if rng_ok > 0.5:                             # along the body x axis turned down by sounder_angle
-                a = theta + cp.sounder_angle
-                pts.append((x + rng * math.cos(a), z + rng * math.sin(a)))
+        if alt_ok > 0.5:
+            if cp.altimeter_axis == "body":             # along the body's down axis (-sin theta, cos theta)
+                pts.append((x - alt * math.sin(theta), z + alt * math.cos(theta)))
+            else:
+                pts.append((x, z + alt))
+        if rng_ok > 0.5:                                 # along the body x axis turned down by sounder_angle
+            a = theta + cp.sounder_angle
+            pts.append((x + rng * math.cos(a), z + rng * math.sin(a)))
         return pts, alt_ok > 0.5 or rng_ok > 0.5, rng_ok > 0.5
 
     def _ingest(self, meas):
@@ -178,8 +179,15 @@ class TerrainPath(Path):
             return self.cells[k][0]
         if i == 0:
             return self.cells[known[0]][0]
-        if i == len(known):
-            return self.cells[known[-1]][0]
+        if i == len(known):                              # past the data: the trend of the last TREND knots
+            k1 = known[-1]
+            z1 = self.cells[k1][0]
+            k0 = known[bisect.bisect_left(known, k1 - TREND)]
+            if k0 == k1:
+                return z1
+            lim = self.cp.climb_slope_max * self.dx
+            slope = max(-lim, min(lim, (z1 - self.cells[k0][0]) / (k1 - k0)))
+            return z1 + slope * (k - k1)
         k0, k1 = known[i - 1], known[i]
         z0, z1 = self.cells[k0][0], self.cells[k1][0]
         return z0 + (z1 - z0) * (k - k0) / (k1 - k0)
@@ -206,7 +214,8 @@ class TerrainPath(Path):
         j_t = self._segment(self._x_of_s(s))
         i0 = j_t + 3 + LOCK_MARGIN                        # first control point that may change
         k_data = self._known[-1] if self.cells else i0
-        i_end = k_data + int(math.ceil(AHEAD / dx))      # the path reaches AHEAD past the last data
+        i_end = max(k_data, i0) + int(math.ceil(AHEAD / dx))   # AHEAD past the last data and the lock
+        n_old = len(self.P)
         while len(self.P) <= i_end + 2:                  # room for the segments that use P up to i_end + 2
             self.P.append(self.P[-1])
             self.flags.append(self.flags[-1])
@@ -214,6 +223,7 @@ class TerrainPath(Path):
             self.S.append(0.0)
         n = len(self.P)
         if i0 >= n - 2:
+            self._rebuild_from(n_old - 3)                 # only the segments the growth added
             return
         timed_out = self.t - self.t_valid > cp.sensor_timeout
         if not self.cells:                                 # never a return: hold the depth
@@ -221,12 +231,12 @@ class TerrainPath(Path):
             U = [math.inf] * n
             H = T
         else:
-            est = [self._estimate(k) for k in range(i0 - 2, n + 3)]      # est[k - (i0 - 2)]
-            base = i0 - 2
+            base = i0 - 3
+            est = [self._estimate(k) for k in range(base, n + 3)]        # est[k - base]
             U = [math.inf] * n                                # caps (16.3)
             H = [0.0] * n                                     # the path at the altitude (16.4)
             T = [0.0] * n                                     # targets: H within the caps
-            for i in range(i0, n):
+            for i in range(i0 - 1, n):                    # from the last frozen point (the tracker's goal there)
                 lo, hi = i - 2 - base, i + 3 - base
                 U[i] = min(est[lo:hi + 1]) - cp.min_altitude
                 H[i] = 0.5 * (est[i - base] + est[i + 1 - base]) - cp.altitude_d
@@ -235,25 +245,22 @@ class TerrainPath(Path):
                 k_lo = int(math.floor((self._x_of_s(s) - SAFE_LOOKBACK - self.x0) / dx))
                 seen = [self.cells[k][0] for k in self._known if k >= k_lo] or [self.cells[self._known[-1]][0]]
                 z_safe = min(seen) - cp.safe_altitude
-                for i in range(i0, n):
+                for i in range(i0 - 1, n):
                     T[i] = min(T[i], z_safe)
         V = cp.climb_slope_max * dx                        # largest increment of P per knot (climb slope)
         A = cp.path_curvature_max * dx * dx                # largest second difference (curvature bound, 16.2)
         E = [0.0] * n                                      # climb envelope: the least of T_j + V (j - i), j >= i
         run = math.inf
-        for i in range(n - 1, i0 - 1, -1):
+        for i in range(n - 1, i0 - 2, -1):
             run = min(run + V, T[i])
             E[i] = run
-        n_a = int(math.ceil(V / A)) + 1                    # knots the tracker needs to reach full climb slope
-        G = [min(E[i:i + n_a]) for i in range(i0, n)]      # the goal: the envelope's least value ahead
-        G.append(G[-1])
         wd = dx / cp.path_filter_length                   # the tracker's natural frequency per knot
         kp, kd = wd * wd, 2.0 * wd                         # critically damped, with the goal's slope fed forward
         P, flags = self.P, self.flags
         v = P[i0 - 1] - P[i0 - 2]
         for i in range(i0, n):
-            g = G[i - i0]
-            a = kp * (g - P[i - 1]) + kd * (G[i - i0 + 1] - g - v)
+            g = E[i - 1]                                  # exact on a ramp: P_i-1 = E_i-1 and v = E_i - E_i-1
+            a = kp * (g - P[i - 1]) + kd * (E[i] - g - v)
             v_new = v + max(-A, min(A, a))
             v_new = max(-V, min(V, v_new))
             p = P[i - 1] + v_new
@@ -262,7 +269,7 @@ class TerrainPath(Path):
             flags[i] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
             v = p - P[i - 1]
             P[i] = p
-        self._rebuild_from(i0 - 2)
+        self._rebuild_from(min(i0 - 2, n_old - 3))        # the rewritten segments and those the growth added
 
     def _rebuild_from(self, j0):
         """Recompute the segments j >= j0 (their coefficients and the arc length at their knots)."""
@@ -357,8 +364,6 @@ class TerrainPath(Path):
             return {"started": False}
         return {"started": True, "updated": self.updated, "x0": self.x0, "k_start": self.k_start,
                 "cells": [[k, v[0], v[1]] for k, v in sorted(self.cells.items())],
-                "last_alt": list(self.last_alt) if self.last_alt else None,
-                "last_fwd": list(self.last_fwd) if self.last_fwd else None,
                 "t": self.t, "t_valid": self.t_valid, "fwd_ok": self.fwd_ok,
                 "P": list(self.P), "flags": list(self.flags)}
 
@@ -371,8 +376,6 @@ class TerrainPath(Path):
         self.x0, self.k_start = float(d["x0"]), int(d["k_start"])
         self.cells = {int(k): [float(v), int(n)] for k, v, n in d["cells"]}
         self._known = sorted(self.cells)
-        self.last_alt = tuple(d["last_alt"]) if d["last_alt"] else None
-        self.last_fwd = tuple(d["last_fwd"]) if d["last_fwd"] else None
         self.t, self.t_valid, self.fwd_ok = float(d["t"]), float(d["t_valid"]), bool(d["fwd_ok"])
         self.P = [float(p) for p in d["P"]]
         self.flags = [int(f) for f in d["flags"]]

@@ -27,7 +27,7 @@ SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sin
 #: the bottom sensors), each
 #: a new output port; every recorded column must stay as recorded.
 ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
-                 "altitude_true")
+                 "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode")
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -51,3 +51,11 @@ def test_shipped_scenario_results_are_unchanged_to_the_last_digit(name, tmp_path
     d = load_scenario(name).controller.thruster_d
     np.testing.assert_allclose(r.columns["T1"] + r.columns["T2"], r.columns["X"], rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(d * (r.columns["T1"] - r.columns["T2"]), r.columns["M"], rtol=1e-12, atol=1e-6)
+    # the target's point on the fixed path (eq 4), the bottom it implies and the mode 0 (EQUATIONS 16.6)
+    from auvcore.paths import make_path
+    cp = load_scenario(name).controller
+    path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+    for k in (0, len(r.columns["s"]) // 2, -1):
+        assert (r.columns["x_p"][k], r.columns["z_p"][k]) == path.point(r.columns["s"][k])
+    np.testing.assert_array_equal(r.columns["bottom_hat"], r.columns["z_p"] + cp.altitude_d)
+    assert not np.any(r.columns["path_mode"])
