@@ -7,7 +7,7 @@ the computation of the FMU pair bit for bit) of the scenario ``bottom-measured``
 (real thrusters, sampled design, 20 Hz) with the bottom and the sensors changed
 as each table says.  "known" is the same vehicle, gains and start with the
 controller given the bottom in advance (path = the profile file, altitude_d =
-8 m, fillets w_s = 8 m as slope-real).  Metrics (harness.metrics): the least
+8 m, the same fillets w_s = 2 m, as `auvbf compare --against known`).  Metrics (harness.metrics): the least
 true altitude over the run, and the RMS and largest |true altitude - 8 m| after
 the first entry into the 1 m band.
 """
@@ -38,13 +38,13 @@ def _start(name):
     return float(d1)
 
 
-def run(bottom, known=False, plant=None, controller=None, t_end=None):
+def run(bottom, known=False, plant=None, controller=None, t_end=None, step_s=None):
     sc = load_scenario("bottom-measured")
     f = str(PROFILES / f"{bottom}.csv")
-    ctrl = {"path": f, "path_smoothing": 8.0} if known else {}
+    ctrl = {"path": f} if known else {}
     sc = sc.replace(plant={"bottom": f, "z0": _start(bottom) - 10.0, **(plant or {})},
                     controller={**ctrl, **(controller or {})}, t_end=t_end or sc.t_end)
-    r = run_sampled(sc, sc.step_s)
+    r = run_sampled(sc, step_s or sc.step_s)
     m = summarize(r.columns, sc.controller.u_d, sc.controller.altitude_d)
     keep = ("min_altitude_m", "rms_altitude_error_m", "max_abs_altitude_error_m", "max_abs_M")
     out = {"status": r.status, **{k: m.get(k) for k in keep}}
@@ -85,6 +85,15 @@ def main():
             plot_measured(cols, plant_bottom(sc.plant), FIG / f"measured-{b}.png",
                           f"{b}: path built from the sensors (blue) vs bottom known (green dashed)",
                           8.0, sc.controller.min_altitude, known=kcols)
+    md += ["", "## Both designs of the law (jacksboro, real thrusters)", "",
+           "| design | h (s) | measured: min alt (m) | rms err (m) | max err (m) | known: min alt (m) | rms err (m) | max err (m) |",
+           "|---|---|---|---|---|---|---|---|"]
+    res["designs"] = {}
+    for design, h in (("sampled", 0.05), ("paper", 0.05), ("paper", 0.0025)):
+        m, _, _ = run("jacksboro", controller={"design": design}, step_s=h)
+        k, _, _ = run("jacksboro", known=True, controller={"design": design}, step_s=h)
+        res["designs"][f"{design}@{h:g}"] = {"measured": m, "known": k}
+        md.append("| " + f"{design} | {h:g} " + _row("", m, k)[3:])
     md += ["", "Figures: `docs/figures/measured-jacksboro.png`, `docs/figures/measured-step.png`.", "",
            "## Forward sounder range (jacksboro)", "",
            "At 8 m altitude the 30 deg down-look ray meets a level bottom at 16 m: a shorter range gives no "

@@ -1,6 +1,14 @@
 """The adaptive controller against the baseline controller, on one scenario.
 
     auvbf compare SCENARIO [--out DIR] [--step H] [--master gauss-seidel|jacobi] [--fmu-dir DIR]
+                           [--against baseline|known]
+
+With ``--against known`` (the default for a scenario whose controller path is
+'measured'), the measured-bottom run is compared with the same scenario with the
+bottom given to the controller in advance (path = the plant's profile file), both
+with the adaptive controller: ``compare.json`` carries the altitude metrics
+(min_altitude_m, rms_altitude_error_m, max_abs_altitude_error_m) and
+``compare.png`` the bottom, the estimate, both tracks and both altitudes.
 
 Runs the same plant twice through the fmpy master: with the adaptive
 ``BottomFollowingController.fmu`` (``harness/systems/closed_loop.toml``, the
@@ -27,7 +35,7 @@ import pathlib
 import sys
 import time
 
-__all__ = ["compare", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS"]
+__all__ = ["compare", "known_bottom", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
 
 #: The metrics compare.json carries for every controller (from harness.metrics.summarize).
 METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X",
@@ -36,7 +44,23 @@ METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_a
 CONTROLLER_KEYS = ("adaptive", "baseline")
 
 
-def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel", t_end=None, progress=False):
+#: What a run is compared against: the baseline controller, or (path = 'measured') the same bottom known in advance.
+AGAINST = ("baseline", "known")
+#: The altitude metrics compare.json adds for a measured-bottom comparison (harness.metrics).
+ALTITUDE_KEYS = ("min_altitude_m", "rms_altitude_error_m", "max_abs_altitude_error_m")
+
+
+def known_bottom(scenario):
+    """``scenario`` with the controller given the plant's bottom in advance (path = the bottom's profile file)."""
+    bottom = scenario.plant.bottom
+    if scenario.controller.path != "measured" or bottom in ("", "slope", "sine", "straight"):
+        raise ValueError(f"--against known needs a scenario whose controller path is 'measured' over a profile "
+                         f"file bottom (path = {scenario.controller.path!r}, bottom = {bottom!r})")
+    return scenario.replace(controller={"path": bottom})
+
+
+def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel", t_end=None, progress=False,
+            against="baseline"):
     """Run ``scenario`` with both controllers; write compare.json and compare.png to ``out_dir``.
 
     Parameters
@@ -75,6 +99,10 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     from harness.scenario import load_scenario
     if isinstance(scenario, (str, pathlib.Path)):
         scenario = load_scenario(scenario)
+    if against not in AGAINST:
+        raise ValueError(f"against = {against!r} is not one of {AGAINST}")
+    if against == "known":
+        return _compare_known(scenario, pathlib.Path(out_dir), step_s, fmu_dir, master, t_end, progress)
     h = check_inputs(scenario, step_s, "baseline")
     bp = scenario.baseline_params()
     out = pathlib.Path(out_dir)
@@ -111,6 +139,44 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     return result
 
 
+def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
+    """The measured-bottom run against the same bottom known in advance (both adaptive, through the FMUs)."""
+    from harness.cli import _ensure_fmus, check_inputs, plant_bottom, target_altitude
+    from harness.cosim import run_cosim
+    from harness.metrics import summarize
+    from harness.results import write_json
+    known = known_bottom(scenario)
+    h = check_inputs(scenario, step_s)
+    check_inputs(known, step_s)
+    out.mkdir(parents=True, exist_ok=True)
+    _ensure_fmus(fmu_dir, controllers=("adaptive",))
+    runs, report = {}, {}
+    for key, sc in (("measured", scenario), ("known", known)):
+        t0 = time.perf_counter()
+        r = run_cosim(sc, h, master, fmu_dir=fmu_dir, t_end=t_end, progress=progress)
+        m = summarize(r.columns, sc.controller.u_d, target_altitude(sc))
+        runs[key] = r.columns
+        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps,
+                       "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS + ALTITUDE_KEYS}}
+    result = {"scenario": scenario.name, "step_s": h, "master": master, "against": "known",
+              "t_end": scenario.t_end if t_end is None else float(t_end), "controllers": report,
+              "known_path": known.controller.path}
+    write_json(out / "compare.json", result)
+    try:
+        from harness.plots import plot_measured
+        if len(runs["measured"]["time"]) > 1:
+            cp = scenario.controller
+            plot_measured(runs["measured"], plant_bottom(scenario.plant), out / "compare.png",
+                          f"{scenario.name}: bottom measured vs known in advance ({master}, h = {h:g} s)",
+                          cp.altitude_d, cp.min_altitude, known=runs["known"] if len(runs["known"]["time"]) > 1
+                          else None)
+            result["figure"] = "compare.png"
+    except Exception as exc:  # a figure must not cost the comparison: compare.json is written
+        result["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+    write_json(out / "compare.json", result)
+    return result
+
+
 def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
@@ -119,14 +185,27 @@ def _cmd_compare(args):
     from harness.scenario import load_scenario
     sc = load_scenario(args.scenario)
     out = args.out or f"out/compare-{sc.name}"
-    res = compare(sc, out, args.step, args.fmu_dir, args.master, progress=sys.stderr.isatty())
-    rows = [("", "settle s", "rms z_F", "max z_F", "max |M|", "int |M|", "int |X|")]
-    for key, c in res["controllers"].items():
-        rows.append((key, _fmt(c["settle_time_s"], ".2f"), _fmt(c["rms_z_F_settled"], ".4f"),
-                     _fmt(c["max_abs_z_F_settled"], ".4f"), _fmt(c["max_abs_M"], ".1f"),
-                     _fmt(c["int_abs_M"], ".1f"), _fmt(c["int_abs_X"], ".1f")))
+    against = args.against or ("known" if sc.controller.path == "measured" else "baseline")
+    try:
+        res = compare(sc, out, args.step, args.fmu_dir, args.master, progress=sys.stderr.isatty(), against=against)
+    except ValueError as exc:
+        print(f"auvbf: error: {exc}", file=sys.stderr)
+        return 2
+    if against == "known":
+        rows = [("", "min alt m", "rms alt err m", "max alt err m", "settle s", "max |M|")]
+        for key, c in res["controllers"].items():
+            rows.append((key, _fmt(c["min_altitude_m"], ".2f"), _fmt(c["rms_altitude_error_m"], ".3f"),
+                         _fmt(c["max_abs_altitude_error_m"], ".2f"), _fmt(c["settle_time_s"], ".2f"),
+                         _fmt(c["max_abs_M"], ".1f")))
+    else:
+        rows = [("", "settle s", "rms z_F", "max z_F", "max |M|", "int |M|", "int |X|")]
+        for key, c in res["controllers"].items():
+            rows.append((key, _fmt(c["settle_time_s"], ".2f"), _fmt(c["rms_z_F_settled"], ".4f"),
+                         _fmt(c["max_abs_z_F_settled"], ".4f"), _fmt(c["max_abs_M"], ".1f"),
+                         _fmt(c["int_abs_M"], ".1f"), _fmt(c["int_abs_X"], ".1f")))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    print(f"{sc.name}: adaptive vs baseline, h = {res['step_s']:g} s; results in {out}/")
+    what = "bottom measured vs known in advance" if against == "known" else "adaptive vs baseline"
+    print(f"{sc.name}: {what}, h = {res['step_s']:g} s; results in {out}/")
     for r in rows:
         print("  " + "  ".join(x.rjust(w) for x, w in zip(r, widths)))
     if res.get("plot_error"):
@@ -147,5 +226,8 @@ def add_cli(subparsers):
     p.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
     p.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
     p.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
+    p.add_argument("--against", choices=AGAINST, default=None,
+                   help="compare with the baseline controller, or (path = 'measured') with the same bottom known in "
+                        "advance (default: known for a measured path, else baseline)")
     p.set_defaults(func=_cmd_compare)
     return p

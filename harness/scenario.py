@@ -92,7 +92,7 @@ def _resolve_file(value, source):
     if not isinstance(value, str) or value in _NOT_FILES or pathlib.Path(value).is_absolute():
         return value
     beside = pathlib.Path(source).resolve().parent / value
-    return str(beside) if beside.exists() else value
+    return str(beside.resolve()) if beside.exists() else value
 
 
 def _apply(cls, base, table, source, section):
