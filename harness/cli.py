@@ -106,6 +106,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
     target = target_altitude(scenario)
     summary.update(summarize(columns, u_d, target))
+    if r.interrupted:
+        summary["interrupted"] = True
     if r.status != "ok":
         summary["failed_at_s"] = summary.get("t_end")   # time of the last good row (0.0: none)
         summary["failed_phase"] = r.phase
@@ -234,7 +236,7 @@ def _cmd_simulate(args):
     kept = (f"results up to t = {s['failed_at_s']:.6g} s in {out}/" if s.get("rows_kept")
             else f"no results; summary in {out}/")
     print(f"auvbf: {sc.name} failed: {reason}; {kept}", file=sys.stderr)
-    return 1
+    return 130 if s.get("interrupted") else 1          # 128 + SIGINT, what shells and schedulers expect
 
 
 def _cmd_scenarios(args):

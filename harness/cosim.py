@@ -175,7 +175,7 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
     done = 0
     initialized = False
     phase = "instantiation"
-    status, reason = "ok", ""
+    status, reason, interrupted = "ok", "", False
     t0 = time.perf_counter()
     sigint = _SigintFlag()
     try:
@@ -249,8 +249,10 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
         status, reason = "failed", str(exc)
     except FMUError as exc:
         status, reason = "failed", (_interrupted(done * h) + f" ({exc})" if exc.interrupted else str(exc))
+        interrupted = exc.interrupted
     except KeyboardInterrupt:
         status, reason = "failed", _interrupted(done * h)
+        interrupted = True
     finally:
         sigint.restore()
         for inst in insts.values():
@@ -260,7 +262,8 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
     wall = time.perf_counter() - t0
     kept = rows[: done + 1] if initialized else rows[:0]
     return RunResult({name: kept[:, i].copy() for i, name in enumerate(names)}, status, reason,
-                     "" if status == "ok" else phase, done, h, done * h, master, "fmu", wall, log)
+                     "" if status == "ok" else phase, done, h, done * h, master, "fmu", wall, log,
+                     interrupted=interrupted)
 
 
 def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,

@@ -66,6 +66,8 @@ class RunResult:
     nfev: int | None = None
     #: State samples, shape (n_states, len(t)) (monolithic engine: ``solve_ivp``'s ``y``; else None).
     y: np.ndarray | None = None
+    #: True when the run was stopped by Ctrl-C (its rows up to then are kept; the command line exits 130).
+    interrupted: bool = False
 
     @property
     def t(self):

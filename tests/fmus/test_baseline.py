@@ -190,7 +190,8 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
 def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, tmp_path):
     """Perturb each input of an initialised baseline controller; see which outputs move."""
     from fmu_baseline import ports
-    base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
     declared, _ = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b",
                                                     parameters={"s0": 40.0})   # on the slope's rising segment
     assert not any({"X_applied", "M_applied"} & d for d in declared.values())   # read, not used

@@ -13,7 +13,7 @@ from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from fmu_controller.ports import DIAGNOSTICS
 from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
 from fmu_controller.ports import OUTPUTS as CONTROLLER_ALL_OUTPUTS
-from fmu_controller.ports import THRUSTS
+from fmu_controller.ports import PATH_OUTPUTS, THRUSTS
 from fmu_plant.params import PlantParams
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
@@ -66,7 +66,8 @@ def test_ports_wire_by_name():
 def test_controller_declared_output_dependencies_match_perturbation(controller_fmu, tmp_path):
     """Perturb each input of an initialised controller and see which outputs move (direct feedthrough)."""
     from fmu_controller import ports
-    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
     check_feedthrough_by_perturbation(controller_fmu, ports, base_in, tmp_path / "c",
                                       expected=ports.PAPER_FEEDTHROUGH)
 
@@ -76,7 +77,8 @@ def test_sampled_design_moves_only_declared_outputs_and_predicts_with_every_inpu
     no output moves with an input it does not declare, and the law's outputs move with all six
     measured inputs (the prediction over the hold mixes them, EQUATIONS 14.2)."""
     from fmu_controller import ports
-    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0)
+    base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
     _, moved = check_feedthrough_by_perturbation(
         controller_fmu, ports, base_in, tmp_path / "c", subset=True,
         parameters={"design": "sampled", "measurement_delay": 0.05, "actuators": "thrusters"})
@@ -164,4 +166,4 @@ def test_modelstructure_lists_every_output_once(plant_fmu, controller_fmu):
         assert len(root.find("ModelStructure/InitialUnknowns")) == n_out
     md = read_model_description(str(controller_fmu))
     names = [v.name for v in md.modelVariables if v.causality == "output"]
-    assert names == list(CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS + THRUSTS)
+    assert names == list(CONTROLLER_OUTPUTS + DIAGNOSTICS + ESTIMATE_OUTPUTS + THRUSTS + PATH_OUTPUTS)

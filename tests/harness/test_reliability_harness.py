@@ -298,7 +298,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
-def test_ctrl_c_on_the_cli_writes_results_and_summary_and_exits_1(tmp_path, fmu_dir):
+def test_ctrl_c_on_the_cli_writes_results_and_summary_and_exits_130(tmp_path, fmu_dir):
     out = tmp_path / "run"
     child = subprocess.Popen([sys.executable, "-c", _CHILD, "simulate", "slope", "--step", "0.01", "--no-plots",
                               "--fmu-dir", str(fmu_dir), "--out", str(out)],
@@ -310,11 +310,12 @@ def test_ctrl_c_on_the_cli_writes_results_and_summary_and_exits_1(tmp_path, fmu_
     finally:
         if child.poll() is None:
             child.kill()
-    assert child.returncode == 1
+    assert child.returncode == 130                      # 128 + SIGINT, as shells and schedulers expect
     line = one_line(err)
     assert line.startswith("auvbf: slope failed: interrupted by the user (Ctrl-C) at t = ")
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "failed" and s["reason"].startswith("interrupted by the user (Ctrl-C) at t = ")
+    assert s["interrupted"] is True
     t_stop = s["failed_at_s"]
     assert 2.0 <= t_stop < 200.0 and s["reason"].endswith(f"at t = {t_stop:.6g} s")
     cols = read_csv(out / "results.csv")
