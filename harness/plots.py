@@ -418,7 +418,9 @@ def plot_comparison(runs, path, out_path, title=""):
     ----------
     runs : dict of str to dict of str to numpy.ndarray
         Label (legend text, e.g. ``"h = 0.01 s"``) to the run's ``columns``;
-        each needs ``time``, ``x``, ``z``, ``z_F`` and ``M``.
+        each needs ``time``, ``x``, ``z``, ``z_F`` and ``M``.  When a run has ``X_applied`` and
+        ``M_applied`` that differ from its commands (actuator limits on), the applied force and
+        torque are drawn solid, the commands dashed, and a surge force panel is added.
     path : auvcore.paths.Path
         The desired path drawn under the tracks.
     out_path : str or pathlib.Path
@@ -433,11 +435,24 @@ def plot_comparison(runs, path, out_path, title=""):
     """
     if not runs:
         raise ValueError("plot_comparison needs at least one run")
-    fig = plt.figure(figsize=(10.0, 9.0), layout="constrained")
-    gs = fig.add_gridspec(3, 1, height_ratios=(1.2, 1.0, 1.0))
+    # with actuator limits on (what the plant applied differs from the command), the applied force and
+    # torque are drawn solid and the commands dashed; the surge force gets its own panel then
+    def _clipped(c):      # the plant applies over a step the command held from its start: one row later
+        for a, n in (("M_applied", "M"), ("X_applied", "X")):
+            ap, cm = _col(c, a)[1:], _col(c, n)[:-1]
+            ok = np.isfinite(ap) & np.isfinite(cm)
+            if np.any(ap[ok] != cm[ok]):
+                return True
+        return False
+    limited = any("M_applied" in c and "X_applied" in c and len(_col(c, "M")) > 1 and _clipped(c)
+                  for c in runs.values())
+    fig = plt.figure(figsize=(10.0, 11.5 if limited else 9.0), layout="constrained")
+    gs = fig.add_gridspec(4 if limited else 3, 1, height_ratios=(1.2, 1.0, 1.0, 1.0) if limited else (1.2, 1.0, 1.0))
     ax_tr = fig.add_subplot(gs[0])
     ax_z = fig.add_subplot(gs[1])
     ax_m = fig.add_subplot(gs[2], sharex=ax_z)
+    ax_x = fig.add_subplot(gs[3], sharex=ax_z) if limited else None
+    xs = []
     px, pz = _path_xz(path)
     ax_tr.plot(px, pz, color=_PATH_COLOR, lw=2.4, alpha=0.5,
                label=f"desired path ({getattr(path, 'name', 'path')})")
@@ -464,7 +479,17 @@ def plot_comparison(runs, path, out_path, title=""):
         if scale:
             zmax = max(zmax, float(np.nanmax(np.abs(zf))))
             ms.append(m)
-        lines += ax_z.plot(t, zf, **kw) + ax_m.plot(t, m, **kw)
+        if limited and "M_applied" in cols:
+            ma, xa, xc = _col(cols, "M_applied"), _col(cols, "X_applied"), _col(cols, "X")
+            dashed = dict(kw, ls="--", lw=0.7, alpha=0.7, label=f"{label}, commanded")
+            lines += ax_z.plot(t, zf, **kw) + ax_m.plot(t, ma, **dict(kw, label=f"{label}, applied"))
+            lines += ax_m.plot(t, m, **dashed)
+            lines += ax_x.plot(t, xa, **dict(kw, label=f"{label}, applied")) + ax_x.plot(t, xc, **dashed)
+            if scale:
+                ms.append(ma)
+                xs += [xa, xc]
+        else:
+            lines += ax_z.plot(t, zf, **kw) + ax_m.plot(t, m, **kw)
         if not scale:
             off_scale += lines
     ax_tr.set_xlabel("x (m)")
@@ -479,12 +504,18 @@ def plot_comparison(runs, path, out_path, title=""):
     ax_z.set_title("cross-track error z_F", fontsize=10)
     ax_m.axhline(0.0, color="0.6", lw=0.6)
     _signal_axis(ax_m, ms, "M", "N.m")
-    ax_m.set_title("pitch torque M", fontsize=10)
-    ax_m.set_xlabel("time t (s)")
+    ax_m.set_title("pitch torque M" + (": applied (solid), commanded (dashed)" if limited else ""), fontsize=10)
+    axes = (ax_tr, ax_z, ax_m)
+    if ax_x is not None:
+        ax_x.axhline(0.0, color="0.6", lw=0.6)
+        _signal_axis(ax_x, xs, "X", "N")
+        ax_x.set_title("surge force X: applied (solid), commanded (dashed)", fontsize=10)
+        axes += (ax_x,)
+    axes[-1].set_xlabel("time t (s)")
     if off_scale:
-        _fit_without(off_scale, (ax_tr, ax_z, ax_m))
+        _fit_without(off_scale, axes)
     ncol = 1 if len(runs) <= 4 else 2
-    for ax in (ax_tr, ax_z, ax_m):
+    for ax in axes:
         ax.grid(True, alpha=0.4)
         ax.legend(loc="best", fontsize="x-small", ncol=ncol, framealpha=0.85)
     if title:

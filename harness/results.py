@@ -89,14 +89,19 @@ def _cell(v):
     return str(v)
 
 
+def rows_csv_metadata(title, columns):
+    """What a table of runs is and what each column means, for the campaign's JSON beside the CSV
+    (``columns``: ``(name, unit, description)``)."""
+    return {"title": title, "columns": [{"name": n, "unit": u, "description": d} for n, u, d in columns]}
+
+
 def write_rows_csv(path, title, columns, rows):
-    """A table of runs (sweep.csv, roa.csv): a ``#`` title line, one ``#`` line describing each column
-    (``columns``: ``(name, unit, description)``), a header, one row per dict in ``rows`` (None: empty)."""
+    """A table of runs (sweep.csv, roa.csv) as a plain CSV: the header first, one row per dict in ``rows``
+    (None: empty), nothing else, so that every CSV reader (``pandas.read_csv`` without options, a
+    spreadsheet) sees one row per run.  ``title`` and the column descriptions (``(name, unit,
+    description)``) go in the campaign's JSON (:func:`rows_csv_metadata`)."""
     import csv
     buf = io.StringIO()
-    buf.write(f"# {title}\n")
-    for name, unit, desc in columns:
-        buf.write(f"# {name}" + (f" [{unit}]" if unit else "") + f": {desc}\n")
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([n for n, _, _ in columns])
     for r in rows:
@@ -106,7 +111,8 @@ def write_rows_csv(path, title, columns, rows):
 
 def read_rows_csv(path, text=()):
     """The rows of :func:`write_rows_csv`'s file as dicts: the ``text`` columns as written, the others as
-    floats (empty cells None; a cell that is not a number stays text)."""
+    floats (empty cells None; a cell that is not a number stays text).  Leading ``#`` lines (files written
+    before the tables became plain CSV) are skipped."""
     import csv
     with open(path, encoding="utf-8") as fh:
         lines = [ln for ln in fh if not ln.startswith("#")]

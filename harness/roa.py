@@ -396,6 +396,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
                                    "u0": scenario.plant.u0},
             "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
             "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
+            "roa_csv": roa_csv_metadata(scenario.name, g, h, t_end),
             "criterion": "status ok and docs/EQUATIONS.md section 10 (harness.sweep.convergence): stays in "
                          "the 0.1 m tube after first entry, last-quarter |x_F|, |z_F| < 0.05 m, "
                          "|u - u_d| < 0.01 m/s at the end"})
@@ -408,12 +409,21 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
 
 
 # --------------------------------------------------------------------------- files
+def _roa_title(scenario_name, grid, step_s, t_end):
+    return (f"auvbf roa {scenario_name}: grid {len(grid.dz0)} dz0 x {len(grid.dtheta0)} dtheta0 x "
+            f"{len(grid.u0)} u0, h = {step_s:g} s, gauss-seidel, t_end = {t_end:g} s")
+
+
+def roa_csv_metadata(scenario_name, grid, step_s, t_end):
+    """The title of roa.csv and the unit and meaning of each column (kept in roa.json)."""
+    from harness.results import rows_csv_metadata
+    return rows_csv_metadata(_roa_title(scenario_name, grid, step_s, t_end), ROA_COLUMNS)
+
+
 def write_roa_csv(path, rows, scenario_name, grid, step_s, t_end):
-    """roa.csv: ``#`` lines naming the map and describing every column, a header, one row per run."""
+    """roa.csv: a plain CSV, the header then one row per run (its columns described in roa.json)."""
     from harness.results import write_rows_csv
-    return write_rows_csv(path, f"auvbf roa {scenario_name}: grid {len(grid.dz0)} dz0 x {len(grid.dtheta0)} dtheta0 x "
-                                f"{len(grid.u0)} u0, h = {step_s:g} s, gauss-seidel, t_end = {t_end:g} s",
-                          ROA_COLUMNS, rows)
+    return write_rows_csv(path, _roa_title(scenario_name, grid, step_s, t_end), ROA_COLUMNS, rows)
 
 
 def read_roa(path):

@@ -339,16 +339,26 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
         "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
         "ok": res.n_ok, "converged": res.n_converged, "failed": runs - res.n_ok,
         "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
-        "distributions": {n: d for n, _, d in DRAWN}})
+        "distributions": {n: d for n, _, d in DRAWN},
+        "sweep_csv": sweep_csv_metadata(scenario.name, runs, seed, h, master, t_end)})
     return res
 
 
 # --------------------------------------------------------------------------- files
+def _sweep_title(scenario_name, runs, seed, step_s, master, t_end):
+    return f"auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, t_end = {t_end:g} s"
+
+
+def sweep_csv_metadata(scenario_name, runs, seed, step_s, master, t_end):
+    """The title of sweep.csv and the unit and meaning of each column (kept in sweep.json)."""
+    from harness.results import rows_csv_metadata
+    return rows_csv_metadata(_sweep_title(scenario_name, runs, seed, step_s, master, t_end), SWEEP_COLUMNS)
+
+
 def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end):
-    """sweep.csv: ``#`` lines naming the campaign and describing every column, a header, one row per run."""
+    """sweep.csv: a plain CSV, the header then one row per run (its columns described in sweep.json)."""
     from harness.results import write_rows_csv
-    return write_rows_csv(path, f"auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, "
-                                f"t_end = {t_end:g} s", SWEEP_COLUMNS, rows)
+    return write_rows_csv(path, _sweep_title(scenario_name, runs, seed, step_s, master, t_end), SWEEP_COLUMNS, rows)
 
 
 def read_sweep(path):

@@ -171,3 +171,29 @@ def test_estimate_columns_are_all_drawn(slope, tmp_path):
         plots.plot_run({k: v for k, v in cols.items() if k != THETA_NAMES[-1] + "_hat"},
                        controller_path(sc.controller), tmp_path)
     assert plt.get_fignums() == []
+
+
+def test_comparison_draws_applied_force_and_torque_solid_and_commands_dashed_when_limited(tmp_path, monkeypatch):
+    """With the thrusters (slope-real) the applied X, M differ from the commands: both are drawn."""
+    import harness.plots as plots
+    from harness.sampled import run_sampled
+    from harness.scenario import load_scenario
+    r = run_sampled(load_scenario("slope-real"), 0.05, t_end=10.0)
+    seen = {}
+    real_save = plots._save
+
+    def keep(fig, out_path):
+        seen["titles"] = [ax.get_title() for ax in fig.axes]
+        seen["labels"] = [ln.get_label() for ax in fig.axes for ln in ax.get_lines()]
+        return real_save(fig, out_path)
+    monkeypatch.setattr(plots, "_save", keep)
+    out = plots.plot_comparison({"slope-real": r.columns}, __import__("auvcore.paths").paths.slope_path(8.0),
+                                tmp_path / "c.png")
+    assert out.stat().st_size > 10_000
+    assert "pitch torque M: applied (solid), commanded (dashed)" in seen["titles"]
+    assert "surge force X: applied (solid), commanded (dashed)" in seen["titles"]
+    assert {"slope-real, applied", "slope-real, commanded"} <= set(seen["labels"])
+    # without limits (the paper's scenario) the figure is as before: three panels, the command only
+    r2 = run_sampled(load_scenario("slope"), 0.01, t_end=2.0)
+    plots.plot_comparison({"slope": r2.columns}, __import__("auvcore.paths").paths.slope_path(2.0), tmp_path / "d.png")
+    assert len([t for t in seen["titles"] if t]) == 3 and "pitch torque M" in seen["titles"]

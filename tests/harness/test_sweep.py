@@ -104,13 +104,18 @@ def test_failing_runs_are_rows_with_reasons_and_the_campaign_goes_on(campaigns, 
     assert all(w.split(":")[-1] != str(os.getpid()) for w in workers)   # ran in worker processes
 
 
-def test_csv_describes_its_columns_and_figures_are_written(campaigns):
+def test_csv_is_plain_its_columns_described_in_the_json_and_figures_are_written(campaigns):
+    import pandas
     res = campaigns[0]
     text = (res.out_dir / "sweep.csv").read_text().splitlines()
-    comments = [ln for ln in text if ln.startswith("#")]
-    assert comments[0].startswith(f"# auvbf sweep slope: {RUNS} runs, seed {SEED}")
-    for name, _, dist in DRAWN:
-        assert any(ln.startswith(f"# {name} [") and dist in ln for ln in comments)
+    assert text[0].split(",")[0] == "run" and not any(ln.startswith("#") for ln in text)
+    assert len(pandas.read_csv(res.out_dir / "sweep.csv")) == RUNS == len(text) - 1   # one row per run, no options
+    meta = json.loads((res.out_dir / "sweep.json").read_text())["sweep_csv"]
+    assert meta["title"].startswith(f"auvbf sweep slope: {RUNS} runs, seed {SEED}")
+    assert [c["name"] for c in meta["columns"]] == text[0].split(",")
+    described = {c["name"]: c for c in meta["columns"]}
+    for name, unit, dist in DRAWN:
+        assert described[name]["unit"] == unit and dist in described[name]["description"]
     for name in ("histograms.png", "failures.png"):
         p = res.out_dir / name
         assert p.stat().st_size > 10_000 and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
