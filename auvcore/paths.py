@@ -15,9 +15,11 @@ import math
 import os
 
 from auvcore.dual import sinc
+from auvcore.spec import ParameterError, param
 
 __all__ = ["Path", "graph_frame", "GraphPath", "SmoothedPolyline", "SinePath", "ProfileError",
-           "FrozenArcPath", "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "make_path",
+           "FrozenArcPath", "slope_path", "sine_path", "straight_path", "profile_path", "read_profile", "parse_columns", "make_path", "columns_param", "positive_param",
+           "check_profile_options",
            "SLOPE_POINTS"]
 
 #: Slope path of section 4.1 with the last segment at z = 30 m (E15, one-typo reading).
@@ -352,18 +354,57 @@ def _header_cell(cell):
     return c, ""
 
 
-def read_profile(filename):
+#: Header names of the along-track column, of a depth (positive down) and of an elevation (positive up).
+X_NAMES = ("x", "distance", "dist")
+DEPTH_NAMES = ("depth", "z")
+ELEVATION_NAMES = ("elevation", "elev", "height")
+#: Values of the ``positive`` convention of a profile's vertical column.
+POSITIVE = ("auto", "down", "up")
+
+
+def _pick(names, cells, wanted, what, filename, lineno):
+    """Index of the column ``wanted`` (a header name, with or without its unit, or a 1-based number)."""
+    w = wanted.strip().lower()
+    if w.isdigit():
+        i = int(w) - 1
+        if not 0 <= i < len(cells):
+            raise ProfileError(filename, lineno, f"{what} column {wanted!r} is not one of the {len(cells)} columns")
+        return i
+    for i, (c, n) in enumerate(zip(cells, names)):
+        if w in (c.strip().lower(), n):
+            return i
+    raise ProfileError(filename, lineno, f"{what} column {wanted!r} is not in the header {cells!r}")
+
+
+def parse_columns(columns):
+    """``"x_col,depth_col"`` (names or 1-based numbers; empty: automatic) as a pair of strings or None."""
+    if not columns:
+        return None
+    parts = [p.strip() for p in str(columns).split(",")]
+    if len(parts) != 2 or not all(parts):
+        raise ValueError(f"profile columns = {columns!r} must name two columns, 'x,depth' (names or numbers)")
+    return parts[0], parts[1]
+
+
+def read_profile(filename, columns="", positive="auto"):
     """Read a bottom profile CSV of (x, depth) pairs, depth positive down, in m.
 
     Lines starting with ``#`` and blank lines are ignored.  The first other
-    line may be a header naming the columns; it must then contain ``x`` and
-    ``depth`` (or ``z``), with or without a unit suffix in metres (``x_m``,
-    ``depth (m)``, ``Depth [m]``; another unit is refused, naming it); other
-    columns are ignored.  Without a header the first two columns are x and
-    depth.  Raises :class:`ProfileError` naming the file and line for a missing
-    or empty file, wrong columns, non-numeric or non-finite cells, x not
-    strictly increasing, or fewer than 2 points.
+    line may be a header naming the columns, with or without a unit suffix in
+    metres (``x_m``, ``depth (m)``, ``Depth [m]``; another unit is refused,
+    naming it); other columns are ignored.  Which columns: ``columns``
+    (``"x_col,depth_col"``, header names with or without the unit, or 1-based
+    numbers), else the first header name in :data:`X_NAMES` and the first in
+    :data:`DEPTH_NAMES` or :data:`ELEVATION_NAMES`; without a header the first
+    two columns.  The vertical convention ``positive``: ``"down"`` (a depth),
+    ``"up"`` (an elevation: depth = -value), or ``"auto"`` (up for a column
+    named as an elevation, else down).  Raises :class:`ProfileError` naming the
+    file and line for a missing or empty file, wrong columns, non-numeric or
+    non-finite cells, x not strictly increasing, or fewer than 2 points.
     """
+    if positive not in POSITIVE:
+        raise ValueError(f"profile positive = {positive!r} is not one of {POSITIVE}")
+    chosen = parse_columns(columns)
     try:
         with open(filename, "r", encoding="utf-8") as fh:
             lines = fh.read().splitlines()
@@ -372,6 +413,7 @@ def read_profile(filename):
     except UnicodeDecodeError:
         raise ProfileError(filename, 0, "is not UTF-8 text") from None
     ix, iz = 0, 1
+    up = positive == "up"
     header_done = False
     pts = []
     for lineno, raw in enumerate(lines, start=1):
@@ -384,19 +426,33 @@ def read_profile(filename):
             try:
                 float(cells[0])
             except ValueError:
-                names = []
-                for c in cells:
-                    name, unit = _header_cell(c)
-                    if unit not in ("", "m") and name in ("x", "depth", "z"):
-                        raise ProfileError(filename, lineno, f"column {c!r} is in {unit!r}; x and depth must be "
-                                           "in metres (m)") from None
-                    names.append(name)
-                if "x" not in names or not ("depth" in names or "z" in names):
-                    raise ProfileError(filename, lineno,
-                                       f"header {cells!r} must name columns 'x' and 'depth'") from None
-                ix = names.index("x")
-                iz = names.index("depth") if "depth" in names else names.index("z")
+                parsed = [_header_cell(c) for c in cells]
+                names = [n for n, _ in parsed]
+                if chosen is not None:
+                    ix = _pick(names, cells, chosen[0], "x", filename, lineno)
+                    iz = _pick(names, cells, chosen[1], "depth", filename, lineno)
+                else:
+                    ix = next((i for i, n in enumerate(names) if n in X_NAMES), None)
+                    iz = next((i for i, n in enumerate(names) if n in DEPTH_NAMES + ELEVATION_NAMES), None)
+                    if ix is None or iz is None:
+                        raise ProfileError(filename, lineno,
+                                           f"header {cells!r} must name an x column ({', '.join(X_NAMES)}) and a "
+                                           f"depth ({', '.join(DEPTH_NAMES)}) or elevation "
+                                           f"({', '.join(ELEVATION_NAMES)}) column, or give columns = 'x,depth'")
+                for i in (ix, iz):
+                    unit = parsed[i][1]
+                    if unit not in ("", "m"):
+                        raise ProfileError(filename, lineno, f"column {cells[i]!r} is in {unit!r}; x and depth "
+                                           "must be in metres (m)")
+                if positive == "auto":
+                    up = names[iz] in ELEVATION_NAMES
                 continue
+            if chosen is not None:
+                ix, iz = (_pick([], cells, c, w, filename, lineno) if c.isdigit() else None
+                          for c, w in zip(chosen, ("x", "depth")))
+                if ix is None or iz is None:
+                    raise ProfileError(filename, lineno, f"columns {columns!r} name header columns, but the file "
+                                       "has no header; give their numbers")
         need = max(ix, iz) + 1
         if len(cells) < need:
             raise ProfileError(filename, lineno, f"expected at least {need} columns, got {len(cells)}")
@@ -413,7 +469,7 @@ def read_profile(filename):
             raise ProfileError(filename, lineno,
                                f"x = {vals[0]!r} does not increase (previous x = {pts[-1][0]!r}); "
                                "the profile folds back or repeats a point")
-        pts.append((vals[0], vals[1]))
+        pts.append((vals[0], -vals[1] if up else vals[1]))
     if not pts:
         raise ProfileError(filename, 0, "holds no data rows")
     if len(pts) < 2:
@@ -421,13 +477,14 @@ def read_profile(filename):
     return pts
 
 
-def profile_path(filename, altitude, w=2.0):
+def profile_path(filename, altitude, w=2.0, columns="", positive="auto"):
     """Desired path at constant altitude h above a sampled bottom (vertical offset).
 
     z_path(x) = depth(x) - h, the polyline through the samples with softplus
-    fillets of width w (docs/EQUATIONS.md section 4.3).
+    fillets of width w (docs/EQUATIONS.md section 4.3); ``columns`` and
+    ``positive`` as :func:`read_profile`.
     """
-    pts = read_profile(filename)
+    pts = read_profile(filename, columns, positive)
     if not (altitude >= 0.0 and math.isfinite(altitude)):
         raise ValueError(f"altitude = {altitude!r} must be >= 0")
     return SmoothedPolyline([(x, d - altitude) for x, d in pts], w, name=f"profile:{filename}")
@@ -448,7 +505,7 @@ def _file_stamp(spec):
     return st.st_size, st.st_mtime_ns
 
 
-def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
+def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0, columns="", positive="auto"):
     """Path from a controller parameter string: ``slope``, ``sine``, ``straight`` or a CSV file name.
 
     ``measured`` is not a fixed path: the controller builds it online from its sensor inputs
@@ -457,7 +514,7 @@ def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
     if spec == "measured":
         raise ValueError("path = 'measured' is built online by the controller from its sensor inputs; "
                          "it has no fixed geometry")
-    key = (spec, float(altitude), float(w), float(sine_end), _file_stamp(spec))
+    key = (spec, float(altitude), float(w), float(sine_end), columns, positive, _file_stamp(spec))
     path = _CACHE.get(key)
     if path is None:
         if spec == "slope":
@@ -467,8 +524,33 @@ def make_path(spec, altitude=0.0, w=2.0, sine_end=300.0):
         elif spec == "straight":
             path = straight_path()
         else:
-            path = profile_path(spec, altitude, w)
+            path = profile_path(spec, altitude, w, columns, positive)
         if len(_CACHE) > 32:
             _CACHE.clear()
         _CACHE[key] = path
     return path
+
+
+def columns_param(what):
+    """The parameter field choosing a profile file's columns (``what``: the file it is for)."""
+    return param("", "", f"Columns of the {what} profile file, 'x_col,depth_col' (header names with or without the "
+                 "unit, or 1-based numbers); empty: x/distance and depth/z/elevation by name.",
+                 "EQUATIONS 15.2", kind="string")
+
+
+def positive_param(what):
+    """The parameter field choosing a profile file's vertical convention."""
+    return param("auto", "", f"Vertical convention of the {what} profile file: 'down' (depth), 'up' (elevation, "
+                 "depth = -value) or 'auto' (up for a column named elevation/elev/height).", "EQUATIONS 15.2",
+                 kind="string")
+
+
+def check_profile_options(columns_name, columns, positive_name, positive, owner):
+    """Refuse a column choice or a convention :func:`read_profile` cannot use, naming the parameter."""
+    try:
+        parse_columns(columns)
+    except ValueError:
+        raise ParameterError(columns_name, columns, "two columns 'x,depth' (names or 1-based numbers) or empty",
+                             owner) from None
+    if positive not in POSITIVE:
+        raise ParameterError(positive_name, positive, f"one of {POSITIVE}", owner)

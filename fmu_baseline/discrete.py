@@ -17,7 +17,8 @@ class DiscreteBaseline:
 
     def __init__(self, bp, path=None):
         self.cp = bp
-        self.path = path if path is not None else make_path(bp.path, bp.altitude_d, bp.path_smoothing, bp.sine_end)
+        self.path = path if path is not None else make_path(bp.path, bp.altitude_d, bp.path_smoothing,
+                                                            bp.sine_end, bp.path_columns, bp.path_positive)
         self.s = bp.s0
         self.integrals = [0.0, 0.0, 0.0]
         self.last = None

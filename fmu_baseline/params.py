@@ -2,6 +2,7 @@
 from dataclasses import dataclass
 
 from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import param
 
 __all__ = ["BaselineParams"]
@@ -42,6 +43,8 @@ class BaselineParams:
     T_rev_max: float = T_rev_param()
     path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight' or a bottom-profile CSV file name.",
                       "section 4", kind="string")
+    path_columns: str = columns_param("path")
+    path_positive: str = positive_param("path")
     altitude_d: float = param(0.0, "m", "Altitude h of the path above a profile file's bottom.", "section 4", min=0.0)
     path_smoothing: float = param(2.0, "m", "Softplus fillet width w_s at polyline corners.", "E15",
                                   min=0.0, min_exclusive=True, max=50.0)
@@ -50,3 +53,5 @@ class BaselineParams:
 
     def check_relations(self, owner=None):
         check_actuators(self.actuators, owner or type(self).__name__)
+        check_profile_options("path_columns", self.path_columns, "path_positive", self.path_positive,
+                              owner or type(self).__name__)

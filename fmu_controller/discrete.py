@@ -59,7 +59,7 @@ class DiscreteController:
             self.path = self.terrain
         else:
             self.path = path if path is not None else make_path(cp.path, cp.altitude_d, cp.path_smoothing,
-                                                                 cp.sine_end)
+                                                                 cp.sine_end, cp.path_columns, cp.path_positive)
         self.meas = None
         self.s = cp.s0
         self.theta_hat = list(cp.theta_hat0())

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from auvcore import allocation
 from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS", "DESIGNS", "ACTUATORS"]
@@ -106,6 +107,8 @@ class ControllerParams:
     path: str = param("slope", "", "Desired path: 'slope', 'sine', 'straight', a bottom-profile CSV file name, or "
                       "'measured' (built online from the altimeter and forward echo sounder inputs).",
                       "section 4, docs/EQUATIONS.md sections 4, 16", kind="string")
+    path_columns: str = columns_param("path")
+    path_positive: str = positive_param("path")
     altitude_d: float = param(0.0, "m", "Altitude h of the path above the bottom (a profile file's, or the measured "
                             "one with path = 'measured').", "section 4, EQUATIONS 16", min=0.0)
     # --- path = "measured": the path built from the sensors (docs/EQUATIONS.md section 16) ---
@@ -175,6 +178,7 @@ class ControllerParams:
         if self.design not in DESIGNS:
             raise ParameterError("design", self.design, f"one of {DESIGNS}", owner)
         check_actuators(self.actuators, owner)
+        check_profile_options("path_columns", self.path_columns, "path_positive", self.path_positive, owner)
         if self.altimeter_axis not in ("vertical", "body"):
             raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')", owner)
         if self.path == "measured":

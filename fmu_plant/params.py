@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from auvcore import allocation
 from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["PlantParams", "LAMBDA", "ACTUATORS"]
@@ -116,6 +117,8 @@ class PlantParams:
                               min=0.0)
     bottom: str = param("slope", "", "Bottom for the altimeter: 'slope', 'sine', 'straight' or a profile CSV file.",
                         "EQUATIONS 13.3", kind="string")
+    bottom_columns: str = columns_param("bottom")
+    bottom_positive: str = positive_param("bottom")
     bottom_offset: float = param(8.0, "m", "Depth of the bottom below a built-in path (slope, sine, straight); a "
                                  "profile file is the bottom itself and is not moved.", "EQUATIONS 13.3, 15.1")
     # --- beyond the paper: bottom sensors (docs/EQUATIONS.md section 15.1) ---
@@ -139,6 +142,8 @@ class PlantParams:
 
     def check_relations(self, owner=None):
         check_actuators(self.actuators, owner or type(self).__name__)
+        check_profile_options("bottom_columns", self.bottom_columns, "bottom_positive", self.bottom_positive,
+                              owner or type(self).__name__)
         if self.altimeter_axis not in ("vertical", "body"):
             raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')",
                                  owner or type(self).__name__)

@@ -35,7 +35,8 @@ class Vehicle:
         sampled_alt = pp.altimeter_rate > 0.0
         self.noise = Noise((pp.sigma_x, pp.sigma_z, pp.sigma_theta, pp.sigma_u, pp.sigma_w, pp.sigma_q,
                             0.0 if sampled_alt else pp.sigma_altitude), int(pp.noise_seed))
-        self.bottom = make_path(pp.bottom) if pp.bottom else None
+        self.bottom = (make_path(pp.bottom, columns=pp.bottom_columns, positive=pp.bottom_positive)
+                       if pp.bottom else None)
         # a profile file is the bottom itself; bottom_offset lowers a built-in path (EQUATIONS 15.1)
         self.offset = 0.0 if self.bottom is None or self.bottom.name.startswith("profile:") else pp.bottom_offset
         self.t = 0.0

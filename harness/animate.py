@@ -63,7 +63,8 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
         path = RecordedPath(cols)
     else:
         path = make_path(spec.get("path", "slope"), spec.get("altitude_d", spec.get("altitude", 0.0)),
-                         spec.get("path_smoothing", 2.0), spec.get("sine_end", 300.0))
+                         spec.get("path_smoothing", 2.0), spec.get("sine_end", 300.0), spec.get("path_columns", ""),
+                         spec.get("path_positive", "auto"))
     altitude = spec.get("altitude_d", spec.get("altitude", 0.0)) or DRAW_ALTITUDE_M
     s = np.linspace(-10.0, path.length + 10.0, 1200)
     pxz = np.array([path.point(v) for v in s])

@@ -101,7 +101,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                "engine": r.engine, "master": r.master, "step_s": r.step_s, "steps": r.steps, "wall_s": wall,
                "changes_from_paper": list(scenario.changes),
                "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
-                             for k in ("path", "altitude_d", "path_smoothing", "sine_end")}}
+                             for k in ("path", "altitude_d", "path_smoothing", "sine_end", "path_columns",
+                                       "path_positive")}}
     cp = scenario.controller
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
     target = target_altitude(scenario)
@@ -154,7 +155,7 @@ def figure_path(cp, columns):
         from harness.plots import RecordedPath
         return RecordedPath(columns)
     from auvcore.paths import make_path
-    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
 
 
 def plant_bottom(pp):
@@ -204,20 +205,61 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
     check(scenario.plant, owner=f"{src} [plant]")
     check(scenario.controller, owner=f"{src} [controller]")
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
-    paths = [scenario.controller.path]
+    cp = scenario.controller
+    paths = [(cp.path, cp.path_columns, cp.path_positive)]
     if controller == "baseline":
-        paths.append(check(scenario.baseline_params(), owner=f"{src} [baseline]").path)
-    for p in dict.fromkeys(paths):
+        bp = check(scenario.baseline_params(), owner=f"{src} [baseline]")
+        paths.append((bp.path, bp.path_columns, bp.path_positive))
+    pp = scenario.plant
+    if pp.bottom not in ("",) + BUILTIN_PATHS:
+        paths.append((pp.bottom, pp.bottom_columns, pp.bottom_positive))
+    for p, columns, positive in dict.fromkeys(paths):
         if p not in NOT_FILE_PATHS:
-            read_profile(p)
-    if scenario.plant.bottom not in ("",) + BUILTIN_PATHS:
-        read_profile(scenario.plant.bottom)
+            read_profile(p, columns, positive)
     return h
+
+
+def apply_sets(scenario, sets):
+    """``scenario`` with ``--set SECTION.KEY=VALUE`` overrides (SECTION: plant, controller or baseline).
+
+    A real parameter's value is read as a number, a boolean's as true/false, a string's as written; the
+    result is checked like a scenario file (a bad key or value names it).
+    """
+    import dataclasses
+    from fmu_baseline.params import BaselineParams
+    from fmu_controller.params import ControllerParams
+    from fmu_plant.params import PlantParams
+    from harness.scenario import ScenarioError
+    classes = {"plant": PlantParams, "controller": ControllerParams, "baseline": BaselineParams}
+    tables = {}
+    for item in sets or ():
+        key, sep, value = item.partition("=")
+        section, dot, name = key.strip().partition(".")
+        if not sep or not dot or section not in classes:
+            raise ScenarioError(f"--set {item!r}: expected SECTION.KEY=VALUE with SECTION one of plant, controller, "
+                                "baseline")
+        fields = {f.name: f for f in dataclasses.fields(classes[section])}
+        kind = fields[name].metadata.get("kind", "real") if name in fields else "string"
+        v = value.strip()
+        if kind == "real":
+            try:
+                v = float(v)
+            except ValueError:
+                raise ScenarioError(f"--set {item!r}: {section}.{name} is a number, got {v!r}") from None
+        elif kind == "boolean":
+            if v.lower() not in ("true", "false", "1", "0"):
+                raise ScenarioError(f"--set {item!r}: {section}.{name} is true or false, got {v!r}")
+            v = v.lower() in ("true", "1")
+        tables.setdefault(section, {})[name] = v
+    if not tables:
+        return scenario
+    return scenario.replace(plant=tables.get("plant"), controller=tables.get("controller"),
+                            baseline=tables.get("baseline"))
 
 
 def _cmd_simulate(args):
     from harness.scenario import load_scenario
-    sc = load_scenario(args.scenario)
+    sc = apply_sets(load_scenario(args.scenario), args.set)
     if args.controller == "baseline" and args.engine != "fmu":
         print("auvbf: error: --controller baseline needs --engine fmu (the monolithic engine integrates the "
               "adaptive law)", file=sys.stderr)
@@ -345,6 +387,9 @@ def build_parser():
     s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO, out/SCENARIO-baseline)")
     s.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
     s.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    s.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
+                   help="override a parameter of the scenario, e.g. plant.bottom=bathy.csv, "
+                        "plant.bottom_columns=distance_m,elevation_m, plant.bottom_positive=up (repeatable)")
     s.set_defaults(func=_cmd_simulate)
     ls = sub.add_parser("scenarios", help="list the shipped scenarios")
     ls.set_defaults(func=_cmd_scenarios)

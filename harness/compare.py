@@ -127,7 +127,7 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     try:
         from harness.plots import plot_comparison
         cp = scenario.controller
-        path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+        path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
         drawn = {k: c for k, c in runs.items() if len(c["time"]) > 1}
         if drawn:
             plot_comparison(drawn, path, out / "compare.png",

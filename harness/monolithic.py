@@ -41,7 +41,7 @@ MONOLITHIC_COLUMNS = tuple(c for c in RESULT_COLUMNS
 
 def controller_path(cp):
     """The path object the controller uses for parameters ``cp``."""
-    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+    return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
 
 
 def true_theta(pp):

@@ -30,7 +30,7 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 DEFAULT_STEP_S = 0.0025
 #: Fields of the baseline's parameters taken from the scenario's controller (the task, not the gains).
 BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude_d", "s0", "u_d", "actuators", "thruster_d",
-                            "T_fwd_max", "T_rev_max")
+                            "T_fwd_max", "T_rev_max", "path_columns", "path_positive")
 
 
 class ScenarioError(ValueError):

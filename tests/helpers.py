@@ -307,7 +307,7 @@ PROFILE_CASES = [
     ("missing", None, 0, "cannot be read (No such file or directory)"),
     ("empty", b"", 0, "holds no data rows"),
     ("header-only", b"x,depth\n# nothing else\n", 0, "holds no data rows"),
-    ("wrong-header", b"a,b\n0,1\n5,2\n", 1, "must name columns 'x' and 'depth'"),
+    ("wrong-header", b"a,b\n0,1\n5,2\n", 1, "must name an x column (x, distance, dist) and a depth"),
     ("too-few-columns", b"x,depth\n0,30\n5\n", 3, "expected at least 2 columns, got 1"),
     ("non-numeric", b"x,depth\n0,30\n5,deep\n", 3, "depth cell 'deep' is not a number"),
     ("non-numeric-x", b"0,30\nfive,31\n", 2, "x cell 'five' is not a number"),

@@ -192,7 +192,7 @@ def analysis_points(cp, ds=0.25, max_each=6):
     if cp.path == "straight":
         return pts
     try:
-        path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end)
+        path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
     except (ValueError, OSError):
         return pts
     n = max(2, int(path.length / ds))

@@ -265,7 +265,7 @@ def test_profile_formats(tmp_path, text, expected):
 #: FMU and CLI tests feed to the controller FMU and to ``auvbf simulate`` as well.
 PATH_PROFILE_CASES = [
     ("only-comments", b"# nothing\n\n   \n", 0, "holds no data rows"),
-    ("header-without-depth", b"x,height\n0,1\n1,2\n", 1, "must name columns 'x' and 'depth'"),
+    ("header-without-depth", b"x,speed\n0,1\n1,2\n", 1, "must name an x column (x, distance, dist) and a depth"),
     ("depth-in-feet", b"x_m,depth_ft\n0,150\n10,140\n", 1, "column 'depth_ft' is in 'ft'; x and depth must be"),
     ("line-numbers-count-comments", b"# c\n\n0,50\n# c\n10,xyz\n", 5, "depth cell 'xyz' is not a number"),
 ]
@@ -300,3 +300,38 @@ def test_make_path_names(profile_file):
     assert paths.make_path(str(profile_file), 10.0).points == PROFILE_POLYLINE
     # cached: the same object for the same key
     assert paths.make_path("sine", 0.0, 2.0, 300.0) is paths.make_path("sine", 0.0, 2.0, 300.0)
+
+
+def test_profile_columns_by_name_or_number_and_the_vertical_convention(tmp_path):
+    """A file as users have it: unit-suffixed names, a choice of columns, depth-positive or elevation."""
+    f = tmp_path / "survey.csv"
+    f.write_text("# multibeam line 7\ntime_s,distance_m,elevation_m,depth_m\n0,0,-40,40\n1,5,-38.5,38.5\n"
+                 "2,10,-37,37\n")
+    assert paths.read_profile(str(f)) == [(0.0, 40.0), (5.0, 38.5), (10.0, 37.0)]          # distance, elevation up
+    assert paths.read_profile(str(f), "distance_m,depth_m") == [(0.0, 40.0), (5.0, 38.5), (10.0, 37.0)]
+    assert paths.read_profile(str(f), "2,3", "up") == [(0.0, 40.0), (5.0, 38.5), (10.0, 37.0)]
+    assert paths.read_profile(str(f), "distance,depth", "up") == [(0.0, -40.0), (5.0, -38.5), (10.0, -37.0)]
+    with pytest.raises(paths.ProfileError, match=r"survey.csv:2: x column 'along' is not in the header"):
+        paths.read_profile(str(f), "along,depth")
+    with pytest.raises(paths.ProfileError, match="depth column '9' is not one of the 4 columns"):
+        paths.read_profile(str(f), "2,9")
+    with pytest.raises(ValueError, match="must name two columns"):
+        paths.read_profile(str(f), "distance")
+    g = tmp_path / "bare.csv"
+    g.write_text("0,7,-40\n5,7,-38\n")
+    assert paths.read_profile(str(g), "1,3", "up") == [(0.0, 40.0), (5.0, 38.0)]
+    with pytest.raises(paths.ProfileError, match="has no header; give their numbers"):
+        paths.read_profile(str(g), "x,depth")
+
+
+def test_profile_options_are_parameters_of_plant_and_controllers_checked_by_name():
+    from auvcore.spec import ParameterError, check
+    from fmu_baseline.params import BaselineParams
+    from fmu_controller.params import ControllerParams
+    from fmu_plant.params import PlantParams
+    with pytest.raises(ParameterError, match="bottom_positive"):
+        check(PlantParams(bottom_positive="sideways"))
+    with pytest.raises(ParameterError, match="path_columns"):
+        check(ControllerParams(path_columns="a,b,c"))
+    with pytest.raises(ParameterError, match="path_positive"):
+        check(BaselineParams(path_positive="north"))

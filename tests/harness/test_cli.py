@@ -141,3 +141,20 @@ def test_monolithic_engine_refuses_what_it_cannot_integrate(tmp_path, capsys, na
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and needle in err and "use the fmu or sampled engine" in err
     assert not out.exists()
+
+
+def test_set_overrides_name_the_profile_columns_from_the_command_line(tmp_path):
+    """auvbf simulate --set plant.bottom=... --set plant.bottom_columns=...: a user's file runs unchanged."""
+    from harness.cli import apply_sets
+    from harness.scenario import ScenarioError, load_scenario
+    f = tmp_path / "line.csv"
+    f.write_text("distance_m,elevation_m\n0,-40\n100,-30\n200,-30\n")
+    sc = apply_sets(load_scenario("slope"), [f"plant.bottom={f}", "plant.bottom_columns=distance_m,elevation_m",
+                                             "plant.bottom_positive=up", "controller.k0=40"])
+    assert sc.plant.bottom == str(f) and sc.plant.bottom_positive == "up" and sc.controller.k0 == 40.0
+    from fmu_plant.vehicle import Vehicle
+    assert Vehicle(sc.plant).bottom_z(0.0) == pytest.approx(40.0, abs=1e-9)
+    with pytest.raises(ScenarioError, match="controller.k0 is a number"):
+        apply_sets(sc, ["controller.k0=fast"])
+    with pytest.raises(ScenarioError, match="expected SECTION.KEY=VALUE"):
+        apply_sets(sc, ["k0=3"])
