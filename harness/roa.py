@@ -302,7 +302,7 @@ def _needed_fmus(fmu_dir, controllers):
 
 
 def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, scheduler=None, out_dir=None, fmu_dir=None,
-            t_end=None, step_s=None, progress=True, plots=True):
+            t_end=None, step_s=None, progress=True, plots=True, resume=False, recycle_every=None):
     """Map the region of attraction of ``scenario`` over a grid of initial offsets, on Dask.
 
     Parameters
@@ -373,10 +373,20 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
                 "status": "failed", "reason": " ".join(f"{type(exc).__name__}: {exc}".split()),
                 "t_reached_s": 0.0, "converged": 0}
     stamp = time.time_ns()
-    ordered, n_workers, compute_s = map_on_dask(
-        run_cell, tasks, lambda task: f"auvbf-roa-{task['index']}-{stamp}", failed_row, workers, scheduler,
-        errors=(KilledWorker, CancelledError, OSError, TimeoutError),
-        desc=f"roa {scenario.name}" if progress else None)
+    from harness.sweep import Journal, _source_digest
+    journal = Journal(out / "roa.journal", {"command": "roa", "scenario": scenario.name,
+                                            "source": _source_digest(scenario), "controllers": list(controllers),
+                                            "grid": g.as_dict(), "step_s": h, "t_end_s": t_end})
+    done = journal.read() if resume else {}
+    journal.start(keep=resume)
+    try:
+        ordered, n_workers, compute_s = map_on_dask(
+            run_cell, tasks, lambda task: f"auvbf-roa-{task['index']}-{stamp}", failed_row, workers, scheduler,
+            errors=(KilledWorker, CancelledError, OSError, TimeoutError),
+            desc=f"roa {scenario.name}" if progress else None, journal=journal, done=done,
+            recycle_every=recycle_every)
+    finally:
+        journal.close()
     counts, fractions = {}, {}
     for c in controllers:
         mine = [r for r in ordered if r["controller"] == c]
@@ -507,10 +517,16 @@ def _cmd_roa(args):
         grid = parse_grid(args.grid, sc)
         res = run_roa(sc, controllers=args.controller, grid=grid, workers=args.workers, scheduler=args.scheduler,
                       out_dir=out, fmu_dir=args.fmu_dir, t_end=args.t_end, step_s=args.step,
-                      progress=sys.stderr.isatty())
-    except RoaError as exc:
+                      progress=sys.stderr.isatty(), resume=args.resume, recycle_every=args.recycle_every or None)
+    except (RoaError, ValueError) as exc:
+        if isinstance(exc, ValueError) and not isinstance(exc, RoaError) and "--resume" not in str(exc):
+            raise
         print(f"auvbf: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"auvbf: roa {sc.name} interrupted; the runs done are in {out}/roa.journal: take it up with the same "
+              "command and --resume", file=sys.stderr)
+        return 130
     g = res.grid
     print(f"{sc.name}: {len(res.rows)} runs ({len(g.dz0)} dz0 x {len(g.dtheta0)} dtheta0 x {len(g.u0)} u0 x "
           f"{len(res.fractions)} controller{'s' if len(res.fractions) > 1 else ''}) in {res.wall_s:.1f} s wall")
@@ -523,6 +539,7 @@ def _cmd_roa(args):
 
 def add_cli(subparsers):
     """Register ``auvbf roa``."""
+    from harness.sweep import RECYCLE_EVERY
     p = subparsers.add_parser("roa", help="region of attraction: a grid of initial offsets on Dask",
                               description=__doc__.split("\n\n")[1],
                               formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -544,5 +561,9 @@ def add_cli(subparsers):
                    help="communication step h (s; default: the scenario's)")
     p.add_argument("--fmu-dir", default=None, metavar="DIR",
                    help="folder with the FMUs, seen by every worker (default: built into OUT/fmus)")
+    p.add_argument("--resume", action="store_true", help="take up a stopped map in OUT: run only the cells its "
+                   "roa.journal does not record (same scenario, controllers, grid, step, t_end)")
+    p.add_argument("--recycle-every", type=int, default=RECYCLE_EVERY,
+                   help=f"restart the workers after this many runs each (0: never; default {RECYCLE_EVERY})")
     p.set_defaults(func=_cmd_roa)
     return p

@@ -52,7 +52,7 @@ import time
 
 import numpy as np
 
-__all__ = ["run_sweep", "add_cli", "draw_run", "run_one", "read_sweep", "convergence", "PARAMETERS",
+__all__ = ["run_sweep", "add_cli", "draw_run", "run_one", "read_sweep", "convergence", "Journal", "RECYCLE_EVERY", "PARAMETERS",
            "DRAWN", "SWEEP_COLUMNS", "SweepResult", "SPREAD"]
 
 #: Relative half-width of the uniform factor on each drawn plant parameter.
@@ -204,6 +204,16 @@ def run_one(task):
 
 
 # --------------------------------------------------------------------------- campaign
+#: Runs a worker does before it is restarted (memory stays flat; docs/RELIABILITY.md, benchmarks/worker_rss.py).
+RECYCLE_EVERY = 200
+
+
+def _source_digest(scenario):
+    """A digest of the scenario's parameters (so a resumed campaign is the same campaign)."""
+    import hashlib
+    return hashlib.sha256(repr((scenario.plant, scenario.controller, scenario.baseline)).encode()).hexdigest()[:16]
+
+
 def campaign_fmu_dir(out, fmu_dir):
     """The FMU folder of a campaign, as an absolute path every worker can reach: ``fmu_dir`` if given,
     else the three FMUs built once into ``out/fmus``."""
@@ -214,37 +224,56 @@ def campaign_fmu_dir(out, fmu_dir):
     return str(pathlib.Path(fmu_dir).resolve())
 
 
-def map_on_dask(fn, tasks, key, failed_row, workers, scheduler, errors, desc=None, show_failed=False):
+def map_on_dask(fn, tasks, key, failed_row, workers, scheduler, errors, desc=None, show_failed=False,
+                journal=None, done=None, recycle_every=None):
     """Run ``fn(task)`` for every task on a Dask cluster (:func:`_client`); rows in task order.
 
     Each task is submitted once (``pure=False``, no retries) under ``key(task)``;
     a future that raises one of ``errors`` (a dead worker, a task that could
     not run) becomes ``failed_row(task, exc)``.  ``desc``: the label of a tqdm
     progress bar on stderr (None: no bar); ``show_failed``: the bar counts the
-    rows whose status is not "ok".  Returns ``(rows, workers_seen, compute_s)``.
-    The cluster a local run starts is closed however the loop ends.
+    rows whose status is not "ok".
+
+    ``journal``: a :class:`Journal`; every row is appended to it the moment it
+    arrives, so a campaign stopped in any way (Ctrl-C, a killed client, a lost
+    scheduler) loses at most the runs in flight.  ``done``: ``{task index:
+    row}`` already recorded (a resumed campaign); those tasks are not run.
+    ``recycle_every``: the tasks are submitted in waves of that many per
+    worker and the workers are restarted between waves, so that a worker's
+    memory stays flat however many runs it does (pythonfmu keeps a class copy
+    per FMU instantiation; docs/RELIABILITY.md).  Returns ``(rows,
+    workers_seen, compute_s)``.  The cluster a local run starts is closed
+    however the loop ends.
     """
     from dask.distributed import as_completed
+    rows = dict(done or {})
+    pending = [i for i in range(len(tasks)) if i not in rows]
     client, cluster = _client(workers, scheduler)
-    rows = {}
     try:
         n_workers = len(client.nthreads())              # worker processes the scheduler knows
         t_compute = time.perf_counter()
-        futures = {client.submit(fn, task, key=key(task), pure=False, retries=0): i for i, task in enumerate(tasks)}
         bar = None
         if desc is not None:
             from tqdm import tqdm
-            bar = tqdm(total=len(tasks), unit="run", desc=desc, file=sys.stderr)
-        for fut in as_completed(futures):
-            i = futures[fut]
-            try:
-                rows[i] = fut.result()
-            except errors as exc:
-                rows[i] = failed_row(tasks[i], exc)
-            if bar is not None:
-                bar.update(1)
-                if show_failed:
-                    bar.set_postfix(failed=sum(1 for r in rows.values() if r["status"] != "ok"), refresh=False)
+            bar = tqdm(total=len(tasks), initial=len(rows), unit="run", desc=desc, file=sys.stderr)
+        wave = len(pending) if not recycle_every else max(1, int(recycle_every) * max(1, n_workers))
+        for w0 in range(0, len(pending), wave):
+            if w0 > 0:
+                client.restart()                         # fresh worker processes: their memory starts over
+            batch = pending[w0:w0 + wave]
+            futures = {client.submit(fn, tasks[i], key=key(tasks[i]), pure=False, retries=0): i for i in batch}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                try:
+                    rows[i] = fut.result()
+                except errors as exc:
+                    rows[i] = failed_row(tasks[i], exc)
+                if journal is not None:
+                    journal.append(i, rows[i])
+                if bar is not None:
+                    bar.update(1)
+                    if show_failed:
+                        bar.set_postfix(failed=sum(1 for r in rows.values() if r["status"] != "ok"), refresh=False)
         if bar is not None:
             bar.close()
         compute_s = time.perf_counter() - t_compute
@@ -253,6 +282,69 @@ def map_on_dask(fn, tasks, key, failed_row, workers, scheduler, errors, desc=Non
         if cluster is not None:
             cluster.close()
     return [rows[i] for i in range(len(tasks))], n_workers, compute_s
+
+
+class Journal:
+    """The rows of a campaign as they arrive: one JSON line per row, flushed at once (``OUT/*.journal``).
+
+    The first line is the campaign's identity (what must match for ``--resume``).  :meth:`read` gives
+    the rows recorded under the same identity, keyed by task index; a last line cut short by a kill
+    is ignored.
+    """
+
+    def __init__(self, path, identity):
+        self.path = pathlib.Path(path)
+        self.identity = identity
+        self._fh = None
+
+    def start(self, keep):
+        """Open for appending; ``keep``: continue the recorded rows (resume), else start a new journal."""
+        import json
+        if keep and self.path.exists():
+            self._fh = open(self.path, "a", encoding="utf-8")
+        else:
+            self._fh = open(self.path, "w", encoding="utf-8")
+            self._fh.write(json.dumps({"identity": self.identity}, sort_keys=True) + "\n")
+            self._fh.flush()
+        return self
+
+    def append(self, index, row):
+        """Record task ``index``'s ``row`` (one line, flushed)."""
+        import json
+        self._fh.write(json.dumps({"task": index, "row": row}, sort_keys=True) + "\n")
+        self._fh.flush()
+
+    def close(self):
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def read(self):
+        """``{task index: row}`` recorded in the journal; raises ValueError if it is another campaign's."""
+        import json
+        if not self.path.exists():
+            raise ValueError(f"--resume: {self.path} does not exist; there is no stopped campaign to take up here")
+        with open(self.path, encoding="utf-8") as fh:
+            lines = fh.read().split("\n")
+        try:
+            head = json.loads(lines[0])["identity"]
+        except (ValueError, KeyError, IndexError):
+            raise ValueError(f"--resume: {self.path} has no campaign identity on its first line") from None
+        if head != self.identity:
+            diff = sorted(k for k in set(head) | set(self.identity) if head.get(k) != self.identity.get(k))
+            raise ValueError(f"--resume: {self.path} is another campaign (differs in {', '.join(diff)}: recorded "
+                             + ", ".join(f"{k} = {head.get(k)!r}" for k in diff) + "; now "
+                             + ", ".join(f"{k} = {self.identity.get(k)!r}" for k in diff) + ")")
+        rows = {}
+        for ln in lines[1:]:
+            if not ln.strip():
+                continue
+            try:
+                r = json.loads(ln)
+            except ValueError:                   # a line cut short by a kill: that run is run again
+                continue
+            rows[int(r["task"])] = r["row"]
+        return rows
 
 
 def _client(workers, scheduler):
@@ -265,7 +357,8 @@ def _client(workers, scheduler):
 
 
 def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/sweep", fmu_dir=None, t_end=None,
-              step_s=None, master="gauss-seidel", progress=True, overrides=None, plots=True):
+              step_s=None, master="gauss-seidel", progress=True, overrides=None, plots=True, resume=False,
+              recycle_every=RECYCLE_EVERY):
     """Run a Monte Carlo campaign of ``runs`` co-simulations through the FMUs on Dask.
 
     Parameters
@@ -294,6 +387,13 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     overrides : dict, optional
         ``{run index: {"plant": {...}, "controller": {...}, "run": {...}}}`` applied in
         that run's worker after the draws (see :func:`run_one`).
+    resume : bool
+        Take up a stopped campaign from ``out_dir``: the runs recorded in its
+        ``sweep.journal`` (same scenario, runs, seed, step, master, t_end) are
+        kept and only the others run; the result is that of an uninterrupted
+        campaign (but for ``wall_s`` and ``worker``).
+    recycle_every : int or None
+        Restart the workers after that many runs each (None: never).
     plots : bool
         Draw histograms.png and failures.png.
 
@@ -326,9 +426,19 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
                 "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS},
                 "wall_s": None, "worker": ""}
     stamp = time.time_ns()
-    ordered, n_workers, compute_s = map_on_dask(
-        run_one, tasks, lambda task: f"auvbf-run-{seed}-{task['run']}-{stamp}", failed_row, workers, scheduler,
-        errors=(Exception,), desc=f"sweep {scenario.name}" if progress else None, show_failed=True)
+    identity = {"command": "sweep", "scenario": scenario.name, "source": _source_digest(scenario), "runs": runs,
+                "seed": int(seed), "step_s": h, "master": master, "t_end_s": t_end,
+                "overrides": repr(sorted(overrides.items()))}
+    journal = Journal(out / "sweep.journal", identity)
+    done = journal.read() if resume else {}
+    journal.start(keep=resume)
+    try:
+        ordered, n_workers, compute_s = map_on_dask(
+            run_one, tasks, lambda task: f"auvbf-run-{seed}-{task['run']}-{stamp}", failed_row, workers, scheduler,
+            errors=(Exception,), desc=f"sweep {scenario.name}" if progress else None, show_failed=True,
+            journal=journal, done=done, recycle_every=recycle_every)
+    finally:
+        journal.close()
     write_sweep_csv(out / "sweep.csv", ordered, scenario.name, runs, seed, h, master, t_end)
     figures = plot_sweep(ordered, out, scenario.name) if plots else []
     wall = time.perf_counter() - t_start
@@ -339,6 +449,7 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
         "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
         "ok": res.n_ok, "converged": res.n_converged, "failed": runs - res.n_ok,
         "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
+        "resumed_runs": len(done), "recycle_every": recycle_every,
         "distributions": {n: d for n, _, d in DRAWN},
         "sweep_csv": sweep_csv_metadata(scenario.name, runs, seed, h, master, t_end)})
     return res
@@ -450,9 +561,20 @@ def _cmd_sweep(args):
     from harness.scenario import load_scenario
     sc = load_scenario(args.scenario)
     out = args.out or f"out/sweep-{sc.name}"
-    res = run_sweep(sc, args.runs, args.seed, workers=args.workers, scheduler=args.scheduler, out_dir=out,
-                    fmu_dir=args.fmu_dir, t_end=args.t_end, step_s=args.step, master=args.master,
-                    progress=sys.stderr.isatty() or args.progress)
+    try:
+        res = run_sweep(sc, args.runs, args.seed, workers=args.workers, scheduler=args.scheduler, out_dir=out,
+                        fmu_dir=args.fmu_dir, t_end=args.t_end, step_s=args.step, master=args.master,
+                        progress=sys.stderr.isatty() or args.progress, resume=args.resume,
+                        recycle_every=args.recycle_every or None)
+    except KeyboardInterrupt:
+        print(f"auvbf: sweep {sc.name} interrupted; the runs done are in {out}/sweep.journal: take it up with "
+              f"the same command and --resume", file=sys.stderr)
+        return 130
+    except ValueError as exc:
+        if "--resume" not in str(exc):
+            raise
+        print(f"auvbf: error: {exc}", file=sys.stderr)
+        return 2
     n = len(res.rows)
     print(f"{sc.name}: {n} runs in {res.wall_s:.1f} s wall ({res.compute_s:.1f} s computing): {res.n_ok} completed "
           f"({100 * res.n_ok / n:.1f} %), {res.n_converged} converged ({100 * res.n_converged / n:.1f} %), "
@@ -478,6 +600,11 @@ def add_cli(subparsers):
     p.add_argument("--fmu-dir", default=None, help="folder with both FMUs, seen by every worker "
                                                     "(default: built into OUT/fmus)")
     p.add_argument("--progress", action="store_true", help="show the progress bar even without a terminal")
+    p.add_argument("--resume", action="store_true", help="take up a stopped campaign in OUT: run only the runs its "
+                   "sweep.journal does not record (same scenario, runs, seed, step, master, t_end)")
+    p.add_argument("--recycle-every", type=int, default=RECYCLE_EVERY,
+                   help=f"restart the workers after this many runs each, so memory stays flat (0: never; "
+                        f"default {RECYCLE_EVERY})")
     p.set_defaults(func=_cmd_sweep)
     return p
 

@@ -195,3 +195,24 @@ def test_cli_bad_grid_exits_2_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "theta0" in err and "dtheta0 = 3" in err
     assert not out.exists()                             # refused before anything is built or run
+
+
+def test_a_resumed_map_reuses_every_recorded_cell_and_runs_only_the_missing(roa_map, fmu_dir, tmp_path):
+    """--resume: the cells roa.journal records are taken as they are (their wall times too); the ones it
+    lacks are run; the map equals the uninterrupted one."""
+    import shutil
+    out = tmp_path / "resumed"
+    shutil.copytree(roa_map.out_dir, out, ignore=shutil.ignore_patterns("fmus"))
+    lines = (out / "roa.journal").read_text().splitlines()
+    (out / "roa.journal").write_text("\n".join(lines[:3]) + "\n")       # identity + two cells recorded
+    res = run_roa(SCENARIO, controllers=("adaptive", "baseline"), grid=GRID, workers=2, out_dir=out,
+                  fmu_dir=fmu_dir, t_end=T_END, step_s=STEP, progress=False, plots=False, resume=True)
+    kept = {json.loads(ln)["task"] for ln in lines[1:3]}
+    for i, (a, b) in enumerate(zip(res.rows, roa_map.rows)):
+        if i in kept:
+            assert a == b                                            # reused, not rerun: even wall_s is equal
+        else:
+            assert {k: v for k, v in a.items() if k != "wall_s"} == {k: v for k, v in b.items() if k != "wall_s"}
+    with pytest.raises(ValueError, match="another campaign"):
+        run_roa(SCENARIO, controllers=("adaptive",), grid=GRID, workers=1, out_dir=out, fmu_dir=fmu_dir,
+                t_end=T_END, step_s=STEP, progress=False, plots=False, resume=True)

@@ -185,3 +185,57 @@ def test_scheduler_path_against_dask_scheduler_and_worker_processes(fmu_dir, tmp
             _stop(p)
         log.close()
     assert all(p.poll() is not None for p in procs)
+
+
+_SWEEP_CHILD = """
+import sys
+from harness.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _comparable(rows):
+    """Rows without what differs between any two executions: the wall time and the worker's pid."""
+    return [{k: v for k, v in r.items() if k not in ("wall_s", "worker")} for r in rows]
+
+
+def test_a_killed_campaign_resumes_to_the_uninterrupted_result(fmu_dir, tmp_path):
+    """40 runs, the client killed (SIGKILL) after about 15 rows: --resume runs only the rest, and the
+    40 rows equal those of a campaign never stopped (recycled every 5 runs per worker on the way)."""
+    import signal
+    import subprocess
+    import sys
+    import time as _time
+    n, t_end = 40, 1.0
+    ref = run_sweep("slope", n, SEED, workers=2, out_dir=tmp_path / "ref", fmu_dir=fmu_dir, t_end=t_end,
+                    progress=False, plots=False, recycle_every=None)
+    out = tmp_path / "stopped"
+    cmd = [sys.executable, "-c", _SWEEP_CHILD, "sweep", "slope", "--runs", str(n), "--seed", str(SEED),
+           "--workers", "2", "--out", str(out), "--fmu-dir", str(fmu_dir), "--t-end", str(t_end),
+           "--recycle-every", "5"]
+    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    journal = out / "sweep.journal"
+    try:
+        deadline = _time.monotonic() + 300
+        while _time.monotonic() < deadline:
+            if journal.exists() and len(journal.read_text().splitlines()) - 1 >= 15:
+                break
+            assert child.poll() is None, child.communicate()
+            _time.sleep(0.05)
+        os.killpg(child.pid, signal.SIGKILL)         # the client and its local cluster, at once
+        child.wait(timeout=60)
+    finally:
+        if child.poll() is None:
+            os.killpg(child.pid, signal.SIGKILL)
+    recorded = len(journal.read_text().splitlines()) - 1
+    assert 15 <= recorded < n and not (out / "sweep.csv").exists()
+    res = run_sweep("slope", n, SEED, workers=2, out_dir=out, fmu_dir=fmu_dir, t_end=t_end, progress=False,
+                    plots=False, resume=True, recycle_every=5)
+    summary = json.loads((out / "sweep.json").read_text())
+    assert summary["resumed_runs"] == recorded and summary["recycle_every"] == 5
+    assert len(res.rows) == n and [r["run"] for r in res.rows] == list(range(n))
+    assert _comparable(res.rows) == _comparable(ref.rows)
+    assert _comparable(read_sweep(out / "sweep.csv")) == _comparable(read_sweep(tmp_path / "ref" / "sweep.csv"))
+    with pytest.raises(ValueError, match=r"another campaign \(differs in seed"):
+        run_sweep("slope", n, SEED + 1, workers=1, out_dir=out, fmu_dir=fmu_dir, t_end=t_end, progress=False,
+                  plots=False, resume=True)
