@@ -14,7 +14,6 @@ import argparse
 import json
 import pathlib
 import sys
-import threading
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -48,22 +47,37 @@ def campaign(runs, recycle_every, fmu_dir, out):
 
 
 def main(argv=None):
+    import subprocess
+
     import numpy as np
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=2000)
     ap.add_argument("--recycle-every", type=int, default=200)
     ap.add_argument("--out", default=str(ROOT / "docs" / "performance" / "worker-rss"))
+    ap.add_argument("--variant", default=None, help=argparse.SUPPRESS)       # one campaign, in a child process
+    ap.add_argument("--fmu-dir", default=None, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    if a.variant is not None:                     # the child: one campaign, its rows as JSON on stdout
+        part = {}
+        campaign(a.runs, None if a.variant == "none" else int(a.variant), a.fmu_dir, part)
+        (key, val), = part.items()
+        print("RESULT " + json.dumps(val))
+        return 0
+    import tempfile
+
     from harness.fmubuild import build_all
-    fmu_dir = pathlib.Path(a.out).parent / "worker-rss-fmus"
+    fmu_dir = pathlib.Path(tempfile.mkdtemp(prefix="auvbf-rss-")) / "fmus"
     build_all(fmu_dir)
+    # the two campaigns side by side, each in its own process (one Dask client per process)
+    kids = {key: subprocess.Popen([sys.executable, __file__, "--runs", str(a.runs), "--variant", str(key or "none"),
+                                   "--fmu-dir", str(fmu_dir.resolve())], stdout=subprocess.PIPE,
+                                  stderr=subprocess.DEVNULL, text=True)
+            for key in (None, a.recycle_every)}
     res = {}
-    threads = [threading.Thread(target=campaign, args=(a.runs, r, str(fmu_dir.resolve()), res))
-               for r in (None, a.recycle_every)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    for key, kid in kids.items():
+        out, _ = kid.communicate()
+        line = next(ln for ln in out.splitlines() if ln.startswith("RESULT "))
+        res[key] = json.loads(line[len("RESULT "):])
     report = {"runs": a.runs, "recycle_every": a.recycle_every, "t_end_s": 0.1, "step_s": 0.0025}
     import matplotlib
     matplotlib.use("Agg")
