@@ -600,6 +600,9 @@ class RecordedPath:
     def frame(self, s):
         return (float(np.interp(s, self._s, self._x)), float(np.interp(s, self._s, self._z)), 0.0, 0.0, 0.0)
 
+    def point(self, s):
+        return self.frame(s)[:2]
+
 
 #: path_mode values and their legend text (docs/EQUATIONS.md 16.6).
 _MODE_TEXT = ("following", "lifted (climb / min altitude)", "no forward return", "safe climb (timeout)")

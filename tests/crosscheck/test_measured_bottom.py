@@ -49,3 +49,16 @@ def test_shipped_profiles_are_what_the_generator_writes_and_are_read_unchanged()
     pts = read_profile(sc.plant.bottom)                      # header x_m,depth_m, comment lines: no edit needed
     assert len(pts) == 100 and pts[0] == (0.0, 40.0)
     assert max(abs(b[1] - a[1]) / (b[0] - a[0]) for a, b in zip(pts, pts[1:])) < 0.4   # the terrain's own slopes
+
+
+def test_simulate_writes_the_measured_figure_and_the_summary_metrics_and_animate_draws_it(fmu_dir, tmp_path):
+    from harness.animate import animate_run
+    from harness.cli import simulate
+    sc = load_scenario("bottom-measured").replace(t_end=30.0)
+    s = simulate(sc, "fmu", "gauss-seidel", None, tmp_path / "run", True, fmu_dir)
+    assert s["status"] == "ok" and "measured.png" in s["figures"]
+    assert s["min_altitude_m"] >= sc.controller.min_altitude
+    assert s["rms_altitude_error_m"] is not None and s["max_abs_altitude_error_m"] >= s["rms_altitude_error_m"]
+    assert (tmp_path / "run" / "measured.png").stat().st_size > 20_000
+    gif = animate_run(tmp_path / "run")
+    assert gif.stat().st_size > 10_000
