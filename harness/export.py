@@ -320,8 +320,11 @@ def build_container(scenario, out_file, fmu_dir=None, step_s=None, master="jacob
                         raise ExportError(f"output {name!r} exists in both FMUs; the container needs unique names")
                     seen.add(name)
                     node.add_output(fmus[role], name, name)
+            defaults = {n: d for n, d, _ in describe(type(scenario.plant if role == "plant" else scenario.controller))}
             for name, kind, value in params[role]:
                 text = _text(kind, value)
+                if kind == "string" and value == defaults.get(name):
+                    continue                       # the FMU's own start value already is the scenario's
                 if kind == "string" and (not text or any(ch.isspace() for ch in text)):
                     raise ExportError(f"{role}.{name} = {text!r}: fmu-manipulation-toolbox start values of "
                                       "String type cannot be empty or contain white space")
