@@ -63,7 +63,7 @@ def rough():
 
 
 def jacksboro():
-
+    """The real transect (see the module docstring): depth from a row of matplotlib's sample DEM."""
     import numpy as np
     from matplotlib import cbook
     j = JACKSBORO

@@ -32,10 +32,10 @@ BOTTOMS = ("jacksboro", "slope", "sine", "step", "rough")
 
 
 def _start(name):
+    """Depth of the profile's first sample (m): the vehicle starts 10 m above it."""
     with open(PROFILES / f"{name}.csv", encoding="utf-8") as fh:
         rows = [ln for ln in fh if ln.strip() and not ln.startswith("#")]
-    x1, d1 = rows[1].split(",")[:2]
-    return float(d1)
+    return float(rows[1].split(",")[1])          # the depth of the first sample (rows[0] is the header)
 
 
 def run(bottom, known=False, plant=None, controller=None, t_end=None, step_s=None):

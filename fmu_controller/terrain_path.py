@@ -164,15 +164,15 @@ class TerrainPath(Path):
             c = cells.get(k)
             if c is None:
                 cells[k] = [zb, 1]
+                bisect.insort(self._known, k)
             else:
                 n = min(c[1] + 1, TERRAIN_AVERAGE)
                 c[0] += (zb - c[0]) / n
                 c[1] = n
-        if pts:
-            self._known = sorted(cells)
 
     def _estimate(self, k):
-        """Estimated bottom depth at knot k: the cell's mean, linear between known cells, level past the ends."""
+        """Estimated bottom depth at knot k: the cell's mean, linear between known cells, level before the first,
+        the trend of the last TREND knots past the last (within the climb slope)."""
         known = self._known
         i = bisect.bisect_left(known, k)
         if i < len(known) and known[i] == k:

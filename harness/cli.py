@@ -29,29 +29,34 @@ import time
 __all__ = ["main"]
 
 
+#: Where ``auvbf build`` puts the FMUs of each FMI version by default (same file names).
+DEFAULT_FMU_DIRS = {2: "dist", 3: "dist/fmi3"}
+
+
 def _cmd_build(args):
     from harness.fmubuild import build_all
-    for p in build_all(args.out):
-        print(f"built {p}")
+    for p in build_all(args.out or DEFAULT_FMU_DIRS[args.fmi], fmi=args.fmi):
+        print(f"built {p} (FMI {args.fmi}.0)")
     return 0
 
 
-def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",)):
-    """Build into ``fmu_dir`` the FMUs a run with ``controllers`` needs that are missing (all: ``rebuild``)."""
+def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",), fmi=2):
+    """Build into ``fmu_dir`` the FMUs (FMI ``fmi``) a run with ``controllers`` needs that are missing (all:
+    ``rebuild``)."""
     from harness.fmubuild import FMU_KINDS, build, build_all
-    d = pathlib.Path(fmu_dir or "dist")
+    d = pathlib.Path(fmu_dir or DEFAULT_FMU_DIRS[fmi])
     if rebuild:
-        build_all(d)
+        build_all(d, fmi=fmi)
         return
     from harness.fmubuild import is_current
     kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
     for kind in kinds:
         f = d / FMU_KINDS[kind]
         if not f.exists():
-            build(kind, d)
-        elif not is_current(f, kind):   # a user's FMU is never overwritten silently
-            print(f"auvbf: warning: {f} was not built from the sources in this tree; "
-                  f"run 'auvbf build --out {d}' to rebuild it", file=sys.stderr)
+            build(kind, d, fmi)
+        elif not is_current(f, kind, fmi):   # a user's FMU is never overwritten silently
+            print(f"auvbf: warning: {f} was not built from the sources in this tree (FMI {fmi}.0); "
+                  f"run 'auvbf build --fmi {fmi} --out {d}' to rebuild it", file=sys.stderr)
 
 
 #: Controllers ``simulate`` and ``compare`` can put in the loop.
@@ -61,7 +66,7 @@ BASELINE_FIGURES = ("track.png", "velocities.png", "controls.png", "overview.png
 
 
 def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir="out/run", plots=True,
-             fmu_dir="dist", progress=False, controller="adaptive"):
+             fmu_dir=None, progress=False, controller="adaptive", fmi=2):
     """Run one scenario and write results.csv, summary.json and figures to ``out_dir``.
 
     ``controller`` is ``"adaptive"`` (the BottomFollowingController FMU with
@@ -93,11 +98,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     t0 = time.perf_counter()
     bp = scenario.baseline_params() if controller == "baseline" else None
     u_d = bp.u_d if bp is not None else scenario.controller.u_d
-    r = _run(scenario, engine, master, h, fmu_dir, progress, bp)
+    fmu_dir = fmu_dir or DEFAULT_FMU_DIRS[fmi]
+    r = _run(scenario, engine, master, h, fmu_dir, progress, bp, fmi)
     wall = time.perf_counter() - t0
     columns = r.columns
     write_csv(out / "results.csv", columns)              # the engine's columns, in its order
     summary = {"status": r.status, "reason": r.reason, "scenario": scenario.name, "controller": controller,
+               "fmi": fmi if r.engine == "fmu" else None,
                "engine": r.engine, "master": r.master, "step_s": r.step_s, "steps": r.steps, "wall_s": wall,
                "changes_from_paper": list(scenario.changes),
                "path_spec": {k: getattr(scenario.controller, k)               # for 'auvbf animate'
@@ -132,13 +139,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     return summary
 
 
-def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params):
+def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2):
     """One run of ``engine`` ("fmu" or "monolithic"): a :class:`harness.run.RunResult`."""
     if engine == "monolithic":
         from harness.monolithic import simulate_monolithic
         return simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
     from harness.cosim import BASELINE_SYSTEM, run_cosim
-    _ensure_fmus(fmu_dir, controllers=("adaptive" if baseline_params is None else "baseline",))
+    _ensure_fmus(fmu_dir, controllers=("adaptive" if baseline_params is None else "baseline",), fmi=fmi)
     return run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress,
                      system=BASELINE_SYSTEM if baseline_params is not None else None,
                      controller_params=baseline_params)
@@ -266,7 +273,7 @@ def _cmd_simulate(args):
         return 2
     out = args.out or (f"out/{sc.name}" if args.controller == "adaptive" else f"out/{sc.name}-{args.controller}")
     s = simulate(sc, args.engine, args.master, args.step, out, not args.no_plots,
-                 args.fmu_dir, progress=sys.stderr.isatty(), controller=args.controller)
+                 args.fmu_dir, progress=sys.stderr.isatty(), controller=args.controller, fmi=args.fmi)
     if s["status"] == "ok":
         print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
               f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
@@ -374,7 +381,10 @@ def build_parser():
     ap = argparse.ArgumentParser(prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).")
     sub = ap.add_subparsers(dest="command", required=True)
     b = sub.add_parser("build", help="build the FMUs (plant, adaptive controller, baseline controller)")
-    b.add_argument("--out", default="dist", help="output folder (default: dist)")
+    b.add_argument("--out", default=None, help="output folder (default: dist; with --fmi 3: dist/fmi3)")
+    b.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version: 2 (pythonfmu, default) or 3 (pythonfmu3; the same ports, parameters and "
+                        "results)")
     b.set_defaults(func=_cmd_build)
     s = sub.add_parser("simulate", help="run a scenario")
     s.add_argument("scenario", help="slope, sine, slope-paper, sine-paper, ... or a scenario .toml file")
@@ -385,7 +395,10 @@ def build_parser():
     s.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
     s.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
     s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO, out/SCENARIO-baseline)")
-    s.add_argument("--fmu-dir", default="dist", help="folder with the FMUs (built if missing; default: dist)")
+    s.add_argument("--fmu-dir", default=None,
+                   help="folder with the FMUs (built if missing; default: dist, with --fmi 3: dist/fmi3)")
+    s.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="run the FMI 2.0 (default) or the FMI 3.0 FMUs (the same master, the same results)")
     s.add_argument("--no-plots", action="store_true", help="do not draw figures")
     s.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
                    help="override a parameter of the scenario, e.g. plant.bottom=bathy.csv, "

@@ -48,6 +48,7 @@ import numpy as np
 
 from auvcore.spec import describe
 from harness.fmi2 import FMUError, _FMI2Calls, _Instance  # noqa: F401 (tests patch _Instance.step)
+from harness.fmi3 import instance
 from harness.run import RESULT_COLUMNS, RunResult
 from harness.system import (BASELINE_SYSTEM, DEFAULT_SYSTEM, ROLES, FMUPorts, Link, System,  # noqa: F401
                             SystemDescription, SystemError_, fmu_paths, load_system, read_system)
@@ -181,7 +182,7 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
     try:
         sigint.install()
         for role in ROLES:
-            insts[role] = _Instance(system.ports(role), unzip_root, log)
+            insts[role] = instance(system.ports(role), unzip_root, log)    # FMI 2.0 or 3.0, by the FMU
         phase = "initialization"
         plant, ctrl = insts["plant"], insts["controller"]
         # One batch per FMU and direction: outputs read, inputs written (value references resolved at load).

@@ -113,6 +113,22 @@ def _fmus_into(dest, fmu_dir, fmus):
     return {role: dest / f for role, f in fmus.items()}
 
 
+#: What the exports' target tools load (tried here: docs/OTHER-TOOLS.md).  libcosim (libcosimpy 0.0.6)
+#: refuses an FMI 3.0 FMU ("Unsupported FMI version"); SSP 1.0 has no Float64 connector and fmpy's SSP
+#: runner only simulates FMI 2.0 components; fmu-manipulation-toolbox's container takes FMI 3.0 FMUs.
+FMI3_REFUSED = {"OSP": "libcosim (libcosimpy 0.0.6) loads FMI 1.0 and 2.0 FMUs only",
+                "SSP": "SSP 1.0 connectors have no Float64 type and fmpy's SSP runner simulates FMI 2.0 components only"}
+
+
+def _fmi2_only(paths, what):
+    """Refuse FMI 3.0 FMUs for an export whose tools cannot load them, saying which tool and why."""
+    from fmpy import read_model_description
+    for role, f in paths.items():
+        if str(read_model_description(str(f)).fmiVersion).startswith("3"):
+            raise ExportError(f"{what} export: {pathlib.Path(f).name} ({role}) is an FMI 3.0 FMU; "
+                              f"{FMI3_REFUSED[what]}: export the FMI 2.0 FMUs ('auvbf build', dist/)")
+
+
 def _ports(fmu_file):
     """``[(name, causality, type, unit)]`` of the inputs and outputs in an FMU's model description."""
     from fmpy import read_model_description
@@ -158,7 +174,7 @@ def export_osp(scenario, out_dir, fmu_dir=None, step_s=None, system=None):
     h = _step(scenario, step_s)
     fmus, links = connections(system)
     out_dir = pathlib.Path(out_dir)
-    _fmus_into(out_dir, fmu_dir, fmus)
+    _fmi2_only(_fmus_into(out_dir, fmu_dir, fmus), "OSP")
     params = scenario_parameters(scenario)
     ET.register_namespace("", OSP_NS)
     q = lambda tag: f"{{{OSP_NS}}}{tag}"  # noqa: E731 - qualified tag
@@ -224,6 +240,7 @@ def export_ssp(scenario, out_file, fmu_dir=None, step_s=None, system=None):
         ET.register_namespace(prefix, uri)
     with tempfile.TemporaryDirectory(prefix="auvbf_ssp_") as tmp:
         paths = _fmus_into(tmp, fmu_dir, fmus)
+        _fmi2_only(paths, "SSP")
         root = ET.Element(_ssp("ssd", "SystemStructureDescription"), version="1.0",
                           name=f"AUV bottom following, scenario {scenario.name}")
         system_el = ET.SubElement(root, _ssp("ssd", "System"), name="ClosedLoop",

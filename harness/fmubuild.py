@@ -45,9 +45,23 @@ BASELINE_FMU = "BaselineController.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
 FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU}
 
-def _modules(package):
-    """Every module file of a source package but a slave script (the FMU's script holds its one slave class)."""
-    return tuple(sorted(p.name for p in (ROOT / package).glob("*.py") if p.name != "slave.py"))
+#: Modules only the FMI 3.0 build bundles (the glue's pythonfmu3 backend).
+FMI3_ONLY = ("fmi3.py",)
+#: FMI versions ``auvbf build --fmi`` builds.
+FMI_VERSIONS = (2, 3)
+
+
+def _modules(package, fmi=2):
+    """Every module file of a source package but a slave script (the FMU's script holds its one slave class);
+    the FMI 3.0 backend of the glue only for an FMI 3.0 build."""
+    return tuple(sorted(p.name for p in (ROOT / package).glob("*.py")
+                        if p.name != "slave.py" and (fmi == 3 or p.name not in FMI3_ONLY)))
+
+
+def _check_fmi(fmi):
+    if fmi not in FMI_VERSIONS:
+        raise ValueError(f"fmi = {fmi!r} is not one of {FMI_VERSIONS}")
+    return fmi
 
 
 #: SI base-unit exponents of every unit string the FMUs use (kg, m, s, rad).
@@ -93,8 +107,36 @@ def _copy_package(src_dir, modules, dest_dir, renames):
                                      encoding="utf-8")
 
 
-def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_table, t_end, step_s):
-    from pythonfmu.builder import FmuBuilder  # build-time dependency only
+def _fmi3_sources(tmp, core, script):
+    """Point the bundled glue at its FMI 3.0 backend; make the slave class name pythonfmu3's base.
+
+    auvcore/fmi.py imports pythonfmu; in the FMI 3.0 bundle those two import lines read from the bundled
+    ``fmi3`` module instead (:mod:`auvcore.fmi3`).  pythonfmu3's builder finds the model class by a
+    ``class X(... Fmi3Slave ...)`` line, so the script names that class, already in the bases' MRO, again.
+    """
+    glue = tmp / core / "fmi.py"
+    text = glue.read_text(encoding="utf-8")
+    for old, new in (("from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String\n",
+                      f"from {core}.fmi3 import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String\n"),
+                     ("from pythonfmu.enums import Fmi2Status\n", f"from {core}.fmi3 import Fmi2Status\n")):
+        if old not in text:
+            raise BuildError(f"FMI 3.0 build: auvcore/fmi.py no longer has the line {old.strip()!r}")
+        text = text.replace(old, new)
+    glue.write_text(text, encoding="utf-8")
+    st = script.read_text(encoding="utf-8")
+    st, n = re.subn(r"^class (\w+)\((fmi\.\w+)\):", r"class \1(\2, Fmi3Slave):", st, flags=re.M)
+    st, m = re.subn(r"^(from " + re.escape(core) + r" import fmi\b.*)$", r"\1\nfrom pythonfmu3 import Fmi3Slave", st,
+                    count=1, flags=re.M)
+    if n != 1 or m != 1:
+        raise BuildError(f"FMI 3.0 build: {script.name} must define one class on fmi.<Slave> and import fmi")
+    script.write_text(st, encoding="utf-8")
+
+
+def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_table, t_end, step_s, fmi=2):
+    if fmi == 3:
+        from pythonfmu3.builder import FmuBuilder  # build-time dependency only
+    else:
+        from pythonfmu.builder import FmuBuilder  # build-time dependency only
 
     files = [script_src] + [src / m for src, mods, _ in packages for m in mods]
     tag = _source_hash(files)
@@ -105,19 +147,31 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_
             _copy_package(src, mods, tmp / pkg_name.format(tag=tag), renames)
         script = tmp / f"{tag_prefix}_{tag}_slave.py"
         script.write_text(_rewrite(script_src.read_text(encoding="utf-8"), renames), encoding="utf-8")
+        if fmi == 3:
+            _fmi3_sources(tmp, renames["auvcore"], script)
         out_path.parent.mkdir(parents=True, exist_ok=True)
         if out_path.exists():
             out_path.unlink()
         try:
-            built = FmuBuilder.build_FMU(
-                script, dest=out_path,
-                project_files=[tmp / p.format(tag=tag) for _, _, p in packages],
-                needsExecutionTool=True,             # needs a Python 3 interpreter in the host (README)
-                canHandleVariableCommunicationStepSize=True,
-                canInterpolateInputs=False,
-                canBeInstantiatedOnlyOncePerProcess=False,
-                canGetAndSetFMUstate=True,
-                canSerializeFMUstate=True)
+            if fmi == 3:                          # pythonfmu3 writes <modelIdentifier>.fmu into a folder
+                built = FmuBuilder.build_FMU(
+                    script, dest=out_path.parent,
+                    project_files=[tmp / p.format(tag=tag) for _, _, p in packages],
+                    needsExecutionTool=True,
+                    canHandleVariableCommunicationStepSize=True,
+                    canBeInstantiatedOnlyOncePerProcess=False,
+                    canGetAndSetFMUState=True,
+                    canSerializeFMUState=True)
+            else:
+                built = FmuBuilder.build_FMU(
+                    script, dest=out_path,
+                    project_files=[tmp / p.format(tag=tag) for _, _, p in packages],
+                    needsExecutionTool=True,             # needs a Python 3 interpreter in the host (README)
+                    canHandleVariableCommunicationStepSize=True,
+                    canInterpolateInputs=False,
+                    canBeInstantiatedOnlyOncePerProcess=False,
+                    canGetAndSetFMUstate=True,
+                    canSerializeFMUstate=True)
         except Exception as exc:  # pythonfmu raises bare exceptions; name the step
             raise BuildError(f"pythonfmu could not build {out_path.name}: {exc!r}") from exc
         finally:
@@ -128,7 +182,10 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_
                 del sys.modules[name]
             while str(tmp) in sys.path:
                 sys.path.remove(str(tmp))
-    _complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
+    if fmi == 3:
+        _complete_model_description3(pathlib.Path(built), param_cls, port_table, t_end, step_s)
+    else:
+        _complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
     return pathlib.Path(built), tag
 
 
@@ -214,8 +271,8 @@ _KINDS = {
 }
 
 
-def _layout(kind):
-    """``(script, packages, renames, tag_prefix)`` of the FMU of ``kind`` (``FMU_KINDS``).
+def _layout(kind, fmi=2):
+    """``(script, packages, renames, tag_prefix)`` of the FMU of ``kind`` (``FMU_KINDS``) for FMI ``fmi``.
 
     ``packages`` lists ``(source folder, module files, bundled package name)``:
     the FMU's own package and the core; the names and ``renames`` hold
@@ -225,68 +282,69 @@ def _layout(kind):
         raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
     package, prefix, _, _ = _KINDS[kind]
     return (ROOT / package / "slave.py",
-            [(ROOT / package, _modules(package), prefix + "_{tag}"),
-             (ROOT / "auvcore", _modules("auvcore"), prefix + "_{tag}_core")],
+            [(ROOT / package, _modules(package, fmi), prefix + "_{tag}"),
+             (ROOT / "auvcore", _modules("auvcore", fmi), prefix + "_{tag}_core")],
             {package: prefix + "_{tag}", "auvcore": prefix + "_{tag}_core"}, prefix)
 
 
-def _build_kind(kind, out_dir):
+def _build_kind(kind, out_dir, fmi=2):
     import importlib
+    _check_fmi(fmi)
     from harness.scenario import DEFAULT_STEP_S
     _, _, (pmod, pname), ports_mod = _KINDS[kind]
     params = getattr(importlib.import_module(pmod), pname)
     table = importlib.import_module(ports_mod).PORTS
-    path, _ = _build(*_layout(kind), pathlib.Path(out_dir) / FMU_KINDS[kind], params, table, 200.0,
-                     DEFAULT_STEP_S)
+    path, _ = _build(*_layout(kind, fmi), pathlib.Path(out_dir) / FMU_KINDS[kind], params, table, 200.0,
+                     DEFAULT_STEP_S, fmi)
     return path
 
 
-def build_plant(out_dir):
-    """Build ``AUVPlant.fmu`` into ``out_dir``; return its path."""
-    return _build_kind("plant", out_dir)
+def build_plant(out_dir, fmi=2):
+    """Build ``AUVPlant.fmu`` (FMI ``fmi``: 2 or 3) into ``out_dir``; return its path."""
+    return _build_kind("plant", out_dir, fmi)
 
 
-def build_controller(out_dir):
-    """Build ``BottomFollowingController.fmu`` into ``out_dir``; return its path."""
-    return _build_kind("controller", out_dir)
+def build_controller(out_dir, fmi=2):
+    """Build ``BottomFollowingController.fmu`` (FMI ``fmi``) into ``out_dir``; return its path."""
+    return _build_kind("controller", out_dir, fmi)
 
 
-def build_baseline(out_dir):
-    """Build ``BaselineController.fmu`` (same ports as the adaptive controller) into ``out_dir``; return its path."""
-    return _build_kind("baseline", out_dir)
+def build_baseline(out_dir, fmi=2):
+    """Build ``BaselineController.fmu`` (same ports as the adaptive controller; FMI ``fmi``) into ``out_dir``."""
+    return _build_kind("baseline", out_dir, fmi)
 
 
 _BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline}
 
 
-def build(kind, out_dir="dist"):
-    """Build the FMU of ``kind`` (a key of ``FMU_KINDS``) into ``out_dir``; return its path."""
+def build(kind, out_dir="dist", fmi=2):
+    """Build the FMU of ``kind`` (a key of ``FMU_KINDS``, FMI ``fmi``) into ``out_dir``; return its path."""
     if kind not in _BUILDERS:
         raise ValueError(f"kind = {kind!r} is not one of {sorted(FMU_KINDS)}")
-    return _BUILDERS[kind](out_dir)
+    return _BUILDERS[kind](out_dir, fmi)
 
 
-def _expected_slave(kind):
+def _expected_slave(kind, fmi=2):
     """Name of the slave script a current build of ``kind`` carries (it embeds the source hash)."""
-    script, packages, _, prefix = _layout(kind)
+    script, packages, _, prefix = _layout(kind, fmi)
     files = [script] + [src / m for src, mods, _ in packages for m in mods]
     return f"resources/{prefix}_{_source_hash(files)}_slave.py"
 
 
-def is_current(fmu_path, kind):
-    """True when ``fmu_path`` exists and was built from the sources now in the tree."""
+def is_current(fmu_path, kind, fmi=2):
+    """True when ``fmu_path`` exists and was built, for FMI ``fmi``, from the sources now in the tree."""
     fmu_path = pathlib.Path(fmu_path)
     if not fmu_path.exists():
         return False
     try:
         with zipfile.ZipFile(fmu_path) as z:
-            return _expected_slave(kind) in z.namelist()
+            return _expected_slave(kind, fmi) in z.namelist()
     except zipfile.BadZipFile:
         return False
 
 
-def ensure_built(out_dir="dist"):
-    """Build whichever FMU in ``out_dir`` is missing or older than the sources.
+def ensure_built(out_dir="dist", fmi=2):
+    """Build whichever FMU in ``out_dir`` is missing or older than the sources (FMI ``fmi``).
 
     Returns the paths ``(plant, controller, baseline)``.
     """
@@ -294,12 +352,86 @@ def ensure_built(out_dir="dist"):
     paths = []
     for kind, name in FMU_KINDS.items():
         path = out_dir / name
-        if not is_current(path, kind):
-            _BUILDERS[kind](out_dir)
+        if not is_current(path, kind, fmi):
+            _BUILDERS[kind](out_dir, fmi)
         paths.append(path)
     return tuple(paths)
 
 
-def build_all(out_dir="dist"):
-    """Build the three FMUs into ``out_dir``; return ``(plant_path, controller_path, baseline_path)``."""
-    return build_plant(out_dir), build_controller(out_dir), build_baseline(out_dir)
+def build_all(out_dir="dist", fmi=2):
+    """Build the three FMUs (FMI ``fmi``: 2 or 3) into ``out_dir``; return their paths (plant, controller,
+    baseline)."""
+    return build_plant(out_dir, fmi), build_controller(out_dir, fmi), build_baseline(out_dir, fmi)
+
+
+def _complete_model_description3(fmu, param_cls, port_table, t_end, step_s):
+    """The FMI 3.0 model description completed as :func:`_complete_model_description` does for 2.0.
+
+    Units on the Float64 variables and their UnitDefinitions (first, in the 3.0 schema order), bounds
+    on the parameters, the DefaultExperiment (before ModelVariables), and the ModelStructure's Output and
+    InitialUnknown elements with their dependencies, by value reference as FMI 3.0 states them.
+    """
+    with zipfile.ZipFile(fmu) as z:
+        entries = {i.filename: z.read(i.filename) for i in z.infolist()}
+    root = ET.fromstring(entries["modelDescription.xml"])
+    metas = {name: meta for name, _, meta in spec.describe(param_cls)}
+    port_units = _ports.units(port_table)
+    output_dependencies = _ports.dependencies(port_table)
+    initial_dependencies = _ports.initial_dependencies(port_table)
+    units_used = set()
+    mv = root.find("ModelVariables")
+    variables = list(mv)
+    vr = {v.get("name"): v.get("valueReference") for v in variables}
+    for v in variables:
+        name = v.get("name")
+        if name == "time":
+            continue
+        if name in metas:
+            meta = metas[name]
+            if v.tag == "Float64":
+                if meta["unit"]:
+                    v.set("unit", meta["unit"])
+                    units_used.add(meta["unit"])
+                if meta["min"] is not None:
+                    v.set("min", repr(float(meta["min"])))
+                if meta["max"] is not None:
+                    v.set("max", repr(float(meta["max"])))
+        elif name in port_units:
+            v.set("unit", port_units[name])
+            units_used.add(port_units[name])
+        if not v.get("description"):
+            raise BuildError(f"{fmu.name}: variable {name} has no description")
+    unknown_units = units_used - set(UNIT_BASES)
+    if unknown_units:
+        raise BuildError(f"{fmu.name}: units without a definition: {sorted(unknown_units)}")
+    for old in root.findall("UnitDefinitions") + root.findall("DefaultExperiment"):
+        root.remove(old)
+    ud = ET.Element("UnitDefinitions")
+    for unit in sorted(units_used):
+        u = ET.SubElement(ud, "Unit", name=unit)
+        ET.SubElement(u, "BaseUnit", {k: str(val) for k, val in UNIT_BASES[unit].items()})
+    root.insert(list(root).index(root.find("CoSimulation")) + 1, ud)
+    de = ET.Element("DefaultExperiment", {"startTime": "0.0", "stopTime": repr(float(t_end)),
+                                          "stepSize": repr(float(step_s))})
+    root.insert(list(root).index(mv), de)
+    ms = root.find("ModelStructure")
+    for child in list(ms):
+        ms.remove(child)
+    outputs = [v for v in variables if v.get("causality") == "output"]
+    for v in outputs:
+        name = v.get("name")
+        ET.SubElement(ms, "Output", valueReference=vr[name],
+                      dependencies=" ".join(vr[d] for d in output_dependencies[name]))
+    for v in outputs:
+        name = v.get("name")
+        iu = ET.SubElement(ms, "InitialUnknown", valueReference=vr[name])
+        idep = initial_dependencies.get(name)
+        if idep is not None:
+            iu.set("dependencies", " ".join(vr[d] for d in idep))
+    ET.indent(root)
+    entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    tmp = fmu.with_suffix(".fmu.tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in entries.items():
+            z.writestr(name, data)
+    tmp.replace(fmu)

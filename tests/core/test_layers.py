@@ -35,6 +35,8 @@ def _allowed(package, path):
     allowed = STDLIB | {"auvcore", package}
     if path.name in ("fmi.py", "slave.py"):            # the FMI glue and the slave scripts
         allowed.add("pythonfmu")
+    if package == "auvcore" and path.name == "fmi3.py":  # the glue's FMI 3.0 backend (bundled by that build only)
+        allowed.add("pythonfmu3")
     return allowed
 
 

@@ -1,0 +1,47 @@
+"""FMI 3.0 backend of the slave glue: pythonfmu3 under the names :mod:`auvcore.fmi` uses.
+
+Only the FMI 3.0 build (``auvbf build --fmi 3``, :mod:`harness.fmubuild`) bundles this module: it
+points auvcore/fmi.py's ``from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability,
+Real, String`` and ``Fmi2Status`` here, so that one slave glue (ports, checks, refusals, lazy
+feedthrough, saved state) serves both standards and the FMI 2.0 FMUs stay as they are.  The differences it absorbs: Real is Float64; an FMI 3.0 model has
+an independent variable ``time`` (registered first); the values are read and written by
+get_float64/set_float64, which call the glue's get_real/set_real (the controllers' lazy
+feedthrough overrides those).
+"""
+from pythonfmu3 import Boolean, Float64, Fmi3Causality, Fmi3Slave, Fmi3Status, Fmi3Variability, String
+
+__all__ = ["Boolean", "Fmi2Causality", "Fmi2Slave", "Fmi2Variability", "Real", "String", "Fmi2Status"]
+
+Real = Float64
+Fmi2Causality = Fmi3Causality
+Fmi2Variability = Fmi3Variability
+Fmi2Status = Fmi3Status
+
+
+class Fmi2Slave(Fmi3Slave):
+    """pythonfmu3's slave with the FMI 2.0 method names the glue uses."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.time = 0.0
+        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
+                                       variability=Fmi3Variability.continuous,
+                                       description="Simulation time (the independent variable of FMI 3.0)."))
+
+    def get_real(self, vrs):
+        return Fmi3Slave.get_float64(self, vrs)
+
+    def set_real(self, vrs, values):
+        return Fmi3Slave.set_float64(self, vrs, values)
+
+    def get_float64(self, vrs):
+        return self.get_real(vrs)
+
+    def set_float64(self, vrs, values):
+        return self.set_real(vrs, values)
+
+    def do_step(self, current_time, step_size, *args):
+        ok = super().do_step(current_time, step_size)
+        if ok:
+            self.time = current_time + step_size
+        return ok
