@@ -87,3 +87,20 @@ def test_other_tools_with_the_fmi3_fmus_each_tried(fmi3_dir, tmp_path):
     res = fmpy.simulate_fmu(str(box), stop_time=1.0, step_size=sc.step_s, output=["z_F"])
     ref = run_cosim(sc, sc.step_s, "jacobi", fmu_dir=fmi3_dir, t_end=1.0)
     assert res["z_F"][-1] == pytest.approx(ref.columns["z_F"][-1], rel=1e-9, abs=1e-12)
+
+
+def test_cli_builds_and_simulates_fmi3_with_the_same_files(tmp_path, fmu_dir):
+    """auvbf build --fmi 3, auvbf simulate --fmi 3: results.csv equal to the --fmi 2 run's, summary says which."""
+    import json
+
+    from harness.cli import main
+    from tests.helpers import scenario_file
+    d3 = tmp_path / "fmi3"
+    assert main(["build", "--fmi", "3", "--out", str(d3)]) == 0
+    f = scenario_file(tmp_path, t_end=3.0)
+    assert main(["simulate", str(f), "--fmi", "3", "--fmu-dir", str(d3), "--out", str(tmp_path / "r3"),
+                 "--no-plots"]) == 0
+    assert main(["simulate", str(f), "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "r2"), "--no-plots"]) == 0
+    assert (tmp_path / "r3" / "results.csv").read_bytes() == (tmp_path / "r2" / "results.csv").read_bytes()
+    assert json.loads((tmp_path / "r3" / "summary.json").read_text())["fmi"] == 3
+    assert json.loads((tmp_path / "r2" / "summary.json").read_text())["fmi"] == 2
