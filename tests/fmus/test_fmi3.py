@@ -104,3 +104,46 @@ def test_cli_builds_and_simulates_fmi3_with_the_same_files(tmp_path, fmu_dir):
     assert (tmp_path / "r3" / "results.csv").read_bytes() == (tmp_path / "r2" / "results.csv").read_bytes()
     assert json.loads((tmp_path / "r3" / "summary.json").read_text())["fmi"] == 3
     assert json.loads((tmp_path / "r2" / "summary.json").read_text())["fmi"] == 2
+
+
+@pytest.mark.parametrize("kind", ["plant", "controller"])
+def test_fmi3_saved_state_restores_and_serializes_bit_for_bit(fmi3_dir, kind):
+    """canGetAndSetFMUState and canSerializeFMUState are true in the 3.0 model descriptions: shown here."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+    f = fmi3_dir / FMU_KINDS[kind]
+    md = read_model_description(str(f))
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate   # fmpy's attribute names
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(f)), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=kind)
+    fmu.instantiate()
+    try:
+        if kind == "controller":
+            from tests.helpers import GOOD_Y
+            fmu.setString([vr["design"], vr["actuators"]], ["sampled", "thrusters"])
+        fmu.enterInitializationMode(startTime=0.0, stopTime=10.0)
+        if kind == "controller":
+            fmu.setFloat64([vr[k] for k in GOOD_Y], list(GOOD_Y.values()))
+        else:
+            fmu.setFloat64([vr["X"], vr["M"]], [20.0, -5.0])
+        fmu.exitInitializationMode()
+        outs = [vr[n] for n in (("x", "z", "q") if kind == "plant" else ("X", "M", "s", "T1"))]
+
+        def run(k0):
+            for k in range(k0, k0 + 10):
+                fmu.doStep(k * 0.05, 0.05)
+            return fmu.getFloat64(outs)
+        run(0)
+        state = fmu.getFMUState()
+        blob = fmu.serializeFMUState(state)
+        a = run(10)
+        fmu.setFMUState(state)
+        b = run(10)
+        fmu.setFMUState(fmu.deserializeFMUState(blob))
+        c = run(10)
+        assert a == b == c
+        fmu.freeFMUState(state)
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
