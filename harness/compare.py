@@ -118,8 +118,10 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
                       progress=progress)
         m = summarize(r.columns, u_d)
         runs[key] = r.columns
-        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps,
+        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps, "interrupted": r.interrupted,
                        "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS}}
+        if r.interrupted:                          # Ctrl-C: what ran is compared, the other run is not started
+            break
     result = {"scenario": scenario.name, "step_s": h, "master": master,
               "t_end": scenario.t_end if t_end is None else float(t_end),
               "controllers": report, "baseline_params": dataclasses.asdict(bp)}
@@ -156,8 +158,10 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
         r = run_cosim(sc, h, master, fmu_dir=fmu_dir, t_end=t_end, progress=progress)
         m = summarize(r.columns, sc.controller.u_d, target_altitude(sc))
         runs[key] = r.columns
-        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps,
+        report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps, "interrupted": r.interrupted,
                        "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS + ALTITUDE_KEYS}}
+        if r.interrupted:                          # Ctrl-C: what ran is written, the other run is not started
+            break
     result = {"scenario": scenario.name, "step_s": h, "master": master, "against": "known",
               "t_end": scenario.t_end if t_end is None else float(t_end), "controllers": report,
               "known_path": known.controller.path}
@@ -168,8 +172,8 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
             cp = scenario.controller
             plot_measured(runs["measured"], plant_bottom(scenario.plant), out / "compare.png",
                           f"{scenario.name}: bottom measured vs known in advance ({master}, h = {h:g} s)",
-                          cp.altitude_d, cp.min_altitude, known=runs["known"] if len(runs["known"]["time"]) > 1
-                          else None)
+                          cp.altitude_d, cp.min_altitude,
+                          known=runs["known"] if "known" in runs and len(runs["known"]["time"]) > 1 else None)
             result["figure"] = "compare.png"
     except Exception as exc:  # a figure must not cost the comparison: compare.json is written
         result["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -214,6 +218,8 @@ def _cmd_compare(args):
     for k in failed:
         print(f"auvbf: {sc.name} with the {k} controller failed: {' '.join(str(res['controllers'][k]['reason']).split())}",
               file=sys.stderr)
+    if any(c.get("interrupted") for c in res["controllers"].values()):
+        return 130                                  # Ctrl-C: 128 + SIGINT; what ran is in compare.json
     return 1 if failed else 0
 
 

@@ -73,6 +73,8 @@ def _judge(runner, scenario, h, master, purpose):
     t0 = time.perf_counter()
     try:
         res = runner(scenario, h, master=master, t_end=scenario.t_end)
+        if getattr(res, "interrupted", False):      # Ctrl-C is the user's, not a verdict on the step
+            raise KeyboardInterrupt
         cols, status, reason = res.columns, getattr(res, "status", "ok"), getattr(res, "reason", "")
     except (ArithmeticError, ValueError) as exc:     # a diverging run that a runner lets raise
         cols, status, reason = None, "failed", f"{type(exc).__name__}: {exc}"

@@ -110,6 +110,8 @@ def _run(runner, scenario, h, master, t_end):
         res = runner(scenario, h, master=master, t_end=t_end)
     except (ArithmeticError, ValueError) as exc:
         return None, "failed", f"{type(exc).__name__}: {exc}"
+    if getattr(res, "interrupted", False):          # Ctrl-C is the user's, not a verdict on the step
+        raise KeyboardInterrupt
     return res.columns, getattr(res, "status", "ok"), getattr(res, "reason", "")
 
 

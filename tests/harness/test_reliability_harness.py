@@ -501,3 +501,24 @@ def test_500_short_runs_in_one_process_do_not_crash_or_grow_without_bound(fmu_di
     assert len(os.listdir("/proc/self/fd")) <= fds0
     assert maps1 <= maps0 + 8
     assert list(lifecycle["tmp"].iterdir()) == []
+
+
+def test_ctrl_c_during_compare_exits_130_with_what_ran_written(tmp_path, fmu_dir):
+    """auvbf compare: Ctrl-C in the first run ends it (exit 130), compare.json records it as interrupted and the
+    second run is not started."""
+    out = tmp_path / "cmp"
+    child = subprocess.Popen([sys.executable, "-c", _CHILD, "compare", "slope", "--step", "0.01",
+                              "--fmu-dir", str(fmu_dir), "--out", str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "RUNNING"
+        child.send_signal(signal.SIGINT)
+        child.communicate(timeout=120)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert child.returncode == 130
+    res = json.loads((out / "compare.json").read_text())
+    assert list(res["controllers"]) == ["adaptive"]
+    assert res["controllers"]["adaptive"]["interrupted"] is True
+    assert res["controllers"]["adaptive"]["reason"].startswith("interrupted by the user (Ctrl-C) at t = ")
