@@ -4,7 +4,8 @@
     python docs/make_profiles.py --check    # exit 1 if a shipped file differs from what this writes
 
 Every file is a plain CSV with a unit-suffixed header ``x_m,depth_m`` (depth
-positive down, metres) after ``#`` comment lines that say what it is.
+positive down, metres) on its first line; what each is, and the real one's
+source and licence, are in harness/profiles/README.md beside them.
 
 * ``slope.csv``, ``sine.csv``, ``step.csv``, ``rough.csv``, ``trench.csv``: synthetic bottoms.
 * ``jacksboro.csv``: a real terrain transect.  It is row 112, columns 250-349
@@ -93,8 +94,18 @@ PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "trench"
 
 
 def render(name):
+    """The profile as a plain CSV (the header first: every CSV reader takes it as it is) and its description."""
     head, pts = PROFILES[name]()
-    return head + "x_m,depth_m\n" + _fmt(pts)
+    about = " ".join(ln[2:].strip() for ln in head.splitlines())
+    return "x_m,depth_m\n" + _fmt(pts), about
+
+
+def readme(abouts):
+    lines = ["# Bottom profiles", "",
+             "Written by `python docs/make_profiles.py` (`--check` compares). Each file is a plain CSV, "
+             "`x_m,depth_m` (metres, depth positive down), the header first. docs/EQUATIONS.md 15.2 and 16.7.", ""]
+    lines += [f"- `{name}.csv`: {about}" for name, about in abouts.items()]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv=None):
@@ -103,8 +114,12 @@ def main(argv=None):
     a = ap.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     bad = []
+    files, abouts = {}, {}
     for name in PROFILES:
-        text, f = render(name), OUT / f"{name}.csv"
+        files[f"{name}.csv"], abouts[name] = render(name)
+    files["README.md"] = readme(abouts)
+    for fname, text in files.items():
+        f = OUT / fname
         if a.check:
             if not f.exists() or f.read_text(encoding="utf-8") != text:
                 bad.append(f.name)

@@ -158,3 +158,17 @@ def test_set_overrides_name_the_profile_columns_from_the_command_line(tmp_path):
         apply_sets(sc, ["controller.k0=fast"])
     with pytest.raises(ScenarioError, match="expected SECTION.KEY=VALUE"):
         apply_sets(sc, ["k0=3"])
+
+
+def test_every_csv_the_project_ships_is_a_plain_csv_with_its_header_first():
+    """Files every tool reads: no comment lines, the header on line 1, one data row per line (pandas, no options)."""
+    import pathlib
+
+    import pandas
+    root = pathlib.Path(__file__).resolve().parents[2]
+    files = sorted(p for d in ("docs", "harness") for p in (root / d).rglob("*.csv"))
+    assert len(files) >= 13                      # profiles, the 200-run sweeps, the ROA maps
+    for f in files:
+        lines = f.read_text(encoding="utf-8").splitlines()
+        assert not any(ln.startswith("#") for ln in lines), f
+        assert len(pandas.read_csv(f)) == len(lines) - 1, f
