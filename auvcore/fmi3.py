@@ -3,10 +3,11 @@
 Only the FMI 3.0 build (``auvbf build --fmi 3``, :mod:`harness.fmubuild`) bundles this module: it
 points auvcore/fmi.py's ``from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability,
 Real, String`` and ``Fmi2Status`` here, so that one slave glue (ports, checks, refusals, lazy
-feedthrough, saved state) serves both standards and the FMI 2.0 FMUs stay as they are.  The differences it absorbs: Real is Float64; an FMI 3.0 model has
-an independent variable ``time`` (registered first); the values are read and written by
-get_float64/set_float64, which call the glue's get_real/set_real (the controllers' lazy
-feedthrough overrides those).
+feedthrough, saved state) serves both standards and the FMI 2.0 FMUs stay as they are.  What it
+absorbs: Real is Float64; an FMI 3.0 model declares an independent variable ``time`` (registered
+first; its value is not tracked, the master passes the time to every fmi3DoStep); the values are read
+and written by get_float64/set_float64, which call the glue's get_real/set_real (the controllers'
+lazy feedthrough overrides those).
 """
 from pythonfmu3 import Boolean, Float64, Fmi3Causality, Fmi3Slave, Fmi3Status, Fmi3Variability, String
 
@@ -39,9 +40,3 @@ class Fmi2Slave(Fmi3Slave):
 
     def set_float64(self, vrs, values):
         return self.set_real(vrs, values)
-
-    def do_step(self, current_time, step_size, *args):
-        ok = super().do_step(current_time, step_size)
-        if ok:
-            self.time = current_time + step_size
-        return ok
