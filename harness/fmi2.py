@@ -104,31 +104,43 @@ class _FMI2Calls:
 
 
 class _Instance:
-    """One FMU instance with status-checked, batched FMI calls."""
+    """One FMU instance with status-checked, batched FMI calls (FMI 2.0; :class:`harness.fmi3.Instance3`
+    changes the names below and how an instance starts)."""
+
+    #: Prefix of the FMI function names in messages, and the names of the real-valued calls.
+    FMI = "fmi2"
+    INSTANTIATE, GET, SET, STEP = "fmi2Instantiate", "fmi2GetReal", "fmi2SetReal", "fmi2DoStep"
+    SET_REALS = "setReal"
+    #: The raw calls of the stepping loop (:class:`_FMI2Calls`).
+    CALLS = _FMI2Calls
 
     def __init__(self, ports, unzip_root, log):
         from fmpy import extract
-        from fmpy.fmi2 import FMU2Slave
-        self.name = instance_name = ports.role
+        self.name = ports.role
         self.log = log
         self.mark = 0                      # log length when the current FMI call started
         self.t = 0.0
         self.live = False
-        self.worst = 0                     # worst fmi2Status returned so far
-        self.initialized = False           # fmi2ExitInitializationMode returned OK
+        self.worst = 0                     # worst status returned so far
+        self.initialized = False           # exitInitializationMode returned OK
         self.md = ports.md
         try:
-            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
-            self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-            self.fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
+            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / self.name))
+            self.fmu = self._instantiate(log)
         except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
-            self.check("fmi2Instantiate", 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
+            self.check(self.INSTANTIATE, 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.live = True
-        fmi = _FMI2Calls(self.fmu)
+        fmi = self.CALLS(self.fmu)
         self._get, self._set, self._step = fmi.get_real, fmi.set_real, fmi.do_step
+
+    def _instantiate(self, log):
+        """The fmpy slave of this FMU, instantiated with the log callback."""
+        from fmpy.fmi2 import FMU2Slave
+        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        fmu.instantiate(callbacks=_callbacks(log), loggingOn=True)
+        return fmu
 
     def check(self, function, status, extra=()):
         if status > 1:
@@ -142,7 +154,7 @@ class _Instance:
             getattr(self.fmu, function)(*args)
         except Exception as exc:  # fmpy raises FMICallException (a bare Exception subclass)
             status = getattr(exc, "status", 3)
-            self.check("fmi2" + function[0].upper() + function[1:], status if status > 1 else 3,
+            self.check(self.FMI + function[0].upper() + function[1:], status if status > 1 else 3,
                        [] if hasattr(exc, "status") else [f"{type(exc).__name__}: {exc}"])
             raise
         if function == "exitInitializationMode":
@@ -150,17 +162,17 @@ class _Instance:
 
     def get(self, batch):
         vrs, vals, n = batch
-        self.check("fmi2GetReal", self._get(vrs, n, vals))
+        self.check(self.GET, self._get(vrs, n, vals))
         return vals
 
     def set(self, batch):
         vrs, vals, n = batch
-        self.check("fmi2SetReal", self._set(vrs, n, vals))
+        self.check(self.SET, self._set(vrs, n, vals))
 
     def step(self, t, h):
         self.t = t
         self.mark = len(self.log)
-        self.check("fmi2DoStep", self._step(t, h, 1))
+        self.check(self.STEP, self._step(t, h, 1))
 
     def set_parameters(self, values):
         reals, strings, bools = [], [], []
@@ -170,7 +182,7 @@ class _Instance:
                 raise SystemError_(f"{self.name} has no parameter {name!r}")
             (strings if v.type == "String" else bools if v.type == "Boolean" else reals).append((v, value))
         if reals:
-            self.call("setReal", [v.valueReference for v, _ in reals], [float(x) for _, x in reals])
+            self.call(self.SET_REALS, [v.valueReference for v, _ in reals], [float(x) for _, x in reals])
         if strings:
             self.call("setString", [v.valueReference for v, _ in strings], [str(x) for _, x in strings])
         if bools:

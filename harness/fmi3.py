@@ -20,9 +20,8 @@ ctypes arrays allocated once per run.
 """
 import ctypes
 import functools
-import pathlib
 
-from harness.fmi2 import SystemError_, _Instance
+from harness.fmi2 import _Instance
 
 __all__ = ["Instance3", "instance"]
 
@@ -53,80 +52,34 @@ class _FMI3Calls:
 class Instance3(_Instance):
     """One FMI 3.0 co-simulation instance with status-checked, batched calls (same interface as FMI 2.0's)."""
 
-    def __init__(self, ports, unzip_root, log):
-        from fmpy import extract
-        from fmpy.fmi3 import FMU3Slave
-        self.name = instance_name = ports.role
-        self.log = log
-        self.mark = 0
-        self.t = 0.0
-        self.live = False
-        self.worst = 0
-        self.initialized = False
-        self.md = ports.md
-        self._experiment = (0.0, None)
-        try:
-            self.unzip = extract(str(ports.file), unzipdir=str(pathlib.Path(unzip_root) / instance_name))
-            self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.unzip,
-                                 modelIdentifier=self.md.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
+    FMI = "fmi3"
+    INSTANTIATE, GET, SET, STEP = "fmi3InstantiateCoSimulation", "fmi3GetFloat64", "fmi3SetFloat64", "fmi3DoStep"
+    SET_REALS = "setFloat64"
+    CALLS = _FMI3Calls
 
-            def logger(env, status, category, message):
-                log.append((instance_name, int(status), (message or b"").decode("utf-8", "replace")))
-            self.fmu.instantiate(loggingOn=True, logMessage=logger)
-        except Exception as exc:  # a corrupt or foreign FMU file: fmpy raises bare exceptions
-            self.check("fmi3InstantiateCoSimulation", 3, [f"{ports.file}: {type(exc).__name__}: {exc}"])
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.live = True
-        fmi = _FMI3Calls(self.fmu)
-        self._get, self._set, self._step = fmi.get_real, fmi.set_real, fmi.do_step
+    def __init__(self, ports, unzip_root, log):
+        self._experiment = (0.0, None)             # (start, stop) of setupExperiment, for initialization
+        super().__init__(ports, unzip_root, log)
+
+    def _instantiate(self, log):
+        from fmpy.fmi3 import FMU3Slave
+        name = self.name
+        fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+
+        def logger(env, status, category, message):   # FMI 3.0's callback names no instance: this one's
+            log.append((name, int(status), (message or b"").decode("utf-8", "replace")))
+        fmu.instantiate(loggingOn=True, logMessage=logger)
+        return fmu
 
     def call(self, function, *args):
         if function == "setupExperiment":            # FMI 3.0 has none: kept for enterInitializationMode
             _tolerance, start, stop = args
             self._experiment = (start, stop)
-            return
+            return None
         if function == "enterInitializationMode":
             args = (None, *self._experiment)
-        function = {"setReal": "setFloat64"}.get(function, function)
-        self.mark = len(self.log)
-        try:
-            getattr(self.fmu, function)(*args)
-        except Exception as exc:  # fmpy raises FMICallException (a bare Exception subclass)
-            status = getattr(exc, "status", 3)
-            self.check("fmi3" + function[0].upper() + function[1:], status if status > 1 else 3,
-                       [] if hasattr(exc, "status") else [f"{type(exc).__name__}: {exc}"])
-            raise
-        if function == "exitInitializationMode":
-            self.initialized = True
-
-    def get(self, batch):
-        vrs, vals, n = batch
-        self.check("fmi3GetFloat64", self._get(vrs, n, vals))
-        return vals
-
-    def set(self, batch):
-        vrs, vals, n = batch
-        self.check("fmi3SetFloat64", self._set(vrs, n, vals))
-
-    def step(self, t, h):
-        self.t = t
-        self.mark = len(self.log)
-        self.check("fmi3DoStep", self._step(t, h, 1))
-
-    def set_parameters(self, values):
-        floats, strings, bools = [], [], []
-        for name, value in values.items():
-            v = self.vars.get(name)
-            if v is None:
-                raise SystemError_(f"{self.name} has no parameter {name!r}")
-            (strings if v.type == "String" else bools if v.type == "Boolean" else floats).append((v, value))
-        if floats:
-            self.call("setFloat64", [v.valueReference for v, _ in floats], [float(x) for _, x in floats])
-        if strings:
-            self.call("setString", [v.valueReference for v, _ in strings], [str(x) for _, x in strings])
-        if bools:
-            self.call("setBoolean", [v.valueReference for v, _ in bools], [bool(x) for _, x in bools])
+        return super().call(function, *args)
 
 
 def instance(ports, unzip_root, log):

@@ -190,45 +190,17 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_
 
 
 def _complete_model_description(fmu, param_cls, port_table, t_end, step_s):
-    with zipfile.ZipFile(fmu) as z:
-        entries = {i.filename: z.read(i.filename) for i in z.infolist()}
-    root = ET.fromstring(entries["modelDescription.xml"])
-    metas = {name: meta for name, _, meta in spec.describe(param_cls)}
-    port_units = _ports.units(port_table)
-    output_dependencies = _ports.dependencies(port_table)
-    initial_dependencies = _ports.initial_dependencies(port_table)
+    entries, root, metas, port_units, output_dependencies, initial_dependencies = _opened(fmu, param_cls,
+                                                                                          port_table)
     units_used = set()
     svs = root.find("ModelVariables").findall("ScalarVariable")
     index = {sv.get("name"): i + 1 for i, sv in enumerate(svs)}
     for sv in svs:
-        name = sv.get("name")
-        typ = sv[0]
-        if name in metas:
-            meta = metas[name]
-            if typ.tag == "Real":
-                if meta["unit"]:
-                    typ.set("unit", meta["unit"])
-                    units_used.add(meta["unit"])
-                if meta["min"] is not None:
-                    typ.set("min", repr(float(meta["min"])))
-                if meta["max"] is not None:
-                    typ.set("max", repr(float(meta["max"])))
-        elif name in port_units:
-            unit = port_units[name]
-            typ.set("unit", unit)
-            units_used.add(unit)
-        if not sv.get("description"):
-            raise BuildError(f"{fmu.name}: variable {name} has no description")
-    unknown_units = units_used - set(UNIT_BASES)
-    if unknown_units:
-        raise BuildError(f"{fmu.name}: units without a definition: {sorted(unknown_units)}")
+        _annotate(fmu, sv.get("name"), sv.get("description"), sv[0], sv[0].tag == "Real", metas, port_units,
+                  units_used)
     # UnitDefinitions directly after CoSimulation (FMI 2.0 schema order).
-    ud = ET.Element("UnitDefinitions")
-    for unit in sorted(units_used):
-        u = ET.SubElement(ud, "Unit", name=unit)
-        ET.SubElement(u, "BaseUnit", {k: str(v) for k, v in UNIT_BASES[unit].items()})
     cs_pos = list(root).index(root.find("CoSimulation"))
-    root.insert(cs_pos + 1, ud)
+    root.insert(cs_pos + 1, _unit_definitions(fmu, units_used))
     # DefaultExperiment: the slope scenario at the default communication step.
     de = root.find("DefaultExperiment")
     if de is None:
@@ -254,6 +226,51 @@ def _complete_model_description(fmu, param_cls, port_table, t_end, step_s):
         idep = initial_dependencies.get(name)
         if idep is not None:
             iu.set("dependencies", " ".join(str(index[d]) for d in idep))
+    _write_model_description(fmu, entries, root)
+
+
+def _opened(fmu, param_cls, port_table):
+    """The FMU's files, its parsed model description, and what the build adds to it from the tables."""
+    with zipfile.ZipFile(fmu) as z:
+        entries = {i.filename: z.read(i.filename) for i in z.infolist()}
+    return (entries, ET.fromstring(entries["modelDescription.xml"]),
+            {name: meta for name, _, meta in spec.describe(param_cls)}, _ports.units(port_table),
+            _ports.dependencies(port_table), _ports.initial_dependencies(port_table))
+
+
+def _annotate(fmu, name, description, el, is_float, metas, port_units, units_used):
+    """Unit, min and max of one variable's element ``el`` from its parameter field or port (both standards)."""
+    if name in metas:
+        meta = metas[name]
+        if is_float:
+            if meta["unit"]:
+                el.set("unit", meta["unit"])
+                units_used.add(meta["unit"])
+            if meta["min"] is not None:
+                el.set("min", repr(float(meta["min"])))
+            if meta["max"] is not None:
+                el.set("max", repr(float(meta["max"])))
+    elif name in port_units:
+        el.set("unit", port_units[name])
+        units_used.add(port_units[name])
+    if not description:
+        raise BuildError(f"{fmu.name}: variable {name} has no description")
+
+
+def _unit_definitions(fmu, units_used):
+    """The UnitDefinitions element of the units used (each must be in :data:`UNIT_BASES`)."""
+    unknown_units = units_used - set(UNIT_BASES)
+    if unknown_units:
+        raise BuildError(f"{fmu.name}: units without a definition: {sorted(unknown_units)}")
+    ud = ET.Element("UnitDefinitions")
+    for unit in sorted(units_used):
+        u = ET.SubElement(ud, "Unit", name=unit)
+        ET.SubElement(u, "BaseUnit", {k: str(v) for k, v in UNIT_BASES[unit].items()})
+    return ud
+
+
+def _write_model_description(fmu, entries, root):
+    """Write ``root`` as the FMU's modelDescription.xml (the archive replaced at once)."""
     ET.indent(root)
     entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     tmp = fmu.with_suffix(".fmu.tmp")
@@ -371,46 +388,19 @@ def _complete_model_description3(fmu, param_cls, port_table, t_end, step_s):
     on the parameters, the DefaultExperiment (before ModelVariables), and the ModelStructure's Output and
     InitialUnknown elements with their dependencies, by value reference as FMI 3.0 states them.
     """
-    with zipfile.ZipFile(fmu) as z:
-        entries = {i.filename: z.read(i.filename) for i in z.infolist()}
-    root = ET.fromstring(entries["modelDescription.xml"])
-    metas = {name: meta for name, _, meta in spec.describe(param_cls)}
-    port_units = _ports.units(port_table)
-    output_dependencies = _ports.dependencies(port_table)
-    initial_dependencies = _ports.initial_dependencies(port_table)
+    entries, root, metas, port_units, output_dependencies, initial_dependencies = _opened(fmu, param_cls,
+                                                                                          port_table)
     units_used = set()
     mv = root.find("ModelVariables")
     variables = list(mv)
     vr = {v.get("name"): v.get("valueReference") for v in variables}
     for v in variables:
-        name = v.get("name")
-        if name == "time":
-            continue
-        if name in metas:
-            meta = metas[name]
-            if v.tag == "Float64":
-                if meta["unit"]:
-                    v.set("unit", meta["unit"])
-                    units_used.add(meta["unit"])
-                if meta["min"] is not None:
-                    v.set("min", repr(float(meta["min"])))
-                if meta["max"] is not None:
-                    v.set("max", repr(float(meta["max"])))
-        elif name in port_units:
-            v.set("unit", port_units[name])
-            units_used.add(port_units[name])
-        if not v.get("description"):
-            raise BuildError(f"{fmu.name}: variable {name} has no description")
-    unknown_units = units_used - set(UNIT_BASES)
-    if unknown_units:
-        raise BuildError(f"{fmu.name}: units without a definition: {sorted(unknown_units)}")
+        if v.get("name") != "time":
+            _annotate(fmu, v.get("name"), v.get("description"), v, v.tag == "Float64", metas, port_units,
+                      units_used)
     for old in root.findall("UnitDefinitions") + root.findall("DefaultExperiment"):
         root.remove(old)
-    ud = ET.Element("UnitDefinitions")
-    for unit in sorted(units_used):
-        u = ET.SubElement(ud, "Unit", name=unit)
-        ET.SubElement(u, "BaseUnit", {k: str(val) for k, val in UNIT_BASES[unit].items()})
-    root.insert(list(root).index(root.find("CoSimulation")) + 1, ud)
+    root.insert(list(root).index(root.find("CoSimulation")) + 1, _unit_definitions(fmu, units_used))
     de = ET.Element("DefaultExperiment", {"startTime": "0.0", "stopTime": repr(float(t_end)),
                                           "stepSize": repr(float(step_s))})
     root.insert(list(root).index(mv), de)
@@ -428,10 +418,4 @@ def _complete_model_description3(fmu, param_cls, port_table, t_end, step_s):
         idep = initial_dependencies.get(name)
         if idep is not None:
             iu.set("dependencies", " ".join(vr[d] for d in idep))
-    ET.indent(root)
-    entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
-    tmp = fmu.with_suffix(".fmu.tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in entries.items():
-            z.writestr(name, data)
-    tmp.replace(fmu)
+    _write_model_description(fmu, entries, root)
