@@ -72,7 +72,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     ``controller`` is ``"adaptive"`` (the BottomFollowingController FMU with
     ``scenario.controller``) or ``"baseline"`` (the BaselineController FMU in
     the same loop, ``harness/systems/closed_loop_baseline.toml``, with
-    ``scenario.baseline_params()``; FMU engine only).
+    ``scenario.baseline_params()``; FMU engine only).  ``fmi`` (2 or 3) picks
+    the FMUs' standard; ``fmu_dir`` defaults to where ``auvbf build`` puts
+    them (``dist``, ``dist/fmi3``).
 
     Returns the summary dict (``status`` "ok" or "failed").  The inputs are
     checked first (:func:`check_inputs`), so a ParameterError or ProfileError
@@ -89,6 +91,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                          "integrates the adaptive law)")
     if engine not in ("fmu", "monolithic"):
         raise ValueError(f"engine = {engine!r} is not 'fmu' or 'monolithic'")
+    if fmi not in DEFAULT_FMU_DIRS:
+        raise ValueError(f"fmi = {fmi!r} is not one of {tuple(DEFAULT_FMU_DIRS)}")
     h = check_inputs(scenario, step_s, controller)
     if engine == "monolithic":
         from harness.monolithic import check_continuous
