@@ -132,8 +132,10 @@ class DiscreteController:
         return split(o.X, o.M, cp.thruster_d)
 
     def path_outputs(self):
-        """(x_p, z_p, bottom_hat, path_mode) at the virtual target (docs/EQUATIONS.md 16.6)."""
-        xp, zp = self.path.point(self.s)
+        """(x_p, z_p, bottom_hat, path_mode) at the virtual target (docs/EQUATIONS.md 16.6); the point is the
+        one the last evaluation found at s."""
+        o = self.last
+        xp, zp = o.x_p, o.z_p
         t = self.terrain
         if t is None:
             return xp, zp, zp + self.cp.altitude_d, 0.0

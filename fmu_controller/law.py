@@ -32,7 +32,7 @@ _TWO_PI = 2.0 * math.pi
 LawOutput = namedtuple("LawOutput", [
     "X", "M", "s_dot", "theta_hat_dot",
     "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err", "theta_rel", "q_d", "q_d_dot", "sigma", "z1", "z2",
-    "U", "V", "path_complete"])
+    "U", "V", "path_complete", "x_p", "z_p"])
 LawOutput.__doc__ = """Result of one evaluation of the law at one instant (docs/EQUATIONS.md section 9)."""
 
 _NO_RATES = (0.0,) * 13
@@ -114,7 +114,7 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
         Commands X (N), M (N.m), the target rate s_dot (m/s), the estimate
         rates theta_hat_dot and the diagnostics.
     """
-    (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, _) = kinematic_duals(
+    (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, _, xp, zp) = kinematic_duals(
         meas, s, cp, path, current)
     u, w, q = meas[3], meas[4], meas[5]
     q_d, q_d_dot, q1 = qd.v, qd.a, qd.b          # q_d, its exact time derivative, d(q_d_dot)/du
@@ -134,7 +134,7 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
 
     V = lyapunov_kinematic(x_F, z_F, ev, cp.k1) + 0.5 * m_u * z1 * z1 + 0.5 * m_q * z2 * z2
     return LawOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_d, q_d_dot,
-                     sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0)
+                     sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp)
 
 
 def kinematic_duals(meas, s, cp, path, current=None):
@@ -145,9 +145,9 @@ def kinematic_duals(meas, s, cp, path, current=None):
     by the paper design (:func:`evaluate`) and the sampled design
     (:mod:`fmu_controller.sampled_design`).
 
-    Returns ``(x_F, z_F, theta_F, c_c, phi, cos phi, sin phi, s_dot, z1, q_d, e, sigma, U, chi, delta, G_x)``:
-    floats up to ``z1``, Duals from ``q_d`` to ``delta``, and the float G_x (the
-    along-path nominal ground velocity of E6).
+    Returns ``(x_F, z_F, theta_F, c_c, phi, cos phi, sin phi, s_dot, z1, q_d, e, sigma, U, chi, delta, G_x,
+    x_p, z_p)``: floats up to ``z1``, Duals from ``q_d`` to ``delta``, then the floats G_x (the
+    along-path nominal ground velocity of E6) and the target's point (x_p, z_p) at ``s`` (eq 4).
     """
     x, z, theta, u, w, q = meas
     xp, zp, th_f, c_c, g_c = path.frame(s)
@@ -178,7 +178,7 @@ def kinematic_duals(meas, s, cp, path, current=None):
     d_thf = Dual(th_f, c_c * s_dot, 0.0)
     d_cc = Dual(c_c, g_c * s_dot, 0.0)
     qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c)
-    return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx
+    return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp
 
 
 def adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_ref_dot):

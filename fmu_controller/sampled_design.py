@@ -130,7 +130,7 @@ class SampledDesign:
             q_c_p = q_c + tau * r_c
         else:
             y, s_p, q_c_p, s_rate = tuple(meas), s, q_c, 0.0
-        (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx) = kinematic_duals(
+        (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp) = kinematic_duals(
             y, s_p, cp, path, current)
         u, w, q = y[3], y[4], y[5]
         q_d0, ev, sig = qd.v, e.v, sigma.v
@@ -152,8 +152,11 @@ class SampledDesign:
         # the motion the prediction added (the vehicle by tau V_t along the path, the target by tau s_rate)
         v_t, kappa = gx + z1 * cph, 1.0 + c_c * z_F
         aux = (q_d0, sig, gx, v_t, kappa, x_F - tau * (v_t - kappa * s_rate))
+        if s_p != s:                                       # the target's point is reported at s, not s_p
+            xp, zp = path.point(s)
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
-                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, T1, T2, X_a, M_a, aux)
+                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, T1, T2, X_a, M_a,
+                             aux)
 
     def substeps(self, h, m_u_hat, m_q_hat):
         """RK4 substeps for a step h: the fastest rate of the internal states times dt at most 0.25."""

@@ -70,7 +70,6 @@ def _diagnostics(t, y, pp, cp, path):
             + ("V3",)}
     law_cols = [cols[k] for k in _LAW_COLUMNS]
     v3, T1, T2 = cols["V3"], cols["T1"], cols["T2"]
-    x_p, z_p = cols["x_p"], cols["z_p"]
     for j in range(len(t)):
         yj = y[:, j]
         out = law.evaluate(tuple(yj[:N_PLANT]), yj[N_PLANT], tuple(yj[N_PLANT + 1:]), cp, path)
@@ -78,8 +77,7 @@ def _diagnostics(t, y, pp, cp, path):
             col[j] = v
         T1[j], T2[j] = split(out.X, out.M, cp.thruster_d)      # the exact split (force actuators, 14.1)
         v3[j] = lyapunov_V3(out, yj[N_PLANT + 1:], pp, cp)
-        x_p[j], z_p[j] = path.point(yj[N_PLANT])
-    cols["bottom_hat"] = z_p + cp.altitude_d                      # a fixed path: the bottom it implies (16.6)
+    cols["bottom_hat"] = cols["z_p"] + cp.altitude_d                      # a fixed path: the bottom it implies (16.6)
     cols["path_mode"] = np.zeros(len(t))
     return cols
 
