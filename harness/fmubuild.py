@@ -36,14 +36,16 @@ from auvcore import ports as _ports
 from auvcore import spec
 
 __all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
-           "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError"]
+           "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError",
+           "build_heading", "HEADING_FMU"]
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANT_FMU = "AUVPlant.fmu"
 CONTROLLER_FMU = "BottomFollowingController.fmu"
 BASELINE_FMU = "BaselineController.fmu"
+HEADING_FMU = "HeadingAutopilot.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
-FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU}
+FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU}
 
 #: Modules only the FMI 3.0 build bundles (the glue's pythonfmu3 backend).
 FMI3_ONLY = ("fmi3.py",)
@@ -285,6 +287,7 @@ _KINDS = {
     "plant": ("fmu_plant", "auvplant", ("fmu_plant.params", "PlantParams"), "fmu_plant.ports"),
     "controller": ("fmu_controller", "bfctrl", ("fmu_controller.params", "ControllerParams"), "fmu_controller.ports"),
     "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
+    "heading": ("fmu_heading", "hdgctrl", ("fmu_heading.params", "HeadingParams"), "fmu_heading.ports"),
 }
 
 
@@ -331,7 +334,12 @@ def build_baseline(out_dir, fmi=2):
     return _build_kind("baseline", out_dir, fmi)
 
 
-_BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline}
+def build_heading(out_dir, fmi=2):
+    """Build ``HeadingAutopilot.fmu`` (the heading autopilot, docs/EQUATIONS.md 18; FMI ``fmi``) into ``out_dir``."""
+    return _build_kind("heading", out_dir, fmi)
+
+
+_BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline, "heading": build_heading}
 
 
 def build(kind, out_dir="dist", fmi=2):
@@ -376,9 +384,9 @@ def ensure_built(out_dir="dist", fmi=2):
 
 
 def build_all(out_dir="dist", fmi=2):
-    """Build the three FMUs (FMI ``fmi``: 2 or 3) into ``out_dir``; return their paths (plant, controller,
-    baseline)."""
-    return build_plant(out_dir, fmi), build_controller(out_dir, fmi), build_baseline(out_dir, fmi)
+    """Build every FMU of ``FMU_KINDS`` (FMI ``fmi``: 2 or 3) into ``out_dir``; return their paths in that order
+    (plant, controller, baseline first)."""
+    return tuple(_BUILDERS[kind](out_dir, fmi) for kind in FMU_KINDS)
 
 
 def _complete_model_description3(fmu, param_cls, port_table, t_end, step_s):

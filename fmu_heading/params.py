@@ -1,0 +1,115 @@
+"""Parameters of the heading autopilot (docs/EQUATIONS.md section 18).
+
+Sized for the 160 kg vehicle at u = 1 m/s with a 0.2 m/s cross current (section 18.6):
+the REMUS 100 rudder and yaw inertia of Prestero (2001, MIT/WHOI thesis) scaled by
+geometric similarity as the 6-DOF plant's ``auv160`` preset and the 3-DOF plant are,
+length factor lambda = (160/30.48)^(1/3) = 1.7379 (a coefficient in kg.m^k scales with
+lambda^(3+k)):
+
+* yaw inertia with added inertia J = (I_z - N_rdot) lambda^5 = (3.45 + 4.88) 15.85 = 132.1 kg.m^2;
+* rudder authority N_uudr lambda^3 u^2 = -6.15 x 5.249 = -32.28 N.m/rad at 1 m/s, so
+  |N| <= 8.45 N.m at delta_max = 15 deg.
+
+The heading PID places the yaw loop, taken as J r_dot = N, at omega_n = 0.8 rad/s with
+zeta = 0.9: Kp = J omega_n^2, Kd = 2 zeta omega_n J, Ki = 0.1 omega_n Kp; the look-ahead
+and the integral gain were then chosen on the linear sway-yaw model with Prestero's
+coefficients (section 18.6, where the closed-loop poles are listed).
+"""
+import math
+from dataclasses import dataclass
+
+from auvcore.propulsion import FIN_U_MIN, REMUS100_DELTA_MAX, REMUS100_N_UUDR
+from auvcore.spec import ParameterError, param
+
+__all__ = ["HeadingParams", "LAMBDA", "YAW_INERTIA", "waypoint_list"]
+
+#: Geometric scale factor from REMUS 100 (30.48 kg) to the 160 kg vehicle: the factor of the 3-DOF
+#: plant (fmu_plant.params.LAMBDA) and of the 6-DOF plant's auv160 preset (an FMU package cannot
+#: import another, so it is written here too).
+LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
+#: Yaw inertia with added inertia of the 160 kg vehicle, (I_z - N_rdot) lambda^5 (kg.m^2), Prestero
+#: 2001: I_z = 3.45 kg.m^2, N_rdot = -4.88 kg.m^2 at 30.48 kg.  Used to size the gains (section 18.6).
+YAW_INERTIA = (3.45 + 4.88) * LAMBDA ** 5
+_OMEGA, _ZETA = 0.8, 0.9                     # the yaw loop's natural frequency (rad/s) and damping
+
+
+def waypoint_list(text, owner="HeadingParams"):
+    """The waypoints of the ``waypoints`` parameter as ((x, y), ...) in m; () for the empty string.
+
+    Format: ``"x0, y0; x1, y1; ..."`` (north, east in m), at least two points, consecutive points
+    distinct.  Raises :class:`auvcore.spec.ParameterError` naming ``waypoints`` otherwise.
+    """
+    text = text.strip()
+    if not text:
+        return ()
+    bound = "'x0, y0; x1, y1; ...' (north, east in m): two or more distinct consecutive points"
+    points = []
+    for item in text.split(";"):
+        parts = item.split(",")
+        if len(parts) != 2:
+            raise ParameterError("waypoints", text, bound, owner)
+        try:
+            p = (float(parts[0]), float(parts[1]))
+        except ValueError:
+            raise ParameterError("waypoints", text, bound, owner) from None
+        if not (math.isfinite(p[0]) and math.isfinite(p[1])) or (points and p == points[-1]):
+            raise ParameterError("waypoints", text, bound, owner)
+        points.append(p)
+    if len(points) < 2:
+        raise ParameterError("waypoints", text, bound, owner)
+    return tuple(points)
+
+
+@dataclass(frozen=True)
+class HeadingParams:
+    """ILOS guidance to a straight track (or a polyline), heading PID, rudder through its u^2 authority."""
+
+    track_x0: float = param(0.0, "m", "North coordinate of the track's start point.", "EQUATIONS 18.1")
+    track_y0: float = param(0.0, "m", "East coordinate of the track's start point.", "EQUATIONS 18.1")
+    track_chi: float = param(0.0, "rad", "Azimuth of the straight track, clockwise from north (0: north-going).",
+                             "EQUATIONS 18.1", min=-2.0 * math.pi, max=2.0 * math.pi)
+    waypoints: str = param("", "", "Polyline track 'x0, y0; x1, y1; ...' (north, east in m), followed segment by "
+                           "segment and past its last point; empty: the straight track of track_x0, track_y0, "
+                           "track_chi.", "EQUATIONS 18.1", kind="string")
+    lookahead: float = param(8.0, "m", "Line-of-sight look-ahead distance Delta (about 3.5 lengths of the 2.3 m "
+                             "vehicle).", "EQUATIONS 18.2, 18.6", min=0.0, min_exclusive=True)
+    kappa: float = param(0.5, "m/s", "Integral gain of the ILOS law (0: proportional LOS, no integral action).",
+                         "EQUATIONS 18.2, 18.6", min=0.0)
+    y_int_max: float = param(7.5, "s", "Anti-windup bound on the ILOS integral: kappa y_int_max / Delta = "
+                             "tan(25 deg) of crab angle at the defaults (a cross current of 0.42 m/s at 1 m/s).",
+                             "EQUATIONS 18.3, 18.6", min=0.0)
+    y_int_band: float = param(8.0, "m", "The integrators run only while the cross-track error is within this band "
+                              "(acquisition from farther away without integral windup); at least the offset "
+                              "Delta tan(crab) the proportional LOS law would leave.", "EQUATIONS 18.5, 18.6",
+                              min=0.0, min_exclusive=True)
+    Kp_psi: float = param(round(YAW_INERTIA * _OMEGA ** 2, 1), "N.m",
+                          "Heading PID proportional gain (N.m per rad): J omega_n^2.", "EQUATIONS 18.4, 18.6",
+                          min=0.0)
+    Ki_psi: float = param(round(0.1 * _OMEGA * YAW_INERTIA * _OMEGA ** 2, 1), "N.m/s",
+                          "Heading PID integral gain (N.m per rad.s): 0.1 omega_n Kp.", "EQUATIONS 18.4, 18.6",
+                          min=0.0)
+    Kd_psi: float = param(round(2.0 * _ZETA * _OMEGA * YAW_INERTIA, 1), "N.m.s",
+                          "Heading PID derivative gain on the yaw rate r (N.m per rad/s): 2 zeta omega_n J.",
+                          "EQUATIONS 18.4, 18.6", min=0.0, min_exclusive=True)
+    turn_radius_min: float = param(10.0, "m", "Smallest turning radius commanded: the yaw-rate command Kp e_psi / "
+                                   "Kd is held within max(|u|, u_min) / turn_radius_min (0.1 rad/s at 1 m/s).",
+                                   "EQUATIONS 18.4, 18.6", min=0.0, min_exclusive=True)
+    psi_int_max: float = param(0.5, "rad.s", "Anti-windup bound on the heading-error integral (Ki psi_int_max = "
+                               "3.4 N.m at the defaults, 0.4 of the rudder's authority at 1 m/s).",
+                               "EQUATIONS 18.4", min=0.0)
+    anti_windup: bool = param(True, "", "Conditional integration: the integrators are held while the rudder is at "
+                              "its limit and their growth would push the demand further out, and the heading "
+                              "integral while the yaw-rate command is at its limit (false: they integrate on, "
+                              "within their bounds).", "EQUATIONS 18.5", kind="boolean")
+    N_uudr: float = param(round(REMUS100_N_UUDR * LAMBDA ** 3, 4), "kg",
+                          "Rudder yaw-moment coefficient N = N_uudr u|u| delta_r (kg/rad, NED; Prestero 2001: "
+                          "-6.15 kg/rad at 30.48 kg, scaled by lambda^3).", "EQUATIONS 18.5, 19", max=0.0,
+                          max_exclusive=True)
+    delta_max: float = param(REMUS100_DELTA_MAX, "rad", "Rudder deflection limit (15 deg, as the 6-DOF plant's "
+                             "fins).", "EQUATIONS 18.5, 19", min=0.0, min_exclusive=True, max=0.5 * math.pi)
+    u_min: float = param(FIN_U_MIN, "m/s", "Low-speed floor of the rudder authority: below it the angle is that "
+                         "for u_min (the command stays bounded; the rudder then gives less than demanded).",
+                         "EQUATIONS 18.5, 19", min=0.0, min_exclusive=True)
+
+    def check_relations(self, owner=None):
+        waypoint_list(self.waypoints, owner or type(self).__name__)

@@ -1,0 +1,37 @@
+"""Port table of the heading autopilot FMU (``HeadingAutopilot.fmu``): see :mod:`auvcore.ports`.
+
+Inputs: the horizontal state read from the 6-DOF plant's outputs of the same names (NED: x
+north, y east, heading psi clockwise from north, yaw rate r, surge speed u through the water).
+Outputs: the rudder command (read by the plant input ``delta_r``), then the yaw moment demand,
+the desired heading and the track errors (docs/EQUATIONS.md section 18).  Every output is a
+direct-feedthrough function of the inputs and the internal state (the active segment and the
+two integrators): the dependencies below are the inputs each one reads.
+"""
+from auvcore.ports import names, port
+
+__all__ = ["PORTS", "INPUTS", "OUTPUTS"]
+
+#: The inputs each output reads (EQUATIONS 18.1-18.5); N_d reads u through the yaw-rate limit.
+_TRACK = ("x", "y")
+_MOMENT = ("x", "y", "psi", "r", "u")
+
+PORTS = (
+    port("x", "input", "m", "Measured north position (read from the plant output x).", limit=1.0e6),
+    port("y", "input", "m", "Measured east position (read from the plant output y).", limit=1.0e6),
+    port("psi", "input", "rad", "Measured heading, NED: clockwise from north (read from the plant output psi).",
+         limit=1.0e3),
+    port("r", "input", "rad/s", "Measured yaw rate, NED: positive turning to starboard (read from the plant "
+         "output r).", limit=100.0),
+    port("u", "input", "m/s", "Measured surge speed relative to the water (read from the plant output u).",
+         limit=50.0),
+    port("delta_r", "output", "rad", "Rudder angle command, Prestero's sign (N = N_uudr u|u| delta_r, N_uudr < 0), "
+         "within +-delta_max (read by the plant input delta_r).", _MOMENT),
+    port("N_d", "output", "N.m", "Yaw moment demand of the rate-limited heading PID, NED: positive turns the nose "
+         "to starboard.", _MOMENT),
+    port("psi_d", "output", "rad", "Desired heading of the integral line-of-sight guidance, in (-pi, pi].", _TRACK),
+    port("y_track", "output", "m", "Cross-track error, positive to the right of the track (east of a north-going "
+         "one).", _TRACK),
+    port("x_track", "output", "m", "Along-track distance from the track's first point.", _TRACK),
+)
+INPUTS = names(PORTS, "input")
+OUTPUTS = names(PORTS, "output")
