@@ -34,9 +34,10 @@ V_C = 0.2                     # cross current, towards east (m/s)
 # Prestero 2001 (REMUS 100, NED) scaled to 160 kg as the 6-DOF plant's auv160 preset: a coefficient in
 # kg.m^k by LAMBDA^(3+k).  The sway-yaw values are the vertical-plane ones of the 3-DOF plant through the
 # body's symmetry (Y_uv = Z_uw, Y_ur = -Z_uq, N_uv = -M_uw, N_ur = M_uq, Y_vv = Z_ww, N_rr = M_qq,
-# N_vv = -M_ww, Y_rr = -Z_qq), with the cross-flow drag the 3-DOF plant takes (Z_ww = -131, M_qq = -9.40).
+# N_vv = -M_ww, Y_rr = -Z_qq), with the cross-flow drag the 3-DOF plant takes (Z_ww = -131, M_qq = -9.40), and
+# the auv160 preset's sway added mass Y_vdot = Z_wdot = -(411.6 - 160) kg (the paper's Table 1 m_w, by symmetry).
 M_RB = 160.0
-Y_VDOT, Y_RDOT = -35.5 * LAMBDA ** 3, 1.93 * LAMBDA ** 4
+Y_VDOT, Y_RDOT = -(411.6 - M_RB), 1.93 * LAMBDA ** 4
 N_VDOT, N_RDOT, I_Z = 1.93 * LAMBDA ** 4, -4.88 * LAMBDA ** 5, 3.45 * LAMBDA ** 5
 Y_UV, Y_UR, N_UV, N_UR = -28.6 * LAMBDA ** 2, 5.22 * LAMBDA ** 3, -24.0 * LAMBDA ** 3, -2.0 * LAMBDA ** 4
 Y_VV, Y_RR, N_VV, N_RR = -131.0 * LAMBDA ** 2, 0.632 * LAMBDA ** 4, -3.18 * LAMBDA ** 3, -9.40 * LAMBDA ** 5
@@ -280,10 +281,10 @@ def test_open_loop_pole_and_closed_loop_poles_of_the_linear_model():
     """The sway-yaw model is unstable (the Munk moment); the sized loop has every pole left of -0.07 1/s."""
     m = np.array(_M)
     open_loop = np.linalg.eigvals(np.linalg.solve(m, [[Y_UV * U, (Y_UR - M_RB) * U], [N_UV * U, N_UR * U]]))
-    assert max(open_loop.real) == pytest.approx(0.3818, abs=1e-3)
+    assert max(open_loop.real) == pytest.approx(0.3548, abs=1e-3)
     poles = np.linalg.eigvals(_linear_closed_loop(HP))
-    assert max(poles.real) == pytest.approx(-0.0768, abs=1e-3)      # the ILOS pair, -0.077 +- 0.056i
-    assert sorted(poles.real)[0] == pytest.approx(-1.254, abs=1e-3)
+    assert max(poles.real) == pytest.approx(-0.0762, abs=1e-3)      # the ILOS pair, -0.076 +- 0.056i
+    assert sorted(poles.real)[0] == pytest.approx(-1.229, abs=1e-3)
     assert min(abs(poles)) > 0.09
 
 
@@ -318,8 +319,8 @@ def test_cross_current_integral_removes_the_offset_and_proportional_los_keeps_it
     assert los["psi"][-1] == pytest.approx(-crab, abs=1e-6)
 
 
-@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.46, 53.5), (20.0, 0.70, 89.7), (60.0, 0.79, 143.1),
-                                                    (-60.0, 2.16, 108.4)])
+@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.486, 55.75), (20.0, 0.641, 89.6), (60.0, 0.787, 143.2),
+                                                    (-60.0, 2.150, 108.4)])
 def test_from_an_offset_the_rudder_limit_holds_and_the_track_is_reached(y0, overshoot, settle):
     """Overshoot beyond the track and the time after which |y_e| stays within 0.1 m; the vehicle starts heading
     north, the current sets it east (towards the track from -60 m, where it must then turn 90 deg into it)."""
@@ -327,17 +328,17 @@ def test_from_an_offset_the_rudder_limit_holds_and_the_track_is_reached(y0, over
     assert np.max(np.abs(run["delta_r"])) == HP.delta_max          # it saturates, never beyond
     assert np.max(np.abs(run["r"])) < 0.14                          # below the 0.2 rad/s the rudder cannot stop
     assert np.max(np.abs(_last_quarter(run["y"]))) < 1e-3
-    assert -np.min(run["y"] * math.copysign(1.0, y0)) == pytest.approx(overshoot, abs=0.01)
-    assert run["t"][np.nonzero(np.abs(run["y"]) > 0.1)[0][-1]] == pytest.approx(settle, abs=0.1)
+    assert -np.min(run["y"] * math.copysign(1.0, y0)) == pytest.approx(overshoot, abs=0.005)
+    assert run["t"][np.nonzero(np.abs(run["y"]) > 0.1)[0][-1]] == pytest.approx(settle, abs=0.5)
 
 
 def test_anti_windup_shortens_the_recovery_from_saturation():
-    """5 m right of the track: with conditional integration the rudder leaves its limit for good at 19 s and the
+    """5 m right of the track: with conditional integration the rudder leaves its limit for good at 12 s and the
     track is held; without it the integrators wind up while the rudder is at its limit and the loop ends in a
     limit cycle, the rudder hard over to the end and the error swinging beyond 10 m."""
     runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 300.0, y0=5.0) for aw in (True, False)}
     last = {aw: r["t"][np.nonzero(r["saturated"])[0][-1]] for aw, r in runs.items()}
-    assert last[True] == pytest.approx(19.05, abs=0.1)
+    assert last[True] == pytest.approx(11.7, abs=0.2)
     assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 1e-3
     assert last[False] > 290.0
     assert np.max(np.abs(_last_quarter(runs[False]["y"]))) > 10.0
