@@ -225,3 +225,25 @@ def test_a_bad_parameter_ends_initialization_naming_it(heading_fmus, tmp_path, n
         assert any(f"parameter hdg.{name} = {value!r} violates bound {bound}" in m for m in msgs), msgs
     finally:
         inst.close()
+
+
+def test_slave_refuses_bad_inputs_and_keeps_its_state():
+    """The shared glue on the heading slave object itself: a NaN or out-of-limit input refuses the step
+    (fmi2Discard), the integrators, the segment and the outputs stay as they were."""
+    from fmu_heading.slave import HeadingAutopilot
+    sl = HeadingAutopilot(instance_name="hdg")
+    vr = {v.name: k for k, v in sl.vars.items()}
+    outs = [vr[n] for n in ports.OUTPUTS]
+    sl.set_real([vr[n] for n in ports.INPUTS], [1.0, 0.3, -0.02, 0.0, 1.0])
+    sl.exit_initialization_mode()
+    assert sl.do_step(0.0, H) and sl.do_step(H, H)
+    before = (sl._ctrl.segment, list(sl._ctrl.integrals), sl.get_real(outs))
+    assert before[1] != [0.0, 0.0]
+    for name, bad, text in (("psi", math.nan, "input psi = nan is not finite"),
+                            ("u", 60.0, "input u = 60.0 exceeds the limit |u| <= 50")):
+        sl.set_real([vr[name]], [bad])
+        assert sl.do_step(2 * H, H) is False
+        assert f"{text} at t = {2 * H!r} s; step refused, state kept" in sl._get_log_queue()[-1].msg
+        sl.set_real([vr["psi"], vr["u"]], [-0.02, 1.0])
+        assert (sl._ctrl.segment, list(sl._ctrl.integrals), sl.get_real(outs)) == before
+    assert sl.do_step(2 * H, H)
