@@ -34,6 +34,7 @@ import zipfile
 
 from auvcore import ports as _ports
 from auvcore import spec
+from harness import fmuloader
 
 __all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
            "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError",
@@ -188,6 +189,7 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_
         _complete_model_description3(pathlib.Path(built), param_cls, port_table, t_end, step_s)
     else:
         _complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
+    fmuloader.install(pathlib.Path(built), fmi)   # the library a host loads becomes the project's loader (issue 20)
     return pathlib.Path(built), tag
 
 

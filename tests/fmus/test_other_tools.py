@@ -271,8 +271,9 @@ def c_host(tmp_path_factory):
     import fmpy
     headers = pathlib.Path(fmpy.__file__).parent / "c-code"
     exe = tmp_path_factory.mktemp("c_host") / "host"
-    subprocess.run([gcc, "-std=c99", "-O2", "-Wall", "-Wextra", f"-I{headers}", str(C_HOST), "-ldl",
-                    "-o", str(exe)], check=True, capture_output=True, text=True)
+    p = subprocess.run([gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{headers}", str(C_HOST), "-ldl",
+                        "-o", str(exe)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr                      # no warning either
     return exe
 
 
@@ -289,11 +290,13 @@ def stdlib_only_home(tmp_path_factory):
     return home
 
 
-def _host_config(fmu_dir, work, scenario, steps, order, python_directive=False):
-    """Unzip both FMUs and write the host's configuration: FMUs, parameters, links, recorded outputs."""
+def _host_config(fmu_dir, work, scenario, steps, order, python_directive=False, step=H, fmi=2):
+    """Unzip both FMUs and write the host's configuration: FMUs, parameters, links, recorded outputs.
+
+    ``step``: the communication step; ``fmi``: the FMUs' standard (2 or 3, the host's ``fmi`` directive)."""
     fmus, links = connections()
     params = scenario_parameters(scenario)
-    lines = [f"python {_libpython()}"] if python_directive else []
+    lines = ([f"python {_libpython()}"] if python_directive else []) + [f"fmi {fmi}"]
     var = {}
     for role in ("plant", "controller"):                       # initialization and Gauss-Seidel order
         d = work / role
@@ -313,7 +316,7 @@ def _host_config(fmu_dir, work, scenario, steps, order, python_directive=False):
         role = "plant" if var["plant"].get(col) is not None and var["plant"][col].causality == "output" \
             else "controller"
         lines.append(f"record {role} {var[role][col].valueReference} {col}")
-    lines += [f"step {H!r}", f"steps {steps}", f"master {order}"]
+    lines += [f"step {step!r}", f"steps {steps}", f"master {order}"]
     cfg = work / "host.cfg"
     cfg.write_text("\n".join(lines) + "\n")
     return cfg
@@ -347,11 +350,15 @@ def test_c_host_can_load_libpython_itself_instead_of_ld_preload(c_host, stdlib_o
     np.testing.assert_array_equal(got["z_F"], master["jacobi"]["z_F"][:101])
 
 
-def test_c_host_without_a_python_runtime_cannot_load_the_fmus(c_host, fmu_dir, tmp_path):
-    """needsExecutionTool="true" is the truth: the FMU's binary needs libpython from the host."""
-    cfg = _host_config(fmu_dir, tmp_path, load_scenario("slope"), 10, "jacobi")
+def test_c_host_with_nothing_set_runs_the_fmus(c_host, fmu_dir, master, tmp_path):
+    """The project's loader (harness/fmuloader.py) loads libpython itself: no LD_PRELOAD, no PYTHONHOME (issue 20;
+    the slope-real runs and the FMI 3.0 pair are in tests/fmus/test_loader.py)."""
+    cfg = _host_config(fmu_dir, tmp_path, load_scenario("slope"), 100, "jacobi")
     p = _run_host(c_host, cfg, tmp_path / "out.csv", {})
-    assert p.returncode == 3 and "undefined symbol: _Py" in p.stderr, p.stderr
+    assert p.returncode == 0, p.stderr
+    assert p.stderr.strip().splitlines() == [f"host: 100 steps of h = {H:g} s done, instances freed"], p.stderr
+    got = read_csv(tmp_path / "out.csv")
+    np.testing.assert_array_equal(got["z_F"], master["jacobi"]["z_F"][:101])
 
 
 def test_c_host_needs_the_standard_library(c_host, fmu_dir, tmp_path):

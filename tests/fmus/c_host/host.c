@@ -1,5 +1,5 @@
 /*
- * A minimal FMI 2.0 co-simulation importer in C: the "host that is not Python"
+ * A minimal FMI 2.0 and 3.0 co-simulation importer in C: the "host that is not Python"
  * of tests/fmus/test_other_tools.py (docs/OTHER-TOOLS.md, "A C host").
  *
  * It dlopens the shared library of each (already unzipped) FMU, instantiates
@@ -13,12 +13,14 @@
  * than fmi2Warning ends the run with exit status 1 after freeing.
  *
  * Time is t_n = n h from the step count.  Build:
- *     gcc -std=c99 -O2 -I <FMI 2.0 headers> host.c -ldl -o host
- * (the headers of the standard, e.g. fmpy's fmpy/c-code folder).
+ *     gcc -std=c99 -O2 -I <FMI headers> host.c -ldl -o host
+ * (the FMI 2.0 and 3.0 headers of the standards, e.g. fmpy's fmpy/c-code folder).
  *
  * Usage: host CONFIG OUT.csv
  * CONFIG, one directive per line ('#' starts a comment line):
  *     python LIBPYTHON              dlopen LIBPYTHON with RTLD_GLOBAL before the FMUs (instead of LD_PRELOAD)
+ *     fmi 2|3                       the standard of the FMUs on the next fmu lines (default 2): FMI 3.0 loads
+ *                                   binaries/x86_64-linux and calls the fmi3 functions (Float64 for real)
  *     fmu NAME UNZIPDIR MODEL_IDENTIFIER GUID
  *     real NAME VR VALUE            parameter / start value, set before initialization
  *     bool NAME VR 0|1
@@ -40,14 +42,16 @@
 #include <string.h>
 
 #include "fmi2FunctionTypes.h"
+#include "fmi3FunctionTypes.h"
 
 #define MAX_FMUS 4
 #define MAX_ITEMS 512
 
 typedef struct {
     char name[64];
+    int fmi;             /* 2 or 3 */
     void *lib;
-    fmi2Component c;
+    void *c;             /* fmi2Component or fmi3Instance */
     fmi2InstantiateTYPE *instantiate;
     fmi2SetupExperimentTYPE *setupExperiment;
     fmi2EnterInitializationModeTYPE *enterInit;
@@ -59,6 +63,16 @@ typedef struct {
     fmi2DoStepTYPE *doStep;
     fmi2TerminateTYPE *terminate;
     fmi2FreeInstanceTYPE *freeInstance;
+    fmi3InstantiateCoSimulationTYPE *instantiate3;
+    fmi3EnterInitializationModeTYPE *enterInit3;
+    fmi3ExitInitializationModeTYPE *exitInit3;
+    fmi3SetFloat64TYPE *setFloat64;
+    fmi3GetFloat64TYPE *getFloat64;
+    fmi3SetBooleanTYPE *setBoolean3;
+    fmi3SetStringTYPE *setString3;
+    fmi3DoStepTYPE *doStep3;
+    fmi3TerminateTYPE *terminate3;
+    fmi3FreeInstanceTYPE *freeInstance3;
 } Fmu;
 
 typedef struct { int fmu; fmi2ValueReference vr; char kind; double real; char *text; } Start;
@@ -85,14 +99,50 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status
 
 static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+    fprintf(stderr, "[%s] status %d %s: %s\n", env ? (const char *)env : "?", (int)status, category ? category : "",
+            message ? message : "");
+}
+
+/* The calls of the loop in either standard (fmi2Status and fmi3Status have the same values). */
+static int set_real(Fmu *f, fmi2ValueReference vr, double v) {
+    return f->fmi == 3 ? (int)f->setFloat64(f->c, &vr, 1, &v, 1) : (int)f->setReal(f->c, &vr, 1, &v);
+}
+static int get_real(Fmu *f, fmi2ValueReference vr, double *v) {
+    return f->fmi == 3 ? (int)f->getFloat64(f->c, &vr, 1, v, 1) : (int)f->getReal(f->c, &vr, 1, v);
+}
+static int set_bool(Fmu *f, fmi2ValueReference vr, int v) {
+    fmi2Boolean b2 = v != 0;
+    fmi3Boolean b3 = v != 0;
+    return f->fmi == 3 ? (int)f->setBoolean3(f->c, &vr, 1, &b3, 1) : (int)f->setBoolean(f->c, &vr, 1, &b2);
+}
+static int set_string(Fmu *f, fmi2ValueReference vr, const char *v) {
+    return f->fmi == 3 ? (int)f->setString3(f->c, &vr, 1, &v, 1) : (int)f->setString(f->c, &vr, 1, &v);
+}
+static int enter_init(Fmu *f, double t_stop) {
+    if (f->fmi == 3) return (int)f->enterInit3(f->c, fmi3False, 0.0, 0.0, fmi3True, t_stop);
+    int s = (int)f->setupExperiment(f->c, fmi2False, 0.0, 0.0, fmi2True, t_stop);
+    return s > (int)fmi2Warning ? s : (int)f->enterInit(f->c);
+}
+static int exit_init(Fmu *f) { return f->fmi == 3 ? (int)f->exitInit3(f->c) : (int)f->exitInit(f->c); }
+static int do_step(Fmu *f, double t, double h) {
+    if (f->fmi == 2) return (int)f->doStep(f->c, t, h, fmi2True);
+    fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+    fmi3Float64 last = t;
+    return (int)f->doStep3(f->c, t, h, fmi3True, &event, &terminate, &early, &last);
+}
+
 static void cleanup(void) {
     /* terminate and free every instance, then close the libraries in reverse order */
     for (int i = n_fmus - 1; i >= 0; --i) {
-        if (fmus[i].c) {
+        if (fmus[i].c && fmus[i].fmi == 3) {
+            fmus[i].terminate3(fmus[i].c);
+            fmus[i].freeInstance3(fmus[i].c);
+        } else if (fmus[i].c) {
             fmus[i].terminate(fmus[i].c);
             fmus[i].freeInstance(fmus[i].c);
-            fmus[i].c = NULL;
         }
+        fmus[i].c = NULL;
     }
     for (int i = n_fmus - 1; i >= 0; --i) {
         if (fmus[i].lib) {
@@ -108,8 +158,8 @@ static void fail(const char *what, const char *who) {
     exit(1);
 }
 
-static void check(fmi2Status s, const char *what, int k) {
-    if (s > fmi2Warning) fail(what, fmus[k].name);
+static void check(int s, const char *what, int k) {
+    if (s > (int)fmi2Warning) fail(what, fmus[k].name);
 }
 
 static int find_fmu(const char *name) {
@@ -128,16 +178,35 @@ static void *sym(void *lib, const char *name) {
     return p;
 }
 
-static void load_fmu(const char *name, const char *dir, const char *id, const char *guid) {
+static void load_fmu(const char *name, const char *dir, const char *id, const char *guid, int fmi) {
     if (n_fmus == MAX_FMUS) { fprintf(stderr, "host: too many FMUs\n"); exit(2); }
     Fmu *f = &fmus[n_fmus];
     snprintf(f->name, sizeof f->name, "%.63s", name);
+    f->fmi = fmi;
     char path[8448], uri[8448];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
+    snprintf(path, sizeof path, "%s/binaries/%s/%s.so", dir, fmi == 3 ? "x86_64-linux" : "linux64", id);
     f->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!f->lib) {
         fprintf(stderr, "host: cannot load %s: %s\n", path, dlerror());
         exit(3);
+    }
+    if (fmi == 3) {
+        f->instantiate3 = (fmi3InstantiateCoSimulationTYPE *)sym(f->lib, "fmi3InstantiateCoSimulation");
+        f->enterInit3 = (fmi3EnterInitializationModeTYPE *)sym(f->lib, "fmi3EnterInitializationMode");
+        f->exitInit3 = (fmi3ExitInitializationModeTYPE *)sym(f->lib, "fmi3ExitInitializationMode");
+        f->setFloat64 = (fmi3SetFloat64TYPE *)sym(f->lib, "fmi3SetFloat64");
+        f->getFloat64 = (fmi3GetFloat64TYPE *)sym(f->lib, "fmi3GetFloat64");
+        f->setBoolean3 = (fmi3SetBooleanTYPE *)sym(f->lib, "fmi3SetBoolean");
+        f->setString3 = (fmi3SetStringTYPE *)sym(f->lib, "fmi3SetString");
+        f->doStep3 = (fmi3DoStepTYPE *)sym(f->lib, "fmi3DoStep");
+        f->terminate3 = (fmi3TerminateTYPE *)sym(f->lib, "fmi3Terminate");
+        f->freeInstance3 = (fmi3FreeInstanceTYPE *)sym(f->lib, "fmi3FreeInstance");
+        n_fmus++;
+        snprintf(uri, sizeof uri, "%s/resources/", dir);      /* FMI 3.0: a native path, with a trailing separator */
+        f->c = f->instantiate3(name, guid, uri, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0, f->name, logger3,
+                               NULL);
+        if (!f->c) fail("fmi3InstantiateCoSimulation", name);
+        return;
     }
     f->instantiate = (fmi2InstantiateTYPE *)sym(f->lib, "fmi2Instantiate");
     f->setupExperiment = (fmi2SetupExperimentTYPE *)sym(f->lib, "fmi2SetupExperiment");
@@ -159,23 +228,20 @@ static void load_fmu(const char *name, const char *dir, const char *id, const ch
 /* Set the inputs of FMU k from the current values of its links. */
 static void set_inputs(int k) {
     for (int i = 0; i < n_links; ++i)
-        if (links[i].to == k) check(fmus[k].setReal(fmus[k].c, &links[i].vr_to, 1, &links[i].value),
-                                    "fmi2SetReal", k);
+        if (links[i].to == k) check(set_real(&fmus[k], links[i].vr_to, links[i].value), "set real", k);
 }
 
 /* Read the outputs of FMU k that feed links. */
 static void get_outputs(int k) {
     for (int i = 0; i < n_links; ++i)
-        if (links[i].from == k) check(fmus[k].getReal(fmus[k].c, &links[i].vr_from, 1, &links[i].value),
-                                      "fmi2GetReal", k);
+        if (links[i].from == k) check(get_real(&fmus[k], links[i].vr_from, &links[i].value), "get real", k);
 }
 
 static void write_row(FILE *out, double t) {
     fprintf(out, "%.17g", t);
     for (int i = 0; i < n_records; ++i) {
         double v;
-        check(fmus[records[i].fmu].getReal(fmus[records[i].fmu].c, &records[i].vr, 1, &v), "fmi2GetReal",
-              records[i].fmu);
+        check(get_real(&fmus[records[i].fmu], records[i].vr, &v), "get real", records[i].fmu);
         fprintf(out, ",%.17g", v);
     }
     fputc('\n', out);
@@ -190,7 +256,7 @@ int main(int argc, char **argv) {
     if (!cfg) { perror(argv[1]); return 2; }
     double h = 0.0;
     long n_steps = 0;
-    int jacobi = 0;
+    int jacobi = 0, fmi = 2;
     char line[8192];
     while (fgets(line, sizeof line, cfg)) {
         char a[4096], b[4096], c[4096], d[4096], e[4096];
@@ -204,8 +270,10 @@ int main(int argc, char **argv) {
                 fprintf(stderr, "host: cannot load %s: %s\n", a, dlerror());
                 return 3;
             }
+        } else if (sscanf(line, "fmi %d", &fmi) == 1) {
+            if (fmi != 2 && fmi != 3) { fprintf(stderr, "host: fmi must be 2 or 3\n"); return 2; }
         } else if (sscanf(line, "fmu %4095s %4095s %4095s %4095s", a, b, c, d) == 4) {
-            load_fmu(a, b, c, d);
+            load_fmu(a, b, c, d, fmi);
         } else if (sscanf(line, "real %4095s %u %4095s", a, &vr, b) == 3) {
             starts[n_starts++] = (Start){find_fmu(a), vr, 'r', strtod(b, NULL), NULL};
         } else if (sscanf(line, "bool %4095s %u %4095s", a, &vr, b) == 3) {
@@ -247,23 +315,17 @@ int main(int argc, char **argv) {
     for (int i = 0; i < n_starts; ++i) {
         Start *s = &starts[i];
         Fmu *f = &fmus[s->fmu];
-        if (s->kind == 'r') check(f->setReal(f->c, &s->vr, 1, &s->real), "fmi2SetReal", s->fmu);
-        else if (s->kind == 'b') {
-            fmi2Boolean v = s->real != 0.0;
-            check(f->setBoolean(f->c, &s->vr, 1, &v), "fmi2SetBoolean", s->fmu);
-        } else {
-            fmi2String v = s->text;
-            check(f->setString(f->c, &s->vr, 1, &v), "fmi2SetString", s->fmu);
-        }
+        if (s->kind == 'r') check(set_real(f, s->vr, s->real), "set real", s->fmu);
+        else if (s->kind == 'b') check(set_bool(f, s->vr, s->real != 0.0), "set boolean", s->fmu);
+        else check(set_string(f, s->vr, s->text), "set string", s->fmu);
     }
     double t_stop = n_steps * h;
     for (int k = 0; k < n_fmus; ++k) {
-        check(fmus[k].setupExperiment(fmus[k].c, fmi2False, 0.0, 0.0, fmi2True, t_stop), "fmi2SetupExperiment", k);
-        check(fmus[k].enterInit(fmus[k].c), "fmi2EnterInitializationMode", k);
+        check(enter_init(&fmus[k], t_stop), "enter initialization mode", k);
     }
     for (int k = 0; k < n_fmus; ++k) {
         set_inputs(k);            /* from the FMUs initialized before k (the others' values are still 0) */
-        check(fmus[k].exitInit(fmus[k].c), "fmi2ExitInitializationMode", k);
+        check(exit_init(&fmus[k]), "exit initialization mode", k);
         get_outputs(k);
     }
 
@@ -277,12 +339,12 @@ int main(int argc, char **argv) {
         t_now = n * h;
         if (jacobi) {
             for (int k = 0; k < n_fmus; ++k) set_inputs(k);
-            for (int k = 0; k < n_fmus; ++k) check(fmus[k].doStep(fmus[k].c, t_now, h, fmi2True), "fmi2DoStep", k);
+            for (int k = 0; k < n_fmus; ++k) check(do_step(&fmus[k], t_now, h), "do step", k);
             for (int k = 0; k < n_fmus; ++k) get_outputs(k);
         } else {
             for (int k = 0; k < n_fmus; ++k) {
                 set_inputs(k);
-                check(fmus[k].doStep(fmus[k].c, t_now, h, fmi2True), "fmi2DoStep", k);
+                check(do_step(&fmus[k], t_now, h), "do step", k);
                 get_outputs(k);
             }
         }

@@ -1,0 +1,275 @@
+"""FMUs that every FMI host loads as they are: the project's loader and ``auvbf build --standalone`` (issue 20).
+
+The library a host loads (``binaries/<platform>/<modelIdentifier>``) is the project's loader
+(harness/loader/loader.c, built by harness/fmuloader.py); pythonfmu's library is kept beside it.  Shown
+here, with FMUs built by the project's build code:
+
+* the C host (tests/fmus/c_host/host.c) under ``env -i``: plant and controller in one process, the
+  ``slope-real`` closed loop bit for bit equal to the plain loop :func:`harness.sampled.run_sampled`
+  (bit-identical to the master), FMI 2.0 and FMI 3.0;
+* the standalone FMUs with the Python installation hidden (an empty folder bound over
+  ``sys.base_prefix`` in a mount namespace): the same bits; the normal FMUs there fail cleanly, naming
+  the library they could not load;
+* a missing libpython: ``fmi*Instantiate*`` returns NULL with the loader's message;
+* 100 load-instantiate-free-unload cycles in one process (tests/fmus/c_host/cycles.c): no crash, RSS
+  growth below :data:`CYCLE_GROWTH_BOUND_KIB`, and no more than pythonfmu's own library shows;
+* Python hosts (fmpy, libcosimpy, the fmu-manipulation-toolbox container, fmpy.ssp): one libpython in
+  the process, the host's own, even with standalone FMUs;
+* ``fmpy validate`` clean for both kinds, sizes and build times in benchmarks/loader_sizes.py.
+"""
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import textwrap
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from harness import fmuloader
+from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU, build, is_current
+from harness.results import read_csv
+from harness.sampled import RESULT_COLUMNS, run_sampled
+from harness.scenario import load_scenario
+from tests.fmus.test_other_tools import _host_config, _run_host, c_host  # noqa: F401  (c_host: a fixture)
+
+C_HOST_DIR = pathlib.Path(__file__).resolve().parent / "c_host"
+SCENARIO = "slope-real"            # thrusters, 20 Hz (step 0.05 s)
+T_END = 60.0                       # s: the approach, the corner at x = 50 m and the slope after it
+#: Bound of the RSS growth from cycle 1 to cycle 100 (measured 2.8 MiB for FMI 2.0: ~28 KiB a cycle, the
+#: same as pythonfmu's own library with libpython preloaded; benchmarks/loader_cycles.py).
+CYCLE_GROWTH_BOUND_KIB = 8 * 1024
+CYCLES = 100
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """{(fmi, "normal" | "standalone"): folder with the plant and the adaptive controller} (build code)."""
+    out = {}
+    for fmi in (2, 3):
+        for kind in ("normal", "standalone"):
+            d = tmp_path_factory.mktemp(f"fmi{fmi}_{kind}")
+            with fmuloader.standalone(kind == "standalone"):
+                build("plant", d, fmi)
+                build("controller", d, fmi)
+            out[fmi, kind] = d
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """The slope-real loop without FMI, Gauss-Seidel (harness/sampled.py; the master's computation)."""
+    sc = load_scenario(SCENARIO)
+    return sc, run_sampled(sc, sc.step_s, "gauss-seidel", t_end=T_END).columns
+
+
+def _libdir(fmi):
+    return fmuloader.PLATFORMS[fmi][0]
+
+
+def _assert_loop_equal(out_csv, ref):
+    got = read_csv(out_csv)
+    assert len(got["time"]) == len(ref["time"])
+    for k in RESULT_COLUMNS:
+        np.testing.assert_array_equal(got[k], ref[k], err_msg=k)
+
+
+def _config(fmus, key, work, reference):
+    sc, ref = reference
+    return _host_config(fmus[key], work, sc, len(ref["time"]) - 1, "gauss-seidel", step=sc.step_s, fmi=key[0])
+
+
+# -- what the build puts into the FMU ---------------------------------------------------------------------
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_library_a_host_loads_is_the_loader_and_pythonfmus_is_kept(fmi, fmus):
+    """Linux: the loader as <id>.so, pythonfmu's library byte for byte as INNER; Windows: never dropped."""
+    import pythonfmu
+    import pythonfmu3
+    pkg = pathlib.Path((pythonfmu if fmi == 2 else pythonfmu3).__file__).parent / "resources" / "binaries"
+    linux, windows = fmuloader.PLATFORMS[fmi]
+    with zipfile.ZipFile(fmus[fmi, "normal"] / PLANT_FMU) as z:
+        names = set(z.namelist())
+        loader = z.read(f"binaries/{linux}/AUVPlant.so")
+        assert b"auvbf loader" in loader and b"Py_IsInitialized" in loader
+        assert z.read(f"binaries/{linux}/{fmuloader.INNER['linux']}") == \
+            (pkg / linux / "libpythonfmu-export.so").read_bytes()
+        dll = z.read(f"binaries/{windows}/AUVPlant.dll")
+        if "windows" in fmuloader.compilers():                       # mingw-w64: the same loader for Windows
+            assert dll[:2] == b"MZ" and b"auvbf loader" in dll
+            assert z.read(f"binaries/{windows}/{fmuloader.INNER['windows']}") == \
+                (pkg / windows / "pythonfmu-export.dll").read_bytes()
+        else:                                                          # pythonfmu's DLL as it is
+            assert dll == (pkg / windows / "pythonfmu-export.dll").read_bytes()
+    assert not any("/python/" in n for n in names)                   # the normal build carries no interpreter
+    assert is_current(fmus[fmi, "normal"] / PLANT_FMU, "plant", fmi)
+
+
+@pytest.mark.parametrize("compiler", ["linux", "windows"])
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_loader_is_clean_c99(fmi, compiler, tmp_path):
+    """-std=c99 -Wall -Wextra -pedantic -Werror, for both standards, with gcc and (where installed) mingw-w64."""
+    found = fmuloader.compilers()
+    if compiler not in found:
+        pytest.skip(f"no {compiler} C compiler here (Windows: apt-get install gcc-mingw-w64-x86-64)")
+    cfg = tmp_path / "loader_config.h"
+    cfg.write_text(fmuloader._config(fmi, compiler))
+    p = subprocess.run([found[compiler], "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", "-c",
+                        f"-I{fmuloader._headers()}", "-include", str(cfg), str(fmuloader.LOADER_C),
+                        "-o", str(tmp_path / "loader.o")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+def test_standalone_fmus_carry_an_interpreter_and_validate(fmus):
+    """libpython, the zipped standard-library modules, their extension modules; needsExecutionTool false."""
+    for fmi in (2, 3):
+        for kind in ("normal", "standalone"):
+            for name in (PLANT_FMU, CONTROLLER_FMU):
+                f = fmus[fmi, kind] / name
+                assert validate_fmu(str(f)) == [], f
+                assert read_model_description(str(f)).coSimulation.needsExecutionTool is (kind == "normal")
+        with zipfile.ZipFile(fmus[fmi, "standalone"] / PLANT_FMU) as z:
+            home = f"binaries/{_libdir(fmi)}/{fmuloader.HOME}/lib"
+            names = set(z.namelist())
+            ver = f"{sys.version_info[0]}{sys.version_info[1]}"
+            assert {f"{home}/{pathlib.Path(fmuloader._built_python()[0]).name}", f"{home}/python{ver}.zip"} <= names
+            import io
+            modules = set(zipfile.ZipFile(io.BytesIO(z.read(f"{home}/python{ver}.zip"))).namelist())
+        assert {"encodings/__init__.pyc", "encodings/utf_8.pyc", "json/__init__.pyc", "dataclasses.pyc"} <= modules
+        assert not {"tkinter/__init__.pyc", "unittest/__init__.pyc", "pydoc.pyc"} & modules   # only what it imports
+
+
+# -- a host that is not Python ----------------------------------------------------------------------------
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_c_host_with_an_empty_environment_runs_slope_real_bit_for_bit(fmi, fmus, reference, c_host, tmp_path):
+    """env -i: no LD_PRELOAD, PYTHONHOME or PATH; the loader loads the libpython the FMUs were built with."""
+    cfg = _config(fmus, (fmi, "normal"), tmp_path, reference)
+    p = _run_host(c_host, cfg, tmp_path / "out.csv", {})
+    assert p.returncode == 0, p.stderr
+    assert p.stderr.strip().splitlines()[-1].endswith("instances freed"), p.stderr
+    _assert_loop_equal(tmp_path / "out.csv", reference[1])
+
+
+def _hidden_python(tmp_path):
+    """argv prefix that runs a command in a mount namespace where sys.base_prefix is an empty folder."""
+    if os.geteuid() != 0:
+        pytest.skip("hiding the Python installation needs root (unshare -m, mount --bind)")
+    if shutil.which("unshare") is None:
+        pytest.skip("hiding the Python installation needs unshare (util-linux)")
+    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip(f"unshare -m is refused here: {probe.stderr.strip()}")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    script = 'mount --bind "$1" "$2" && [ -z "$(ls -A "$2")" ] && shift 2 && exec env -i "$@"'
+    return ["unshare", "-m", "sh", "-c", script, "sh", str(empty), sys.base_prefix]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_standalone_fmus_run_slope_real_bit_for_bit_with_python_hidden(fmi, fmus, reference, c_host, tmp_path):
+    """The Python installation (sys.base_prefix, where the venv's python lives too) is an empty folder."""
+    hide = _hidden_python(tmp_path)
+    cfg = _config(fmus, (fmi, "standalone"), tmp_path, reference)
+    p = subprocess.run([*hide, str(c_host), str(cfg), str(tmp_path / "out.csv")], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr
+    _assert_loop_equal(tmp_path / "out.csv", reference[1])
+    # the normal FMUs there: the libpython they were built with is gone, and they say so
+    (tmp_path / "n").mkdir()
+    cfg = _config(fmus, (fmi, "normal"), tmp_path / "n", reference)
+    p = subprocess.run([*hide, str(c_host), str(cfg), str(tmp_path / "n" / "out.csv")], capture_output=True,
+                       text=True, timeout=60)
+    lib = fmuloader._built_python()[0]
+    assert p.returncode == 1, p.stderr
+    assert f"auvbf loader: cannot load the Python runtime {lib} (the FMU was built with): {lib}: cannot open " \
+           "shared object file" in p.stderr, p.stderr
+    assert "Instantiate" in p.stderr.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_missing_libpython_is_reported_and_instantiate_returns_null(fmi, fmus, reference, c_host, tmp_path):
+    cfg = _config(fmus, (fmi, "normal"), tmp_path, reference)
+    bad = tmp_path / "no" / "libpython3.so"
+    p = _run_host(c_host, cfg, tmp_path / "out.csv", {fmuloader.LIBPYTHON_ENV: bad})
+    assert p.returncode == 1, p.stderr
+    assert f"cannot load the Python runtime {bad} (named by AUVBF_LIBPYTHON): {bad}: cannot open shared object " \
+           "file: No such file or directory" in p.stderr, p.stderr
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith("host: fmi") and "Instantiate" in last and "failed for plant" in last
+
+
+# -- unloading ---------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def cycles_exe(tmp_path_factory):
+    gcc = shutil.which("gcc")
+    assert gcc is not None, "the cycle test needs gcc on PATH (Debian: apt-get install gcc)"
+    exe = tmp_path_factory.mktemp("cycles") / "cycles"
+    p = subprocess.run([gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmuloader._headers()}",
+                        str(C_HOST_DIR / "cycles.c"), "-ldl", "-o", str(exe)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return exe
+
+
+def run_cycles(exe, fmu, work, fmi, n, steps=10, env=None, inner=False):
+    """RSS (KiB) after each of ``n`` load-instantiate-step-free-unload cycles of ``fmu`` (``inner``: load
+    pythonfmu's own library instead of the loader, the way an FMU was before issue 20)."""
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(work)
+    md = read_model_description(str(fmu))
+    ident = md.coSimulation.modelIdentifier
+    if inner:
+        lib = work / "binaries" / _libdir(fmi)
+        shutil.copyfile(lib / fmuloader.INNER["linux"], lib / f"{ident}.so")
+    p = subprocess.run(["env", "-i", *(f"{k}={v}" for k, v in (env or {}).items()), str(exe), str(work), ident,
+                        md.guid, str(fmi), str(n), str(steps)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rss = [int(line.split()[1]) for line in p.stdout.split("\n") if line]
+    assert len(rss) == n
+    return rss
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_100_load_instantiate_free_cycles_stay_bounded(fmi, fmus, cycles_exe, tmp_path):
+    """A host that dlcloses the library after each use: no crash, RSS growth below the bound, one interpreter
+    (pythonfmu's library that started it is pinned, so it is not finalized and started again each cycle)."""
+    rss = run_cycles(cycles_exe, fmus[fmi, "normal"] / PLANT_FMU, tmp_path / "u", fmi, CYCLES)
+    assert rss[-1] - rss[0] < CYCLE_GROWTH_BOUND_KIB, rss
+    if fmi == 2:   # the loader adds nothing to what pythonfmu's own library shows with libpython preloaded
+        old = run_cycles(cycles_exe, fmus[fmi, "normal"] / PLANT_FMU, tmp_path / "o", fmi, CYCLES,
+                         env={"LD_PRELOAD": fmuloader._built_python()[0]}, inner=True)
+        assert (rss[-1] - rss[0]) - (old[-1] - old[0]) < 1024, (rss, old)
+
+
+# -- Python hosts --------------------------------------------------------------------------------------------
+def test_python_hosts_keep_their_one_interpreter(fmus, tmp_path):
+    """fmpy (FMI 2.0 and 3.0, normal and standalone FMUs), libcosim, the container and fmpy.ssp in one Python
+    process: the only libpython mapped is the host's own (the standalone FMUs' libpython is not loaded)."""
+    script = textwrap.dedent(f"""
+        import pathlib, sysconfig
+        from fmpy import simulate_fmu
+        from harness.export import build_container, export_osp, export_ssp, run_libcosim, run_ssp_fmpy
+        from harness.scenario import load_scenario
+        d2, s2, d3, s3 = (pathlib.Path(p) for p in {[str(fmus[k]) for k in
+                                                      ((2, "normal"), (2, "standalone"), (3, "normal"),
+                                                       (3, "standalone"))]!r})
+        for d in (d2, s2, d3, s3):
+            for f in sorted(d.glob("*.fmu")):
+                r = simulate_fmu(str(f), stop_time=0.1, output_interval=0.05)
+                assert len(r) == 3, f
+        sc = load_scenario("slope")
+        work = pathlib.Path({str(tmp_path)!r})
+        run_libcosim(export_osp(sc, work / "osp", d2, 0.01), 0.1)
+        run_ssp_fmpy(export_ssp(sc, work / "x.ssp", s2, 0.01), 0.1, 0.01)
+        simulate_fmu(str(build_container(sc, work / "c.fmu", s2, 0.01)), stop_time=0.1, output_interval=0.01)
+        paths = {{line.split(None, 5)[5].strip() for line in open("/proc/self/maps") if len(line.split()) > 5}}
+        maps = {{p for p in paths if pathlib.Path(p.split(" (deleted)")[0]).name.startswith("libpython3")}}
+        print(sorted(maps))
+        own = pathlib.Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("INSTSONAME")
+        assert maps == {{str(own)}}, maps
+    """)
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600,
+                       cwd=pathlib.Path(__file__).resolve().parents[2])
+    assert p.returncode == 0, p.stdout + p.stderr
