@@ -1,7 +1,7 @@
 """The baseline controller as a sampled-data system (same semantics as fmu_controller.discrete)."""
 from operator import itemgetter
 
-from auvcore.allocation import allocate, split
+from auvcore.allocation import allocate, allocate_fins, split
 from auvcore.paths import make_path
 from fmu_baseline import law
 from fmu_baseline.ports import DIAGNOSTICS
@@ -22,18 +22,24 @@ class DiscreteBaseline:
         self.s = bp.s0
         self.integrals = [0.0, 0.0, 0.0]
         self.last = None
+        self.u = 0.0                    # the measured speed of the last evaluation (the fin allocation's)
 
     def evaluate(self, meas):
         """Evaluate the law at the inputs (x, z, theta, u, w, q[, X_applied, M_applied]); the last two are unused."""
+        self.u = meas[3]
         self.last = law.evaluate(meas[:6], self.s, self.integrals, self.cp, self.path)
         return self.last
 
     def _allocation(self):
-        """(T1, T2, X_a, M_a) of the last evaluation's X, M (auvcore.allocation; the exact split with force)."""
+        """(T1, T2, X_a, M_a, delta_s, n_prop) of the last evaluation's X, M (auvcore.allocation: the thrusters,
+        the stern plane and propeller with fins (T1 = T2 = 0; EQUATIONS 19.3), the exact split with force)."""
         o, bp = self.last, self.cp
         if bp.actuators == "thrusters":
-            return allocate(o.X, o.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max)
-        return split(o.X, o.M, bp.thruster_d) + (o.X, o.M)
+            return allocate(o.X, o.M, bp.thruster_d, bp.T_fwd_max, bp.T_rev_max) + (0.0, 0.0)
+        if bp.actuators == "fins":
+            delta_s, n_prop, X_a, M_a = allocate_fins(o.X, o.M, self.u, bp)
+            return 0.0, 0.0, X_a, M_a, delta_s, n_prop
+        return split(o.X, o.M, bp.thruster_d) + (o.X, o.M, 0.0, 0.0)
 
     @property
     def thrusts(self):
@@ -41,9 +47,11 @@ class DiscreteBaseline:
         return self._allocation()[:2]
 
     def outputs(self):
-        """The output values in port order (fmu_baseline.ports.OUTPUTS)."""
+        """The output values in port order (fmu_baseline.ports.OUTPUTS): commands, diagnostics, thrusts, fin
+        commands."""
         o = self.last
-        return (o.X, o.M, self.s) + _PICK(o) + self.thrusts
+        a = self._allocation()
+        return (o.X, o.M, self.s) + _PICK(o) + a[:2] + a[4:]
 
     def snapshot(self):
         return self.s, list(self.integrals)
@@ -55,7 +63,7 @@ class DiscreteBaseline:
         """Explicit Euler step with the last evaluation's rates; integrators clamped (anti-windup)."""
         out, bp, it = self.last, self.cp, self.integrals
         self.s += h * out.s_dot
-        _, _, X_a, M_a = self._allocation()           # the side on which X (M) is clipped, if it is (14.6)
+        _, _, X_a, M_a, _, _ = self._allocation()     # the side on which X (M) is clipped, if it is (14.6)
         sx, sm = (out.X > X_a) - (out.X < X_a), (out.M > M_a) - (out.M < M_a)
         # conditional integration: an integrator whose growth would push a clipped command further
         # out is held (the pitch integrator and the ILOS integrator with M, the surge one with X)

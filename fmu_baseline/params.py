@@ -1,7 +1,8 @@
 """Parameters of the baseline controller (docs/EQUATIONS.md section 12)."""
 from dataclasses import dataclass
 
-from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.allocation import (CONTROLLER_ACTUATORS, T_fwd_param, T_rev_param, check_actuators, fin_param,
+                                thruster_d_param)
 from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import param
 
@@ -35,9 +36,10 @@ class BaselineParams:
     theta_max: float = param(4.0, "rad", "Pitch limit on the desired pitch theta_d (the default 4 rad never binds; "
                              "real vehicles: 20-30 deg, REALISM.md).", "EQUATIONS 12, 14.6", min=0.0,
                              min_exclusive=True)
-    actuators: str = param("force", "", "Actuators: 'force' (X, M; T1, T2 their exact split) or 'thrusters' (T1, T2 "
-                           "allocated within the limits, pitch first, with anti-windup of the integrators).",
-                           "EQUATIONS 14.1", kind="string")
+    actuators: str = param("force", "", "Actuators: 'force' (X, M; T1, T2 their exact split), 'thrusters' (T1, T2 "
+                           "allocated within the limits, pitch first, with anti-windup of the integrators) or 'fins' "
+                           "(stern-plane angle delta_s from M, propeller rate n_prop from X, the same anti-windup; "
+                           "T1 = T2 = 0).", "EQUATIONS 14.1, 19.3", kind="string")
     thruster_d: float = thruster_d_param()
     T_fwd_max: float = T_fwd_param()
     T_rev_max: float = T_rev_param()
@@ -50,8 +52,19 @@ class BaselineParams:
                                   min=0.0, min_exclusive=True, max=50.0)
     sine_end: float = param(300.0, "m", "x at which the sine path ends (E16).", "E16", min=1.0)
     s0: float = param(0.0, "m", "Initial arc length of the virtual target.", "E16")
+    # --- the fin allocation (docs/EQUATIONS.md section 19.3) --------------------
+    M_uuds: float = fin_param("M_uuds")
+    delta_s_max: float = fin_param("delta_s_max")
+    fin_u_min: float = fin_param("fin_u_min")
+    n_max: float = fin_param("n_max")
+    rho: float = fin_param("rho")
+    prop_D: float = fin_param("prop_D")
+    prop_KT0: float = fin_param("prop_KT0")
+    prop_KT1: float = fin_param("prop_KT1")
+    wake_fraction: float = fin_param("wake_fraction")
+    thrust_deduction: float = fin_param("thrust_deduction")
 
     def check_relations(self, owner=None):
-        check_actuators(self.actuators, owner or type(self).__name__)
+        check_actuators(self.actuators, owner or type(self).__name__, CONTROLLER_ACTUATORS)
         check_profile_options("path_columns", self.path_columns, "path_positive", self.path_positive,
                               owner or type(self).__name__)

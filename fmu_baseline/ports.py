@@ -3,12 +3,13 @@
 The inputs of the adaptive controller (:data:`auvcore.ports.CONTROLLER_INPUT_PORTS`),
 so that it plugs into the same plant by name; the outputs X, M and a subset of
 the adaptive controller's diagnostics with the same names and meanings, then
-the thrust commands T1, T2 (the same allocation as the adaptive controller).
+the thrust commands T1, T2 (the same allocation as the adaptive controller), then the
+stern-plane and propeller commands delta_s, n_prop (actuators = 'fins', EQUATIONS 19.3).
 The applied force and torque are read (and checked) but feed no output.
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
 
-__all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS", "THRUSTS"]
+__all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS", "THRUSTS", "FIN_COMMANDS"]
 
 PORTS = CONTROLLER_INPUT_PORTS + (
     port("X", "output", "N", "Commanded surge force: drag feed-forward plus surge PI (read by the plant input X).",
@@ -30,8 +31,14 @@ PORTS = CONTROLLER_INPUT_PORTS + (
          "EQUATIONS 14.1).", ("x", "z", "theta", "u", "q")),
     port("T2", "output", "N", "Thrust command of the lower stern thruster (allocation of X, M, pitch first; "
          "EQUATIONS 14.1).", ("x", "z", "theta", "u", "q")),
+    port("delta_s", "output", "rad", "Stern-plane angle command, Prestero's sign (positive lifts the tail: nose "
+         "down), from M through its u^2 authority (actuators = 'fins', EQUATIONS 19.3; else 0).",
+         ("x", "z", "theta", "u", "q")),
+    port("n_prop", "output", "1/s", "Propeller rate command, rev/s (rpm = 60 n), from X through the propeller's "
+         "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0).", ("u",)),
 )
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")
-THRUSTS = ("T1", "T2")                   # the last two outputs
-DIAGNOSTICS = OUTPUTS[2:-2]
+THRUSTS = ("T1", "T2")                   # before the fin commands
+FIN_COMMANDS = ("delta_s", "n_prop")     # the last two outputs
+DIAGNOSTICS = OUTPUTS[2:-4]

@@ -19,7 +19,9 @@ With ``design = "sampled"`` (docs/EQUATIONS.md section 14) the law is
 predicted to the middle of the hold, s integrated across the step exactly
 (its error dynamics frozen over the step), the filter and compensators by RK4
 substeps (section 14.5).  Either design's X, M are allocated to the thrust
-commands T1, T2 (:mod:`auvcore.allocation`).
+commands T1, T2 (:mod:`auvcore.allocation`), or with ``actuators = "fins"`` to the stern-plane
+angle delta_s and the propeller rate n_prop (section 19.3; the adaptation gated while they fall
+short of the demand, as with saturated thrusters).
 
 Beyond the paper (docs/EQUATIONS.md section 13): with ``estimate_current`` the
 law uses the current estimated by :class:`CurrentObserver` (advanced with the
@@ -30,7 +32,7 @@ plant sits at it.
 """
 from operator import itemgetter
 
-from auvcore.allocation import allocate, split
+from auvcore.allocation import allocate, allocate_fins, split
 from auvcore.paths import make_path
 from fmu_controller import law
 from fmu_controller.current_observer import CurrentObserver
@@ -90,6 +92,11 @@ class DiscreteController:
         applied = meas[6:8] if len(meas) >= 8 else (0.0, 0.0)
         gx = abs(out.X) > cp.X_max or abs(applied[0]) >= cp.X_max * (1.0 - 1e-9)
         gm = abs(out.M) > cp.M_max or abs(applied[1]) >= cp.M_max * (1.0 - 1e-9)
+        if cp.actuators == "fins":             # stern plane and propeller (EQUATIONS 19.3): gated while short
+            delta_s, n_prop, X_a, M_a = allocate_fins(out.X, out.M, meas[3], cp)
+            out = out._replace(delta_s=delta_s, n_prop=n_prop)
+            gx = gx or X_a != out.X
+            gm = gm or M_a != out.M
         if gx or gm:
             r = list(out.theta_hat_dot)
             for i in (_SURGE if gx else ()) + (_PITCH if gm else ()):
@@ -129,6 +136,8 @@ class DiscreteController:
             return o.T1, o.T2
         if cp.actuators == "thrusters":
             return allocate(o.X, o.M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)[:2]
+        if cp.actuators == "fins":             # no thrusters: the stern plane and the propeller (19.3)
+            return 0.0, 0.0
         return split(o.X, o.M, cp.thruster_d)
 
     def path_outputs(self):
@@ -144,9 +153,10 @@ class DiscreteController:
 
     def outputs(self):
         """The output values in port order (fmu_controller.ports.OUTPUTS): commands, diagnostics, estimates,
-        thrusts, the target's point, the bottom below it and the path's mode."""
+        thrusts, the target's point, the bottom below it, the path's mode and the fin commands."""
         o = self.last
-        return (o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts + self.path_outputs()
+        return ((o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts + self.path_outputs()
+                + (o.delta_s, o.n_prop))
 
     def snapshot(self):
         """The internal state, for :meth:`rollback` after a refused step."""

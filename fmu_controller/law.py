@@ -24,7 +24,8 @@ from auvcore.dual import Dual, atan, atan2, cos, sin, sinc, sqrt
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, surge_damping
 
-__all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic"]
+__all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic",
+           "pitch_torque", "restoring_moment"]
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -32,8 +33,9 @@ _TWO_PI = 2.0 * math.pi
 LawOutput = namedtuple("LawOutput", [
     "X", "M", "s_dot", "theta_hat_dot",
     "x_F", "z_F", "theta_F", "c_c", "delta", "chi", "theta_err", "theta_rel", "q_d", "q_d_dot", "sigma", "z1", "z2",
-    "U", "V", "path_complete", "x_p", "z_p"])
-LawOutput.__doc__ = """Result of one evaluation of the law at one instant (docs/EQUATIONS.md section 9)."""
+    "U", "V", "path_complete", "x_p", "z_p", "delta_s", "n_prop"])
+LawOutput.__doc__ = """Result of one evaluation of the law at one instant (docs/EQUATIONS.md section 9); ``delta_s``,
+``n_prop`` are the fin allocation's commands (section 19.3), 0 from :func:`evaluate` (the controller allocates)."""
 
 _NO_RATES = (0.0,) * 13
 
@@ -128,13 +130,37 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
     d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
     cross = x_F * cph + z_F * sph + cp.k1 * ev * e.b           # z1 terms of V1_dot
     X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross + m_q * q1 * z2        # eq 11/14 corrected
-    M = m_q * q0 - d_q_hat - cp.k1 * sig * ev - cp.k5 * z2                    # eq 11/14 corrected
+    M = pitch_torque(m_q, q0, d_q_hat, cp.k1, sig, ev, cp.k5, z2, cp.W_zG_known, meas[2])   # eq 11/14 corrected
 
     rates = adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_d_dot)       # eq 15 corrected
 
     V = lyapunov_kinematic(x_F, z_F, ev, cp.k1) + 0.5 * m_u * z1 * z1 + 0.5 * m_q * z2 * z2
     return LawOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_d, q_d_dot,
-                     sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp)
+                     sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, 0.0, 0.0)
+
+
+def restoring_moment(theta, W_zG):
+    """The hydrostatic restoring moment -W z_G sin(theta) (N.m), nose-down positive (docs/EQUATIONS.md 19.4).
+
+    Fossen 2021 eq 4.6 (g(eta), fifth row, r_B at the origin) in NED is M_NED = -W z_G sin(theta_NED);
+    with theta = -theta_NED and M = -M_NED (section 1) it keeps its form, M = -W z_G sin(theta): a
+    bottom-heavy vehicle (W z_G > 0) pitched nose-down (theta > 0) feels a nose-up moment.
+    """
+    return -W_zG * math.sin(theta)
+
+
+def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, theta=0.0):
+    """The pitch moment of both designs, M = m_q^ q_ref_dot - d_q^ - k1 sigma e - k5 z2 (N.m).
+
+    Eq (11)/(14) corrected (docs/EQUATIONS.md section 6; the paper design passes Q0, e, z2 = q - q_d)
+    and (14.4b) (the sampled design passes r_c, e_bar, z2 = q - q_c): one expression, evaluated in
+    this order.  With ``W_zG != 0`` the known restoring moment is cancelled by feed-forward,
+    M - restoring_moment(theta, W_zG) = M + W_zG sin(theta) (section 19.4); with 0 nothing is added.
+    """
+    M = m_q_hat * q_ref_dot - d_q_hat - k1 * sigma * e - k5 * z2
+    if W_zG != 0.0:
+        M -= restoring_moment(theta, W_zG)
+    return M
 
 
 def kinematic_duals(meas, s, cp, path, current=None):

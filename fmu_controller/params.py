@@ -7,7 +7,7 @@ Standard library only (bundled into the controller FMU).
 from dataclasses import dataclass
 
 from auvcore import allocation
-from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, fin_param, thruster_d_param
 from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import ParameterError, param
 
@@ -15,8 +15,8 @@ __all__ = ["ControllerParams", "THETA_NAMES", "ESTIMATE_UNITS", "DESIGNS", "ACTU
 
 #: Values of the ``design`` parameter (docs/EQUATIONS.md section 14).
 DESIGNS = ("paper", "sampled")
-#: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
-ACTUATORS = allocation.ACTUATORS
+#: Values of the ``actuators`` parameter (docs/EQUATIONS.md sections 14.1, 19.3).
+ACTUATORS = allocation.CONTROLLER_ACTUATORS
 
 #: The 13 adapted parameters Xi (section 3.3 order, first 13 entries, ERRATA E11).
 THETA_NAMES = ("m_u", "m_q", "m_wq", "M_uw", "M_uabsw", "M_ww", "M_wabsw", "M_uq", "M_wabsq",
@@ -75,8 +75,9 @@ class ControllerParams:
                         "step) or 'sampled' (command-filtered, predicted over the hold, for real actuators and "
                         "autopilot rates).", "EQUATIONS 14", kind="string")
     actuators: str = param("force", "", "Actuators the controller drives: 'force' (X, M; T1, T2 are their exact "
-                           "split) or 'thrusters' (T1, T2 allocated within the thruster limits, pitch first).",
-                           "EQUATIONS 14.1", kind="string")
+                           "split), 'thrusters' (T1, T2 allocated within the thruster limits, pitch first) or 'fins' "
+                           "(stern-plane angle delta_s from M, propeller rate n_prop from X; T1 = T2 = 0).",
+                           "EQUATIONS 14.1, 19.3", kind="string")
     thruster_d: float = thruster_d_param(", as the controller is told")
     T_fwd_max: float = T_fwd_param(", as the controller is told")
     T_rev_max: float = T_rev_param(", as the controller is told")
@@ -172,12 +173,27 @@ class ControllerParams:
     H_X_uu: float = _est(10, "H")
     H_X_ww: float = _est(11, "H")
     H_X_qq: float = _est(12, "H")
+    # --- known physics and the fin allocation (docs/EQUATIONS.md section 19) -----------
+    W_zG_known: float = param(0.0, "N.m", "Known restoring-moment coefficient W z_G (weight times the height of "
+                              "the centre of buoyancy above the centre of gravity, N.m per unit sin theta): the law "
+                              "adds W_zG_known sin(theta) to M to cancel the plant's -W z_G sin(theta) (0: off, the "
+                              "paper's law).", "EQUATIONS 19.4")
+    M_uuds: float = fin_param("M_uuds", ", as the controller is told")
+    delta_s_max: float = fin_param("delta_s_max")
+    fin_u_min: float = fin_param("fin_u_min")
+    n_max: float = fin_param("n_max", ", as the controller is told")
+    rho: float = fin_param("rho", ", as the controller is told")
+    prop_D: float = fin_param("prop_D", ", as the controller is told")
+    prop_KT0: float = fin_param("prop_KT0", ", as the controller is told")
+    prop_KT1: float = fin_param("prop_KT1", ", as the controller is told")
+    wake_fraction: float = fin_param("wake_fraction", ", as the controller is told")
+    thrust_deduction: float = fin_param("thrust_deduction", ", as the controller is told")
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
         if self.design not in DESIGNS:
             raise ParameterError("design", self.design, f"one of {DESIGNS}", owner)
-        check_actuators(self.actuators, owner)
+        check_actuators(self.actuators, owner, ACTUATORS)
         check_profile_options("path_columns", self.path_columns, "path_positive", self.path_positive, owner)
         if self.altimeter_axis not in ("vertical", "body"):
             raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')", owner)

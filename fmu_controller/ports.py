@@ -4,14 +4,15 @@ Inputs: :data:`auvcore.ports.CONTROLLER_INPUT_PORTS`, read from the plant
 outputs of the same names.  Outputs: the commands X, M (read by the plant
 inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9,
 one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.1), then
-the virtual target's point, the bottom below it and the measured path's mode (section 16).
+the virtual target's point, the bottom below it and the measured path's mode (section 16), then
+the stern-plane and propeller commands delta_s, n_prop (section 19.3).
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
 
 from .params import ESTIMATE_UNITS, THETA_NAMES
 
 __all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES", "THRUSTS", "PATH_OUTPUTS",
-           "PAPER_FEEDTHROUGH"]
+           "FIN_COMMANDS", "PAPER_FEEDTHROUGH"]
 
 _M = ("x", "z", "theta", "u", "w", "q")          # the measured state (the law's direct feedthrough)
 
@@ -52,11 +53,20 @@ _PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
     port("path_mode", "output", "1", "Measured path at the target: 0 following, 1 lifted by the climb limit or the "
          "minimum altitude, 2 no forward return (holding), 3 safe climb after the timeout (EQUATIONS 16.6); 0 for "
          "a fixed path."),
+    port("delta_s", "output", "rad", "Stern-plane angle command, Prestero's sign (positive lifts the tail: nose "
+         "down), from M through its u^2 authority (actuators = 'fins', EQUATIONS 19.3; else 0; read by the 6-DOF "
+         "plant input delta_s).", _M),
+    port("n_prop", "output", "1/s", "Propeller rate command, rev/s (rpm = 60 n), from X through the propeller's "
+         "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0; read by the 6-DOF plant input "
+         "n_prop).", _M),
 )
 
 #: The paper design's exact direct feedthrough (output -> inputs), as the table above states it
 #: (a test perturbs every input of the FMU with design = "paper" and checks it).
-PAPER_FEEDTHROUGH = {p.name: p.depends for p in _PAPER_PORTS if p.causality == "output"}
+#: delta_s and n_prop are 0 with the default actuators ('force'), so there they depend on nothing.
+FIN_COMMANDS = ("delta_s", "n_prop")               # the last two outputs
+PAPER_FEEDTHROUGH = {p.name: () if p.name in FIN_COMMANDS else p.depends for p in _PAPER_PORTS
+                     if p.causality == "output"}
 #: What the model description declares: the union over both designs.  The sampled design
 #: evaluates the law at the state predicted over the hold (docs/EQUATIONS.md 14.2), in which
 #: every measured input moves every quantity derived from the vehicle's state or the target's
@@ -72,5 +82,5 @@ OUTPUTS = names(PORTS, "output")
 COMMANDS = OUTPUTS[:2]
 ESTIMATES = tuple(n + "_hat" for n in THETA_NAMES)
 THRUSTS = ("T1", "T2")                   # after the estimates
-PATH_OUTPUTS = ("x_p", "z_p", "bottom_hat", "path_mode")     # the last four outputs
-DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS) - len(PATH_OUTPUTS)]
+PATH_OUTPUTS = ("x_p", "z_p", "bottom_hat", "path_mode")     # before the fin commands
+DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS) - len(PATH_OUTPUTS) - len(FIN_COMMANDS)]

@@ -41,10 +41,11 @@ sampled and how it respects what the actuators can give:
 import math
 from collections import namedtuple
 
-from auvcore.allocation import allocate, split
+from auvcore.allocation import allocate, allocate_fins, split
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
-from fmu_controller.law import LawOutput, adaptation_rates, kinematic_duals, lyapunov_kinematic
+from fmu_controller.law import (LawOutput, adaptation_rates, kinematic_duals, lyapunov_kinematic, pitch_torque,
+                                restoring_moment)
 
 __all__ = ["SampledOutput", "SampledDesign", "predict", "command_filter_rates", "allocate_commands"]
 
@@ -58,8 +59,11 @@ def _model_rates(y, X, M, th, cp, V_c, theta_c):
     m_u, m_q, m_wq, M_uw, M_uabsw, M_ww, M_wabsw, M_uq, M_wabsq, M_qabsq, X_uu, X_ww, X_qq = th
     xd, zd, thd = kinematics(theta, u, w, q, V_c, theta_c)
     a, b = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    d_q = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
+    if cp.W_zG_known != 0.0:                                   # the known restoring moment (EQUATIONS 19.4)
+        d_q = d_q + restoring_moment(theta, cp.W_zG_known)
     return (xd, zd, thd, (X + surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)) / m_u, a + b * q,
-            (M + pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)) / m_q)
+            (M + d_q) / m_q)
 
 
 def predict(y, tau, X, M, th, cp, V_c, theta_c):
@@ -80,18 +84,24 @@ def command_filter_rates(q_c, r_c, q_cmd, cp):
     return r_c, 2.0 * zw * (r_ref - r_c)
 
 
-def allocate_commands(X, M, cp):
-    """``(T1, T2, X_a, M_a)``: the thrusts for (X, M) and what they give (14.1).
+def allocate_commands(X, M, cp, u=0.0):
+    """``(T1, T2, X_a, M_a, delta_s, n_prop)``: the actuator commands for (X, M) and what they give.
 
     With ``actuators = "thrusters"`` the allocation of :func:`auvcore.allocation.allocate`
-    (pitch first); with ``"force"`` the exact split and X, M clipped to the told X_max, M_max.
+    (pitch first, 14.1); with ``"fins"`` the stern-plane angle and propeller rate of
+    :func:`auvcore.allocation.allocate_fins` at the measured speed ``u`` (19.3; T1 = T2 = 0); with
+    ``"force"`` the exact split and X, M clipped to the told X_max, M_max.  delta_s = n_prop = 0
+    unless ``"fins"``.
     """
     if cp.actuators == "thrusters":
-        return allocate(X, M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max)
+        return allocate(X, M, cp.thruster_d, cp.T_fwd_max, cp.T_rev_max) + (0.0, 0.0)
+    if cp.actuators == "fins":
+        delta_s, n_prop, X_a, M_a = allocate_fins(X, M, u, cp)
+        return 0.0, 0.0, X_a, M_a, delta_s, n_prop
     X_a = cp.X_max if X > cp.X_max else -cp.X_max if X < -cp.X_max else X
     M_a = cp.M_max if M > cp.M_max else -cp.M_max if M < -cp.M_max else M
     T1, T2 = split(X, M, cp.thruster_d)
-    return T1, T2, X_a, M_a
+    return T1, T2, X_a, M_a, 0.0, 0.0
 
 
 class SampledDesign:
@@ -142,8 +152,8 @@ class SampledDesign:
         d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
         cross = x_F * cph + z_F * sph + cp.k1 * e_bar * e.b                         # z1 terms of V1_dot (14.4)
         X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross                          # (14.4a)
-        M = m_q * r_c - d_q_hat - cp.k1 * sig * e_bar - cp.k5 * z2                   # (14.4b)
-        T1, T2, X_a, M_a = allocate_commands(X, M, cp)
+        M = pitch_torque(m_q, r_c, d_q_hat, cp.k1, sig, e_bar, cp.k5, z2, cp.W_zG_known, y[2])   # (14.4b)
+        T1, T2, X_a, M_a, delta_s, n_prop = allocate_commands(X, M, cp, meas[3])
         z1b, z2b = z1 - xi_1, z2 - xi_2
         rates = adaptation_rates(theta_hat, cp, u, w, q, z1b, z2b, r_c)             # (14.4c)
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
@@ -155,8 +165,8 @@ class SampledDesign:
         if s_p != s:                                       # the target's point is reported at s, not s_p
             xp, zp = path.point(s)
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
-                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, T1, T2, X_a, M_a,
-                             aux)
+                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, delta_s, n_prop,
+                             T1, T2, X_a, M_a, aux)
 
     def substeps(self, h, m_u_hat, m_q_hat):
         """RK4 substeps for a step h: the fastest rate of the internal states times dt at most 0.25."""

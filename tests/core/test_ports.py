@@ -26,11 +26,15 @@ def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
                                              | {"s"} | set(controller_ports.ESTIMATES)
                                              | set(controller_ports.THRUSTS)
                                              | set(controller_ports.PATH_OUTPUTS))
+    assert set(controller_ports.FIN_COMMANDS) <= set(law.LawOutput._fields)
     assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
     # appended outputs (the recorded columns keep their order): the thrust commands, then (adaptive controller)
-    # the target's point, the bottom below it and the measured path's mode
-    assert baseline_ports.OUTPUTS[-2:] == baseline_ports.THRUSTS == ("T1", "T2")
-    assert controller_ports.OUTPUTS[-6:] == controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
+    # the target's point, the bottom below it and the measured path's mode, then (both) the fin commands
+    assert baseline_ports.OUTPUTS[-4:] == baseline_ports.THRUSTS + baseline_ports.FIN_COMMANDS
+    assert baseline_ports.THRUSTS == ("T1", "T2")
+    assert controller_ports.OUTPUTS[-8:] == (controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
+                                             + controller_ports.FIN_COMMANDS)
+    assert controller_ports.FIN_COMMANDS == baseline_ports.FIN_COMMANDS == ("delta_s", "n_prop")
     assert controller_ports.PATH_OUTPUTS == ("x_p", "z_p", "bottom_hat", "path_mode")
     # the sampled design's output carries every law field under the same name, first
     assert SampledOutput._fields[:len(law.LawOutput._fields)] == law.LawOutput._fields

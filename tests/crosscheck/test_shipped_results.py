@@ -27,7 +27,8 @@ SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sin
 #: the bottom sensors), each
 #: a new output port; every recorded column must stay as recorded.
 ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
-                 "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode")
+                 "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode",
+                 "delta_s", "n_prop")           # issue 19: the controllers' stern-plane and propeller commands
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -29,6 +29,7 @@ from fmu_baseline import law
 from fmu_baseline.discrete import DiscreteBaseline
 from fmu_baseline.params import BaselineParams
 from fmu_baseline.ports import DIAGNOSTICS as BASELINE_DIAGNOSTICS
+from fmu_baseline.ports import FIN_COMMANDS as BASELINE_FIN_COMMANDS
 from fmu_baseline.ports import THRUSTS as BASELINE_THRUSTS
 from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
@@ -45,7 +46,8 @@ from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
 H = 0.01
 #: Columns the baseline FMU fills (the plant's outputs and the controller's).
-BASELINE_COLUMNS = PLANT_ALL_OUTPUTS + CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS
+BASELINE_COLUMNS = (PLANT_ALL_OUTPUTS + CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS
+                    + BASELINE_FIN_COMMANDS)
 
 
 @pytest.fixture(scope="session")
@@ -173,7 +175,7 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
     adaptive = read_model_description(str(controller_fmu))
     assert byc["input"] == [v.name for v in adaptive.modelVariables if v.causality == "input"]
     assert byc["input"] == list(CONTROLLER_INPUTS)
-    assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS)
+    assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS + BASELINE_FIN_COMMANDS)
     assert byc["parameter"] == [n for n, _, _ in describe(BaselineParams)]
     units = {u.name for u in md.unitDefinitions}
     a_units = {v.name: v.unit for v in adaptive.modelVariables}
@@ -192,9 +194,16 @@ def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, 
     from fmu_baseline import ports
     base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
                    altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
-    declared, _ = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b",
+    from auvcore.ports import dependencies
+    deps = dependencies(ports.PORTS)
+    # force actuators: the fin commands are 0; fins: the thrust commands are (EQUATIONS 19.3)
+    force = {k: () if k in ports.FIN_COMMANDS else v for k, v in deps.items()}
+    declared, _ = check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "b", expected=force,
                                                     parameters={"s0": 40.0})   # on the slope's rising segment
     assert not any({"X_applied", "M_applied"} & d for d in declared.values())   # read, not used
+    fins = {k: () if k in ports.THRUSTS else v for k, v in deps.items()}
+    check_feedthrough_by_perturbation(baseline_fmu, ports, base_in, tmp_path / "f", expected=fins,
+                                      parameters={"s0": 40.0, "actuators": "fins", "M_uuds": -1.0e5})  # unclipped
 
 
 def test_slave_refuses_bad_inputs_and_keeps_its_state():
