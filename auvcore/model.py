@@ -13,7 +13,24 @@ import math
 
 from auvcore.dual import cos, sin
 
-__all__ = ["kinematics", "heave_terms", "surge_damping", "pitch_damping"]
+__all__ = ["kinematics", "heave_terms", "surge_damping", "pitch_damping", "cross_flow_force", "restoring",
+           "GRAVITY", "LAMBDA", "scaled"]
+
+#: Acceleration of gravity (m/s2), as in Prestero 2001 and Hall and Anstee 2011 (9.81).
+GRAVITY = 9.81
+
+#: Geometric scale factor from REMUS 100 (30.48 kg, Prestero 2001) to the paper's 160 kg vehicle
+#: (docs/EQUATIONS.md section 3): lambda = (160/30.48)^(1/3).
+LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
+
+
+def scaled(value, power):
+    """A REMUS 100 value scaled by lambda**power, rounded to 4 decimals (docs/EQUATIONS.md section 3).
+
+    Geometric similarity: kg scales with lambda^3, kg/m with lambda^2, kg.m with lambda^4, kg.m^2
+    with lambda^5, m with lambda.  Both plants' 160 kg coefficients come from here.
+    """
+    return round(value * LAMBDA ** power, 4)
 
 
 def kinematics(theta, u, w, q, V_c, theta_c):
@@ -37,7 +54,17 @@ def heave_terms(u, w, m_w, m_uq, Z_uw, Z_wabsw):
     b = -m_uq u / m_w (m/s per rad).  The controller uses the same function
     with the desired speed u_d (docs/EQUATIONS.md section 5).
     """
-    return ((Z_uw * u * w + Z_wabsw * w * abs(w)) / m_w, -m_uq * u / m_w)
+    return (cross_flow_force(u, w, Z_uw, Z_wabsw) / m_w, -m_uq * u / m_w)
+
+
+def cross_flow_force(u, w, Z_uw, Z_wabsw):
+    """Lift and cross-flow drag of a body of revolution across its axis, N: Z_uw u w + Z_wabsw w|w|.
+
+    The heave force of eq (3) (docs/EQUATIONS.md section 3, E12); with (v, Y_uv, Y_vabsv) it is
+    the sway force of the same hull (Prestero 2001, section 3.3-3.4: the lateral and vertical planes
+    of a body of revolution have the same form), used by the 6-DOF plant (section 17).
+    """
+    return Z_uw * u * w + Z_wabsw * w * abs(w)
 
 
 def surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq):
@@ -52,3 +79,20 @@ def pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
     """
     return (M_qabsq * q * abs(q) + M_uq * u * q + M_ww * w * w + M_uw * u * w
             + M_uabsw * u * abs(w) + M_wabsq * w * abs(q) + M_wabsw * w * abs(w))
+
+
+def restoring(kx, ky, kz, W, B, x_G, y_G, z_G, x_B, y_B, z_B):
+    """Restoring force and moment of a submerged body in {b}, -g(eta) (Fossen 2021, eq 4.6).
+
+    ``(kx, ky, kz)`` is the unit vector of the inertial down axis in body coordinates (the third
+    row of the rotation matrix R_b^n: (-sin theta, cos theta sin phi, cos theta cos phi) in Euler
+    angles, NED); the weight W acts at r_G = (x_G, y_G, z_G), the buoyancy B at r_B = (x_B, y_B,
+    z_B), both from the body origin (m, body axes x forward, z towards the keel).  Returns
+    ``(X, Y, Z, K, M, N)`` (N, N.m), the right-hand side of the equations of motion:
+    f = (W - B) k, m = r_G x (W k) - r_B x (B k).  Both plants call it: the 6-DOF plant with its
+    quaternion's k (docs/EQUATIONS.md section 17), the 3-DOF plant with k = (sin theta, 0,
+    cos theta) of its nose-down pitch (section 3, z_G and B_minus_W).
+    """
+    d = W - B
+    gx, gy, gz = W * x_G - B * x_B, W * y_G - B * y_B, W * z_G - B * z_B
+    return (d * kx, d * ky, d * kz, gy * kz - gz * ky, gz * kx - gx * kz, gx * ky - gy * kx)

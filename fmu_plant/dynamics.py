@@ -11,9 +11,11 @@ inputs ``X`` (N) and ``M`` (N.m).
 """
 import math
 
-from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
+from auvcore.model import GRAVITY, heave_terms, kinematics, pitch_damping, restoring, surge_damping
 
-__all__ = ["surge_accel", "heave_accel", "pitch_accel", "derivatives", "rk4_step", "integrate"]
+from .params import MASS
+
+__all__ = ["surge_accel", "heave_accel", "pitch_accel", "derivatives", "restoring_terms", "rk4_step", "integrate"]
 
 
 def surge_accel(u, w, q, X, p):
@@ -55,8 +57,27 @@ def derivatives(state, X, M, p, V_c=None, theta_c=None):
     vc = p.V_c if V_c is None else V_c
     tc = p.theta_c if theta_c is None else theta_c
     xd, zd, thd = kinematics(theta, u, w, q, vc, tc)
+    if p.z_G != 0.0 or p.B_minus_W != 0.0:          # default off: the paper's plant, bit for bit
+        fx, fz, mq = restoring_terms(theta, p)
+        return (xd, zd, thd, surge_accel(u, w, q, X + fx, p), heave_accel(u, w, q, p) + fz / p.m_w,
+                pitch_accel(u, w, q, M + mq, p))
     return (xd, zd, thd, surge_accel(u, w, q, X, p), heave_accel(u, w, q, p),
             pitch_accel(u, w, q, M, p))
+
+
+def restoring_terms(theta, p):
+    """Restoring surge force, heave force (N) and pitch moment (N.m, nose-down) of z_G and B_minus_W.
+
+    :func:`auvcore.model.restoring` (Fossen 2021, eq 4.6; the 6-DOF plant calls the same function)
+    with the inertial down axis in body coordinates k = (sin theta, 0, cos theta) for the nose-down
+    pitch theta, the weight W = m g (m = 160 kg, Table 1) at r_G = (0, 0, z_G) and the buoyancy
+    B = W + B_minus_W at the body origin.  The pitch moment is -W z_G sin(theta) (nose-down; the
+    NED moment changes sign, docs/EQUATIONS.md section 1).
+    """
+    W = MASS * GRAVITY
+    fx, _, fz, _, m_ned, _ = restoring(math.sin(theta), 0.0, math.cos(theta), W, W + p.B_minus_W,
+                                       0.0, 0.0, p.z_G, 0.0, 0.0, 0.0)
+    return fx, fz, -m_ned
 
 
 def rk4_step(state, X, M, p, h, V_c=None, theta_c=None):

@@ -18,7 +18,9 @@ docs/EQUATIONS.md section 13.
   given seed and step size.
 """
 import math
-import random
+
+from auvcore.actuators import lag_factors, thrust_target
+from auvcore.stochastic import GaussMarkov, Noise
 
 from . import dynamics
 
@@ -69,11 +71,9 @@ def integrate_thrusters(state, T_cmd, thrust, p, h, V_c=None, theta_c=None):
     dt = h / n
     fwd, rev, d = p.T_fwd_max, p.T_rev_max, p.thruster_d
     c1, c2 = T_cmd
-    g1 = fwd if c1 > fwd else -rev if c1 < -rev else c1
-    g2 = fwd if c2 > fwd else -rev if c2 < -rev else c2
-    a = dt / p.thruster_tau
-    decay = math.exp(-a)
-    mean = -math.expm1(-a) / a                    # (1 - e^-a) / a without cancellation
+    g1 = thrust_target(c1, fwd, rev)
+    g2 = thrust_target(c2, fwd, rev)
+    decay, mean = lag_factors(dt, p.thruster_tau)      # auvcore.actuators, shared with the 6-DOF plant
     T1, T2 = thrust
     Xa = Ma = 0.0
     for _ in range(n):
@@ -86,60 +86,13 @@ def integrate_thrusters(state, T_cmd, thrust, p, h, V_c=None, theta_c=None):
     return state, (Xa, Ma), (T1, T2)
 
 
-class GaussMarkovCurrent:
-    """Current whose inertial components drift as seeded Gauss-Markov processes."""
+class GaussMarkovCurrent(GaussMarkov):
+    """Current whose two inertial components (x, z) drift as seeded Gauss-Markov processes
+    (:class:`auvcore.stochastic.GaussMarkov`, shared with the 6-DOF plant)."""
 
     def __init__(self, V_c, theta_c, sigma, tau, seed):
-        self.mean = (V_c * math.cos(theta_c), V_c * math.sin(theta_c))
-        self.c = list(self.mean)
-        self.sigma, self.tau = sigma, tau
-        self.rng = random.Random(seed)
+        super().__init__((V_c * math.cos(theta_c), V_c * math.sin(theta_c)), sigma, tau, seed)
 
     def polar(self):
         """Current as ``(V_c, theta_c)``."""
         return math.hypot(self.c[0], self.c[1]), math.atan2(self.c[1], self.c[0])
-
-    def advance(self, h):
-        if self.sigma <= 0.0:
-            return
-        a = math.exp(-h / self.tau)
-        b = self.sigma * math.sqrt(1.0 - a * a)
-        for i in (0, 1):
-            self.c[i] = self.mean[i] + (self.c[i] - self.mean[i]) * a + b * self.rng.gauss(0.0, 1.0)
-
-    def state(self):
-        return {"c": list(self.c), "rng": _rng_state(self.rng)}
-
-    def restore(self, d):
-        self.c = list(d["c"])
-        self.rng.setstate(_rng_unstate(d["rng"]))
-
-
-class Noise:
-    """Seeded Gaussian measurement noise with one standard deviation per output."""
-
-    def __init__(self, sigmas, seed):
-        self.sigmas = tuple(sigmas)
-        self.on = any(s > 0.0 for s in self.sigmas)
-        self.rng = random.Random(seed)
-
-    def apply(self, values):
-        if not self.on:
-            return tuple(values)
-        g = self.rng.gauss
-        return tuple(v + (g(0.0, s) if s > 0.0 else 0.0) for v, s in zip(values, self.sigmas))
-
-    def state(self):
-        return {"rng": _rng_state(self.rng)}
-
-    def restore(self, d):
-        self.rng.setstate(_rng_unstate(d["rng"]))
-
-
-def _rng_state(rng):
-    version, internal, gauss_next = rng.getstate()
-    return [version, list(internal), gauss_next]
-
-
-def _rng_unstate(s):
-    return (s[0], tuple(s[1]), s[2])

@@ -15,21 +15,21 @@ from dataclasses import dataclass
 
 from auvcore import allocation
 from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
+from auvcore.model import LAMBDA, scaled
 from auvcore.paths import check_profile_options, columns_param, positive_param
 from auvcore.spec import ParameterError, param
 
-__all__ = ["PlantParams", "LAMBDA", "ACTUATORS"]
+__all__ = ["PlantParams", "LAMBDA", "ACTUATORS", "MASS"]
 
 #: Values of the ``actuators`` parameter (docs/EQUATIONS.md section 14.1).
 ACTUATORS = allocation.ACTUATORS
 
-#: Geometric scale factor from REMUS 100 (30.48 kg) to the paper's 160 kg vehicle.
-LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
+#: Mass of the paper's vehicle (kg, Table 1): the weight W = m g of the restoring terms (z_G, B_minus_W).
+MASS = 160.0
 
-
-def _s(value, power):
-    """Prestero value scaled by lambda**power (geometric similarity)."""
-    return round(value * LAMBDA ** power, 4)
+#: Prestero value scaled by lambda**power (geometric similarity; :func:`auvcore.model.scaled`,
+#: LAMBDA = (160/30.48)^(1/3) from the same module).
+_s = scaled
 
 
 @dataclass(frozen=True)
@@ -139,6 +139,12 @@ class PlantParams:
     # --- integration ---------------------------------------------------------
     max_substep: float = param(0.005, "s", "Largest internal RK4 step inside one communication step.",
                                "docs/EQUATIONS.md section 7", min=1e-6, max=1.0)
+    # --- beyond the paper: restoring terms (docs/EQUATIONS.md sections 3 and 17) ---
+    z_G: float = param(0.0, "m", "Centre of gravity below the centre of buoyancy (0: the paper's vehicle; "
+                       "Prestero's REMUS 100 scaled to 160 kg: 0.0341 m, W z_G = 53.5 N.m/rad).",
+                       "EQUATIONS 3, 17; Fossen 2021 eq 4.6", min=-1.0, max=1.0)
+    B_minus_W: float = param(0.0, "N", "Buoyancy minus weight (0: neutral, as the paper; > 0: positively "
+                             "buoyant).", "EQUATIONS 3, 17; Fossen 2021 eq 4.6", min=-1.0e4, max=1.0e4)
 
     def check_relations(self, owner=None):
         check_actuators(self.actuators, owner or type(self).__name__)

@@ -11,11 +11,10 @@ With the default parameters (no limits, no drift, no noise) it is exactly
 """
 import math
 
-from auvcore.paths import make_path
+from auvcore.sensors import Bottom, SampledSensor
 
 from . import dynamics
 from .environment import GaussMarkovCurrent, Noise, integrate_actuated, integrate_thrusters
-from .sensors import SampledSensor, ray_range
 
 __all__ = ["Vehicle"]
 
@@ -35,10 +34,8 @@ class Vehicle:
         sampled_alt = pp.altimeter_rate > 0.0
         self.noise = Noise((pp.sigma_x, pp.sigma_z, pp.sigma_theta, pp.sigma_u, pp.sigma_w, pp.sigma_q,
                             0.0 if sampled_alt else pp.sigma_altitude), int(pp.noise_seed))
-        self.bottom = (make_path(pp.bottom, columns=pp.bottom_columns, positive=pp.bottom_positive)
-                       if pp.bottom else None)
         # a profile file is the bottom itself; bottom_offset lowers a built-in path (EQUATIONS 15.1)
-        self.offset = 0.0 if self.bottom is None or self.bottom.name.startswith("profile:") else pp.bottom_offset
+        self.seabed = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
         self.t = 0.0
         self.altimeter = SampledSensor(pp.altimeter_rate, pp.sigma_altitude if sampled_alt else 0.0,
                                        int(pp.noise_seed) + 101)
@@ -50,27 +47,23 @@ class Vehicle:
 
     def altitude(self, x, z):
         """Vertical distance from the vehicle down to the bottom (m)."""
-        if self.bottom is None:
-            return math.nan
-        return self.bottom.zfun(x)[0] + self.offset - z
+        return self.seabed.altitude(x, z)
 
     def bottom_z(self, x):
         """Depth of the bottom at x (m, z down)."""
-        return self.bottom.zfun(x)[0] + self.offset
+        return self.seabed.z(x)
 
     def _altimeter_range(self, x, z, theta, alt):
         pp = self.pp
-        if self.bottom is None:
+        if self.seabed.path is None:
             return None
         if pp.altimeter_axis == "vertical":
             return alt if alt <= pp.altimeter_max_range else None
-        return ray_range(self.bottom_z, x, z, -math.sin(theta), math.cos(theta), pp.altimeter_max_range)
+        return self.seabed.range(x, z, -math.sin(theta), math.cos(theta), pp.altimeter_max_range)
 
     def _sounder_range(self, x, z, theta):
-        if self.bottom is None:
-            return None
         a = theta + self.pp.sounder_angle
-        return ray_range(self.bottom_z, x, z, math.cos(a), math.sin(a), self.pp.sounder_max_range)
+        return self.seabed.range(x, z, math.cos(a), math.sin(a), self.pp.sounder_max_range)
 
     def propose(self, X, M, h, T1=0.0, T2=0.0):
         """The state, applied commands and thrusts after one step of h with the inputs held (nothing changed yet).

@@ -38,15 +38,17 @@ from harness import fmuloader
 
 __all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
            "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError",
-           "build_heading", "HEADING_FMU"]
+           "build_heading", "HEADING_FMU", "build_plant6dof", "PLANT6DOF_FMU"]
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PLANT_FMU = "AUVPlant.fmu"
 CONTROLLER_FMU = "BottomFollowingController.fmu"
 BASELINE_FMU = "BaselineController.fmu"
 HEADING_FMU = "HeadingAutopilot.fmu"
+PLANT6DOF_FMU = "AUV6DOF.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
-FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU}
+FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU,
+             "plant6dof": PLANT6DOF_FMU}
 
 #: Modules only the FMI 3.0 build bundles (the glue's pythonfmu3 backend).
 FMI3_ONLY = ("fmi3.py",)
@@ -291,6 +293,7 @@ _KINDS = {
     "controller": ("fmu_controller", "bfctrl", ("fmu_controller.params", "ControllerParams"), "fmu_controller.ports"),
     "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
     "heading": ("fmu_heading", "hdgctrl", ("fmu_heading.params", "HeadingParams"), "fmu_heading.ports"),
+    "plant6dof": ("fmu_6dof", "auv6dof", ("fmu_6dof.params", "SixDofParams"), "fmu_6dof.ports"),
 }
 
 
@@ -342,7 +345,13 @@ def build_heading(out_dir, fmi=2):
     return _build_kind("heading", out_dir, fmi)
 
 
-_BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline, "heading": build_heading}
+def build_plant6dof(out_dir, fmi=2):
+    """Build ``AUV6DOF.fmu`` (the 6-DOF truth plant, docs/EQUATIONS.md 17; FMI ``fmi``) into ``out_dir``."""
+    return _build_kind("plant6dof", out_dir, fmi)
+
+
+_BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline, "heading": build_heading,
+             "plant6dof": build_plant6dof}
 
 
 def build(kind, out_dir="dist", fmi=2):

@@ -1,0 +1,263 @@
+"""6-DOF equations of motion of the truth plant (pure, standard library only, plain float arithmetic).
+
+docs/EQUATIONS.md section 17.  Fossen's vector form relative to the water (Fossen 2021, Handbook of
+Marine Craft Hydrodynamics and Motion Control, 2nd ed., eq 10.138 with Property 10.1 for an
+irrotational current constant in {n} over the step; eq numbers in section 17):
+
+    M nu_r_dot + C(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau,        nu_r = nu - nu_c
+
+* M = M_RB + M_A (eq 3.44 and Prestero's added mass with the cross terms Y_rdot, Z_qdot, M_wdot,
+  N_vdot), :mod:`fmu_6dof.model`;
+* C(nu_r) nu_r of the symmetric part of M in the Sagatun-Fossen cross-product form (Theorem 3.2,
+  eq 3.46; the same for M_RB and M_A): with P = M_11 v + M_12 omega and L = M_21 v + M_22 omega,
+  the force is omega x P and the moment v x P + omega x L (on the left-hand side), so
+  nu^T C(nu) nu = 0: kinetic energy is conserved without damping;
+* D(nu_r) nu_r and the lift: Prestero's cross-flow drag, the body-lift residuals of his lumped
+  coefficients (section 17.4), the fin lift with the effective angle and stall and the propeller
+  (:mod:`auvcore.propulsion`), the damping forms shared with the 3-DOF plant
+  (:func:`auvcore.model.surge_damping`, :func:`~auvcore.model.cross_flow_force`,
+  :func:`~auvcore.model.pitch_damping`: yaw is the pitch form with (v, r), sway the heave form);
+* g(eta): :func:`auvcore.model.restoring` (eq 4.6), the one function both plants call;
+* kinematics: p_dot = R(q) nu_r,1 + v_c (eq 2.23 with the current added in {n}),
+  q_dot = 1/2 T(q) omega (unit quaternion q = (eta, eps1, eps2, eps3), eqs 2.69 and 2.84),
+  renormalised after every step.
+
+State (13 floats): ``(x, y, z, e0, e1, e2, e3, u, v, w, p, q, r)``: NED position (m), unit
+quaternion, body velocities relative to the water (m/s) and angular rates (rad/s), all NED.
+"""
+import math
+
+from auvcore.actuators import clamp, lag_factors, servo_step, thrust_target
+from auvcore.model import cross_flow_force, pitch_damping, restoring, surge_damping
+from auvcore.propulsion import fin_effective_angle, fin_lift, propeller_thrust, propeller_torque
+
+__all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "rotation", "fin_forces",
+           "propeller_forces"]
+
+
+def quaternion(phi, theta, psi):
+    """Unit quaternion (e0, e1, e2, e3) of the zyx Euler angles (NED; Fossen 2021 eq 2.83)."""
+    c1, s1 = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    c2, s2 = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    c3, s3 = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    return (c1 * c2 * c3 + s1 * s2 * s3, s1 * c2 * c3 - c1 * s2 * s3,
+            c1 * s2 * c3 + s1 * c2 * s3, c1 * c2 * s3 - s1 * s2 * c3)
+
+
+def rotation(e0, e1, e2, e3):
+    """R_b^n of a unit quaternion (flat 3 x 3, row-major; Fossen 2021 eq 2.72)."""
+    return (1.0 - 2.0 * (e2 * e2 + e3 * e3), 2.0 * (e1 * e2 - e3 * e0), 2.0 * (e1 * e3 + e2 * e0),
+            2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e1 * e1 + e3 * e3), 2.0 * (e2 * e3 - e1 * e0),
+            2.0 * (e1 * e3 - e2 * e0), 2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2))
+
+
+def euler(e0, e1, e2, e3):
+    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021 eqs 2.85-2.86); pitch in [-pi/2, pi/2]."""
+    r31 = 2.0 * (e1 * e3 - e2 * e0)
+    r31 = 1.0 if r31 > 1.0 else -1.0 if r31 < -1.0 else r31
+    return (math.atan2(2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2)), -math.asin(r31),
+            math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e1 * e1 + e3 * e3)))
+
+
+def fin_forces(u, v, w, q, r, ds, dr, md):
+    """Stern-plane pair and rudder pair forces ``(Y, Z, M, N)`` (NED), section 17.5.
+
+    One fin's lift 1/2 rho C_L(alpha_eff) S u^2 (:func:`auvcore.propulsion.fin_lift`); the stern
+    planes at x_fin see the local heave w - x_fin q, alpha_s = delta_s + atan2(w - x_fin q, u),
+    Z = -2 L, M = -x_fin Z; the rudders the local sway v + x_fin r, alpha_r = delta_r - atan2(v +
+    x_fin r, u), Y = 2 L, N = x_fin Y (Prestero's signs: Z_uuds < 0, Y_uudr > 0).
+    """
+    xf, rho, CLa, S, st = md.x_fin, md.rho, md.C_L_alpha, md.S_fin, md.alpha_stall
+    Zs = -2.0 * fin_lift(fin_effective_angle(ds, u, xf * q - w), u, rho, CLa, S, st)
+    Yr = 2.0 * fin_lift(fin_effective_angle(dr, u, v + xf * r), u, rho, CLa, S, st)
+    return Yr, Zs, -xf * Zs, xf * Yr
+
+
+def propeller_forces(n, u, md):
+    """Propeller surge force on the hull (1 - t) T and roll moment -Q (N, N.m), section 17.5.
+
+    :func:`auvcore.propulsion.propeller_thrust` and ``propeller_torque`` at the advance speed
+    (1 - w) u; the roll moment on the hull is the reaction -Q (Prestero: K_prop = -0.543 N.m at
+    cruise).
+    """
+    ua = (1.0 - md.wake) * u
+    return ((1.0 - md.t_ded) * propeller_thrust(n, ua, md.rho, md.prop_D, md.K_T0, md.K_T1),
+            -propeller_torque(n, ua, md.rho, md.prop_D, md.K_Q0, md.K_Q1))
+
+
+def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
+    """Time derivative of the 13-state (section 17.1-17.5).
+
+    Parameters
+    ----------
+    s : tuple of 13 floats
+        ``(x, y, z, e0, e1, e2, e3, u, v, w, p, q, r)``.
+    md : fmu_6dof.model.Model
+    X_ext, M_ext : float
+        Surge force (N) and pitch moment (N.m, NED) applied directly (force inputs or thrusters).
+    ds, dr : float
+        Stern-plane and rudder angles (rad, Prestero's signs).
+    n : float
+        Propeller rate (rev/s); 0: no propeller.
+    cn, ce, cd : float
+        Current in {n} (m/s).
+    """
+    x, y, z, e0, e1, e2, e3, u, v, w, p, q, r = s
+    r11 = 1.0 - 2.0 * (e2 * e2 + e3 * e3)
+    r12 = 2.0 * (e1 * e2 - e3 * e0)
+    r13 = 2.0 * (e1 * e3 + e2 * e0)
+    r21 = 2.0 * (e1 * e2 + e3 * e0)
+    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+    r23 = 2.0 * (e2 * e3 - e1 * e0)
+    r31 = 2.0 * (e1 * e3 - e2 * e0)
+    r32 = 2.0 * (e2 * e3 + e1 * e0)
+    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    (X_uu, X_ww, X_qq, X_wq, Y_uv, Y_vv, Y_rr, Y_ur, Z_uw, Z_ww, Z_qq, Z_uq, K_pp, M_qq, M_uq, M_w2, M_uw,
+     M_uabsw, M_wabsq, M_ww, N_rr, N_ur, N_v2, N_uv, N_uabsv, N_vabsr, N_vv) = md.hot
+    # forces and moments on the right-hand side, NED (the residuals *_res of section 17.4)
+    fx = X_ext + surge_damping(u, w, q, X_uu, X_ww, X_qq, X_wq)
+    if md.surge_lateral:
+        fx += md.X_vv * v * v + md.X_rr_res * r * r + md.X_vr_res * v * r
+    fy = cross_flow_force(u, v, Y_uv, Y_vv) + Y_rr * r * abs(r) + Y_ur * u * r
+    fz = cross_flow_force(u, w, Z_uw, Z_ww) + Z_qq * q * abs(q) + Z_uq * u * q
+    fk = K_pp * p * abs(p)
+    fm = M_ext + pitch_damping(u, w, q, M_qq, M_uq, M_w2, M_uw, M_uabsw, M_wabsq, M_ww)
+    fn = pitch_damping(u, v, r, N_rr, N_ur, N_v2, N_uv, N_uabsv, N_vabsr, N_vv)
+    if md.fins:
+        Yf, Zf, Mf, Nf = fin_forces(u, v, w, q, r, ds, dr, md)
+        fy += Yf
+        fz += Zf
+        fm += Mf
+        fn += Nf
+    if n != 0.0:
+        Xp, Kp = propeller_forces(n, u, md)
+        fx += Xp
+        fk += Kp
+    if md.restoring:
+        gx, gy, gz, gk, gm, gn = restoring(r31, r32, r33, md.W, md.B, md.x_G, md.y_G, md.z_G,
+                                           md.x_B, md.y_B, md.z_B)
+        fx += gx
+        fy += gy
+        fz += gz
+        fk += gk
+        fm += gm
+        fn += gn
+    # Coriolis and centripetal terms of M (Fossen 2021 Theorem 3.2): moved to the right-hand side
+    S = md.Msym
+    Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
+    Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r
+    Pz = S[12] * u + S[13] * v + S[14] * w + S[15] * p + S[16] * q + S[17] * r
+    Lx = S[18] * u + S[19] * v + S[20] * w + S[21] * p + S[22] * q + S[23] * r
+    Ly = S[24] * u + S[25] * v + S[26] * w + S[27] * p + S[28] * q + S[29] * r
+    Lz = S[30] * u + S[31] * v + S[32] * w + S[33] * p + S[34] * q + S[35] * r
+    fx -= q * Pz - r * Py
+    fy -= r * Px - p * Pz
+    fz -= p * Py - q * Px
+    fk -= v * Pz - w * Py + q * Lz - r * Ly
+    fm -= w * Px - u * Pz + r * Lx - p * Lz
+    fn -= u * Py - v * Px + p * Ly - q * Lx
+    A = md.Minv
+    return (r11 * u + r12 * v + r13 * w + cn,
+            r21 * u + r22 * v + r23 * w + ce,
+            r31 * u + r32 * v + r33 * w + cd,
+            -0.5 * (e1 * p + e2 * q + e3 * r),
+            0.5 * (e0 * p - e3 * q + e2 * r),
+            0.5 * (e3 * p + e0 * q - e1 * r),
+            0.5 * (-e2 * p + e1 * q + e0 * r),
+            A[0] * fx + A[1] * fy + A[2] * fz + A[3] * fk + A[4] * fm + A[5] * fn,
+            A[6] * fx + A[7] * fy + A[8] * fz + A[9] * fk + A[10] * fm + A[11] * fn,
+            A[12] * fx + A[13] * fy + A[14] * fz + A[15] * fk + A[16] * fm + A[17] * fn,
+            A[18] * fx + A[19] * fy + A[20] * fz + A[21] * fk + A[22] * fm + A[23] * fn,
+            A[24] * fx + A[25] * fy + A[26] * fz + A[27] * fk + A[28] * fm + A[29] * fn,
+            A[30] * fx + A[31] * fy + A[32] * fz + A[33] * fk + A[34] * fm + A[35] * fn)
+
+
+def rk4_step(s, md, h, X_ext, M_ext, ds, dr, n, cn, ce, cd):
+    """One classical RK4 step of length h with the actuation held; the quaternion renormalised after it."""
+    a = (md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
+    k1 = derivatives(s, *a)
+    hh = 0.5 * h
+    k2 = derivatives(tuple(x + hh * d for x, d in zip(s, k1)), *a)
+    k3 = derivatives(tuple(x + hh * d for x, d in zip(s, k2)), *a)
+    k4 = derivatives(tuple(x + h * d for x, d in zip(s, k3)), *a)
+    h6 = h / 6.0
+    out = [x + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4) for x, d1, d2, d3, d4 in zip(s, k1, k2, k3, k4)]
+    e0, e1, e2, e3 = out[3:7]
+    inv = 1.0 / math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+    out[3:7] = (e0 * inv, e1 * inv, e2 * inv, e3 * inv)
+    return tuple(out)
+
+
+def integrate(s, md, h, max_substep, X_ext=0.0, M_ext=0.0, ds=0.0, dr=0.0, n=0.0, current=(0.0, 0.0, 0.0)):
+    """RK4 over h in ceil(h / max_substep) equal substeps with the actuation held (no actuator dynamics)."""
+    k = max(1, int(math.ceil(h / max_substep - 1e-9)))
+    dt = h / k
+    cn, ce, cd = current
+    for _ in range(k):
+        s = rk4_step(s, md, dt, X_ext, M_ext, ds, dr, n, cn, ce, cd)
+    return s
+
+
+def step(s, act, cmd, md, p, mode, h, current):
+    """Advance the state and the actuators over one communication step h (section 17.5, 17.7).
+
+    Parameters
+    ----------
+    s : tuple of 13 floats
+        The state.
+    act : tuple
+        Actuator states ``(T1, T2, n, delta_s, delta_r)``.
+    cmd : tuple
+        Inputs ``(X, M, T1, T2, delta_s, n_prop, delta_r)`` (M nose-down, as the port).
+    md : Model
+    p : SixDofParams
+        Actuator limits and lags, ``max_substep``.
+    mode : {"force", "thrusters", "fins"}
+    h : float
+    current : (cn, ce, cd)
+
+    Returns
+    -------
+    (state, act, applied)
+        ``applied = (X_applied, M_applied_NED, delta_s_mean, delta_r_mean, n_mean)`` of the last substep.
+
+    Each substep: the thrusters' and the propeller's first-order lags solved exactly (the substep
+    driven by the mean over it, as the 3-DOF plant's thrusters, docs/EQUATIONS.md 14.1), the fin
+    servos (rate limit and lag, :func:`auvcore.actuators.servo_step`) likewise, then one RK4 step.
+    """
+    X, M, T1c, T2c, dsc, nc, drc = cmd
+    T1, T2, n, ds, dr = act
+    k = max(1, int(math.ceil(h / p.max_substep - 1e-9)))
+    dt = h / k
+    cn, ce, cd = current
+    dmax = p.fin_delta_max
+    dr_target = clamp(drc, -dmax, dmax)
+    Xa = Ma = 0.0
+    n_mean = ds_mean = 0.0
+    if mode == "thrusters":
+        fwd, rev, d = p.T_fwd_max, p.T_rev_max, p.thruster_d
+        g1, g2 = thrust_target(T1c, fwd, rev), thrust_target(T2c, fwd, rev)
+        decay, mean = lag_factors(dt, p.thruster_tau)
+    elif mode == "fins":
+        ds_target = clamp(dsc, -dmax, dmax)
+        n_target = clamp(nc, -md.n_max, md.n_max)
+        decay, mean = lag_factors(dt, p.prop_tau)
+    else:
+        Xa, Ma = X, -M
+    for _ in range(k):
+        dr, dr_mean = servo_step(dr, dr_target, p.fin_tau, p.fin_rate_max, dt)
+        if mode == "thrusters":
+            m1 = g1 + (T1 - g1) * mean
+            m2 = g2 + (T2 - g2) * mean
+            Xa, Ma = m1 + m2, -d * (m1 - m2)
+            s = rk4_step(s, md, dt, Xa, Ma, 0.0, dr_mean, 0.0, cn, ce, cd)
+            T1 = g1 + (T1 - g1) * decay
+            T2 = g2 + (T2 - g2) * decay
+        elif mode == "fins":
+            n_mean = n_target + (n - n_target) * mean
+            n = n_target + (n - n_target) * decay
+            ds, ds_mean = servo_step(ds, ds_target, p.fin_tau, p.fin_rate_max, dt)
+            s = rk4_step(s, md, dt, 0.0, 0.0, ds_mean, dr_mean, n_mean, cn, ce, cd)
+        else:
+            s = rk4_step(s, md, dt, Xa, Ma, 0.0, dr_mean, 0.0, cn, ce, cd)
+    return s, (T1, T2, n, ds, dr), (Xa, Ma, ds_mean, dr_mean, n_mean)
