@@ -40,16 +40,20 @@ def _cmd_build(args):
     return 0
 
 
-def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",), fmi=2):
-    """Build into ``fmu_dir`` the FMUs (FMI ``fmi``) a run with ``controllers`` needs that are missing (all:
-    ``rebuild``)."""
+def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",), fmi=2, system=None):
+    """Build into ``fmu_dir`` the FMUs (FMI ``fmi``) a run with ``controllers`` (or of the system description
+    ``system``) needs that are missing (all: ``rebuild``)."""
     from harness.fmubuild import FMU_KINDS, build, build_all
     d = pathlib.Path(fmu_dir or DEFAULT_FMU_DIRS[fmi])
     if rebuild:
         build_all(d, fmi=fmi)
         return
     from harness.fmubuild import is_current
-    kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
+    if system is not None:                  # every FMU of the system that this project builds
+        from harness.system import fmu_kind
+        kinds = [k for k in (fmu_kind(f) for f in system.fmus.values()) if k is not None]
+    else:
+        kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
     for kind in kinds:
         f = d / FMU_KINDS[kind]
         if not f.exists():
@@ -96,6 +100,11 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     h = check_inputs(scenario, step_s, controller)
     if engine == "monolithic":
         from harness.monolithic import check_continuous
+        if not getattr(scenario, "default_system", True):
+            from harness.run import EngineError
+            raise EngineError(f"{scenario.source}: the monolithic engine integrates the two-FMU loop of "
+                              f"closed_loop.toml; this scenario runs {pathlib.Path(scenario.system).name} "
+                              f"({', '.join(scenario.roles)}): use --engine fmu")
         check_continuous(scenario.plant, scenario.controller)   # EngineError before anything is written
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -118,6 +127,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
     target = target_altitude(scenario)
     summary.update(summarize(columns, u_d, target))
+    if not getattr(scenario, "default_system", True):
+        summary["system"] = str(scenario.system)
+        summary["roles"] = list(scenario.roles)
     if r.interrupted:
         summary["interrupted"] = True
     if r.status != "ok":
@@ -148,10 +160,13 @@ def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2)
     if engine == "monolithic":
         from harness.monolithic import simulate_monolithic
         return simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
-    from harness.cosim import BASELINE_SYSTEM, run_cosim
-    _ensure_fmus(fmu_dir, controllers=("adaptive" if baseline_params is None else "baseline",), fmi=fmi)
-    return run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress,
-                     system=BASELINE_SYSTEM if baseline_params is not None else None,
+    from harness.cosim import run_cosim, scenario_system
+    from harness.fmubuild import BASELINE_FMU
+    system = scenario_system(scenario)                 # the scenario's system; the baseline in the controller's role
+    if baseline_params is not None:
+        system = system.with_fmu("controller", BASELINE_FMU)
+    _ensure_fmus(fmu_dir, fmi=fmi, system=system)
+    return run_cosim(scenario, h, master, fmu_dir=fmu_dir, progress=progress, system=system,
                      controller_params=baseline_params)
 
 
@@ -191,7 +206,7 @@ def target_altitude(scenario):
     profile file that is the plant's bottom itself.
     """
     cp = scenario.controller
-    if cp.path == "measured" or (cp.path not in BUILTIN_PATHS and scenario.plant.bottom == cp.path):
+    if cp.path == "measured" or (cp.path not in BUILTIN_PATHS and getattr(scenario.plant, "bottom", None) == cp.path):
         return cp.altitude_d
     return None
 
@@ -213,8 +228,10 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
     from auvcore.spec import check
     from harness.cosim import check_time
     src = getattr(scenario, "source", "") or scenario.name
-    check(scenario.plant, owner=f"{src} [plant]")
-    check(scenario.controller, owner=f"{src} [controller]")
+    for role in getattr(scenario, "roles", ("plant", "controller")):
+        p = scenario.params(role) if hasattr(scenario, "params") else getattr(scenario, role)
+        if p is not None:
+            check(p, owner=f"{src} [{role}]")
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
     cp = scenario.controller
     paths = [(cp.path, cp.path_columns, cp.path_positive)]
@@ -222,7 +239,7 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
         bp = check(scenario.baseline_params(), owner=f"{src} [baseline]")
         paths.append((bp.path, bp.path_columns, bp.path_positive))
     pp = scenario.plant
-    if pp.bottom not in ("",) + BUILTIN_PATHS:
+    if getattr(pp, "bottom", "") not in ("",) + BUILTIN_PATHS:
         paths.append((pp.bottom, pp.bottom_columns, pp.bottom_positive))
     for p, columns, positive in dict.fromkeys(paths):
         if p not in NOT_FILE_PATHS:
@@ -231,7 +248,8 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
 
 
 def apply_sets(scenario, sets):
-    """``scenario`` with ``--set SECTION.KEY=VALUE`` overrides (SECTION: plant, controller or baseline).
+    """``scenario`` with ``--set SECTION.KEY=VALUE`` overrides (SECTION: a role of the scenario's system, e.g.
+    plant, controller, heading, or baseline).
 
     A real parameter's value is read as a number, a boolean's as true/false, a string's as written; the
     result is checked like a scenario file (a bad key or value names it).
@@ -242,13 +260,16 @@ def apply_sets(scenario, sets):
     from fmu_plant.params import PlantParams
     from harness.scenario import ScenarioError
     classes = {"plant": PlantParams, "controller": ControllerParams, "baseline": BaselineParams}
+    if hasattr(scenario, "params"):        # the classes of the scenario's own roles (e.g. a 6-DOF plant, heading)
+        classes = {**{r: type(scenario.params(r)) for r in scenario.roles if scenario.params(r) is not None},
+                   "baseline": BaselineParams}
     tables = {}
     for item in sets or ():
         key, sep, value = item.partition("=")
         section, dot, name = key.strip().partition(".")
         if not sep or not dot or section not in classes:
-            raise ScenarioError(f"--set {item!r}: expected SECTION.KEY=VALUE with SECTION one of plant, controller, "
-                                "baseline")
+            raise ScenarioError(f"--set {item!r}: expected SECTION.KEY=VALUE with SECTION one of "
+                                f"{', '.join(classes)}")
         fields = {f.name: f for f in dataclasses.fields(classes[section])}
         kind = fields[name].metadata.get("kind", "real") if name in fields else "string"
         v = value.strip()
@@ -264,8 +285,9 @@ def apply_sets(scenario, sets):
         tables.setdefault(section, {})[name] = v
     if not tables:
         return scenario
+    others = {r: t for r, t in tables.items() if r not in ("plant", "controller", "baseline")}
     return scenario.replace(plant=tables.get("plant"), controller=tables.get("controller"),
-                            baseline=tables.get("baseline"))
+                            baseline=tables.get("baseline"), **({"tables": others} if others else {}))
 
 
 def _cmd_simulate(args):
@@ -324,6 +346,11 @@ def _cmd_stability(args):
     from harness.scenario import load_scenario
     from harness.stability import STEP_FACTORS, Z_OFFSET_M, run_stability
     scenario = load_scenario(args.scenario)
+    if not scenario.default_system:
+        from harness.scenario import ScenarioError
+        raise ScenarioError(f"{scenario.source}: 'auvbf stability' linearises the two-FMU loop of closed_loop.toml "
+                            f"(the 3-DOF plant and the adaptive law); this scenario runs "
+                            f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
     out = args.out or f"out/stability-{scenario.name}"
     if getattr(args, "engine", "fmu") == "sampled":
         from harness.sampled import run_sampled
@@ -439,10 +466,11 @@ def main(argv=None):
     from auvcore.spec import ParameterError
     from harness.run import EngineError
     from harness.scenario import ScenarioError
+    from harness.system import SystemError_
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ParameterError, ScenarioError, ProfileError, EngineError, OSError) as exc:
+    except (ParameterError, ScenarioError, SystemError_, ProfileError, EngineError, OSError) as exc:
         print(f"auvbf: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -11,9 +11,11 @@ with the adaptive controller: ``compare.json`` carries the altitude metrics
 ``compare.png`` the bottom, the estimate, both tracks and both altitudes.
 
 Runs the same plant twice through the fmpy master: with the adaptive
-``BottomFollowingController.fmu`` (``harness/systems/closed_loop.toml``, the
-scenario's ``[controller]`` parameters) and with ``BaselineController.fmu``
-(``closed_loop_baseline.toml``: the same ports and connections; parameters
+``BottomFollowingController.fmu`` (the scenario's system,
+``harness/systems/closed_loop.toml`` by default, and its ``[controller]``
+parameters) and with ``BaselineController.fmu`` in the controller's role (the
+same system otherwise, e.g. ``closed_loop_baseline.toml`` for the default, or
+the 6-DOF loop with its heading autopilot: the same ports and connections; parameters
 :meth:`harness.scenario.Scenario.baseline_params`, i.e. the scenario's path and
 u_d, the baseline's default gains and the optional ``[baseline]`` table).
 Writes to DIR (default ``out/compare-SCENARIO``):
@@ -35,7 +37,7 @@ import pathlib
 import sys
 import time
 
-__all__ = ["compare", "known_bottom", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
+__all__ = ["compare", "known_bottom", "controller_systems", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
 
 #: The metrics compare.json carries for every controller (from harness.metrics.summarize).
 METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X",
@@ -50,9 +52,25 @@ AGAINST = ("baseline", "known")
 ALTITUDE_KEYS = ("min_altitude_m", "rms_altitude_error_m", "max_abs_altitude_error_m")
 
 
+def controller_systems(scenario):
+    """``(adaptive, baseline)``: the scenario's system description, and the same with the baseline controller's
+    FMU in the role ``controller`` (the adaptive/baseline swap; any number of other FMUs stay as they are).
+
+    Raises ValueError when the scenario's controller role is not the adaptive controller's FMU.
+    """
+    from harness.cosim import scenario_system
+    from harness.fmubuild import BASELINE_FMU, CONTROLLER_FMU
+    desc = scenario_system(scenario)
+    if desc.fmus["controller"] != CONTROLLER_FMU:
+        raise ValueError(f"{scenario.source}: the adaptive/baseline comparison swaps the controller role's FMU; "
+                         f"this scenario's system {pathlib.Path(desc.source).name} has "
+                         f"{desc.fmus['controller']} there, not {CONTROLLER_FMU}")
+    return desc, desc.with_fmu("controller", BASELINE_FMU)
+
+
 def known_bottom(scenario):
     """``scenario`` with the controller given the plant's bottom in advance (path = the bottom's profile file)."""
-    bottom = scenario.plant.bottom
+    bottom = getattr(scenario.plant, "bottom", "")
     if scenario.controller.path != "measured" or bottom in ("", "slope", "sine", "straight"):
         raise ValueError(f"--against known needs a scenario whose controller path is 'measured' over a profile "
                          f"file bottom (path = {scenario.controller.path!r}, bottom = {bottom!r})")
@@ -93,7 +111,7 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     """
     from auvcore.paths import make_path
     from harness.cli import _ensure_fmus, check_inputs
-    from harness.cosim import BASELINE_SYSTEM, run_cosim
+    from harness.cosim import run_cosim
     from harness.metrics import summarize
     from harness.results import write_json
     from harness.scenario import load_scenario
@@ -105,11 +123,13 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
         return _compare_known(scenario, pathlib.Path(out_dir), step_s, fmu_dir, master, t_end, progress)
     h = check_inputs(scenario, step_s, "baseline")
     bp = scenario.baseline_params()
+    adaptive, baseline = controller_systems(scenario)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _ensure_fmus(fmu_dir, controllers=CONTROLLER_KEYS)
-    setups = {"adaptive": (None, None, scenario.controller.u_d),
-              "baseline": (BASELINE_SYSTEM, bp, bp.u_d)}
+    for system in (adaptive, baseline):
+        _ensure_fmus(fmu_dir, system=system)
+    setups = {"adaptive": (adaptive, None, scenario.controller.u_d),
+              "baseline": (baseline, bp, bp.u_d)}
     runs, report = {}, {}
     for key in CONTROLLER_KEYS:
         system, params, u_d = setups[key]
@@ -151,7 +171,8 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
     h = check_inputs(scenario, step_s)
     check_inputs(known, step_s)
     out.mkdir(parents=True, exist_ok=True)
-    _ensure_fmus(fmu_dir, controllers=("adaptive",))
+    from harness.cosim import scenario_system
+    _ensure_fmus(fmu_dir, system=scenario_system(scenario))
     runs, report = {}, {}
     for key, sc in (("measured", scenario), ("known", known)):
         t0 = time.perf_counter()

@@ -1,13 +1,14 @@
-"""The fmpy master: an explicit fixed-step co-simulation of the two FMUs.
+"""The fmpy master: an explicit fixed-step co-simulation of any number of FMUs.
 
 Three layers:
 
 * **The system** (:func:`harness.system.load_system`, re-exported here): a system description file
   (``harness/systems/closed_loop.toml``; ``closed_loop_baseline.toml`` puts the
-  baseline controller in the controller's place) names the two FMUs and the
-  connections between their ports; loading it resolves every connection, by
-  port name, through each FMU's modelDescription.xml into value references:
-  which plant outputs feed which controller inputs and vice versa.
+  baseline controller in the controller's place; ``closed_loop_6dof.toml`` the
+  6-DOF plant, the heading autopilot and the bottom follower) names the FMUs by
+  role, in the Gauss-Seidel order, and the connections between their ports;
+  loading it resolves every connection, by port name, through each FMU's
+  modelDescription.xml into value references: which outputs feed which inputs.
 * **The plain master** (:func:`co_simulate`): instantiate, set parameters,
   initialize, step, record, release.  Time is ``start + n * h`` from an
   integer step count; every get/set is one batched FMI call per FMU and
@@ -18,13 +19,18 @@ Three layers:
   machine allows (terminated and freed; after fmi2Fatal left alone, see
   ``_Instance.close``).  After every macro step the master calls its step
   hooks, ``hook(n, t, row)``; a hook stops the run by returning a reason.
-* **run_cosim**: a scenario's parameters through the master, with the
+* **run_cosim**: a scenario's parameters through the master, one table per
+  role of the scenario's system (:func:`role_parameters`), with the
   divergence guard (:func:`divergence_guard`), the progress bar
   (:class:`ProgressBar`) and the caller's ``step_finished`` as hooks.
 
-Orders (docs/EQUATIONS.md section 7): ``gauss-seidel`` steps the plant first
-and hands its new outputs to the controller before the controller steps;
-``jacobi`` steps both on the values exchanged at t_n.
+Orders (docs/EQUATIONS.md section 7): ``gauss-seidel`` steps the FMUs in the
+system file's order, each on the newest outputs of those before it and the
+previous step's of those after it (for the default system: the plant first,
+its new outputs to the controller before the controller steps); ``jacobi``
+steps every FMU on the values exchanged at t_n.  The recorded columns are
+:func:`column_names`'s: time, every FMU's outputs, a name already recorded by
+an earlier FMU prefixed with the role (``pilot.X``).
 
 Faults (docs/RELIABILITY.md): an FMU that returns discard, error or fatal, an
 exception inside a slave (pythonfmu reports it as fatal), a hook that stops
@@ -55,7 +61,8 @@ from harness.system import (BASELINE_SYSTEM, DEFAULT_SYSTEM, ROLES, FMUPorts, Li
 
 __all__ = ["run_cosim", "co_simulate", "RunResult", "FMUError", "SystemError_", "SystemDescription", "System",
            "FMUPorts", "Link", "read_system", "load_system", "divergence_guard", "ProgressBar", "DEFAULT_SYSTEM",
-           "BASELINE_SYSTEM", "MASTERS", "ROLES", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time"]
+           "BASELINE_SYSTEM", "MASTERS", "ROLES", "DIVERGENCE_LIMIT_M", "fmu_paths", "check_time", "column_names",
+           "result_columns", "role_parameters", "scenario_system"]
 
 #: The master orders (docs/EQUATIONS.md section 7); the one definition every engine and analysis uses.
 MASTERS = ("gauss-seidel", "jacobi")
@@ -113,8 +120,67 @@ class ProgressBar:
 # The plain master
 # =============================================================================================
 
+def column_names(members):
+    """The recorded columns of a system and the column of each FMU output: the naming rule.
+
+    Parameters
+    ----------
+    members : sequence of (role, outputs)
+        Each FMU's role and its output names (model-description order), in the
+        system's order.
+
+    Returns
+    -------
+    columns : tuple of str
+        ``"time"``, then every FMU's outputs in the system's order, each FMU's
+        in its model description's order.  An output whose name an earlier FMU
+        already recorded is recorded as ``"<role>.<name>"`` (the first FMU in
+        the file's order keeps the bare name).  The FMU in the role
+        ``controller`` records the adaptive controller's output table
+        (``fmu_controller.ports.OUTPUTS``) first, then any output of its own
+        beyond it: a baseline controller there leaves the estimates it does
+        not have as NaN columns, as in every results table so far.  For the
+        default two-FMU systems the columns are :data:`harness.run.RESULT_COLUMNS`.
+    names : dict
+        ``{role: (column name of each output, in the order given)}``.
+    """
+    from fmu_controller import ports as controller_ports
+    columns, names, taken = ["time"], {}, {"time"}
+    for role, outputs in members:
+        own = tuple(outputs)
+        listed = (tuple(controller_ports.OUTPUTS) + tuple(o for o in own if o not in controller_ports.OUTPUTS)
+                  if role == "controller" else own)
+        col = {}
+        for o in listed:
+            c = o if o not in taken else f"{role}.{o}"
+            if c in taken:
+                raise SystemError_(f"output {o!r} of {role}: column {c!r} is taken twice")
+            taken.add(c)
+            columns.append(c)
+            col[o] = c
+        names[role] = tuple(col[o] for o in own)
+    return tuple(columns), names
+
+
+def result_columns(system):
+    """The columns a run of ``system`` records (:func:`column_names` of its FMUs' outputs)."""
+    return column_names([(r, system.ports(r).outputs) for r in system.roles])[0]
+
+
 def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=(), columns=None):
-    """Co-simulate a resolved system at a fixed communication step.
+    """Co-simulate a resolved system of any number of FMUs at a fixed communication step.
+
+    Orders (docs/EQUATIONS.md section 7), over the FMUs in the system file's
+    order: ``gauss-seidel`` sets each FMU's inputs, steps it and reads its
+    outputs before the next FMU is set, so each FMU steps on the newest outputs
+    of the FMUs before it (those of t_{n+1}) and on the previous step's of those
+    after it (t_n); ``jacobi`` sets every FMU's inputs from the values exchanged
+    at t_n, then steps them all, then reads them all.  Initialization follows
+    the file's order too: each FMU's inputs fed by FMUs before it are set to
+    their initial outputs before it leaves initialization mode; inputs fed by
+    FMUs after it keep their start values until the first step.  Every set and
+    get is one batched FMI call per FMU and direction (none for an FMU with no
+    connected input or no output).
 
     Parameters
     ----------
@@ -135,11 +201,9 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
         "failed" in phase "stepping" with that reason, the row kept.  A
         KeyboardInterrupt raised by a hook is a Ctrl-C.
     columns : sequence of str, optional
-        The recorded columns, in order: ``"time"``, every output of both FMUs
-        by name, and possibly others, which stay NaN (e.g. the estimates in
-        RESULT_COLUMNS with the baseline controller, which has none).
-        Default: time, the plant's outputs, the controller's, in
-        model-description order.
+        The recorded columns, in order: ``"time"``, every output of every FMU
+        under its column name (:func:`column_names`), and possibly others,
+        which stay NaN.  Default: :func:`result_columns` of the system.
 
     Returns
     -------
@@ -151,23 +215,23 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
     ParameterError
         ``step_s`` or ``t_end`` out of bounds.
     SystemError_
-        ``columns`` misses time or an output, or names one twice; the two
-        FMUs have an output of the same name; a parameter the FMU does not
-        have.
+        ``columns`` misses time or an output, or names one twice; a parameter
+        the FMU does not have.
     """
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
     h = check_time("step_s", step_s, positive=True)
     t_end = check_time("t_end", t_end, positive=False)
     n_steps = _step_count(h, t_end)
-    outputs = ("time",) + system.plant.outputs + system.controller.outputs
-    names = outputs if columns is None else tuple(columns)
+    roles = system.roles
+    default, out_cols = column_names([(r, system.ports(r).outputs) for r in roles])
+    names = default if columns is None else tuple(columns)
     col_of = {name: i for i, name in enumerate(names)}
-    if len(set(outputs)) != len(outputs) or len(col_of) != len(names) or not set(outputs) <= set(names):
-        raise SystemError_(f"{system.source}: the columns must name time and every output of both FMUs, "
-                           f"each once; outputs {list(outputs)}, columns {list(names)}")
-    p_cols = np.array([col_of[n] for n in system.plant.outputs])
-    c_cols = np.array([col_of[n] for n in system.controller.outputs])
+    needed = ("time",) + tuple(c for r in roles for c in out_cols[r])
+    if len(col_of) != len(names) or not set(needed) <= set(names):
+        raise SystemError_(f"{system.source}: the columns must name time and every output of every FMU, "
+                           f"each once; outputs {list(needed)}, columns {list(names)}")
+    cols = {r: np.array([col_of[c] for c in out_cols[r]], dtype=int) for r in roles}
     time_col = col_of["time"]
     log = []
     unzip_root = tempfile.mkdtemp(prefix="auvbf_cosim_")
@@ -181,64 +245,74 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
     sigint = _SigintFlag()
     try:
         sigint.install()
-        for role in ROLES:
+        for role in roles:
             insts[role] = instance(system.ports(role), unzip_root, log)    # FMI 2.0 or 3.0, by the FMU
         phase = "initialization"
-        plant, ctrl = insts["plant"], insts["controller"]
         # One batch per FMU and direction: outputs read, inputs written (value references resolved at load).
-        p_out = _FMI2Calls.batch(system.plant.output_vrs)
-        c_out = _FMI2Calls.batch(system.controller.output_vrs)
-        p_in = _FMI2Calls.batch(system.to_plant.dst_vrs)
-        c_in = _FMI2Calls.batch(system.to_controller.dst_vrs)
-        p_idx = system.to_controller.src_index       # plant outputs feeding the controller
-        c_idx = system.to_plant.src_index            # controller outputs feeding the plant
-
-        for inst in (plant, ctrl):
-            inst.set_parameters(parameters.get(inst.name, {}))
+        outs = {r: _FMI2Calls.batch(system.ports(r).output_vrs) for r in roles}
+        ins = {r: _FMI2Calls.batch(system.inputs[r].vrs) for r in roles}
+        # Each input's value comes from its source's output array (updated in place by every get).
+        feeds = {r: tuple((k, outs[src][1], j) for k, (src, j) in enumerate(system.inputs[r].sources))
+                 for r in roles}
+        rank = {r: i for i, r in enumerate(roles)}
+        for role in roles:
+            inst = insts[role]
+            inst.set_parameters(parameters.get(role, {}))
             inst.call("setupExperiment", None, 0.0, t_end)
             inst.call("enterInitializationMode")
-        plant.call("exitInitializationMode")
-        y = plant.get(p_out)
-        cin_vals = c_in[1]
-        for k, j in enumerate(p_idx):
-            cin_vals[k] = y[j]
-        ctrl.set(c_in)
-        ctrl.call("exitInitializationMode")
-        u = ctrl.get(c_out)
+        for role in roles:                          # in the file's order: earlier FMUs' initial outputs in
+            inst = insts[role]
+            early = [(k, src, j) for k, (src, j) in enumerate(system.inputs[role].sources) if rank[src] < rank[role]]
+            if early:
+                vrs = system.inputs[role].vrs
+                batch = _FMI2Calls.batch([vrs[k] for k, _, _ in early])
+                for i, (_, src, j) in enumerate(early):
+                    batch[1][i] = outs[src][1][j]
+                inst.set(batch)
+            inst.call("exitInitializationMode")
+            if outs[role][2]:
+                inst.get(outs[role])
         rows[0, time_col] = 0.0
-        rows[0, p_cols] = y[:]
-        rows[0, c_cols] = u[:]
+        for role in roles:
+            rows[0, cols[role]] = outs[role][1][:]
         initialized = True
         phase = "stepping"
         if sigint.hit:
             raise KeyboardInterrupt
-        pin_vals = p_in[1]
+        # The loop's plan: (instance, input batch, its feeds, output batch) per FMU, in the file's order.
+        plan = tuple((insts[r], ins[r] if ins[r][2] else None, feeds[r], outs[r] if outs[r][2] else None)
+                     for r in roles)
+        recorded = tuple((cols[r], outs[r][1]) for r in roles)
         gauss_seidel = master == "gauss-seidel"
         for n in range(n_steps):
             t = n * h                                   # start + n * h, start = 0
-            for k, j in enumerate(c_idx):
-                pin_vals[k] = u[j]
-            plant.set(p_in)
             if gauss_seidel:
-                plant.step(t, h)
-                y = plant.get(p_out)
-                for k, j in enumerate(p_idx):
-                    cin_vals[k] = y[j]
-                ctrl.set(c_in)
-                ctrl.step(t, h)
+                for inst, inb, feed, outb in plan:
+                    if inb is not None:
+                        vals = inb[1]
+                        for k, src, j in feed:
+                            vals[k] = src[j]
+                        inst.set(inb)
+                    inst.step(t, h)
+                    if outb is not None:
+                        inst.get(outb)
             else:
-                for k, j in enumerate(p_idx):
-                    cin_vals[k] = y[j]
-                ctrl.set(c_in)
-                plant.step(t, h)
-                ctrl.step(t, h)
-                y = plant.get(p_out)
-            u = ctrl.get(c_out)
+                for inst, inb, feed, _ in plan:         # every input from the values exchanged at t_n
+                    if inb is not None:
+                        vals = inb[1]
+                        for k, src, j in feed:
+                            vals[k] = src[j]
+                        inst.set(inb)
+                for inst, _, _, _ in plan:
+                    inst.step(t, h)
+                for inst, _, _, outb in plan:
+                    if outb is not None:
+                        inst.get(outb)
             row = rows[n + 1]
             t_next = (n + 1) * h
             row[time_col] = t_next
-            row[p_cols] = y[:]
-            row[c_cols] = u[:]
+            for c, vals in recorded:
+                row[c] = vals[:]
             done = n + 1
             for hook in hooks:
                 stop = hook(done, t_next, row)
@@ -267,14 +341,56 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
                      interrupted=interrupted)
 
 
+def scenario_system(scenario, system=None):
+    """The system description a run of ``scenario`` uses: ``system`` (a file or a SystemDescription) if given,
+    else the scenario's own (``[scenario] system``; default ``harness/systems/closed_loop.toml``)."""
+    if isinstance(system, SystemDescription):
+        return system
+    return read_system(system if system is not None else getattr(scenario, "system", None) or DEFAULT_SYSTEM)
+
+
+def role_parameters(scenario, desc, controller_params=None):
+    """``{role: parameter dataclass instance or None}`` for every FMU of system description ``desc``.
+
+    Each role's parameters are the scenario's table of that role
+    (:meth:`harness.scenario.Scenario.params`); ``controller_params`` replaces
+    the controller's.  A role the scenario does not have gets its kind's
+    defaults; an FMU of no kind this project builds gets None (its own start
+    values).  The controller role played by the baseline FMU while the
+    scenario's controller is the adaptive one gets ``scenario.baseline_params()``
+    (the adaptive/baseline swap).  Raises SystemError_ when a role's parameters
+    are not of the class its FMU takes, naming the role and both classes.
+    """
+    from harness.system import fmu_kind, kind_params
+    out = {}
+    roles = getattr(scenario, "roles", ROLES)
+    for role, f in desc.fmus.items():
+        kind = fmu_kind(f)
+        cls = kind_params(kind) if kind is not None else None
+        if role == "controller" and controller_params is not None:
+            p = controller_params
+        elif role in roles:
+            p = scenario.params(role) if hasattr(scenario, "params") else getattr(scenario, role)
+        else:
+            p = cls() if cls is not None else None
+        if cls is not None and p is not None and not isinstance(p, cls):
+            if role == "controller" and kind == "baseline" and hasattr(scenario, "baseline_params"):
+                p = scenario.baseline_params()
+            else:
+                raise SystemError_(f"{desc.source}: {role} is {f}, which takes {cls.__name__}; the scenario "
+                                   f"gives {type(p).__name__}")
+        out[role] = p
+    return out
+
+
 def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
               progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None):
-    """Co-simulate the plant and controller FMUs with a scenario's parameters.
+    """Co-simulate the FMUs of a scenario's system with the scenario's parameters.
 
     Parameters
     ----------
     scenario : harness.scenario.Scenario
-        Parameters of both FMUs (every field is set, so the FMU defaults do not matter).
+        Parameters of every FMU (every field is set, so the FMU defaults do not matter).
     step_s : float, optional
         Communication step h (s); default ``scenario.step_s``.
     master : {"gauss-seidel", "jacobi"}
@@ -282,8 +398,9 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         Folder holding the FMUs named in the system description (default ``dist``).
     t_end : float, optional
         End time (s); default ``scenario.t_end``.
-    system : path, optional
-        System description file (default ``harness/systems/closed_loop.toml``).
+    system : path or SystemDescription, optional
+        System description (default: the scenario's ``[scenario] system``,
+        else ``harness/systems/closed_loop.toml``).
     progress : bool
         Show a progress bar (only after the run has lasted 2 s).
     divergence_limit_m : float
@@ -295,12 +412,13 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
     controller_params : dataclass instance, optional
         Parameters of the controller FMU, every field set by name (default
         ``scenario.controller``); e.g. ``scenario.baseline_params()`` with
-        ``system=BASELINE_SYSTEM``.
+        ``system=BASELINE_SYSTEM``.  See :func:`role_parameters`.
 
     Returns
     -------
     RunResult
-        ``engine`` "fmu"; ``columns`` keyed by RESULT_COLUMNS; ``status`` "ok"
+        ``engine`` "fmu"; ``columns`` keyed by :func:`result_columns` (for the
+        two-FMU systems RESULT_COLUMNS); ``status`` "ok"
         or "failed" (with a one-line ``reason`` and the ``phase`` it failed
         in); ``columns`` always holds every completed step, including on
         failure: none when instantiation or initialization failed, rows 0 .. n
@@ -327,21 +445,24 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
     t_end = check_time("t_end", scenario.t_end if t_end is None else t_end, positive=False)
     t0 = time.perf_counter()
+    desc = scenario_system(scenario, system)
+    params = role_parameters(scenario, desc, controller_params)
     try:
-        sysd = load_system(system, fmu_dir)
+        sysd = load_system(desc, fmu_dir)
     except FMUError as exc:        # not an FMU at all: its instantiation failed, nothing was instantiated
-        return RunResult({name: np.zeros(0) for name in RESULT_COLUMNS}, "failed", str(exc), "instantiation",
+        cols = RESULT_COLUMNS if set(desc.fmus) == set(ROLES) else ("time",)
+        return RunResult({name: np.zeros(0) for name in cols}, "failed", str(exc), "instantiation",
                          0, h, 0.0, master, "fmu", time.perf_counter() - t0, [])
-    cparams = scenario.controller if controller_params is None else controller_params
-    parameters = {"plant": _param_values(scenario.plant), "controller": _param_values(cparams)}
-    hooks = [divergence_guard(divergence_limit_m)]
+    parameters = {role: _param_values(p) for role, p in params.items() if p is not None}
+    columns = result_columns(sysd)
+    hooks = [divergence_guard(divergence_limit_m, columns.index("z_F"))] if "z_F" in columns else []
     bar = ProgressBar(_step_count(h, t_end)) if progress else None
     if bar is not None:
         hooks.append(bar)
     if step_finished is not None:
         hooks.append(lambda n, t, row: step_finished(n, t))
     try:
-        return co_simulate(sysd, parameters, h, t_end, master, hooks, columns=RESULT_COLUMNS)
+        return co_simulate(sysd, parameters, h, t_end, master, hooks, columns=columns)
     finally:
         if bar is not None:
             bar.close()

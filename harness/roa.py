@@ -250,15 +250,15 @@ def run_cell(task):
            "last_quarter_max_abs_z_F": None, "max_abs_M": None}
     t0 = time.perf_counter()
     try:
+        from harness.compare import controller_systems
         from harness.cosim import run_cosim
         from harness.metrics import summarize
         from harness.sweep import convergence
-        from harness.system import BASELINE_SYSTEM
         sc = task["scenario"]
-        if task["controller"] == "baseline":
+        if task["controller"] == "baseline":        # the baseline FMU in the controller's role of the same system
             bp = sc.baseline_params()
             r = run_cosim(sc, task["step_s"], "gauss-seidel", fmu_dir=task["fmu_dir"], t_end=task["t_end"],
-                          system=BASELINE_SYSTEM, controller_params=bp)
+                          system=controller_systems(sc)[1], controller_params=bp)
             u_d = bp.u_d
         else:
             r = run_cosim(sc, task["step_s"], "gauss-seidel", fmu_dir=task["fmu_dir"], t_end=task["t_end"])
@@ -291,11 +291,17 @@ def _controllers(controllers):
     return controllers
 
 
-def _needed_fmus(fmu_dir, controllers):
+def _needed_fmus(fmu_dir, controllers, scenario=None):
+    from harness.compare import controller_systems
     from harness.fmubuild import FMU_KINDS
     d = pathlib.Path(fmu_dir)
-    kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
-    missing = [str(d / FMU_KINDS[k]) for k in kinds if not (d / FMU_KINDS[k]).exists()]
+    if scenario is not None:                      # every FMU of the scenario's system, each controller in its role
+        systems = controller_systems(scenario)
+        files = dict.fromkeys(f for c in controllers for f in systems[CONTROLLERS.index(c)].fmus.values())
+        missing = [str(d / f) for f in files if not (d / f).exists()]
+    else:
+        kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
+        missing = [str(d / FMU_KINDS[k]) for k in kinds if not (d / FMU_KINDS[k]).exists()]
     if missing:
         raise FileNotFoundError(f"FMU folder {d}: missing {', '.join(missing)}; run 'auvbf build --out {d}' "
                                 "or leave out --fmu-dir")
@@ -349,6 +355,11 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
     if isinstance(scenario, (str, os.PathLike)):
         scenario = load_scenario(scenario)
     controllers = _controllers(controllers)
+    try:
+        from harness.compare import controller_systems
+        controller_systems(scenario)              # the controller role is the adaptive FMU, to swap for the baseline
+    except ValueError as exc:
+        raise RoaError(str(exc)) from None
     for c in controllers:
         h = check_inputs(scenario, step_s, c)
     t_end = check_time("t_end", scenario.t_end if t_end is None else t_end, positive=False)
@@ -356,7 +367,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
     starts = {p: _point_scenario(scenario, *p) for p in g.points()}    # every point checked before any run
     out = pathlib.Path(out_dir if out_dir is not None else f"out/roa-{scenario.name}")
     if fmu_dir is not None:
-        _needed_fmus(fmu_dir, controllers)
+        _needed_fmus(fmu_dir, controllers, scenario)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     fmu_dir = campaign_fmu_dir(out, fmu_dir)

@@ -1,19 +1,37 @@
 """The co-simulation's sampled-data loop in plain Python, without FMI.
 
-Runs exactly the computation of the two FMUs under the master
-(docs/EQUATIONS.md section 7) by calling the same pure classes directly:
-the plant's :class:`fmu_plant.vehicle.Vehicle` and
-:class:`fmu_controller.discrete.DiscreteController`.  It is the bit-exact
-cross-check of the FMU co-simulation and the "no FMI" side of the benchmarks.
+Runs exactly the computation of the FMUs under the master
+(docs/EQUATIONS.md section 7) by calling the same pure code directly.  It is
+the bit-exact cross-check of the FMU co-simulation and the "no FMI" side of
+the benchmarks.  Two paths, one result:
 
-Master orders (macro step n, t_n = n h):
+* **the default system** (``harness/systems/closed_loop.toml`` as written: the
+  plant and the adaptive controller): the plant's
+  :class:`fmu_plant.vehicle.Vehicle` and
+  :class:`fmu_controller.discrete.DiscreteController`, called straight
+  (the fast loop every shipped result is checked with);
+* **any other system** (N FMUs, any connection graph, e.g.
+  ``closed_loop_6dof.toml``): each role's slave class, imported directly by
+  its FMU kind (:func:`harness.system.slave_class`: the class the FMU itself
+  runs), instantiated in this process and driven through the calls the FMU
+  wrapper makes (set_real/string/boolean, setup_experiment, initialization,
+  set_real, do_step, get_real), in the master's order
+  (:func:`harness.cosim.co_simulate`), so the rows equal the FMU run's bit for
+  bit; the columns are :func:`harness.cosim.result_columns`'s.
+
+Master orders (macro step n, t_n = n h), two-FMU loop:
 
 * ``gauss-seidel`` (plant first): u_n = g(y_n, xi_n); y_{n+1} = Phi_h(y_n, u_n);
   xi_{n+1} = xi_n + h f(y_n, xi_n).
 * ``jacobi``: both step on the values read at t_n, so the controller sees the
   plant one step late: u_n = g(y_{n-1}, xi_n), xi_{n+1} = xi_n + h f(y_{n-1}, xi_n).
+
+With N FMUs, Gauss-Seidel steps them in the system file's order, each on the
+newest outputs of those before it and the previous step's of those after it;
+Jacobi steps all on the values of t_n.
 """
 import time
+import types
 
 import numpy as np
 
@@ -21,14 +39,23 @@ from fmu_controller import ports as controller_ports
 from fmu_controller.discrete import DiscreteController
 from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
-from harness.cosim import MASTERS
+from harness.cosim import (DEFAULT_SYSTEM, MASTERS, column_names, read_system, role_parameters, scenario_system,
+                           _param_values)
 from harness.run import RESULT_COLUMNS, RunResult
+from harness.system import fmu_kind, fmu_ports, resolve_system, slave_class
 
 #: RESULT_COLUMNS is defined in harness.run (next to RunResult) and re-exported here.
 __all__ = ["run_sampled", "RESULT_COLUMNS"]
 
 
-def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True):
+def _is_default(desc):
+    """True when ``desc`` is the default system as written (the fast two-class loop applies)."""
+    d = read_system(DEFAULT_SYSTEM)
+    return list(desc.fmus.items()) == list(d.fmus.items()) and desc.connections == d.connections
+
+
+def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True, system=None,
+                controller_params=None):
     """Run the sampled-data loop of the co-simulation without FMI.
 
     Parameters
@@ -41,11 +68,15 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
         End time (s); default ``scenario.t_end``.
     record : bool
         Keep every step's row (False: only the last, for timing).
+    system, controller_params : optional
+        As for :func:`harness.cosim.run_cosim`: the system description (default
+        the scenario's) and the controller role's parameters.
 
     Returns
     -------
     RunResult
-        ``engine`` "sampled", ``columns`` keyed by RESULT_COLUMNS.  When the
+        ``engine`` "sampled", ``columns`` keyed by RESULT_COLUMNS (another system:
+        :func:`harness.cosim.result_columns`).  When the
         loop breaks down (an ArithmeticError or ValueError in a step, e.g.
         ``cos(inf)`` after divergence) the run is "failed" in phase
         "stepping", ``steps``/``t_end`` name the last good step and the rows
@@ -54,8 +85,11 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     """
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
-    pp, cp = scenario.plant, scenario.controller
     t_end = scenario.t_end if t_end is None else t_end
+    desc = scenario_system(scenario, system)
+    if controller_params is not None or not _is_default(desc):
+        return _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record)
+    pp, cp = scenario.plant, scenario.controller
     n_steps = int(round(t_end / step_s))
     plant = Vehicle(pp)
     y = plant.outputs
@@ -94,4 +128,149 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
         rows[0] = (n_steps * step_s, *y, *ctrl.outputs())
     cols = {name: rows[:, i] for i, name in enumerate(RESULT_COLUMNS)}
     return RunResult(cols, status, reason, "" if status == "ok" else "stepping", done, step_s, done * step_s,
+                     master, "sampled", wall)
+
+
+# =============================================================================================
+# Any system: the FMUs' slave classes in this process, driven as the master drives the FMUs
+# =============================================================================================
+
+class _SlaveRefused(Exception):
+    """Internal: a slave refused a call or raised; the message names the role, the call and the time."""
+
+
+def _slave(role, fmu_file, source):
+    """``(slave instance, FMUPorts)`` of ``role``: the slave class of its FMU's kind, its own variables."""
+    from harness.cosim import SystemError_
+    kind = fmu_kind(fmu_file)
+    if kind is None:
+        raise SystemError_(f"{source}: {role} is {fmu_file}, of no FMU kind this project builds; the plain-Python "
+                           "loop runs the kinds' slave classes only (use the FMU engine)")
+    slave = slave_class(kind)(instance_name=role)
+    md = types.SimpleNamespace(modelVariables=[
+        types.SimpleNamespace(name=v.name, causality=v.causality.name, valueReference=vr, type=type(v).__name__)
+        for vr, v in slave.vars.items()])
+    return slave, fmu_ports(role, fmu_file, md)
+
+
+def _set_parameters(slave, ports, values):
+    """The parameters as the master sets them (harness.fmi2._Instance.set_parameters): reals, strings, booleans."""
+    from harness.cosim import SystemError_
+    by_name = {v.name: v for v in ports.md.modelVariables}
+    groups = {"String": [], "Boolean": [], "Real": []}
+    for name, value in values.items():
+        v = by_name.get(name)
+        if v is None:
+            raise SystemError_(f"{ports.role} has no parameter {name!r}")
+        groups[v.type if v.type in ("String", "Boolean") else "Real"].append((v.valueReference, value))
+    if groups["Real"]:
+        slave.set_real([vr for vr, _ in groups["Real"]], [float(x) for _, x in groups["Real"]])
+    if groups["String"]:
+        slave.set_string([vr for vr, _ in groups["String"]], [str(x) for _, x in groups["String"]])
+    if groups["Boolean"]:
+        slave.set_boolean([vr for vr, _ in groups["Boolean"]], [bool(x) for _, x in groups["Boolean"]])
+
+
+def _refusal(role, slave, call, t, exc=None):
+    msgs = [m.msg for m in slave.log_queue][-3:]
+    slave.log_queue.clear()
+    what = f"{type(exc).__name__}: {exc}" if exc is not None else ("; ".join(msgs) or "refused")
+    if exc is not None and msgs:
+        what = "; ".join(msgs) + f" ({what})"
+    return _SlaveRefused(f"{role}: {call} failed at t = {t:.6g} s: {' '.join(what.split())}")
+
+
+def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record):
+    """The N-FMU loop of :func:`harness.cosim.co_simulate` on the slave classes, without FMI."""
+    params = role_parameters(scenario, desc, controller_params)
+    pairs = {role: _slave(role, f, desc.source) for role, f in desc.fmus.items()}
+    slaves = {r: p[0] for r, p in pairs.items()}
+    system = resolve_system(desc, {r: p[1] for r, p in pairs.items()})
+    roles = system.roles
+    names, out_cols = column_names([(r, system.ports(r).outputs) for r in roles])
+    col_of = {c: i for i, c in enumerate(names)}
+    cols = {r: np.array([col_of[c] for c in out_cols[r]], dtype=int) for r in roles}
+    n_steps = int(round(t_end / step_s))
+    rows = np.full((n_steps + 1 if record else 1, len(names)), np.nan)
+    outs = {r: [0.0] * len(system.ports(r).outputs) for r in roles}
+    rank = {r: i for i, r in enumerate(roles)}
+    status, reason, done, phase = "ok", "", 0, "initialization"
+    t0 = time.perf_counter()
+    try:
+        for role in roles:
+            s = slaves[role]
+            try:
+                if params[role] is not None:
+                    _set_parameters(s, system.ports(role), _param_values(params[role]))
+                s.setup_experiment(0.0, t_end, None)
+                s.enter_initialization_mode()
+            except Exception as exc:  # noqa: BLE001 - the FMU reports any exception of its slave as a failed call
+                raise _refusal(role, s, "initialization", 0.0, exc) from None
+        for role in roles:                          # the file's order: earlier FMUs' initial outputs in
+            s, inp = slaves[role], system.inputs[role]
+            early = [(inp.vrs[k], src, j) for k, (src, j) in enumerate(inp.sources) if rank[src] < rank[role]]
+            try:
+                if early:
+                    s.set_real([vr for vr, _, _ in early], [outs[src][j] for _, src, j in early])
+                s.exit_initialization_mode()
+                outs[role] = s.get_real(list(system.ports(role).output_vrs))
+            except Exception as exc:  # noqa: BLE001
+                raise _refusal(role, s, "exitInitializationMode", 0.0, exc) from None
+            s.log_queue.clear()
+        row = rows[0]
+        row[0] = 0.0
+        for role in roles:
+            row[cols[role]] = outs[role]
+        phase = "stepping"
+        plan = tuple((r, slaves[r], list(system.inputs[r].vrs), system.inputs[r].sources,
+                      list(system.ports(r).output_vrs)) for r in roles)
+        gauss_seidel = master == "gauss-seidel"
+
+        def put(role, s, in_vrs, sources, t):
+            if in_vrs:
+                s.set_real(in_vrs, [outs[src][j] for src, j in sources])
+
+        def step(role, s, t):
+            try:
+                ok = s.do_step(t, step_s)
+            except Exception as exc:  # noqa: BLE001
+                raise _refusal(role, s, "doStep", t, exc) from None
+            if not ok:
+                raise _refusal(role, s, "doStep", t)
+            s.log_queue.clear()
+
+        for n in range(n_steps):
+            t = n * step_s
+            if gauss_seidel:
+                for role, s, in_vrs, sources, out_vrs in plan:
+                    put(role, s, in_vrs, sources, t)
+                    step(role, s, t)
+                    if out_vrs:
+                        outs[role] = s.get_real(out_vrs)
+            else:
+                for role, s, in_vrs, sources, _ in plan:
+                    put(role, s, in_vrs, sources, t)
+                for role, s, _, _, _ in plan:
+                    step(role, s, t)
+                for role, s, _, _, out_vrs in plan:
+                    if out_vrs:
+                        outs[role] = s.get_real(out_vrs)
+            done = n + 1
+            row = rows[done] if record else rows[0]
+            row[0] = done * step_s
+            for role in roles:
+                row[cols[role]] = outs[role]
+    except _SlaveRefused as exc:
+        status, reason = "failed", str(exc)
+        if record:
+            rows[done + 1:] = np.nan
+            rows[done + 1:, 0] = np.arange(done + 1, n_steps + 1) * step_s
+    finally:
+        for s in slaves.values():
+            s.terminate()
+    wall = time.perf_counter() - t0
+    if status != "ok" and phase == "initialization":
+        rows = rows[:0]
+    columns = {name: rows[:, i] for i, name in enumerate(names)}
+    return RunResult(columns, status, reason, "" if status == "ok" else phase, done, step_s, done * step_s,
                      master, "sampled", wall)

@@ -1,15 +1,24 @@
 """Scenarios as data: TOML files holding every number of a run.
 
-A scenario file has three tables: ``[scenario]`` (name, description, t_end,
-optional step_s, and ``changes``, the list of departures from the paper),
-``[plant]`` (overrides of :class:`fmu_plant.params.PlantParams`) and
-``[controller]`` (overrides of :class:`fmu_controller.params.ControllerParams`),
-and an optional fourth, ``[baseline]`` (overrides of
-:class:`fmu_baseline.params.BaselineParams` for the baseline controller, whose
-path, path_smoothing, sine_end, altitude_d, s0 and u_d otherwise come from the
-``[controller]`` table: :meth:`Scenario.baseline_params`).
-Unknown keys and out-of-bounds values are refused with an error naming the
-file, the table, the key, the value and the bound.
+A scenario file has a ``[scenario]`` table (name, description, t_end,
+optional step_s, ``changes``, the list of departures from the paper, and
+optional ``system``, the system description it runs) and one table per FMU
+role of that system, named after the role, holding overrides of the
+parameter dataclass of the role's FMU kind (:data:`harness.fmubuild.FMU_KINDS`:
+file name -> kind -> parameters).  The default system
+(``harness/systems/closed_loop.toml``) has two roles: ``[plant]`` (overrides
+of :class:`fmu_plant.params.PlantParams`) and ``[controller]`` (overrides of
+:class:`fmu_controller.params.ControllerParams`).  ``system =
+"closed_loop_6dof.toml"`` (a file beside the scenario, or a name in
+``harness/systems/``) runs another system: its roles are the tables (e.g.
+``[plant]``, ``[heading]``, ``[controller]``); every system a scenario runs has a
+``plant`` and a ``controller``.  An optional ``[baseline]`` table holds overrides of
+:class:`fmu_baseline.params.BaselineParams` for the baseline controller put in
+the controller's role, whose path, path_smoothing, sine_end, altitude_d, s0
+and u_d otherwise come from the ``[controller]`` table
+(:meth:`Scenario.baseline_params`).
+Unknown tables and keys and out-of-bounds values are refused with an error
+naming the file, the table, the key, the value and the bound.
 """
 import dataclasses
 import math
@@ -20,8 +29,9 @@ from fmu_baseline.params import BaselineParams
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
 from auvcore.spec import ParameterError, check
+from harness.system import DEFAULT_SYSTEM, ROLES, SystemError_, fmu_kind, kind_params, read_system, system_file
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "SCENARIO_DIR",
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "same_system", "SCENARIO_DIR",
            "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER"]
 
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
@@ -51,14 +61,49 @@ class Scenario:
     source: str
     #: The ``[baseline]`` table: ``((key, value), ...)`` overrides of BaselineParams (checked at load).
     baseline: tuple = ()
+    #: The system description file the scenario runs (``[scenario] system``; default closed_loop.toml).
+    system: str = str(DEFAULT_SYSTEM)
+    #: The system's roles, in its order (the Gauss-Seidel order).
+    roles: tuple = ROLES
+    #: Parameters of the roles other than plant and controller: ``((role, dataclass instance or None), ...)``
+    #: (None: an FMU of no kind this project builds, run with its own start values).
+    others: tuple = ()
 
-    def replace(self, plant=None, controller=None, baseline=None, **kw):
-        """Copy with plant/controller/baseline field overrides (checked) and scenario fields."""
-        pp = self.plant if not plant else _apply(PlantParams, self.plant, plant, self.source, "plant")
-        cp = (self.controller if not controller
-              else _apply(ControllerParams, self.controller, controller, self.source, "controller"))
+    def params(self, role):
+        """The parameters of ``role`` (``plant``, ``controller`` or another role of the scenario's system)."""
+        if role == "plant":
+            return self.plant
+        if role == "controller":
+            return self.controller
+        for r, p in self.others:
+            if r == role:
+                return p
+        raise ScenarioError(f"{self.source}: no FMU in role {role!r} (roles: {', '.join(self.roles)})")
+
+    def replace(self, plant=None, controller=None, baseline=None, tables=None, **kw):
+        """Copy with plant/controller/baseline field overrides (checked) and scenario fields.
+
+        ``tables`` maps any role of the scenario (plant and controller included)
+        to field overrides of that role's parameters, checked the same way.
+        """
+        tables = dict(tables or {})
+        for role, table in (("plant", plant), ("controller", controller)):
+            if table:
+                tables[role] = {**tables.get(role, {}), **table}
+        new_params = {}
+        for role, table in tables.items():
+            base = self.params(role)
+            if not table:
+                continue
+            if base is None:
+                raise ScenarioError(f"{self.source}: [{role}] cannot be set: its FMU is of no kind this project "
+                                    "builds (no parameter dataclass to check it against)")
+            new_params[role] = _apply(type(base), base, table, self.source, role)
         bl = self.baseline if not baseline else tuple({**dict(self.baseline), **baseline}.items())
-        new = dataclasses.replace(self, plant=pp, controller=cp, baseline=bl, **kw)
+        others = tuple((r, new_params.get(r, p)) for r, p in self.others)
+        new = dataclasses.replace(self, plant=new_params.get("plant", self.plant),
+                                  controller=new_params.get("controller", self.controller), baseline=bl,
+                                  others=others, **kw)
         if baseline:
             new.baseline_params()          # checked now, like the other tables
         return new
@@ -73,6 +118,20 @@ class Scenario:
         base = BaselineParams(**{k: getattr(self.controller, k) for k in BASELINE_FROM_CONTROLLER})
         return _apply(BaselineParams, base, dict(self.baseline), self.source, "baseline")
 
+    @property
+    def default_system(self):
+        """True when the scenario runs the default two-FMU system (closed_loop.toml, as written)."""
+        return same_system(self.system, DEFAULT_SYSTEM)
+
+
+def same_system(a, b):
+    """True when system description files ``a`` and ``b`` name the same FMUs in the same roles and order and
+    the same connections."""
+    if pathlib.Path(a).resolve() == pathlib.Path(b).resolve():
+        return True
+    da, db = read_system(a), read_system(b)
+    return list(da.fmus.items()) == list(db.fmus.items()) and da.connections == db.connections
+
 
 def scenario_names():
     """Names of the scenarios shipped with the harness."""
@@ -82,8 +141,9 @@ def scenario_names():
 #: Old parameter names still read from scenario files: ``altitude`` became ``altitude_d`` when the
 #: controllers gained the altimeter input port ``altitude`` (FMI needs unique variable names).
 _RENAMED = {"altitude": "altitude_d"}
-#: Parameters naming a profile file: a relative name is looked up beside the scenario file first.
-_FILE_KEYS = {"plant": ("bottom",), "controller": ("path",)}
+#: Parameters naming a profile file: a relative name is looked up beside the scenario file first (the tables
+#: of the FMU roles; not [baseline], whose path comes from [controller]).
+_FILE_KEYS = ("bottom", "path")
 _NOT_FILES = ("", "slope", "sine", "straight", "measured")
 
 
@@ -104,7 +164,7 @@ def _apply(cls, base, table, source, section):
                 raise ScenarioError(f"{source}: [{section}] sets both {key!r} and {_RENAMED[key]!r}; "
                                     f"{key!r} is the old name of {_RENAMED[key]!r}")
             key = _RENAMED[key]
-        if key in _FILE_KEYS.get(section, ()):
+        if key in _FILE_KEYS and section != "baseline":
             value = _resolve_file(value, source)
         if key not in names:
             raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}; known: {', '.join(sorted(names))}")
@@ -135,20 +195,75 @@ def load_scenario(name_or_file):
         raise ScenarioError(f"scenario file {p}: not valid TOML ({exc})") from None
     src = str(p)
     head = data.get("scenario", {})
-    unknown = set(data) - {"scenario", "plant", "controller", "baseline"}
+    system, roles, kinds = _scenario_system(head, p, src)
+    unknown = set(data) - {"scenario", "baseline", *roles}
     if unknown:
-        raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], [plant], [controller]"
-                            " and optionally [baseline]")
-    pp = _apply(PlantParams, PlantParams(), data.get("plant", {}), src, "plant")
-    cp = _apply(ControllerParams, ControllerParams(), data.get("controller", {}), src, "controller")
+        raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], "
+                            + ", ".join(f"[{r}]" for r in roles) + " and optionally [baseline]"
+                            + ("" if system is None else f" (the roles of {system})"))
+    params = {}
+    for role in roles:
+        cls = kinds[role]
+        table = data.get(role, {})
+        if cls is None:
+            if table:
+                raise ScenarioError(f"{src}: [{role}] sets parameters of {_fmu_of(system, role)}, which is of no "
+                                    "FMU kind this project builds (no parameter dataclass to check them against)")
+            params[role] = None
+            continue
+        params[role] = _apply(cls, cls(), table, src, role)
     t_end = head.get("t_end", 200.0)
     step = head.get("step_s", DEFAULT_STEP_S)
     for key, val in (("t_end", t_end), ("step_s", step)):
         if not isinstance(val, (int, float)) or isinstance(val, bool) or not math.isfinite(val) or val <= 0:
             raise ParameterError(key, val, "> 0", f"{src} [scenario]")
-    sc = Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=pp,
-                  controller=cp, t_end=float(t_end), step_s=float(step),
+    sc = Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=params["plant"],
+                  controller=params["controller"], t_end=float(t_end), step_s=float(step),
                   changes=tuple(head.get("changes", ())), source=src,
-                  baseline=tuple(data.get("baseline", {}).items()))
+                  baseline=tuple(data.get("baseline", {}).items()),
+                  system=str(DEFAULT_SYSTEM if system is None else system), roles=roles,
+                  others=tuple((r, params[r]) for r in roles if r not in ROLES))
     sc.baseline_params()                   # a bad [baseline] table is refused at load, naming file and key
     return sc
+
+
+def _fmu_of(system, role):
+    return read_system(system or DEFAULT_SYSTEM).fmus[role]
+
+
+def _scenario_system(head, path, src):
+    """``(system file or None for the default, roles, {role: parameter class or None})`` of a scenario.
+
+    ``[scenario] system`` names a file beside the scenario or in harness/systems/.
+    The roles must include ``plant`` and ``controller`` (the metrics read their
+    outputs) and not ``baseline`` (the name of the table of the adaptive/baseline swap).
+    """
+    name = head.get("system")
+    if name is None:
+        system = None
+        desc = read_system(DEFAULT_SYSTEM)
+    else:
+        if not isinstance(name, str) or not name:
+            raise ScenarioError(f"{src}: [scenario] system = {name!r} must name a system description file")
+        try:
+            system = system_file(name, beside=path)
+            desc = read_system(system)
+        except SystemError_ as exc:
+            raise ScenarioError(f"{src}: [scenario] system: {exc}") from None
+    roles = desc.roles
+    missing = [r for r in ROLES if r not in roles]
+    if missing:
+        raise ScenarioError(f"{src}: the system {desc.source} has no FMU in role(s) {missing}; a scenario's system "
+                            f"has a 'plant' and a 'controller' (roles: {', '.join(roles)})")
+    if "baseline" in roles:
+        raise ScenarioError(f"{src}: the system {desc.source} has a role 'baseline'; in a scenario [baseline] is the "
+                            "table of the baseline controller put in the controller's role: name the role otherwise")
+    kinds = {}
+    for role, f in desc.fmus.items():
+        kind = fmu_kind(f)
+        if kind is None and role in ROLES:
+            from harness.fmubuild import FMU_KINDS
+            raise ScenarioError(f"{src}: the system {desc.source} puts {f} in role {role!r}, which is of no FMU kind "
+                                f"this project builds ({', '.join(sorted(FMU_KINDS.values()))})")
+        kinds[role] = kind_params(kind) if kind is not None else None
+    return system, roles, kinds

@@ -129,6 +129,20 @@ def draw_run(seed, index):
     return out
 
 
+def check_drawable(scenario):
+    """Refuse a scenario whose plant or controller lacks a field the draws set (e.g. a plant of another kind).
+
+    Raises ValueError naming the role, its parameter class and the missing fields.
+    """
+    for role, names in (("plant", PARAMETERS + ("V_c", "theta_c", "x0", "z0", "theta0")),
+                        ("controller", ("V_c", "theta_c"))):
+        p = getattr(scenario, role)
+        missing = [n for n in names if not hasattr(p, n)]
+        if missing:
+            raise ValueError(f"{scenario.source}: the sweep draws the 3-DOF plant's parameters and the current; "
+                             f"the {role} of this scenario ({type(p).__name__}) has no {', '.join(missing)}")
+
+
 def drawn_scenario(scenario, draws):
     """The scenario with one run's draws applied (bounds checked by ``Scenario.replace``)."""
     pp = scenario.plant
@@ -211,7 +225,10 @@ RECYCLE_EVERY = 200
 def _source_digest(scenario):
     """A digest of the scenario's parameters (so a resumed campaign is the same campaign)."""
     import hashlib
-    return hashlib.sha256(repr((scenario.plant, scenario.controller, scenario.baseline)).encode()).hexdigest()[:16]
+    key = (scenario.plant, scenario.controller, scenario.baseline)
+    if not getattr(scenario, "default_system", True):      # another system: its file and its other roles too
+        key += (pathlib.Path(scenario.system).read_text(encoding="utf-8"), scenario.others)
+    return hashlib.sha256(repr(key).encode()).hexdigest()[:16]
 
 
 def campaign_fmu_dir(out, fmu_dir):
@@ -409,6 +426,7 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     runs = int(runs)
     if runs < 1:
         raise ValueError(f"runs = {runs!r} must be >= 1")
+    check_drawable(scenario)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
