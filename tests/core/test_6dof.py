@@ -112,3 +112,75 @@ def test_free_pitch_period(vehicle):
         prev = th
     period = (crossings[-1] - crossings[0]) / 3.0
     assert period == pytest.approx(expected, rel=0.01), (period, expected)
+
+
+# --------------------------------------------------------------------------- remus100: cruise and trim
+REMUS = SixDofParams(vehicle="remus100")
+
+
+def test_remus100_propeller_at_prestero_cruise_point():
+    """The propeller of the preset (auvcore.propulsion, calibrated through Prestero's cruise point)
+    gives his X_prop = 3.86 N on the hull and K_prop = -0.543 N.m at 1500 rpm and 1.5 m/s (to 1e-9)."""
+    md = resolve(REMUS)
+    X, K = d6.propeller_forces(1500.0 / 60.0, 1.5, md)
+    assert X == pytest.approx(3.86, abs=1e-9)
+    assert K == pytest.approx(-0.543, abs=1e-9)
+
+
+def test_remus100_cruise_speed_at_1500_rpm():
+    """Prestero's cruise: about 1.5 m/s at 1500 rpm.  The trim of the full 6-DOF plant at a held
+    1500 rpm (Newton on its own equations: level, straight, trimmed by the stern planes and the
+    rudders) flies at 1.502 m/s: within 1 % of 1.5 m/s (Prestero's hull drag X_u|u| u^2 = 3.65 N at
+    1.5 m/s is a little below his 3.86 N of thrust)."""
+    from fmu_6dof.trim import trim
+    t = trim(REMUS, u=1.5, n=25.0)
+    assert t["residual"] < 1e-10
+    assert t["u"] == pytest.approx(1.5, rel=0.01)
+
+
+@pytest.fixture(scope="module")
+def remus_trim():
+    from fmu_6dof.trim import trim
+    return trim(REMUS, u=1.5)
+
+
+def test_remus100_trim_by_newton_against_the_small_angle_trim(remus_trim):
+    """Trim at 1.5 m/s (Hall and Anstee 2011's method): Newton on the plant's own equations gives
+    theta = -1.30 deg (nose down), delta_s = -4.53 deg, 1498 rpm for the 3.34 N positively buoyant
+    vehicle with z_G = 1.96 cm.  The small-angle trim, the heave force and pitch moment balance with
+    Prestero's lumped linear coefficients (w = u theta):
+
+        Z_uw u w + Z_uuds u^2 delta_s + (W - B) = 0,   M_uw u w + M_uuds u^2 delta_s - W z_G theta = 0,
+
+    gives -1.37 deg and -4.76 deg: within 6 % (what it leaves out: the cross-flow drag Z_w|w| w|w|,
+    0.17 N against the 3.34 N of buoyancy, the fins' atan, the heel).  The rate agrees with the
+    surge balance X_u|u| u^2 + X_prop(n) = 0 within 0.5 %."""
+    from auvcore import propulsion as pr
+    t = remus_trim
+    assert t["residual"] < 1e-10
+    md = resolve(REMUS)
+    u = 1.5
+    K = md.rho * md.C_L_alpha * md.S_fin                       # = -Z_uuds = 9.64
+    Zuds, Muds = -K, K * md.x_fin                              # Prestero's -9.64, -6.15
+    A = np.array([[coefficient(REMUS, "Z_uw") * u * u, Zuds * u * u],
+                  [coefficient(REMUS, "M_uw") * u * u - md.W * md.z_G, Muds * u * u]])
+    theta, ds = np.linalg.solve(A, [md.B - md.W, 0.0])
+    assert t["theta"] == pytest.approx(theta, rel=0.06)
+    assert t["delta_s"] == pytest.approx(ds, rel=0.06)
+    assert math.degrees(t["theta"]) == pytest.approx(-1.30, abs=0.01)
+    assert math.degrees(t["delta_s"]) == pytest.approx(-4.53, abs=0.01)
+    T = -md.X_uu * u * u / (1.0 - md.t_ded)
+    n = pr.propeller_rate(T, (1.0 - md.wake) * u, md.rho, md.prop_D, md.K_T0, md.K_T1)
+    assert t["n"] == pytest.approx(n, rel=0.005)
+    assert 60.0 * t["n"] == pytest.approx(1500.0, rel=0.01)
+
+
+def test_remus100_heel_of_the_propeller_torque(remus_trim):
+    """TRUTH-MODEL's roll check: the propeller's torque heels the trimmed vehicle by about
+    K_prop / (W z_G): -5.28 deg against asin(K_prop / (W z_G)) = -5.27 deg (K_prop = -0.54 N.m,
+    W z_G = 5.86 N.m/rad), within 1 %; BG > 0 keeps it upright."""
+    t = remus_trim
+    md = resolve(REMUS)
+    _, K = d6.propeller_forces(t["n"], t["u"], md)
+    assert t["phi"] == pytest.approx(math.asin(K / (md.W * md.z_G)), rel=0.01)
+    assert -0.1 < t["phi"] < -0.09
