@@ -2,9 +2,9 @@
 
 Sized for the 160 kg vehicle at u = 1 m/s with a 0.2 m/s cross current (section 18.6):
 the REMUS 100 rudder and yaw inertia of Prestero (2001, MIT/WHOI thesis) scaled by
-geometric similarity as the 6-DOF plant's ``auv160`` preset and the 3-DOF plant are,
-length factor lambda = (160/30.48)^(1/3) = 1.7379 (a coefficient in kg.m^k scales with
-lambda^(3+k)):
+geometric similarity as the 6-DOF plant's ``auv160`` preset and the 3-DOF plant are
+(:data:`auvcore.model.LAMBDA` = (160/30.48)^(1/3) = 1.7379, :func:`auvcore.model.scaled`: a
+coefficient in kg.m^k scales with lambda^(3+k)):
 
 * yaw inertia with added inertia J = (I_z - N_rdot) lambda^5 = (3.45 + 4.88) 15.85 = 132.1 kg.m^2;
 * rudder authority N_uudr lambda^3 u^2 = -6.15 x 5.249 = -32.28 N.m/rad at 1 m/s, so
@@ -18,15 +18,12 @@ coefficients (section 18.6, where the closed-loop poles are listed).
 import math
 from dataclasses import dataclass
 
+from auvcore.model import LAMBDA, scaled
 from auvcore.propulsion import FIN_U_MIN, REMUS100_DELTA_MAX, REMUS100_N_UUDR
 from auvcore.spec import ParameterError, param
 
-__all__ = ["HeadingParams", "LAMBDA", "YAW_INERTIA", "waypoint_list"]
+__all__ = ["HeadingParams", "YAW_INERTIA", "waypoint_list"]
 
-#: Geometric scale factor from REMUS 100 (30.48 kg) to the 160 kg vehicle: the factor of the 3-DOF
-#: plant (fmu_plant.params.LAMBDA) and of the 6-DOF plant's auv160 preset (an FMU package cannot
-#: import another, so it is written here too).
-LAMBDA = (160.0 / 30.48) ** (1.0 / 3.0)
 #: Yaw inertia with added inertia of the 160 kg vehicle, (I_z - N_rdot) lambda^5 (kg.m^2), Prestero
 #: 2001: I_z = 3.45 kg.m^2, N_rdot = -4.88 kg.m^2 at 30.48 kg.  Used to size the gains (section 18.6).
 YAW_INERTIA = (3.45 + 4.88) * LAMBDA ** 5
@@ -101,7 +98,7 @@ class HeadingParams:
                               "its limit and their growth would push the demand further out, and the heading "
                               "integral while the yaw-rate command is at its limit (false: they integrate on, "
                               "within their bounds).", "EQUATIONS 18.5", kind="boolean")
-    N_uudr: float = param(round(REMUS100_N_UUDR * LAMBDA ** 3, 4), "kg",
+    N_uudr: float = param(scaled(REMUS100_N_UUDR, 3), "kg",
                           "Rudder yaw-moment coefficient N = N_uudr u|u| delta_r (kg/rad, NED; Prestero 2001: "
                           "-6.15 kg/rad at 30.48 kg, scaled by lambda^3).", "EQUATIONS 18.5, 19", max=0.0,
                           max_exclusive=True)

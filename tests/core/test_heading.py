@@ -19,11 +19,12 @@ import math
 import numpy as np
 import pytest
 
+from auvcore.model import LAMBDA
 from auvcore.propulsion import REMUS100_DELTA_MAX, REMUS100_N_UUDR
 from auvcore.spec import ParameterError, check
 from fmu_heading import law
 from fmu_heading.discrete import DiscreteHeading, track_segments
-from fmu_heading.params import LAMBDA, YAW_INERTIA, HeadingParams, waypoint_list
+from fmu_heading.params import YAW_INERTIA, HeadingParams, waypoint_list
 
 HP = HeadingParams()
 H = 0.05                      # the 20 Hz autopilot
