@@ -3,15 +3,19 @@
 import argparse
 import sys
 
+from harness import fmuloader
 from harness.fmubuild import build_all
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="dist", help="output folder (default: dist)")
+    ap.add_argument("--standalone", action="store_true", help="the FMUs carry their interpreter (auvbf build "
+                    "--standalone)")
     args = ap.parse_args(argv)
-    for p in build_all(args.out):
-        print(f"built {p}")
+    with fmuloader.standalone(args.standalone):
+        for p in build_all(args.out):
+            print(f"built {p}")
     return 0
 
 

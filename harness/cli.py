@@ -34,9 +34,17 @@ DEFAULT_FMU_DIRS = {2: "dist", 3: "dist/fmi3"}
 
 
 def _cmd_build(args):
+    from harness import fmuloader
     from harness.fmubuild import build_all
-    for p in build_all(args.out or DEFAULT_FMU_DIRS[args.fmi], fmi=args.fmi):
-        print(f"built {p} (FMI {args.fmi}.0)")
+    out = args.out or DEFAULT_FMU_DIRS[args.fmi] + ("/standalone" if args.standalone else "")
+    try:
+        with fmuloader.standalone(args.standalone):      # the FMUs carry their interpreter (issue 20)
+            for p in build_all(out, fmi=args.fmi):
+                size = f", standalone, {p.stat().st_size / 1e6:.1f} MB" if args.standalone else ""
+                print(f"built {p} (FMI {args.fmi}.0{size})")
+    except fmuloader.LoaderError as exc:
+        print(f"auvbf build: error: {exc}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -416,6 +424,9 @@ def build_parser():
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                    help="FMI version: 2 (pythonfmu, default) or 3 (pythonfmu3; the same ports, parameters and "
                         "results)")
+    b.add_argument("--standalone", action="store_true",
+                   help="each FMU carries libpython and the standard-library modules it imports: it runs where "
+                        "no Python is installed (default folder: dist/standalone, dist/fmi3/standalone)")
     b.set_defaults(func=_cmd_build)
     s = sub.add_parser("simulate", help="run a scenario")
     s.add_argument("scenario", help="slope, sine, slope-paper, sine-paper, ... or a scenario .toml file")

@@ -81,17 +81,13 @@ static const char *lib_error(void) {
     while (n > 0 && (win_error[n - 1] == '\n' || win_error[n - 1] == '\r')) win_error[--n] = '\0';
     return win_error;
 }
+/* Windows resolves a DLL's imports by module name: a loaded python3.dll serves every DLL, `global` is moot.
+   Nothing is freed on Windows (FreeLibrary is not to be called from DllMain): every handle is pinned. */
 static lib_t lib_open(const char *path, int global, int pinned) {
-    HMODULE h;
-    (void)global; /* Windows resolves imports by module name: a loaded python3.dll serves every DLL */
-    h = LoadLibraryExA(path, NULL, strchr(path, '\\') || strchr(path, '/') ? LOAD_WITH_ALTERED_SEARCH_PATH : 0);
-    if (h && pinned) {
-        HMODULE again;
-        GetModuleHandleExA(GET_MODULE_HANDLE_EX_FLAG_PIN, path, &again);
-    }
-    return h;
+    (void)global;
+    (void)pinned;
+    return LoadLibraryExA(path, NULL, strchr(path, '\\') || strchr(path, '/') ? LOAD_WITH_ALTERED_SEARCH_PATH : 0);
 }
-static void lib_close(lib_t h) { FreeLibrary(h); }
 static void *lib_sym(lib_t h, const char *name) {
     FARPROC p = GetProcAddress(h, name);
     void *v;
@@ -256,6 +252,17 @@ static int load_python(const char *dir) {
         return 0;
     }
     if (!python_sym(python, "Py_IsInitialized", path)) return 0;
+#if defined(_WIN32)
+    { /* pythonfmu's DLL imports python3.dll, the forwarder beside python3X.dll: load it from there too */
+        char abi3[PATH_LEN];
+        const char *slash = strrchr(path, '\\');
+        int n = slash ? snprintf(abi3, sizeof abi3, "%.*s\\python3.dll", (int)(slash - path), path) : 0;
+        if (n > 0 && (size_t)n < sizeof abi3 && file_exists(abi3) && !lib_open(abi3, 1, 1)) {
+            fail("auvbf loader: cannot load %s: %s", abi3, lib_error());
+            return 0;
+        }
+    }
+#endif
     return home ? set_home(python, path, home, hermetic) : 1;
 }
 
@@ -302,19 +309,7 @@ static void missing(const char *name) {
     fprintf(stderr, "auvbf loader: %s is not provided by pythonfmu's library %s\n", name, AUVBF_INNER_NAME);
 }
 
-#if defined(_WIN32)
-BOOL WINAPI DllMain(HINSTANCE module, DWORD reason, LPVOID reserved);
-BOOL WINAPI DllMain(HINSTANCE module, DWORD reason, LPVOID reserved) {
-    (void)module;
-    if (reason == DLL_PROCESS_DETACH && reserved == NULL) { /* FreeLibrary, not process exit */
-        if (inner) lib_close(inner);
-        if (python) lib_close(python);
-        inner = python = NULL;
-        ready = 0;
-    }
-    return TRUE;
-}
-#else
+#if !defined(_WIN32)
 __attribute__((destructor)) static void unload(void) {
     /* The pinned handles stay loaded (RTLD_NODELETE); the others are released with this library. */
     if (inner) lib_close(inner);

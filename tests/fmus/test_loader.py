@@ -108,6 +108,32 @@ def test_the_library_a_host_loads_is_the_loader_and_pythonfmus_is_kept(fmi, fmus
     assert is_current(fmus[fmi, "normal"] / PLANT_FMU, "plant", fmi)
 
 
+def _pe_exports(objdump, data, tmp_path):
+    f = tmp_path / "x.dll"
+    f.write_bytes(data)
+    text = subprocess.run([objdump, "-p", str(f)], capture_output=True, text=True, check=True).stdout
+    table = text.split("[Ordinal/Name Pointer] Table")[1].split("\n\n")[0]
+    return {line.split()[-1] for line in table.splitlines() if line.strip().startswith("[")}
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_windows_loader_exports_what_pythonfmus_dll_exports_and_imports_no_python(fmi, fmus, tmp_path):
+    """Static checks only: nothing runs a Windows binary here (no Windows, no Windows Python)."""
+    objdump = shutil.which("x86_64-w64-mingw32-objdump")
+    if "windows" not in fmuloader.compilers() or objdump is None:
+        pytest.skip("mingw-w64 is not installed (apt-get install gcc-mingw-w64-x86-64): pythonfmu's DLL is kept")
+    windows = fmuloader.PLATFORMS[fmi][1]
+    with zipfile.ZipFile(fmus[fmi, "normal"] / PLANT_FMU) as z:
+        ours, theirs = (z.read(f"binaries/{windows}/{n}") for n in ("AUVPlant.dll", fmuloader.INNER["windows"]))
+    assert _pe_exports(objdump, ours, tmp_path) >= {n for n in _pe_exports(objdump, theirs, tmp_path)
+                                                    if n.startswith("fmi")}
+    f = tmp_path / "ours.dll"
+    f.write_bytes(ours)
+    imports = subprocess.run([objdump, "-p", str(f)], capture_output=True, text=True).stdout
+    assert sorted(line.split(":")[1].strip() for line in imports.splitlines() if "DLL Name" in line) == \
+        ["KERNEL32.dll", "msvcrt.dll"]                               # python3.dll is loaded at run time
+
+
 @pytest.mark.parametrize("compiler", ["linux", "windows"])
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_the_loader_is_clean_c99(fmi, compiler, tmp_path):
@@ -273,3 +299,33 @@ def test_python_hosts_keep_their_one_interpreter(fmus, tmp_path):
     p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600,
                        cwd=pathlib.Path(__file__).resolve().parents[2])
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+# -- the build without a compiler, and the command line -----------------------------------------------------
+def test_a_build_without_a_c_compiler_says_so_and_ships_pythonfmus_library(tmp_path, monkeypatch, capsys):
+    import pythonfmu
+    (tmp_path / "bin").mkdir()
+    monkeypatch.setenv("PATH", str(tmp_path / "bin"))            # no cc, gcc or mingw-w64 on it
+    monkeypatch.delenv("CC", raising=False)
+    f = build("plant", tmp_path / "d")
+    assert "no C compiler (cc or gcc) found: AUVPlant.fmu keeps pythonfmu's own library" in capsys.readouterr().err
+    pkg = pathlib.Path(pythonfmu.__file__).parent / "resources" / "binaries"
+    with zipfile.ZipFile(f) as z:
+        assert z.read("binaries/linux64/AUVPlant.so") == (pkg / "linux64" / "libpythonfmu-export.so").read_bytes()
+        assert z.read("binaries/win64/AUVPlant.dll") == (pkg / "win64" / "pythonfmu-export.dll").read_bytes()
+        assert not any(fmuloader.INNER["linux"] in n for n in z.namelist())
+    assert validate_fmu(str(f)) == [] and is_current(f, "plant")
+    with fmuloader.standalone(), pytest.raises(fmuloader.LoaderError, match="--standalone needs a C compiler"):
+        build("plant", tmp_path / "s")
+
+
+def test_auvbf_build_standalone_states_each_size(tmp_path, capsys):
+    from harness.cli import main
+    from harness.fmubuild import FMU_KINDS
+    assert main(["build", "--standalone", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == len(FMU_KINDS)
+    for line, name in zip(lines, FMU_KINDS.values()):
+        size = (tmp_path / name).stat().st_size / 1e6
+        assert line == f"built {tmp_path / name} (FMI 2.0, standalone, {size:.1f} MB)"
+        assert read_model_description(str(tmp_path / name)).coSimulation.needsExecutionTool is False
