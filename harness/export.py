@@ -1,11 +1,13 @@
 """The closed loop for other FMI tools: OSP (libcosim), SSP, and one container FMU.
 
-Every export carries the scenario's parameter values (every field of
-``scenario.plant`` and ``scenario.controller``, the path string and the
-``adapt`` boolean included) in the tool's own format, and the connections of
-``harness/systems/closed_loop.toml`` by port name:
+Every export carries the scenario's parameter values (every field of every
+role's parameters, ``scenario.plant`` and ``scenario.controller`` and the other
+roles of its system, the path string and the ``adapt`` boolean included) in
+the tool's own format, and the connections of the scenario's system
+description (``[scenario] system``, default ``harness/systems/closed_loop.toml``;
+any number of FMUs, in the file's order) by port name:
 
-* :func:`export_osp` writes ``OspSystemStructure.xml`` with the two FMUs beside
+* :func:`export_osp` writes ``OspSystemStructure.xml`` with the FMUs beside
   it (Open Simulation Platform; libcosim loads the folder as it is).  The
   parameters are ``InitialValues``.
 * :func:`export_ssp` writes an SSP 1.0 archive: ``SystemStructure.ssd``, both
@@ -13,7 +15,7 @@ Every export carries the scenario's parameter values (every field of
   ``ParameterBindings`` (the names in a component's set are its FMU variable
   names, as SSP 1.0 specifies for component bindings, and as libcosim reads
   them: it ignores a binding's ``prefix``).
-* :func:`build_container` packs both FMUs and their links into one FMU with
+* :func:`build_container` packs the FMUs and their links into one FMU with
   fmu-manipulation-toolbox; the parameters are the container's start values of
   the embedded FMUs.
 
@@ -56,15 +58,22 @@ class ExportError(ValueError):
 
 
 # -- what every export carries --------------------------------------------------
-def scenario_parameters(scenario):
-    """Every FMU parameter of the scenario: ``{"plant": [(name, kind, value)], "controller": [...]}``.
+def scenario_parameters(scenario, system=None):
+    """Every FMU parameter of the scenario: ``{"plant": [(name, kind, value)], "controller": [...], ...}``.
 
-    ``kind`` is ``"real"``, ``"string"`` or ``"boolean"``; the names are the FMU
-    variable names (the dataclass fields, ``auvcore.spec.describe``).
+    One entry per role of the system (``system``, default the scenario's own:
+    :func:`harness.cosim.role_parameters`), in its order; an FMU of no kind this
+    project builds has none (it runs on its start values).  ``kind`` is
+    ``"real"``, ``"string"`` or ``"boolean"``; the names are the FMU variable
+    names (the dataclass fields, ``auvcore.spec.describe``).
     """
+    from harness.cosim import role_parameters, scenario_system
     out = {}
-    for role, obj in (("plant", scenario.plant), ("controller", scenario.controller)):
+    for role, obj in role_parameters(scenario, scenario_system(scenario, system)).items():
         rows = []
+        if obj is None:
+            out[role] = rows
+            continue
         for name, _, meta in describe(type(obj)):
             kind = meta.get("kind", "real")
             value = getattr(obj, name)
@@ -74,9 +83,10 @@ def scenario_parameters(scenario):
 
 
 def connections(system=None):
-    """``(fmus, links)`` of the system description: ``{role: file}`` and ``[(src, port, dst, port)]``."""
-    from harness.cosim import read_system
-    sysd = read_system(system)
+    """``(fmus, links)`` of the system description (a file or a SystemDescription; default closed_loop.toml):
+    ``{role: file}`` in the file's order and ``[(src, port, dst, port)]``."""
+    from harness.cosim import SystemDescription, read_system
+    sysd = system if isinstance(system, SystemDescription) else read_system(system)
     links = [(s, sp, d, dp) for (s, sp), (d, dp) in sysd.connections]
     return dict(sysd.fmus), links
 
@@ -144,22 +154,29 @@ def _step(scenario, step_s):
     return h
 
 
+def _system(scenario, system):
+    """The system description an export of ``scenario`` carries (``system`` if given, else the scenario's)."""
+    from harness.cosim import scenario_system
+    return scenario_system(scenario, system)
+
+
 # -- Open Simulation Platform ---------------------------------------------------
 def export_osp(scenario, out_dir, fmu_dir=None, step_s=None, system=None):
-    """Write ``OspSystemStructure.xml`` and the two FMUs into ``out_dir``.
+    """Write ``OspSystemStructure.xml`` and the system's FMUs into ``out_dir``.
 
     Parameters
     ----------
     scenario : harness.scenario.Scenario
-        Every plant and controller parameter becomes an ``InitialValue``.
+        Every parameter of every role becomes an ``InitialValue``.
     out_dir : path
         Folder to write; created if missing.
     fmu_dir : path, optional
         Folder holding built FMUs to copy; None builds them into ``out_dir``.
     step_s : float, optional
         Communication step (``BaseStepSize``, s); default ``scenario.step_s``.
-    system : path, optional
-        System description (default ``harness/systems/closed_loop.toml``).
+    system : path or SystemDescription, optional
+        System description (default the scenario's: ``[scenario] system``, else
+        ``harness/systems/closed_loop.toml``); one Simulator per role, in its order.
 
     Returns
     -------
@@ -168,14 +185,15 @@ def export_osp(scenario, out_dir, fmu_dir=None, step_s=None, system=None):
 
     Notes
     -----
-    libcosim's ``fixedStep`` algorithm steps both FMUs on the values exchanged
+    libcosim's ``fixedStep`` algorithm steps every FMU on the values exchanged
     at t_n: the project's ``--master jacobi`` order.
     """
     h = _step(scenario, step_s)
+    system = _system(scenario, system)
     fmus, links = connections(system)
     out_dir = pathlib.Path(out_dir)
     _fmi2_only(_fmus_into(out_dir, fmu_dir, fmus), "OSP")
-    params = scenario_parameters(scenario)
+    params = scenario_parameters(scenario, system)
     ET.register_namespace("", OSP_NS)
     q = lambda tag: f"{{{OSP_NS}}}{tag}"  # noqa: E731 - qualified tag
     root = ET.Element(q("OspSystemStructure"), version="0.1")
@@ -233,9 +251,10 @@ def export_ssp(scenario, out_file, fmu_dir=None, step_s=None, system=None):
     """
     from harness.fmubuild import UNIT_BASES
     h = _step(scenario, step_s)
+    system = _system(scenario, system)
     fmus, links = connections(system)
     out_file = pathlib.Path(out_file)
-    params = scenario_parameters(scenario)
+    params = scenario_parameters(scenario, system)
     for prefix, uri in SSP_NS.items():
         ET.register_namespace(prefix, uri)
     with tempfile.TemporaryDirectory(prefix="auvbf_ssp_") as tmp:
@@ -289,7 +308,7 @@ def export_ssp(scenario, out_file, fmu_dir=None, step_s=None, system=None):
 
 # -- one container FMU ------------------------------------------------------------
 def build_container(scenario, out_file, fmu_dir=None, step_s=None, master="jacobi", system=None):
-    """Pack both FMUs and their links into one co-simulation FMU (fmu-manipulation-toolbox).
+    """Pack the system's FMUs and their links into one co-simulation FMU (fmu-manipulation-toolbox).
 
     Parameters
     ----------
@@ -303,41 +322,49 @@ def build_container(scenario, out_file, fmu_dir=None, step_s=None, master="jacob
         The container's internal step (s); default ``scenario.step_s``.  A host
         must call ``doStep`` with a multiple of it.
     master : {"jacobi", "gauss-seidel"}
-        ``jacobi``: the toolbox's default parallel schedule (both FMUs step on
+        ``jacobi``: the toolbox's default parallel schedule (every FMU steps on
         the values of t_n); ``gauss-seidel``: its sequential schedule in the
-        order plant, controller.
+        system file's order (plant, controller for the default system).
+    system : path or SystemDescription, optional
+        As for :func:`export_osp`.
 
     Returns
     -------
     pathlib.Path
-        The container FMU.  Its outputs are every output of both FMUs, under
-        their own names.
+        The container FMU.  Its outputs are every output of every FMU, named
+        as the master names its columns (:func:`harness.cosim.column_names`:
+        the output's own name, ``<role>.<name>`` when an earlier FMU has an
+        output of that name).
     """
     from fmu_manipulation_toolbox.assembly import AssemblyNode
+
+    from harness.cosim import column_names, role_parameters
     if master not in ("jacobi", "gauss-seidel"):
         raise ExportError(f"master = {master!r} is not 'jacobi' or 'gauss-seidel'")
     h = _step(scenario, step_s)
+    system = _system(scenario, system)
     fmus, links = connections(system)
-    params = scenario_parameters(scenario)
+    if len(set(fmus.values())) != len(fmus):
+        raise ExportError(f"{system.source}: the container names its FMUs by file; an FMU file in two roles "
+                          f"({', '.join(f'{r} = {f}' for r, f in fmus.items())}) cannot be packed")
+    params = scenario_parameters(scenario, system)
+    objs = role_parameters(scenario, system)
     out_file = pathlib.Path(out_file)
     with tempfile.TemporaryDirectory(prefix="auvbf_container_") as tmp:
         tmp = pathlib.Path(tmp)
         paths = _fmus_into(tmp, fmu_dir, fmus)
         node = AssemblyNode(out_file.name, step_size=h, sequential=(master == "gauss-seidel"), auto_link=False,
                             auto_input=False, auto_output=False, auto_parameter=False)
-        for role in ("plant", "controller"):          # configuration order = sequential order
+        for role in fmus:                             # configuration order = sequential order = the file's
             node.add_fmu(fmus[role])
         for s, sp, d, dp in links:
             node.add_link(fmus[s], sp, fmus[d], dp)
-        seen = set()
-        for role in ("plant", "controller"):
-            for name, causality, _, _ in _ports(paths[role]):
-                if causality == "output":
-                    if name in seen:
-                        raise ExportError(f"output {name!r} exists in both FMUs; the container needs unique names")
-                    seen.add(name)
-                    node.add_output(fmus[role], name, name)
-            defaults = {n: d for n, d, _ in describe(type(scenario.plant if role == "plant" else scenario.controller))}
+        outputs = {role: [n for n, causality, _, _ in _ports(paths[role]) if causality == "output"] for role in fmus}
+        _, names = column_names(list(outputs.items()))   # the master's column names: role.name for a repeat
+        for role in fmus:
+            for name, column in zip(outputs[role], names[role]):
+                node.add_output(fmus[role], name, column)
+            defaults = {n: d for n, d, _ in describe(type(objs[role]))} if objs[role] is not None else {}
             for name, kind, value in params[role]:
                 text = _text(kind, value)
                 if kind == "string" and value == defaults.get(name):
@@ -365,7 +392,8 @@ def run_libcosim(config, t_end, step_s=None, record=None):
     step_s : float, optional
         Step (s) for an SSP archive without an OSP annotation; an OSP file gives its own.
     record : iterable of str, optional
-        Columns to record (default every RESULT_COLUMNS entry both FMUs have).
+        Columns to record, named as the master names them (:func:`harness.cosim.column_names`; default every
+        output of every FMU).
 
     Returns
     -------
@@ -380,7 +408,6 @@ def run_libcosim(config, t_end, step_s=None, record=None):
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
-    from harness.sampled import RESULT_COLUMNS
     config = pathlib.Path(config)
     log_output_level(CosimLogLevel.WARNING)
     if config.suffix == ".ssp":
@@ -396,15 +423,24 @@ def run_libcosim(config, t_end, step_s=None, record=None):
         ex = CosimExecution.from_osp_config_file(str(xml))
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
-    outputs = {}                                  # output name -> (slave index, value reference)
-    for role in ("plant", "controller"):
+    from harness.cosim import column_names
+    members, refs = [], {}                        # (role, output names) in the file's order; their references
+    for role in _config_roles(config):
         idx = ex.slave_index_from_instance_name(role)
         if idx is None:
             raise ExportError(f"{config}: no simulator named {role!r}")
-        for v in ex.slave_variables(idx):
-            if v.causality == CosimVariableCausality.OUTPUT.value:
-                outputs.setdefault(v.name.decode(), (idx, v.reference))
-    wanted = [c for c in (record or RESULT_COLUMNS) if c != "time" and c in outputs]
+        outs = [v for v in ex.slave_variables(idx) if v.causality == CosimVariableCausality.OUTPUT.value]
+        members.append((role, [v.name.decode() for v in outs]))
+        refs[role] = (idx, [v.reference for v in outs])
+    if not members:
+        raise ExportError(f"{config}: no simulator")
+    columns, names = column_names(members)        # the master's column names (harness.cosim.column_names)
+    outputs = {}                                  # column name -> (slave index, value reference)
+    for role, _ in members:
+        idx, vrs = refs[role]
+        for c, vr in zip(names[role], vrs):
+            outputs[c] = (idx, vr)
+    wanted = [c for c in (record or columns) if c != "time" and c in outputs]
     plan = {}                                     # slave index -> ([names], [vrs])
     for c in wanted:
         idx, vr = outputs[c]
@@ -433,6 +469,17 @@ def run_libcosim(config, t_end, step_s=None, record=None):
     return cols
 
 
+def _config_roles(config):
+    """The simulators' names of an OSP file/folder or an SSP archive, in the file's order (the system's)."""
+    config = pathlib.Path(config)
+    if config.suffix == ".ssp":
+        with zipfile.ZipFile(config) as z:
+            root = ET.fromstring(z.read(SSD_FILE))
+        return [c.get("name") for c in root.iter(_ssp("ssd", "Component"))]
+    xml = config / OSP_FILE if config.is_dir() else config
+    return [sim.get("name") for sim in ET.parse(xml).getroot().iter(f"{{{OSP_NS}}}Simulator")]
+
+
 def run_ssp_fmpy(ssp_file, t_end, step_s):
     """Simulate an SSP archive with ``fmpy.ssp.simulation.simulate_ssp``, applying its parameter bindings.
 
@@ -447,7 +494,8 @@ def run_ssp_fmpy(ssp_file, t_end, step_s):
     Returns
     -------
     dict
-        ``{name: array}`` of every component connector (named after it) and
+        ``{name: array}`` of every component's output connector (named as the
+        master names its columns, :func:`harness.cosim.column_names`) and
         ``time``, one row per step, the first after the first step (fmpy labels
         each row with the step's start time; here ``time`` is its end).
     """
@@ -476,8 +524,19 @@ def run_ssp_fmpy(ssp_file, t_end, step_s):
                                                            value=value))
     res = simulate_ssp(str(ssp_file), start_time=0.0, stop_time=t_end - 0.5 * step_s, step_size=step_s,
                        parameter_set=merged)
-    cols = {name.split(".", 1)[1] if "." in name else name: res[name].copy() for name in res.dtype.names}
-    cols["time"] = (np.arange(len(res)) + 1) * step_s
+    from harness.cosim import column_names
+    members = [(comp.name, [c.name for c in comp.connectors if c.kind == "output"])
+               for comp in find_components(ssd.system)]
+    _, names = column_names(members)              # the master's column names (role.name for a repeat)
+    found = {}                                    # (component, connector) -> result field
+    for field in res.dtype.names:
+        parts = field.split(".")
+        if len(parts) >= 2:
+            found[(parts[-2], parts[-1])] = field
+    cols = {"time": (np.arange(len(res)) + 1) * step_s}
+    for role, outs in members:
+        for name, column in zip(outs, names[role]):
+            cols[column] = res[found[(role, name)]].copy()
     return cols
 
 
