@@ -22,7 +22,7 @@ from collections import namedtuple
 
 from auvcore.dual import Dual, atan, atan2, cos, sin, sinc, sqrt
 from auvcore.frame import errors_in_frame
-from auvcore.model import heave_terms, pitch_damping, surge_damping
+from auvcore.model import heave_terms, pitch_damping, restoring, surge_damping
 
 __all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic",
            "pitch_torque", "restoring_moment"]
@@ -144,9 +144,12 @@ def restoring_moment(theta, W_zG):
 
     Fossen 2021 eq 4.6 (g(eta), fifth row, r_B at the origin) in NED is M_NED = -W z_G sin(theta_NED);
     with theta = -theta_NED and M = -M_NED (section 1) it keeps its form, M = -W z_G sin(theta): a
-    bottom-heavy vehicle (W z_G > 0) pitched nose-down (theta > 0) feels a nose-up moment.
+    bottom-heavy vehicle (W z_G > 0) pitched nose-down (theta > 0) feels a nose-up moment.  The plants'
+    function :func:`auvcore.model.restoring` with the 3-DOF plant's down axis k = (sin theta, 0, cos theta);
+    W z_G enters only as their product, passed as W = W_zG at z_G = 1 m (B at the origin).
     """
-    return -W_zG * math.sin(theta)
+    m_ned = restoring(math.sin(theta), 0.0, math.cos(theta), W_zG, W_zG, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)[4]
+    return -m_ned
 
 
 def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, theta=0.0):

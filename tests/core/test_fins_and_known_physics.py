@@ -166,3 +166,19 @@ def test_known_restoring_moment_off_is_the_paper_law_bit_for_bit():
     assert o.delta_s == 0.0 and o.n_prop == 0.0
     rebuilt = DiscreteController(cp).evaluate(meas + (0.0, 0.0))
     assert rebuilt.M == o.M
+
+
+def test_known_restoring_moment_cancels_the_plants_exactly():
+    """The feed-forward of W_zG_known = W z_G is the negative of the 3-DOF plant's restoring moment
+    (fmu_plant.dynamics.restoring_terms, z_G of EQUATIONS 3/19.4) at every pitch angle."""
+    from auvcore.model import GRAVITY
+    from fmu_plant.dynamics import restoring_terms
+    from fmu_plant.params import MASS
+    pp = PlantParams(z_G=0.0341)
+    W_zG = MASS * GRAVITY * pp.z_G
+    for theta in (-1.2, -0.464, -0.1, 0.0, 0.3, 1.0471975511965976):
+        plant_moment = restoring_terms(theta, pp)[2]
+        assert law.restoring_moment(theta, W_zG) == pytest.approx(plant_moment, rel=1e-15, abs=1e-15)
+        M0 = law.pitch_torque(132.0, 0.1, -3.0, 50.0, 0.9, 0.05, 250.0, 0.02)
+        M = law.pitch_torque(132.0, 0.1, -3.0, 50.0, 0.9, 0.05, 250.0, 0.02, W_zG, theta)
+        assert M + plant_moment == pytest.approx(M0, rel=1e-14, abs=1e-12)
