@@ -2,11 +2,9 @@
 moment (19.4), through fmpy on the FMU built by the project's build code."""
 import math
 
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
 from fmpy import extract
 
-from tests.helpers import check_feedthrough_by_perturbation
+from tests.helpers import Raw, check_feedthrough_by_perturbation
 
 BASE_IN = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
                altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
@@ -23,22 +21,13 @@ def test_fin_commands_depend_on_the_measured_state_and_the_thrusts_vanish(contro
 
 
 def _outputs(controller_fmu, tmp_path, parameters, names):
-    md = read_model_description(str(controller_fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(controller_fmu), unzipdir=str(tmp_path)),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fins")
-    fmu.instantiate()
+    """The outputs ``names`` of an initialised controller FMU with ``parameters`` and the inputs BASE_IN."""
+    r = Raw(controller_fmu, extract(str(controller_fmu), unzipdir=str(tmp_path)), "fins", params=parameters,
+            inputs=BASE_IN).init()
     try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        for k, v in parameters.items():
-            (fmu.setString if isinstance(v, str) else fmu.setReal)([vr[k]], [v])
-        fmu.setReal([vr[n] for n in BASE_IN], list(BASE_IN.values()))
-        fmu.exitInitializationMode()
-        return dict(zip(names, fmu.getReal([vr[n] for n in names])))
+        return r.get(names)
     finally:
-        fmu.terminate()
-        fmu.freeInstance()
+        r.close()
 
 
 def test_fin_commands_and_known_restoring_moment_through_the_fmu(controller_fmu, tmp_path):
