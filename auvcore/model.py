@@ -82,7 +82,7 @@ def pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
 
 
 def restoring(kx, ky, kz, W, B, x_G, y_G, z_G, x_B, y_B, z_B):
-    """Restoring force and moment of a submerged body in {b}, -g(eta) (Fossen 2021, eq 4.6).
+    """Restoring force and moment of a submerged body in {b}, -g(eta) (Fossen 2021, section 4.1; eq 4.6 of 2011).
 
     ``(kx, ky, kz)`` is the unit vector of the inertial down axis in body coordinates (the third
     row of the rotation matrix R_b^n: (-sin theta, cos theta sin phi, cos theta cos phi) in Euler

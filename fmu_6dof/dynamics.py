@@ -1,26 +1,31 @@
 """6-DOF equations of motion of the truth plant (pure, standard library only, plain float arithmetic).
 
-docs/EQUATIONS.md section 17.  Fossen's vector form relative to the water (Fossen 2021, Handbook of
-Marine Craft Hydrodynamics and Motion Control, 2nd ed., eq 10.138 with Property 10.1 for an
-irrotational current constant in {n} over the step; eq numbers in section 17):
+docs/EQUATIONS.md section 17.  Fossen's vector form relative to the water (Fossen 2021, *Handbook
+of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.; equation numbers below are those of
+the 2011 first edition where the 2nd edition was not at hand, marked "2011"):
 
     M nu_r_dot + C(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau,        nu_r = nu - nu_c
 
-* M = M_RB + M_A (eq 3.44 and Prestero's added mass with the cross terms Y_rdot, Z_qdot, M_wdot,
+valid for an irrotational current constant in {n} (Fossen's Property 8.1, 2011 section 8.3: with
+C_RB independent of the linear velocity, M_RB nu_dot + C_RB(nu) nu = M_RB nu_r_dot + C_RB(nu_r) nu_r);
+the current is held over each communication step (its drift, section 17.2, is advanced between
+steps), so the state is nu_r, continuous, as the 3-DOF plant's u, w.
+
+* M = M_RB + M_A (M_RB eq 3.44, 2011; M_A with Prestero's cross terms Y_rdot, Z_qdot, M_wdot,
   N_vdot), :mod:`fmu_6dof.model`;
-* C(nu_r) nu_r of the symmetric part of M in the Sagatun-Fossen cross-product form (Theorem 3.2,
-  eq 3.46; the same for M_RB and M_A): with P = M_11 v + M_12 omega and L = M_21 v + M_22 omega,
-  the force is omega x P and the moment v x P + omega x L (on the left-hand side), so
-  nu^T C(nu) nu = 0: kinetic energy is conserved without damping;
+* C(nu_r) nu_r of the symmetric part of M in the cross-product form of Fossen's Theorem 3.2
+  (eq 3.46, 2011; the same form for M_RB and M_A, as his ``m2c``): with P = M_11 v + M_12 omega and
+  L = M_21 v + M_22 omega the left-hand side has the force omega x P and the moment v x P + omega x L,
+  so nu^T C(nu) nu = 0: kinetic energy is conserved without damping;
 * D(nu_r) nu_r and the lift: Prestero's cross-flow drag, the body-lift residuals of his lumped
   coefficients (section 17.4), the fin lift with the effective angle and stall and the propeller
-  (:mod:`auvcore.propulsion`), the damping forms shared with the 3-DOF plant
+  (:mod:`auvcore.propulsion`), with the damping forms shared with the 3-DOF plant
   (:func:`auvcore.model.surge_damping`, :func:`~auvcore.model.cross_flow_force`,
-  :func:`~auvcore.model.pitch_damping`: yaw is the pitch form with (v, r), sway the heave form);
-* g(eta): :func:`auvcore.model.restoring` (eq 4.6), the one function both plants call;
-* kinematics: p_dot = R(q) nu_r,1 + v_c (eq 2.23 with the current added in {n}),
-  q_dot = 1/2 T(q) omega (unit quaternion q = (eta, eps1, eps2, eps3), eqs 2.69 and 2.84),
-  renormalised after every step.
+  :func:`~auvcore.model.pitch_damping`: yaw is the pitch form in (u, v, r), sway the heave form);
+* g(eta): :func:`auvcore.model.restoring` (eq 4.6, 2011), the one function both plants call;
+* kinematics: p_dot = R(q) v_r + v_c (the current added in {n}), q_dot = 1/2 T(q) omega with the
+  unit quaternion q = (eta, eps1, eps2, eps3) (Fossen 2021, section 2.2.2), renormalised after
+  every RK4 step.
 
 State (13 floats): ``(x, y, z, e0, e1, e2, e3, u, v, w, p, q, r)``: NED position (m), unit
 quaternion, body velocities relative to the water (m/s) and angular rates (rad/s), all NED.
@@ -36,7 +41,7 @@ __all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler"
 
 
 def quaternion(phi, theta, psi):
-    """Unit quaternion (e0, e1, e2, e3) of the zyx Euler angles (NED; Fossen 2021 eq 2.83)."""
+    """Unit quaternion (e0, e1, e2, e3) of the zyx Euler angles (NED; Fossen 2021, section 2.2.3)."""
     c1, s1 = math.cos(0.5 * phi), math.sin(0.5 * phi)
     c2, s2 = math.cos(0.5 * theta), math.sin(0.5 * theta)
     c3, s3 = math.cos(0.5 * psi), math.sin(0.5 * psi)
@@ -45,14 +50,14 @@ def quaternion(phi, theta, psi):
 
 
 def rotation(e0, e1, e2, e3):
-    """R_b^n of a unit quaternion (flat 3 x 3, row-major; Fossen 2021 eq 2.72)."""
+    """R_b^n of a unit quaternion (flat 3 x 3, row-major; Fossen 2021, section 2.2.2)."""
     return (1.0 - 2.0 * (e2 * e2 + e3 * e3), 2.0 * (e1 * e2 - e3 * e0), 2.0 * (e1 * e3 + e2 * e0),
             2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e1 * e1 + e3 * e3), 2.0 * (e2 * e3 - e1 * e0),
             2.0 * (e1 * e3 - e2 * e0), 2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2))
 
 
 def euler(e0, e1, e2, e3):
-    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021 eqs 2.85-2.86); pitch in [-pi/2, pi/2]."""
+    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021, section 2.2.3); pitch in [-pi/2, pi/2]."""
     r31 = 2.0 * (e1 * e3 - e2 * e0)
     r31 = 1.0 if r31 > 1.0 else -1.0 if r31 < -1.0 else r31
     return (math.atan2(2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2)), -math.asin(r31),
@@ -142,7 +147,7 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
         fk += gk
         fm += gm
         fn += gn
-    # Coriolis and centripetal terms of M (Fossen 2021 Theorem 3.2): moved to the right-hand side
+    # Coriolis and centripetal terms of M (Fossen 2021 Theorem 3.2, eq 3.46 of 2011): on the right-hand side
     S = md.Msym
     Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
     Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r

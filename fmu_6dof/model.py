@@ -72,7 +72,7 @@ def mat_inverse(a, n=6):
 
 def _mass_matrix(m, I_x, I_y, I_z, x_G, y_G, z_G, X_udot, Y_vdot, Z_wdot, K_pdot, M_qdot, N_rdot,
                  Y_rdot, Z_qdot, M_wdot, N_vdot):
-    """M = M_RB + M_A (flat 6 x 6), Fossen 2021 eq 3.44 (M_RB about the body origin, r_G from it) and
+    """M = M_RB + M_A (flat 6 x 6): M_RB about the body origin with r_G from it (Fossen 2021, eq 3.44 of 2011) and
     Prestero's added mass (M_A = -[X_udot ...], the cross terms Y_rdot, Z_qdot, M_wdot, N_vdot)."""
     M = [0.0] * 36
     for i, v in enumerate((m - X_udot, m - Y_vdot, m - Z_wdot, I_x - K_pdot, I_y - M_qdot, I_z - N_rdot)):

@@ -116,7 +116,10 @@ _AUV160 = {
 
 def _scaled(value, power):
     """The 160 kg value: :func:`auvcore.model.scaled` (rounded to 4 decimals, as the 3-DOF plant's
-    coefficients) where it is at least 1 in magnitude, unrounded below (fin area, z_G, ...)."""
+    coefficients) where it is at least 1 in magnitude, unrounded below (fin area, z_G, ...); a
+    dimensionless value (power 0) as it is."""
+    if power == 0:
+        return value
     exact = value * LAMBDA ** power
     return scaled(value, power) if abs(exact) >= 1.0 else exact
 
