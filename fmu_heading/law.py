@@ -17,9 +17,10 @@ on the active one, with its start (x_k, y_k) and azimuth chi_k (clockwise from n
 (18.4) is the heading PID N_d = Kp e_psi + Ki psi_int - Kd r (derivative on the measured rate)
 whenever |Kp e_psi / Kd| <= r_max; for larger errors its proportional part becomes a yaw-rate
 command held at the rate of the smallest turning radius R_min.  The limit is what keeps the
-vehicle: its sway-yaw motion is open-loop unstable (the Munk moment, pole +0.38 1/s at 1 m/s for
-the 160 kg vehicle) and the rudder must hold a steady turn against it, 10 of its 15 deg at
-0.1 rad/s; a faster turn cannot be stopped (section 18.6).
+vehicle: its sway-yaw motion is open-loop unstable (the Munk moment, pole +0.35 1/s at 1 m/s for
+the 160 kg vehicle), the rudder must hold a steady turn against it, and the stern's own sway adds
+to the rudder's effective angle, which reaches its stall near 0.1 rad/s: a faster turn cannot be
+stopped (section 18.6).
 
 (18.2)-(18.3) are the integral LOS law of Borhaug, Pavlov and Pettersen (2008, Proc. 47th
 IEEE CDC, pp. 4984-4991), as in Fossen (2021, Handbook, 2nd ed., chapter 12, integral LOS

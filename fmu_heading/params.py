@@ -88,8 +88,8 @@ class HeadingParams:
     Kd_psi: float = param(round(2.0 * _ZETA * _OMEGA * YAW_INERTIA, 1), "N.m.s",
                           "Heading PID derivative gain on the yaw rate r (N.m per rad/s): 2 zeta omega_n J.",
                           "EQUATIONS 18.4, 18.6", min=0.0, min_exclusive=True)
-    turn_radius_min: float = param(10.0, "m", "Smallest turning radius commanded: the yaw-rate command Kp e_psi / "
-                                   "Kd is held within max(|u|, u_min) / turn_radius_min (0.1 rad/s at 1 m/s).",
+    turn_radius_min: float = param(25.0, "m", "Smallest turning radius commanded: the yaw-rate command Kp e_psi / "
+                                   "Kd is held within max(|u|, u_min) / turn_radius_min (0.04 rad/s at 1 m/s).",
                                    "EQUATIONS 18.4, 18.6", min=0.0, min_exclusive=True)
     psi_int_max: float = param(0.5, "rad.s", "Anti-windup bound on the heading-error integral (Ki psi_int_max = "
                                "3.4 N.m at the defaults, 0.4 of the rudder's authority at 1 m/s).",

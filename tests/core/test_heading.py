@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from auvcore.model import LAMBDA
-from auvcore.propulsion import REMUS100_DELTA_MAX, REMUS100_N_UUDR
+from auvcore.propulsion import (REMUS100_ALPHA_STALL, REMUS100_CL_ALPHA, REMUS100_DELTA_MAX, REMUS100_N_UUDR,
+                                REMUS100_RHO, REMUS100_X_FIN, fin_effective_angle, fin_lift)
 from auvcore.spec import ParameterError, check
 from fmu_heading import law
 from fmu_heading.discrete import DiscreteHeading, track_segments
@@ -43,15 +44,30 @@ N_VDOT, N_RDOT, I_Z = 1.93 * LAMBDA ** 4, -4.88 * LAMBDA ** 5, 3.45 * LAMBDA ** 
 Y_UV, Y_UR, N_UV, N_UR = -28.6 * LAMBDA ** 2, 5.22 * LAMBDA ** 3, -24.0 * LAMBDA ** 3, -2.0 * LAMBDA ** 4
 Y_VV, Y_RR, N_VV, N_RR = -131.0 * LAMBDA ** 2, 0.632 * LAMBDA ** 4, -3.18 * LAMBDA ** 3, -9.40 * LAMBDA ** 5
 Y_UUDR, N_UUDR = 9.64 * LAMBDA ** 2, REMUS100_N_UUDR * LAMBDA ** 3
+# The rudder pair as the 6-DOF plant has it (EQUATIONS 17.5, 19): the lift of the shared fin functions at the
+# effective angle delta_r - atan2(v + x_fin r, u), with stall; its small-angle part, K = rho C_L_alpha S_fin
+# = Y_uudr for the pair, is taken out of the lumped Y_uv, Y_ur, N_uv, N_ur (Prestero's include the fins).
+X_FIN = REMUS100_X_FIN * LAMBDA
+K_FIN = Y_UUDR
+S_FIN = K_FIN / (REMUS100_RHO * REMUS100_CL_ALPHA)            # one fin: 2 x 1/2 rho C_L_alpha S_fin = K for the pair
+Y_UV_B, Y_UR_B = Y_UV + K_FIN, Y_UR + K_FIN * X_FIN
+N_UV_B, N_UR_B = N_UV + K_FIN * X_FIN, N_UR + K_FIN * X_FIN ** 2
 _M = ((M_RB - Y_VDOT, -Y_RDOT), (-N_VDOT, I_Z - N_RDOT))
 _DET = _M[0][0] * _M[1][1] - _M[0][1] * _M[1][0]
+
+
+def rudder_force(delta_r, u, v, r):
+    """Sway force of the rudder pair (N) at the local flow of the stern; its yaw moment is X_FIN times it."""
+    return 2.0 * fin_lift(fin_effective_angle(delta_r, u, v + X_FIN * r), u, REMUS100_RHO, REMUS100_CL_ALPHA,
+                          S_FIN, REMUS100_ALPHA_STALL)
 
 
 def sway_yaw_rates(s, delta_r, u, v_c):
     """(x, y, psi, v, r) rates of the sway-yaw model at constant surge u (through the water), current v_c east."""
     x, y, psi, v, r = s
-    Y = Y_UV * u * v + (Y_UR - M_RB) * u * r + Y_UUDR * u * abs(u) * delta_r + Y_VV * v * abs(v) + Y_RR * r * abs(r)
-    N = N_UV * u * v + N_UR * u * r + N_UUDR * u * abs(u) * delta_r + N_VV * v * abs(v) + N_RR * r * abs(r)
+    Yf = rudder_force(delta_r, u, v, r)
+    Y = Y_UV_B * u * v + (Y_UR_B - M_RB) * u * r + Yf + Y_VV * v * abs(v) + Y_RR * r * abs(r)
+    N = N_UV_B * u * v + N_UR_B * u * r + X_FIN * Yf + N_VV * v * abs(v) + N_RR * r * abs(r)
     v_dot = (_M[1][1] * Y - _M[0][1] * N) / _DET
     r_dot = (-_M[1][0] * Y + _M[0][0] * N) / _DET
     return (u * math.cos(psi) - v * math.sin(psi), u * math.sin(psi) + v * math.cos(psi) + v_c, r, v_dot, r_dot)
@@ -69,20 +85,20 @@ def closed_loop(hp, t_end, y0=0.0, psi0=0.0, u=U, v_c=V_C, h=H):
     """The autopilot (DiscreteHeading) on the sway-yaw model, rudder held over each step (RK4 inside).
 
     Returns a dict of arrays: t, the inputs (x, y, psi, r, u) the autopilot read, its outputs, saturated,
-    and the integrators after each step.
+    rate_limited, the sway v, and the integrators after each step.
     """
     c, s = DiscreteHeading(hp), [0.0, y0, psi0, 0.0, 0.0]
     rows = []
     for n in range(int(round(t_end / h))):
         meas = (s[0], s[1], s[2], s[4], u)
         o = c.evaluate(meas)
-        rows.append((n * h, *meas, *c.outputs(), o.saturated, o.rate_limited))
+        rows.append((n * h, *meas, *c.outputs(), o.saturated, o.rate_limited, s[3]))
         s = _rk4(s, o.delta_r, u, v_c, h)
         c.advance(h)
         rows[-1] += tuple(c.integrals)
     a = np.array(rows)
     names = ("t", "x", "y", "psi", "r", "u", "delta_r", "N_d", "psi_d", "y_track", "x_track", "saturated",
-             "rate_limited", "y_int", "psi_int")
+             "rate_limited", "v", "y_int", "psi_int")
     return {k: a[:, i] for i, k in enumerate(names)}
 
 
@@ -234,13 +250,13 @@ def test_integrators_euler_clamps_and_conditional_integration():
     assert c.integrals == [H * o.int_dot[0], H * o.e_psi]
     # yaw-rate command at its limit: psi_int held, y_int integrates
     c = DiscreteHeading(HP)
-    o = c.evaluate((0.0, 7.0, 0.0, -0.1, U))
+    o = c.evaluate((0.0, 7.0, 0.0, -0.03, U))
     assert o.rate_limited and o.saturated == 0
     c.advance(H)
     assert c.integrals == [H * o.int_dot[0], 0.0]
     # farther from the track than y_int_band: both held, whatever the rest
     c = DiscreteHeading(dataclasses.replace(HP, anti_windup=False))
-    c.evaluate((0.0, HP.y_int_band + 0.01, 0.0, -0.1, U))
+    c.evaluate((0.0, HP.y_int_band + 0.01, 0.0, -0.03, U))
     c.advance(H)
     assert c.integrals == [0.0, 0.0]
 
@@ -289,21 +305,21 @@ def test_open_loop_pole_and_closed_loop_poles_of_the_linear_model():
     assert min(abs(poles)) > 0.09
 
 
-def test_the_rudder_holds_a_steady_turn_only_below_about_0_2_rad_per_s():
+def test_in_a_steady_turn_the_rudder_nears_its_stall():
     """Why the yaw rate is limited (EQUATIONS 18.6): in a steady turn the rudder holds against the Munk moment
-    (counter-rudder, delta_r > 0 for r > 0), 10 deg at 0.1 rad/s, 14 deg at 0.2 rad/s, then less: beyond, a turn
-    cannot be stopped."""
+    (counter-rudder, delta_r > 0 for r > 0) while the stern's own sway adds to its effective angle; at 0.04 rad/s
+    (the default limit at 1 m/s) 4.8 deg of rudder are 9.0 deg of effective angle, at 0.08 rad/s 8.6 deg are
+    16.9 deg, and near 0.1 rad/s the 20 deg stall is reached: a turn faster than that cannot be stopped."""
     from scipy.optimize import fsolve
 
     def steady(r):
-        v, d = fsolve(lambda z: sway_yaw_rates((0.0, 0.0, 0.0, z[0], r), z[1], U, 0.0)[3:], (-0.05, 0.1),
-                      xtol=1e-13)
-        assert np.allclose(sway_yaw_rates((0.0, 0.0, 0.0, v, r), d, U, 0.0)[3:], 0.0, atol=1e-10)
-        return v, math.degrees(d)
-    assert steady(0.1)[1] == pytest.approx(10.07, abs=0.01)
-    assert steady(0.2)[1] == pytest.approx(14.02, abs=0.01)
-    assert steady(0.3)[1] < steady(0.2)[1]
-    assert U / HP.turn_radius_min == 0.1
+        (v, d), _, ier, _ = fsolve(lambda z: sway_yaw_rates((0.0, 0.0, 0.0, z[0], r), z[1], U, 0.0)[3:],
+                                   (-0.7 * r, 0.5 * r), xtol=1e-13, full_output=True)
+        assert ier == 1 and np.allclose(sway_yaw_rates((0.0, 0.0, 0.0, v, r), d, U, 0.0)[3:], 0.0, atol=1e-10)
+        return math.degrees(d), math.degrees(fin_effective_angle(d, U, v + X_FIN * r))
+    assert steady(0.04) == pytest.approx((4.82, 9.02), abs=0.01)
+    assert steady(0.08) == pytest.approx((8.63, 16.92), abs=0.01)
+    assert U / HP.turn_radius_min == 0.04
 
 
 def test_cross_current_integral_removes_the_offset_and_proportional_los_keeps_it():
@@ -320,27 +336,66 @@ def test_cross_current_integral_removes_the_offset_and_proportional_los_keeps_it
     assert los["psi"][-1] == pytest.approx(-crab, abs=1e-6)
 
 
-@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.486, 55.75), (20.0, 0.641, 89.6), (60.0, 0.787, 143.2),
-                                                    (-60.0, 2.150, 108.4)])
-def test_from_an_offset_the_rudder_limit_holds_and_the_track_is_reached(y0, overshoot, settle):
+@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 1.177, 70.4), (20.0, 0.786, 97.45), (60.0, 0.786, 149.9),
+                                                    (-60.0, 2.151, 112.85)])
+def test_from_an_offset_the_turn_stays_short_of_stall_and_the_track_is_reached(y0, overshoot, settle):
     """Overshoot beyond the track and the time after which |y_e| stays within 0.1 m; the vehicle starts heading
-    north, the current sets it east (towards the track from -60 m, where it must then turn 90 deg into it)."""
+    north, the current sets it east (towards the track from -60 m, where it must then turn 90 deg into it).
+    The yaw rate stays within 0.07 rad/s and the rudder's effective angle within 18 deg, short of its 20 deg stall."""
     run = closed_loop(HP, 300.0, y0=y0)
-    assert np.max(np.abs(run["delta_r"])) == HP.delta_max          # it saturates, never beyond
-    assert np.max(np.abs(run["r"])) < 0.14                          # below the 0.2 rad/s the rudder cannot stop
+    assert run["rate_limited"].any() and np.max(np.abs(run["delta_r"])) <= HP.delta_max
+    assert np.max(np.abs(run["r"])) < 0.07
+    alpha = [fin_effective_angle(d, u, v + X_FIN * r) for d, u, v, r in zip(run["delta_r"], run["u"], run["v"],
+                                                                               run["r"])]
+    assert np.max(np.abs(alpha)) < math.radians(18.0) < REMUS100_ALPHA_STALL      # 17.7 deg at most, stopping a turn
     assert np.max(np.abs(_last_quarter(run["y"]))) < 1e-3
     assert -np.min(run["y"] * math.copysign(1.0, y0)) == pytest.approx(overshoot, abs=0.005)
     assert run["t"][np.nonzero(np.abs(run["y"]) > 0.1)[0][-1]] == pytest.approx(settle, abs=0.5)
 
 
 def test_anti_windup_shortens_the_recovery_from_saturation():
-    """5 m right of the track: with conditional integration the rudder leaves its limit for good at 12 s and the
-    track is held; without it the integrators wind up while the rudder is at its limit and the loop ends in a
-    limit cycle, the rudder hard over to the end and the error swinging beyond 10 m."""
-    runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 300.0, y0=5.0) for aw in (True, False)}
+    """At the speed floor, 0.5 m/s in the 0.2 m/s current, 5 m right of the track, the rudder saturates: with
+    conditional integration it leaves its limit for good at 38 s and the track is held; without it the integrators
+    wind up while the rudder is hard over and the loop ends in a limit cycle, the rudder at its limits to the end
+    and the error swinging beyond 10 m."""
+    runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 400.0, y0=5.0, u=0.5) for aw in (True, False)}
     last = {aw: r["t"][np.nonzero(r["saturated"])[0][-1]] for aw, r in runs.items()}
-    assert last[True] == pytest.approx(11.7, abs=0.2)
-    assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 1e-3
-    assert last[False] > 290.0
+    assert last[True] == pytest.approx(38.0, abs=0.2)
+    assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 2e-3
+    assert last[False] > 390.0
     assert np.max(np.abs(_last_quarter(runs[False]["y"]))) > 10.0
     assert np.max(np.abs(runs[False]["psi_int"])) == HP.psi_int_max > np.max(np.abs(runs[True]["psi_int"]))
+
+
+def test_on_the_6dof_truth_plant_it_reaches_the_track_as_on_the_sway_yaw_model():
+    """The same autopilot on the 6-DOF plant's own equations (fmu_6dof.vehicle, auv160 with thrusters and rudders,
+    servo lag and rate limit, roll and pitch free, depth held by the baseline controller on a straight level path),
+    20 m right of the track in the 0.2 m/s cross current, 20 Hz, Gauss-Seidel order plant, heading, depth: it
+    settles within 0.1 m when the sway-yaw model does, to 0.5 s, and holds the track."""
+    from fmu_6dof.params import SixDofParams
+    from fmu_6dof.ports import OUTPUTS
+    from fmu_6dof.vehicle import Vehicle
+    from fmu_baseline.discrete import DiscreteBaseline
+    from fmu_baseline.params import BaselineParams
+    at = [OUTPUTS.index(n) for n in ("x", "y", "psi", "r", "u")]
+    plant = Vehicle(SixDofParams(V_c_east=V_C, z0=0.0, y0=20.0, bottom="straight"))
+    depth = DiscreteBaseline(BaselineParams(path="straight", actuators="thrusters"))
+    hdg = DiscreteHeading(HP)
+    y = plant.outputs
+    hdg.evaluate(tuple(y[i] for i in at))
+    o = depth.evaluate(y[:6])
+    rows = []
+    for n in range(int(round(250.0 / H))):
+        T1, T2 = depth.thrusts
+        y = plant.step((o.X, o.M, T1, T2, 0.0, 0.0, hdg.last.delta_r), H)
+        hdg.advance(H)
+        depth.advance(H)
+        hdg.evaluate(tuple(y[i] for i in at))
+        o = depth.evaluate(y[:6])
+        rows.append(((n + 1) * H, y[at[1]], y[at[3]], y[OUTPUTS.index("z")]))
+    t, ye, r, z = np.array(rows).T
+    model = closed_loop(HP, 250.0, y0=20.0)
+    assert t[np.nonzero(np.abs(ye) > 0.1)[0][-1]] == pytest.approx(
+        model["t"][np.nonzero(np.abs(model["y"]) > 0.1)[0][-1]], abs=0.5)
+    assert np.max(np.abs(_last_quarter(ye))) < 1e-3 and np.max(np.abs(r)) < 0.07
+    assert np.max(np.abs(z)) < 0.1                                  # the depth loop kept its level

@@ -5,7 +5,7 @@ Built once for this module by the project's build code (harness.fmubuild.build),
 * both pass fmpy's validation; the variables are the parameter dataclass's fields and the port table, with
   units, bounds and descriptions; the declared output dependencies are the true direct feedthrough;
 * driven by inputs recorded from a closed loop (the sway-yaw model of tests/core/test_heading.py, a polyline
-  track, a 20 m start: the rudder saturates, the yaw-rate limit and a corner are passed), each FMU's outputs
+  track, a 5 m start at 0.5 m/s: the rudder saturates, the yaw-rate limit and a corner are passed), each FMU's outputs
   equal the pure law (fmu_heading.discrete.DiscreteHeading) stepped in Python, bit for bit;
 * a saved state (get/set and serialized) restores bit for bit, the active segment and the integrators with it;
 * a bad parameter ends initialization with a message naming it.
@@ -47,9 +47,10 @@ def heading_fmus(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def recorded():
-    """Inputs (x, y, psi, r, u) of a closed-loop run on the polyline from 20 m right of it, 120 s at 20 Hz."""
-    run = closed_loop(HP, 120.0, y0=20.0)
-    assert run["saturated"].any() and run["rate_limited"].any() and run["x_track"][-1] > 100.0
+    """Inputs (x, y, psi, r, u) of a closed-loop run on the polyline from 5 m right of it at 0.5 m/s (the rudder
+    saturates), 200 s at 20 Hz."""
+    run = closed_loop(HP, 200.0, y0=5.0, u=0.5)
+    assert run["saturated"].any() and run["rate_limited"].any() and run["x_track"][-1] > 80.0
     return np.column_stack([run[k] for k in ports.INPUTS])
 
 
@@ -164,7 +165,7 @@ def test_declared_output_dependencies_match_perturbation(heading_fmus, tmp_path)
                                       parameters={"track_chi": chi},
                                       expected={"delta_r": {"x", "y", "psi", "r", "u"},
                                                 "N_d": {"x", "y", "psi", "r"}, **track})
-    check_feedthrough_by_perturbation(heading_fmus[2], ports, point(10.0, 7.0, 0.0, -0.1), tmp_path / "b",
+    check_feedthrough_by_perturbation(heading_fmus[2], ports, point(10.0, 7.0, 0.0, -0.03), tmp_path / "b",
                                       parameters={"track_chi": chi},
                                       expected={"delta_r": {"r", "u"}, "N_d": {"r", "u"}, **track})
 
