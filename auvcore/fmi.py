@@ -39,7 +39,7 @@ from auvcore import ports as _ports
 from auvcore import spec
 from auvcore.paths import ProfileError
 
-__all__ = ["PortSlave", "ControllerSlave", "InitializationRefused"]
+__all__ = ["PortSlave", "PlantSlave", "ControllerSlave", "InitializationRefused"]
 
 _MAKERS = {"real": Real, "string": String, "boolean": Boolean}
 
@@ -163,6 +163,100 @@ class PortSlave(Fmi2Slave):
             return False
         self._publish(result)
         return True
+
+
+class PlantSlave(PortSlave):
+    """A plant as a slave: a vehicle object stepped with the inputs held, its state saved (abstract).
+
+    Both plants' slaves (``fmu_plant/slave.py``, ``fmu_6dof/slave.py``) are this class with their
+    parameters, ports and vehicle: :meth:`_make_vehicle` returns an object with ``propose(inputs, h)``
+    (the step computed, nothing changed), ``commit(proposal, h)`` (accept it, return the outputs),
+    ``outputs``, ``save()``/``restore(d)`` and ``pp`` (its parameters).  No direct feedthrough: the
+    outputs are the vehicle's after the last step.  Before initialization ends the outputs named in
+    :attr:`INITIAL_STATES` already are their initial values, the parameters ``<name>0`` (the
+    model description's InitialUnknowns), and x_true, z_true, V_c_true, theta_c_true are x0, z0,
+    V_c, theta_c.
+    """
+
+    #: Most RK4 substeps one communication step may take (h / max_substep); a longer step is refused.
+    MAX_SUBSTEPS = 1_000_000
+    #: Outputs equal to the parameter of the same name + "0" before initialization ends.
+    INITIAL_STATES = ()
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._pp = self.PARAMS()
+        self._vehicle = None
+
+    @abstractmethod
+    def _make_vehicle(self, params):
+        """The vehicle object for checked ``params``."""
+
+    def _propose(self, inputs, h):
+        """The vehicle's proposal for one step of h with the ``inputs`` (in port order) held."""
+        return self._vehicle.propose(inputs, h)
+
+    def get_real(self, vrs):
+        if self._vehicle is None:
+            for name in self.INITIAL_STATES:
+                setattr(self, name, getattr(self, name + "0"))
+            self.x_true, self.z_true = self.x0, self.z0
+            self.V_c_true, self.theta_c_true = self.V_c, self.theta_c
+        return super().get_real(vrs)
+
+    def _initialize(self, params):
+        self._pp = params
+        self._vehicle = self._make_vehicle(params)
+        return self._vehicle.outputs
+
+    def _step_size_problem(self, current_time, step_size):
+        problem = super()._step_size_problem(current_time, step_size)
+        if problem is None and step_size / self._pp.max_substep > self.MAX_SUBSTEPS:
+            problem = (f"communication step {step_size!r} s at t = {current_time!r} s needs more than "
+                       f"{self.MAX_SUBSTEPS} substeps of max_substep = {self._pp.max_substep!r} s")
+        return problem
+
+    def _step(self, current_time, step_size, inputs):
+        vehicle = self._vehicle
+        try:
+            proposal = self._propose(inputs, step_size)
+        except (ArithmeticError, ValueError) as exc:   # e.g. cos(inf) once the state has overflowed
+            return (f"the dynamics are undefined in the step from t = {current_time!r} s "
+                    f"(h = {step_size!r} s, {type(exc).__name__}: {exc})")
+        if not all(math.isfinite(v) for v in proposal[0]):
+            return f"state became non-finite in the step from t = {current_time!r} s (h = {step_size!r} s)"
+        return vehicle.commit(proposal, step_size)
+
+    # -- saved state (canGetAndSetFMUstate, canSerializeFMUstate) -------------
+    def _set_fmu_state(self, state):
+        """Restore the registered variables, then the checked parameter record built from them.
+
+        pythonfmu's saved state holds every registered variable (the parameters,
+        the inputs, the outputs); the vehicle's own state (true state, actuators,
+        current drift and noise generators) is saved beside it.  ``self._pp`` is
+        derived from the parameters at initialization: it is rebuilt, so that a
+        state restored into another instance runs with the saved parameters, not
+        with that instance's.
+        """
+        state = dict(state)
+        saved = state.pop("_vehicle", None)
+        super()._set_fmu_state(state)
+        try:
+            self._pp = self._params()
+        except spec.ParameterError:
+            self._vehicle = None
+            return  # a state saved before initialization; exit_initialization_mode checks the values
+        if saved is not None:
+            if self._vehicle is None or self._vehicle.pp != self._pp:
+                self._vehicle = self._make_vehicle(self._pp)
+            self._vehicle.restore(saved)
+        else:
+            self._vehicle = None
+
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["_vehicle"] = self._vehicle.save() if self._vehicle is not None else None
+        return state
 
 
 class ControllerSlave(PortSlave):

@@ -22,7 +22,7 @@ class Vehicle:
     """State of the 6-DOF plant and its step."""
 
     def __init__(self, p):
-        self.p = p
+        self.pp = p
         self.md = resolve(p)
         self.mode = p.active_actuators()
         # parameters named as the 3-DOF plant's keep its nose-down theta0, q0 (EQUATIONS 17.1)
@@ -44,7 +44,7 @@ class Vehicle:
 
         ``inputs`` in port order: X, M, T1, T2, delta_s, n_prop, delta_r.
         """
-        return dynamics.step(self.state, self.act, inputs, self.md, self.p, self.mode, h, tuple(self.current.c))
+        return dynamics.step(self.state, self.act, inputs, self.md, self.pp, self.mode, h, tuple(self.current.c))
 
     def commit(self, proposal, h):
         """Accept a proposal: move the state, drift the current; return the outputs."""
@@ -73,7 +73,7 @@ class Vehicle:
 
     def measure(self):
         """The outputs in port order (fmu_6dof.ports.OUTPUTS)."""
-        p = self.p
+        p = self.pp
         x, y, z, e0, e1, e2, e3, u, v, w, pr, q, r = self.state
         R = dynamics.rotation(e0, e1, e2, e3)
         phi, theta, psi = dynamics.euler(e0, e1, e2, e3)

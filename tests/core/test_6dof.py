@@ -184,3 +184,21 @@ def test_remus100_heel_of_the_propeller_torque(remus_trim):
     _, K = d6.propeller_forces(t["n"], t["u"], md)
     assert t["phi"] == pytest.approx(math.asin(K / (md.W * md.z_G)), rel=0.01)
     assert -0.1 < t["phi"] < -0.09
+
+
+def test_3dof_plant_restoring_terms_hand_values():
+    """The 3-DOF plant's z_G and B_minus_W through the shared restoring function (EQUATIONS 17.8):
+    at theta = 0.1 rad nose-down, W = 160 * 9.81 = 1569.6 N, z_G = 0.0341 m, B - W = 10 N:
+    surge -10 sin(0.1) = -0.998334 N, heave -10 cos(0.1) = -9.950042 N, pitch -W z_G sin(0.1) =
+    -5.343420 N.m (nose-up restoring); with both 0 the derivative is the paper's, bit for bit."""
+    p = dataclasses.replace(PlantParams(), z_G=0.0341, B_minus_W=10.0)
+    fx, fz, m = d3.restoring_terms(0.1, p)
+    assert (fx, fz, m) == pytest.approx((-0.998334166, -9.950041653, -5.343419899), abs=1e-8)
+    s = (0.0, 40.0, 0.1, 1.0, 0.05, 0.02)
+    base = d3.derivatives(s, 5.0, 1.0, PlantParams())
+    with_terms = d3.derivatives(s, 5.0, 1.0, p)
+    P0 = PlantParams()
+    assert with_terms[3] == pytest.approx(base[3] + fx / P0.m_u, abs=1e-15)
+    assert with_terms[4] == pytest.approx(base[4] + fz / P0.m_w, abs=1e-15)
+    assert with_terms[5] == pytest.approx(base[5] + m / P0.m_q, abs=1e-15)
+    assert 160.0 * GRAVITY * 0.0341 == pytest.approx(53.5, abs=0.05)        # TRUTH-MODEL's W z_G at 160 kg

@@ -3,6 +3,7 @@
 Built by the project's build code into a module-scoped folder, run by real fmpy:
 
 * ``fmpy validate`` finds no problem, for FMI 2.0 and 3.0;
+* the FMI 3.0 build (the same glue) gives the FMI 2.0 build's outputs bit for bit;
 * its outputs equal :class:`fmu_6dof.vehicle.Vehicle` stepped in Python bit for bit (auv160 with
   the thrusters and the rudder; remus100 with the propeller and the fins, a cross current and
   a drifting current, the body-axis altimeter);
@@ -123,3 +124,30 @@ def test_saved_state_replays_bit_for_bit(fmu6, tmp_path, case):
     for p in (a, b):
         p.f.terminate()
         p.f.freeInstance()
+
+
+def test_fmi3_build_gives_the_fmi2_outputs(fmu6, fmu6_v3, tmp_path):
+    """``auvbf build --fmi 3`` goes through the same glue: the same outputs, bit for bit, over 10 s
+    of the auv160 case (fmpy's FMU3Slave against FMU2Slave)."""
+    from fmpy.fmi3 import FMU3Slave
+    params, inputs = CASES["auv160-thrusters"]["params"], CASES["auv160-thrusters"]["inputs"]
+    two = _Plant(fmu6, tmp_path, "two", params)
+    md = read_model_description(str(fmu6_v3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu6_v3), unzipdir=str(tmp_path / "three")),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="three")
+    f.instantiate()
+    try:
+        f.enterInitializationMode(startTime=0.0)
+        f.setFloat64([vr[k] for k in params], [float(v) for v in params.values()])
+        f.exitInitializationMode()
+        u, y = [vr[k] for k in INPUTS], [vr[k] for k in OUTPUTS]
+        for k in range(200):
+            f.setFloat64(u, list(inputs(k)))
+            f.doStep(k * H, H)
+            assert tuple(f.getFloat64(y)) == two.step(k, inputs(k)), k
+        f.terminate()
+    finally:
+        f.freeInstance()
+    two.f.terminate()
+    two.f.freeInstance()
