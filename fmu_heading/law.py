@@ -28,8 +28,8 @@ for straight-line paths) and his MSS ``GNC/ILOSpsi.m``: the integral builds the 
 that holds the vehicle on the track in a cross current, and its rate falls as the vehicle is
 far from the track (a natural anti-windup).  (18.5) is the shared inverse of the rudder's
 u^2 authority N = N_uudr u|u| delta_r (Prestero 2001; :func:`auvcore.propulsion.fin_angle`,
-docs/EQUATIONS.md section 19).  Anti-windup (conditional integration while the rudder is at
-its limit, and the bounds) is in :mod:`fmu_heading.discrete`.
+docs/EQUATIONS.md section 19).  Anti-windup (the integrators held far from the track, conditional
+integration at the rudder's and the yaw rate's limits, the bounds) is in :mod:`fmu_heading.discrete`.
 """
 import math
 from collections import namedtuple

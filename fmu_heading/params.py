@@ -11,9 +11,10 @@ coefficient in kg.m^k scales with lambda^(3+k)):
   |N| <= 8.45 N.m at delta_max = 15 deg.
 
 The heading PID places the yaw loop, taken as J r_dot = N, at omega_n = 0.8 rad/s with
-zeta = 0.9: Kp = J omega_n^2, Kd = 2 zeta omega_n J, Ki = 0.1 omega_n Kp; the look-ahead
-and the integral gain were then chosen on the linear sway-yaw model with Prestero's
-coefficients (section 18.6, where the closed-loop poles are listed).
+zeta = 0.9: Kp = J omega_n^2, Kd = 2 zeta omega_n J, Ki = 0.1 omega_n Kp; the look-ahead, the
+integral gain and the smallest turning radius were then chosen on a sway-yaw model with Prestero's
+coefficients and the 6-DOF plant's rudder (effective angle with the stern's sway, stall), and
+checked on the 6-DOF plant's equations (section 18.6, with the closed-loop poles and the runs).
 """
 import math
 from dataclasses import dataclass
