@@ -218,6 +218,11 @@ _OWN = [
     ("q0", float, param(0.0, "rad/s", "Initial pitch rate, positive nose-down (the 3-DOF plant's convention).",
                         "EQUATIONS 17.1")),
     ("r0", float, param(0.0, "rad/s", "Initial yaw rate (NED).", "EQUATIONS 17.1")),
+    ("n0", float, param(0.0, "1/s", "Initial propeller rate (rev/s; actuators = 'fins'; e.g. the trim's, "
+                        "fmu_6dof.trim).", "EQUATIONS 17.5, 17.9", min=-1.0e4, max=1.0e4)),
+    ("delta_s0", float, param(0.0, "rad", "Initial stern-plane angle (actuators = 'fins').", "EQUATIONS 17.5, 17.9",
+                              min=-1.5, max=1.5)),
+    ("delta_r0", float, param(0.0, "rad", "Initial rudder angle.", "EQUATIONS 17.5, 17.9", min=-1.5, max=1.5)),
     # --- thrusters (the 3-DOF plant's, docs/EQUATIONS.md 14.1) -----------------------------------------
     ("thruster_d", float, thruster_d_param()),
     ("T_fwd_max", float, T_fwd_param()),

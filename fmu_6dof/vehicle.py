@@ -28,7 +28,8 @@ class Vehicle:
         # parameters named as the 3-DOF plant's keep its nose-down theta0, q0 (EQUATIONS 17.1)
         self.state = ((p.x0, p.y0, p.z0) + dynamics.quaternion(p.phi0, -p.theta0, p.psi0)
                       + (p.u0, p.v0, p.w0, p.p0, -p.q0, p.r0))
-        self.act = (0.0, 0.0, 0.0, 0.0, 0.0)              # T1, T2, n, delta_s, delta_r
+        fins = self.mode == "fins"
+        self.act = (0.0, 0.0, p.n0 if fins else 0.0, p.delta_s0 if fins else 0.0, p.delta_r0)   # T1, T2, n, ds, dr
         self.applied = (0.0, 0.0, 0.0, 0.0, 0.0)          # X, M (NED), delta_s, delta_r, n: last substep means
         self.current = GaussMarkov((p.V_c * math.cos(p.theta_c), p.V_c_east, p.V_c * math.sin(p.theta_c)),
                                    p.current_sigma, p.current_tau, int(p.current_seed))

@@ -202,3 +202,23 @@ def test_3dof_plant_restoring_terms_hand_values():
     assert with_terms[4] == pytest.approx(base[4] + fz / P0.m_w, abs=1e-15)
     assert with_terms[5] == pytest.approx(base[5] + m / P0.m_q, abs=1e-15)
     assert 160.0 * GRAVITY * 0.0341 == pytest.approx(53.5, abs=0.05)        # TRUTH-MODEL's W z_G at 160 kg
+
+
+def test_remus100_started_in_its_trim_stays_there(remus_trim):
+    """The trim is an equilibrium of the plant as the FMU steps it (Vehicle: servos, propeller lag,
+    RK4 at 20 Hz): started there with the trim's commands held, after 5 s the speed, heave, attitude,
+    rates and depth are within 1e-12 of it (measured 2e-16; 2e-10 after 20 s), though the hull is
+    open-loop unstable (poles +1.0 and 0.40 +- 0.29i 1/s, EQUATIONS 17.9), so the trim residual
+    (1e-10 and below) is what the instability grows from."""
+    from fmu_6dof.ports import OUTPUTS
+    from fmu_6dof.vehicle import Vehicle
+    t = remus_trim
+    p = SixDofParams(vehicle="remus100", u0=1.5, w0=t["w"], v0=t["v"], theta0=-t["theta"], phi0=t["phi"],
+                     n0=t["n"], delta_s0=t["delta_s"], delta_r0=t["delta_r"], bottom="")
+    v = Vehicle(p)
+    for _ in range(100):
+        v.step((0.0, 0.0, 0.0, 0.0, t["delta_s"], t["n"], t["delta_r"]), 0.05)
+    o = dict(zip(OUTPUTS, v.outputs))
+    expected = dict(u=1.5, w=t["w"], v=t["v"], theta=-t["theta"], phi=t["phi"], psi=0.0, q=0.0, p=0.0, r=0.0)
+    assert {k: o[k] for k in expected} == pytest.approx(expected, abs=1e-12)
+    assert o["z"] == pytest.approx(40.0, abs=1e-12)                # level flight
