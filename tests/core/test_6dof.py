@@ -222,3 +222,55 @@ def test_remus100_started_in_its_trim_stays_there(remus_trim):
     expected = dict(u=1.5, w=t["w"], v=t["v"], theta=-t["theta"], phi=t["phi"], psi=0.0, q=0.0, p=0.0, r=0.0)
     assert {k: o[k] for k in expected} == pytest.approx(expected, abs=1e-12)
     assert o["z"] == pytest.approx(40.0, abs=1e-12)                # level flight
+
+
+@pytest.mark.parametrize("vehicle", ["auv160", "remus100"])
+def test_coriolis_does_no_work_at_random_states(vehicle):
+    """The identity behind the energy test, without integration: with damping, lift, restoring and
+    input zero, dT/dt = nu^T M nu_dot = -nu^T C(nu) nu = 0 at 200 random states (relative to
+    |nu| |M nu| |omega|, 1e-13)."""
+    rng = np.random.default_rng(19)
+    md = resolve(SixDofParams(vehicle=vehicle)).replace(**ZERO_DAMPING)
+    M = np.array(md.M).reshape(6, 6)
+    for _ in range(200):
+        nu = rng.normal(size=6)
+        s = _state(*rng.uniform(-3.0, 3.0, size=3), nu=tuple(nu))
+        nu_dot = np.array(d6.derivatives(s, md, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[7:])
+        scale = np.linalg.norm(nu) * np.linalg.norm(M @ nu) * np.linalg.norm(nu[3:])
+        assert abs(nu @ M @ nu_dot) < 1e-13 * scale
+
+
+def test_auv160_vertical_plane_is_the_3dof_plant():
+    """auv160 is Prestero's table scaled as the 3-DOF plant is (EQUATIONS 3, 17.3): its surge, heave
+    and pitch masses and lumped coefficients are the 3-DOF plant's defaults (NED signs, section 1),
+    to the 4 decimals the 3-DOF plant rounds to, and W z_G is TRUTH-MODEL's 53.5 N.m/rad."""
+    p, pp = SixDofParams(), PlantParams()
+    c = lambda name: coefficient(p, name)          # noqa: E731
+    m = c("m")
+    assert m - c("X_udot") == pytest.approx(pp.m_u, abs=1e-9)
+    assert m - c("Z_wdot") == pytest.approx(pp.m_w, abs=1e-9)
+    assert c("I_y") - c("M_qdot") == pytest.approx(pp.m_q, abs=2e-4)
+    assert m + c("Z_uq") == pytest.approx(pp.m_uq, abs=1e-9)
+    assert m - c("Z_wdot") == pytest.approx(pp.m_wq, abs=1e-9)            # X_wq = Z_wdot: m_wq = m_w
+    for six, three, sign in (("X_uu", "X_uu", 1), ("Z_uw", "Z_uw", 1), ("Z_ww", "Z_wabsw", 1),
+                             ("M_qq", "M_qabsq", 1), ("M_uq", "M_uq", 1), ("M_uw", "M_uw", -1),
+                             ("M_ww", "M_wabsw", -1), ("Z_qdot", "X_qq", 1)):
+        assert c(six) == pytest.approx(sign * getattr(pp, three), abs=1e-9), six
+    assert resolve(p).W * resolve(p).z_G == pytest.approx(53.47, abs=0.01)
+    assert c("B_minus_W") == 0.0 and PRESETS["remus100"]["B_minus_W"] == pytest.approx(3.336, abs=1e-3)
+
+
+def test_parameters_refused_by_name():
+    from auvcore.spec import ParameterError, check
+    with pytest.raises(ParameterError, match="vehicle"):
+        check(SixDofParams(vehicle="remus600"))
+    with pytest.raises(ParameterError, match="actuators"):
+        check(SixDofParams(actuators="sails"))
+    with pytest.raises(ParameterError, match="m_scale"):
+        check(SixDofParams(m_scale=0.0))
+    with pytest.raises(ParameterError, match="M_uw_scale"):
+        check(SixDofParams(M_uw_scale=-1.0))
+    p = check(SixDofParams(vehicle="remus100", M_uw_scale=1.3, B_minus_W_offset=2.0))
+    assert coefficient(p, "M_uw") == pytest.approx(1.3 * 24.0)
+    assert coefficient(p, "B_minus_W") == pytest.approx(0.75 * 4.44822162 + 2.0)
+    assert p.active_actuators() == "fins" and SixDofParams().active_actuators() == "thrusters"
