@@ -66,15 +66,16 @@ class DiscreteHeading:
         it, and integral action would only wind up.  Conditional integration (``anti_windup``): while
         the rudder is at its limit (``saturated`` = the sign of N_d), an integrator whose growth would
         push N_d further out is held; y_int lowers psi_d, so it is held when its rate has the sign
-        opposite to the saturation, psi_int when e_psi has the same sign; psi_int is also held while
+        opposite to the saturation, psi_int when e_psi has the same sign; both are also held while
         the yaw-rate command is at its limit (the loop then flies a turn at r_max, not a heading).
         Then each is clamped to its bound.  Past the end of the active segment the next one is taken
         (the integrals carry over, as in Fossen's MSS ``ILOSpsi.m``).
         """
         out, hp, it = self.last, self.cp, self.integrals
         sat, far = out.saturated, abs(out.y_track) > hp.y_int_band
-        hold = (far or (hp.anti_windup and sat != 0 and out.int_dot[0] * sat < 0.0),
-                far or (hp.anti_windup and (out.rate_limited or (sat != 0 and out.int_dot[1] * sat > 0.0))))
+        turn = hp.anti_windup and out.rate_limited
+        hold = (far or turn or (hp.anti_windup and sat != 0 and out.int_dot[0] * sat < 0.0),
+                far or turn or (hp.anti_windup and sat != 0 and out.int_dot[1] * sat > 0.0))
         for i, bound in enumerate((hp.y_int_max, hp.psi_int_max)):
             if hold[i]:
                 continue

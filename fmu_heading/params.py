@@ -96,8 +96,8 @@ class HeadingParams:
                                "3.4 N.m at the defaults, 0.4 of the rudder's authority at 1 m/s).",
                                "EQUATIONS 18.4", min=0.0)
     anti_windup: bool = param(True, "", "Conditional integration: the integrators are held while the rudder is at "
-                              "its limit and their growth would push the demand further out, and the heading "
-                              "integral while the yaw-rate command is at its limit (false: they integrate on, "
+                              "its limit and their growth would push the demand further out, and both while the "
+                              "yaw-rate command is at its limit (false: they integrate on, "
                               "within their bounds).", "EQUATIONS 18.5", kind="boolean")
     N_uudr: float = param(scaled(REMUS100_N_UUDR, 3), "kg",
                           "Rudder yaw-moment coefficient N = N_uudr u|u| delta_r (kg/rad, NED; Prestero 2001: "

@@ -227,10 +227,11 @@ def test_integrators_euler_clamps_and_conditional_integration():
     o = c.evaluate((0.0, 0.2, -0.02, 0.0, U))                # inside every limit
     c.advance(H)
     assert c.integrals == [H * o.int_dot[0], H * o.int_dot[1]]
+    c = DiscreteHeading(dataclasses.replace(seg_hp, anti_windup=False))
     for _ in range(400):                                     # clamped at the bounds
         c.evaluate((0.0, 3.0, -0.6, 0.0, U))
         c.advance(1.0)
-    assert c.integrals[0] == 0.3
+    assert c.integrals == [0.3, 0.2]
     # rudder saturated (N_d < 0: sat = -1): psi_int held while e_psi < 0, y_int held while its rate > 0
     c = DiscreteHeading(HP)
     o = c.evaluate((0.0, 0.5, 0.0, 0.2, U))                  # turning right fast, right of the track
@@ -248,12 +249,16 @@ def test_integrators_euler_clamps_and_conditional_integration():
     assert o.saturated == 1 and o.e_psi < 0.0
     c.advance(H)
     assert c.integrals == [H * o.int_dot[0], H * o.e_psi]
-    # yaw-rate command at its limit: psi_int held, y_int integrates
+    # yaw-rate command at its limit: both held (the loop flies a turn), unless anti-windup is off
     c = DiscreteHeading(HP)
     o = c.evaluate((0.0, 7.0, 0.0, -0.03, U))
     assert o.rate_limited and o.saturated == 0
     c.advance(H)
-    assert c.integrals == [H * o.int_dot[0], 0.0]
+    assert c.integrals == [0.0, 0.0]
+    c = DiscreteHeading(dataclasses.replace(HP, anti_windup=False))
+    c.evaluate((0.0, 7.0, 0.0, -0.03, U))
+    c.advance(H)
+    assert c.integrals == [H * o.int_dot[0], H * o.e_psi]
     # farther from the track than y_int_band: both held, whatever the rest
     c = DiscreteHeading(dataclasses.replace(HP, anti_windup=False))
     c.evaluate((0.0, HP.y_int_band + 0.01, 0.0, -0.03, U))
@@ -336,8 +341,8 @@ def test_cross_current_integral_removes_the_offset_and_proportional_los_keeps_it
     assert los["psi"][-1] == pytest.approx(-crab, abs=1e-6)
 
 
-@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 1.177, 70.4), (20.0, 0.786, 97.45), (60.0, 0.786, 149.9),
-                                                    (-60.0, 2.151, 112.85)])
+@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.420, 71.75), (20.0, 0.786, 97.45), (60.0, 0.786, 149.9),
+                                                    (-60.0, 2.206, 102.1)])
 def test_from_an_offset_the_turn_stays_short_of_stall_and_the_track_is_reached(y0, overshoot, settle):
     """Overshoot beyond the track and the time after which |y_e| stays within 0.1 m; the vehicle starts heading
     north, the current sets it east (towards the track from -60 m, where it must then turn 90 deg into it).
@@ -355,12 +360,12 @@ def test_from_an_offset_the_turn_stays_short_of_stall_and_the_track_is_reached(y
 
 def test_anti_windup_shortens_the_recovery_from_saturation():
     """At the speed floor, 0.5 m/s in the 0.2 m/s current, 5 m right of the track, the rudder saturates: with
-    conditional integration it leaves its limit for good at 38 s and the track is held; without it the integrators
-    wind up while the rudder is hard over and the loop ends in a limit cycle, the rudder at its limits to the end
-    and the error swinging beyond 10 m."""
+    conditional integration it leaves its limit for good after 0.55 s and the track is held; without it the
+    integrators wind up while the rudder is hard over and the loop ends in a limit cycle, the rudder at its limits
+    to the end and the error swinging beyond 10 m."""
     runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 400.0, y0=5.0, u=0.5) for aw in (True, False)}
     last = {aw: r["t"][np.nonzero(r["saturated"])[0][-1]] for aw, r in runs.items()}
-    assert last[True] == pytest.approx(38.0, abs=0.2)
+    assert last[True] == pytest.approx(0.55, abs=0.1)
     assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 2e-3
     assert last[False] > 390.0
     assert np.max(np.abs(_last_quarter(runs[False]["y"]))) > 10.0
