@@ -179,12 +179,12 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
 
 def rk4_step(s, md, h, X_ext, M_ext, ds, dr, n, cn, ce, cd):
     """One classical RK4 step of length h with the actuation held; the quaternion renormalised after it."""
-    a = (md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
-    k1 = derivatives(s, *a)
+    f = derivatives
+    k1 = f(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
     hh = 0.5 * h
-    k2 = derivatives(tuple(x + hh * d for x, d in zip(s, k1)), *a)
-    k3 = derivatives(tuple(x + hh * d for x, d in zip(s, k2)), *a)
-    k4 = derivatives(tuple(x + h * d for x, d in zip(s, k3)), *a)
+    k2 = f([x + hh * d for x, d in zip(s, k1)], md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
+    k3 = f([x + hh * d for x, d in zip(s, k2)], md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
+    k4 = f([x + h * d for x, d in zip(s, k3)], md, X_ext, M_ext, ds, dr, n, cn, ce, cd)
     h6 = h / 6.0
     out = [x + h6 * (d1 + 2.0 * d2 + 2.0 * d3 + d4) for x, d1, d2, d3, d4 in zip(s, k1, k2, k3, k4)]
     e0, e1, e2, e3 = out[3:7]
