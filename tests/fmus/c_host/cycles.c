@@ -59,16 +59,29 @@ static long rss_kib(void) {
     return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
-static void cycle2(const char *dir, const char *id, const char *guid, long steps, long k) {
-    char path[8448], uri[8448];
-    fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
-    snprintf(uri, sizeof uri, "file://%s/resources", dir);
+static void *open_fmu(const char *dir, const char *platform, const char *id) {
+    char path[8448];
+    snprintf(path, sizeof path, "%s/binaries/%s/%s.so", dir, platform, id);
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "cycles: cannot load %s: %s\n", path, dlerror());
         exit(1);
     }
+    return lib;
+}
+
+static void close_fmu(void *lib) {
+    if (dlclose(lib) != 0) {
+        fprintf(stderr, "cycles: dlclose: %s\n", dlerror());
+        exit(1);
+    }
+}
+
+static void cycle2(const char *dir, const char *id, const char *guid, long steps, long k) {
+    char uri[8448];
+    fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
+    snprintf(uri, sizeof uri, "file://%s/resources", dir);
+    void *lib = open_fmu(dir, "linux64", id);
     fmi2InstantiateTYPE *inst = (fmi2InstantiateTYPE *)sym(lib, "fmi2Instantiate");
     fmi2SetupExperimentTYPE *setup = (fmi2SetupExperimentTYPE *)sym(lib, "fmi2SetupExperiment");
     fmi2EnterInitializationModeTYPE *enter = (fmi2EnterInitializationModeTYPE *)sym(lib, "fmi2EnterInitializationMode");
@@ -87,21 +100,13 @@ static void cycle2(const char *dir, const char *id, const char *guid, long steps
     for (long n = 0; n < steps; ++n) ok(step(c, n * 0.01, 0.01, fmi2True), "fmi2DoStep", k);
     ok(term(c), "fmi2Terminate", k);
     freei(c);
-    if (dlclose(lib) != 0) {
-        fprintf(stderr, "cycles: dlclose: %s\n", dlerror());
-        exit(1);
-    }
+    close_fmu(lib);
 }
 
 static void cycle3(const char *dir, const char *id, const char *token, long steps, long k) {
-    char path[8448], res[8448];
-    snprintf(path, sizeof path, "%s/binaries/x86_64-linux/%s.so", dir, id);
+    char res[8448];
     snprintf(res, sizeof res, "%s/resources/", dir);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "cycles: cannot load %s: %s\n", path, dlerror());
-        exit(1);
-    }
+    void *lib = open_fmu(dir, "x86_64-linux", id);
     fmi3InstantiateCoSimulationTYPE *inst = (fmi3InstantiateCoSimulationTYPE *)sym(lib, "fmi3InstantiateCoSimulation");
     fmi3EnterInitializationModeTYPE *enter = (fmi3EnterInitializationModeTYPE *)sym(lib, "fmi3EnterInitializationMode");
     fmi3ExitInitializationModeTYPE *exit_ = (fmi3ExitInitializationModeTYPE *)sym(lib, "fmi3ExitInitializationMode");
@@ -122,10 +127,7 @@ static void cycle3(const char *dir, const char *id, const char *token, long step
     }
     ok(term(c), "fmi3Terminate", k);
     freei(c);
-    if (dlclose(lib) != 0) {
-        fprintf(stderr, "cycles: dlclose: %s\n", dlerror());
-        exit(1);
-    }
+    close_fmu(lib);
 }
 
 int main(int argc, char **argv) {
