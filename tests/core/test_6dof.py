@@ -274,3 +274,30 @@ def test_parameters_refused_by_name():
     assert coefficient(p, "M_uw") == pytest.approx(1.3 * 24.0)
     assert coefficient(p, "B_minus_W") == pytest.approx(0.75 * 4.44822162 + 2.0)
     assert p.active_actuators() == "fins" and SixDofParams().active_actuators() == "thrusters"
+
+
+def test_sensor_rays_are_cast_in_3d(tmp_path):
+    """The bottom is a profile z_b(x) of the north coordinate; the rays are cast along the body axes in
+    3-D (EQUATIONS 17.6).  Over z_b = 60 - 0.25 x (rising northward) from (0, 0, 40), level:
+    the forward sounder (down-look a = 30 deg) heading north meets it at r = 20 / (sin a + 0.25 cos a),
+    heading east at r = 20 / sin a (its ray has no north component); rolled by phi = 0.3 rad
+    (starboard down) the body-axis altimeter reads 20 / cos(phi) heading north (its ray tilts east,
+    across the slope) but 20 / (cos(phi) + 0.25 sin(phi)) heading east (its ray tilts north, up the
+    slope); the vertical altimeter reads 20 in every case."""
+    from fmu_6dof.ports import OUTPUTS
+    from fmu_6dof.vehicle import Vehicle
+    f = tmp_path / "ramp.csv"
+    f.write_text("x,depth\n" + "".join(f"{x},{60.0 - 0.25 * x}\n" for x in range(-100, 201, 10)))
+    a = 0.5236
+    common = dict(bottom=str(f), sounder_rate=0.0, u0=0.0, actuators="force")
+    cases = [(0.0, 0.0, "vertical", 20.0 / (math.sin(a) + 0.25 * math.cos(a)), 20.0),
+             (math.pi / 2, 0.0, "vertical", 20.0 / math.sin(a), 20.0),
+             (0.0, 0.3, "body", None, 20.0 / math.cos(0.3)),
+             (math.pi / 2, 0.3, "body", None, 20.0 / (math.cos(0.3) + 0.25 * math.sin(0.3))),
+             (math.pi / 2, 0.3, "vertical", None, 20.0)]
+    for psi, phi, axis, rng, alt in cases:
+        o = dict(zip(OUTPUTS, Vehicle(SixDofParams(psi0=psi, phi0=phi, altimeter_axis=axis, **common)).outputs))
+        assert o["altitude"] == pytest.approx(alt, abs=1e-5), (psi, phi, axis)
+        assert o["altitude_true"] == pytest.approx(20.0, abs=1e-9)
+        if rng is not None:
+            assert o["range_forward"] == pytest.approx(rng, abs=1e-5), (psi, phi)
