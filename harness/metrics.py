@@ -31,7 +31,9 @@ def summarize(columns, u_d, target_altitude=None):
     ``last_quarter_max_abs_x_F``, ``last_quarter_max_abs_z_F``, ``max_abs_X``,
     ``max_abs_M``, ``mean_abs_M_last_20s``, ``int_abs_M``, ``int_abs_X``; with thrusters also
     ``int_abs_T`` (the integral of |T1| + |T2|), ``max_abs_X_applied``, ``max_abs_M_applied``; with a bottom
-    ``min_altitude_m`` (the smallest true altitude) and, given ``target_altitude`` (m), ``rms_altitude_error_m``.
+    ``min_altitude_m`` (the smallest true altitude) and, given ``target_altitude`` (m), ``rms_altitude_error_m``;
+    with a heading autopilot's ``y_track`` column (a 6-DOF system, docs/EQUATIONS.md 18) also
+    ``last_quarter_max_abs_cross_track_m``, ``rms_cross_track_m`` and ``max_abs_cross_track_m``.
     """
     t = columns["time"]
     if len(t) == 0:
@@ -58,7 +60,21 @@ def summarize(columns, u_d, target_altitude=None):
         "int_abs_X": _f(np.sum(0.5 * (np.abs(X[1:]) + np.abs(X[:-1])) * dt)),
         **_thrust_metrics(columns, dt),
         **_altitude_metrics(columns, target_altitude),
+        **_track_metrics(columns, q),
     }
+
+
+def _track_metrics(columns, last_quarter):
+    """With the heading autopilot's cross-track error ``y_track`` (m, docs/EQUATIONS.md 18): its largest
+    magnitude over the last quarter of the run and over the whole run, and its RMS over the whole run; empty
+    for a table without it (the vertical-plane systems)."""
+    y = columns.get("y_track")
+    if y is None:
+        return {}
+    y = np.asarray(y, dtype=float)
+    return {"last_quarter_max_abs_cross_track_m": _f(np.max(np.abs(y[last_quarter]))),
+            "max_abs_cross_track_m": _f(np.max(np.abs(y))),
+            "rms_cross_track_m": _f(np.sqrt(np.mean(y ** 2)))}
 
 
 #: Half-width of the band around the target altitude whose first entry starts ``rms_altitude_error_m`` (m).

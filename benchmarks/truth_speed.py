@@ -1,0 +1,120 @@
+"""Speed of the 6-DOF closed loop: slope-6dof at 20 Hz through the three FMUs, and where the time goes.
+
+    python benchmarks/truth_speed.py [--out FILE.json] [--scenario slope-6dof] [--t-end 220]
+                                     [--repeat 3] [--cpu N]
+
+Pinned to one CPU (``os.sched_setaffinity``).  It runs, alternately and ``--repeat`` times:
+
+* **FMUs**: AUV6DOF, HeadingAutopilot and BottomFollowingController under the fmpy master
+  (``harness.cosim.run_cosim``, Gauss-Seidel), the stepping loop alone timed through
+  ``step_finished`` (instantiation and initialization excluded);
+* **slaves in Python**: ``harness.sampled.run_sampled``, which drives the three FMUs' own slave
+  classes in this process as the master drives the FMUs (everything but the FMI C API:
+  pythonfmu's C wrapper, ctypes, fmpy);
+
+and checks that both give the same results bit for bit.  Then each pure component is timed alone
+on the inputs recorded from that run, as the loop calls it: the plant's step
+(``fmu_6dof.vehicle.Vehicle.step``: the RK4 substeps of the 6-DOF equations, the actuators, the
+current, the sensors), the heading autopilot (``fmu_heading.discrete.DiscreteHeading``: advance
+and evaluate) and the bottom follower (``fmu_controller.discrete.DiscreteController``: advance
+and evaluate).  The slave glue is the plain loop less the components; the FMI layer is the FMU
+loop less the plain loop.  The real-time factor is h over the cost of one macro step.
+"""
+import sys
+import time
+
+import numpy as np
+
+from _common import base_parser, build_fmus, machine, pin_one_core, table, timed_cosim, write_json
+
+
+def _replay(columns, sc, h):
+    """Seconds per step of each pure component, replayed on the run's recorded inputs."""
+    from fmu_6dof import ports as plant_ports
+    from fmu_6dof.vehicle import Vehicle
+    from fmu_controller import ports as ctrl_ports
+    from fmu_controller.discrete import DiscreteController
+    from fmu_heading import ports as hdg_ports
+    from fmu_heading.discrete import DiscreteHeading
+
+    n = len(columns["time"]) - 1
+    col = {name: np.asarray(columns[name]).tolist() for name in columns}
+    p_in = [col[name] for name in plant_ports.INPUTS]
+    h_in = [col[name] for name in hdg_ports.INPUTS]
+    c_in = [col[name] for name in ctrl_ports.INPUTS]
+    p_rows = [tuple(c[k] for c in p_in) for k in range(n + 1)]
+    h_rows = [tuple(c[k] for c in h_in) for k in range(n + 1)]
+    c_rows = [tuple(c[k] for c in c_in) for k in range(n + 1)]
+    clock = time.perf_counter
+    out = {}
+
+    vehicle = Vehicle(sc.plant)
+    step = vehicle.step
+    t0 = clock()
+    for k in range(n):
+        step(p_rows[k], h)
+    out["plant"] = (clock() - t0) / n
+
+    heading = DiscreteHeading(sc.params("heading"))
+    heading.evaluate(h_rows[0])
+    adv, ev = heading.advance, heading.evaluate
+    t0 = clock()
+    for k in range(1, n + 1):
+        adv(h)
+        ev(h_rows[k])
+    out["heading"] = (clock() - t0) / n
+
+    ctrl = DiscreteController(sc.controller)
+    ctrl.evaluate(c_rows[0])
+    adv, ev = ctrl.advance, ctrl.evaluate
+    t0 = clock()
+    for k in range(1, n + 1):
+        adv(h)
+        ev(c_rows[k])
+    out["controller"] = (clock() - t0) / n
+    return out
+
+
+def main(argv=None):
+    ap = base_parser(__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="slope-6dof")
+    ap.add_argument("--t-end", type=float, default=None)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    cpu = pin_one_core(args.cpu)
+    from harness.sampled import run_sampled
+    from harness.scenario import load_scenario
+    sc = load_scenario(args.scenario)
+    h = sc.step_s
+    t_end = sc.t_end if args.t_end is None else args.t_end
+    fmu_dir = build_fmus()
+    fmu, plain, parts = [], [], []
+    for _ in range(args.repeat):
+        r_fmu, per_step = timed_cosim(sc, h, "gauss-seidel", fmu_dir, t_end)
+        fmu.append(per_step)
+        r_plain = run_sampled(sc, h, "gauss-seidel", t_end=t_end)
+        plain.append(r_plain.wall_s / r_plain.steps)
+        for name in r_fmu.columns:
+            a, b = np.asarray(r_fmu.columns[name]), np.asarray(r_plain.columns[name])
+            if not np.array_equal(a, b, equal_nan=True):
+                raise RuntimeError(f"the FMU run and the plain loop differ in column {name}")
+        parts.append(_replay(r_fmu.columns, sc, h))
+    best = {k: min(p[k] for p in parts) for k in parts[0]}
+    t_fmu, t_plain = min(fmu), min(plain)
+    t_comp = sum(best.values())
+    rows = [("plant (6-DOF step: RK4, actuators, current, sensors)", best["plant"]),
+            ("heading autopilot", best["heading"]), ("bottom follower (sampled design)", best["controller"]),
+            ("slave glue (plain loop less the components)", t_plain - t_comp),
+            ("FMI layer (FMU loop less the plain loop)", t_fmu - t_plain), ("whole macro step, FMUs", t_fmu)]
+    print(table(f"{args.scenario}: one macro step of h = {h:g} s, best of {args.repeat} (one core)",
+                ["part", "us / step", "share of the FMU step"],
+                [(name, f"{v * 1e6:.0f}", f"{v / t_fmu:.1%}") for name, v in rows],
+                note=f"real-time factor: FMUs {h / t_fmu:.0f}, plain loop {h / t_plain:.0f}; "
+                     f"the FMU loop costs {t_fmu / t_plain:.2f}x the plain loop"))
+    write_json(args.out, {"machine": machine(cpu), "scenario": args.scenario, "h": h, "t_end": t_end,
+                          "repeat": args.repeat, "fmu_s_per_step": fmu, "plain_s_per_step": plain,
+                          "parts_s_per_step": parts, "rtf_fmu": h / t_fmu, "rtf_plain": h / t_plain})
+
+
+if __name__ == "__main__":
+    sys.exit(main())
