@@ -61,8 +61,8 @@ def cross_flow_force(u, w, Z_uw, Z_wabsw):
     """Lift and cross-flow drag of a body of revolution across its axis, N: Z_uw u w + Z_wabsw w|w|.
 
     The heave force of eq (3) (docs/EQUATIONS.md section 3, E12); with (v, Y_uv, Y_vabsv) it is
-    the sway force of the same hull (Prestero 2001, section 3.3-3.4: the lateral and vertical planes
-    of a body of revolution have the same form), used by the 6-DOF plant (section 17).
+    the sway force of the same hull (Prestero 2001: the lateral and vertical planes of a body of
+    revolution have the same form), used by the 6-DOF plant (section 17).
     """
     return Z_uw * u * w + Z_wabsw * w * abs(w)
 

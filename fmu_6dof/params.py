@@ -7,8 +7,8 @@ plant's meaning (pitch and pitch rate positive nose-down, the current in the nor
 
 **Presets and factors.**  ``vehicle`` selects a coefficient table, :data:`PRESETS`:
 
-* ``"remus100"``: Prestero (2001, MIT/WHOI thesis, tables of chapter 4 and appendix C, as
-  transcribed in the coefficient file of Hall and Anstee 2011, DSTO-TR-2576) at 30.48 kg, with his
+* ``"remus100"``: Prestero (2001, MIT/WHOI thesis: his coefficient table, as transcribed in the
+  coefficient file of Hall and Anstee 2011, DSTO-TR-2576) at 30.48 kg, with his
   propeller and four fins (two stern planes, two rudders);
 * ``"auv160"``: the same scaled to 160 kg by geometric similarity (docs/EQUATIONS.md section 3,
   lambda = (160/30.48)^(1/3), :func:`auvcore.model.scaled`), with the vertical plane exactly the 3-DOF
@@ -37,8 +37,8 @@ VEHICLES = ("auv160", "remus100")
 #: Values of the ``actuators`` parameter: '' = the preset's (auv160: thrusters, remus100: fins).
 ACTUATORS = ("", "force", "thrusters", "fins")
 
-_PRESTERO = "Prestero 2001, chapter 4 tables (Hall and Anstee 2011 coefficient file)"
-_SYM = "body of revolution: the lateral plane mirrors the vertical one (Prestero 2001, 3.3-3.4)"
+_PRESTERO = "Prestero 2001 (as in Hall and Anstee 2011's coefficient file)"
+_SYM = "body of revolution: the lateral plane mirrors the vertical one (Prestero 2001)"
 
 # (name, unit, power of lambda from 30.48 kg to 160 kg, REMUS 100 value (NED), source, description).
 # auv160 = scaled(value, power) except _AUV160 below.  Sources: docs/EQUATIONS.md section 17.
@@ -52,7 +52,7 @@ _TABLE = (
      "at 30.48 kg, 53.5 N.m/rad at 160 kg)"),
     ("B_minus_W", "N", 3, 0.75 * 4.44822162, _PRESTERO + ": B = W + 0.75 lbf",
      "buoyancy minus weight (auv160: 0, neutral as the paper's vehicle)"),
-    ("rho", "kg/m3", 0, prop.REMUS100_RHO, "Prestero 2001, Table 4.1", "water density"),
+    ("rho", "kg/m3", 0, prop.REMUS100_RHO, _PRESTERO, "water density"),
     # --- added mass (Prestero's table; the cross terms Y_rdot = N_vdot, Z_qdot = M_wdot) ----------
     ("X_udot", "kg", 3, -0.93, _PRESTERO, "surge added mass (auv160: -(m_u - 160), the 3-DOF plant's m_u)"),
     ("Y_vdot", "kg", 3, -35.5, _PRESTERO, "sway added mass (auv160: = Z_wdot, " + _SYM + ")"),
@@ -93,7 +93,7 @@ _TABLE = (
      "from Prestero's Z_uuds = -9.64 kg/(m rad) = -rho C_L_alpha S_fin for the pair (section 17.5)",
      "area of one fin"),
     ("x_fin", "m", 1, prop.REMUS100_X_FIN, "-M_uuds / Z_uuds of Prestero's table", "fin post position on the body x axis"),
-    # --- propeller (auvcore.propulsion: Fossen 2021 eqs 9.2-9.3, calibrated to Prestero's cruise) ---
+    # --- propeller (auvcore.propulsion: Fossen 2021 section 9.1, calibrated to Prestero's cruise) ---
     ("prop_D", "m", 1, prop.REMUS100_PROP_D, "Allen, Vorus, Prestero 2000 (5.5 in)", "propeller diameter"),
     ("K_T0", "1", 0, prop.REMUS100_KT0, "Wageningen B3 (Fossen's remus100.py)", "bollard thrust coefficient"),
     ("K_T1", "1", 0, prop.REMUS100_KT1, "calibrated to Prestero's 3.86 N at 1500 rpm, 1.5 m/s (EQUATIONS 19)",

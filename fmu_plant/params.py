@@ -142,9 +142,9 @@ class PlantParams:
     # --- beyond the paper: restoring terms (docs/EQUATIONS.md sections 3 and 17) ---
     z_G: float = param(0.0, "m", "Centre of gravity below the centre of buoyancy (0: the paper's vehicle; "
                        "Prestero's REMUS 100 scaled to 160 kg: 0.0341 m, W z_G = 53.5 N.m/rad).",
-                       "EQUATIONS 3, 17; Fossen 2021 eq 4.6", min=-1.0, max=1.0)
+                       "EQUATIONS 3, 17; Fossen 2021 section 4.1", min=-1.0, max=1.0)
     B_minus_W: float = param(0.0, "N", "Buoyancy minus weight (0: neutral, as the paper; > 0: positively "
-                             "buoyant).", "EQUATIONS 3, 17; Fossen 2021 eq 4.6", min=-1.0e4, max=1.0e4)
+                             "buoyant).", "EQUATIONS 3, 17; Fossen 2021 section 4.1", min=-1.0e4, max=1.0e4)
 
     def check_relations(self, owner=None):
         check_actuators(self.actuators, owner or type(self).__name__)
