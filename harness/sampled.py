@@ -81,7 +81,11 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
         ``cos(inf)`` after divergence) the run is "failed" in phase
         "stepping", ``steps``/``t_end`` name the last good step and the rows
         after it are NaN (their times filled in).  There is no divergence
-        guard (the FMU master's :func:`harness.cosim.divergence_guard`).
+        guard (the FMU master's :func:`harness.cosim.divergence_guard`).  Another
+        system: a slave that refuses a call (as the FMU would: a step returning
+        False, an exception) ends the run the same way with a reason naming the
+        role, the call and the time; a failed initialization keeps no row (as
+        the FMU engine).
     """
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")

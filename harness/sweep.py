@@ -132,14 +132,15 @@ def draw_run(seed, index):
 def check_drawable(scenario):
     """Refuse a scenario whose plant or controller lacks a field the draws set (e.g. a plant of another kind).
 
-    Raises ValueError naming the role, its parameter class and the missing fields.
+    Raises ScenarioError (a ValueError) naming the role, its parameter class and the missing fields.
     """
+    from harness.scenario import ScenarioError
     for role, names in (("plant", PARAMETERS + ("V_c", "theta_c", "x0", "z0", "theta0")),
                         ("controller", ("V_c", "theta_c"))):
         p = getattr(scenario, role)
         missing = [n for n in names if not hasattr(p, n)]
         if missing:
-            raise ValueError(f"{scenario.source}: the sweep draws the 3-DOF plant's parameters and the current; "
+            raise ScenarioError(f"{scenario.source}: the sweep draws the 3-DOF plant's parameters and the current; "
                              f"the {role} of this scenario ({type(p).__name__}) has no {', '.join(missing)}")
 
 

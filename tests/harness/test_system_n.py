@@ -382,3 +382,60 @@ def test_cli_refuses_what_a_three_fmu_scenario_cannot_do(fmu_dir, tmp_path, caps
     assert main(["simulate", str(p), "--out", str(tmp_path / "m"), "--fmu-dir", str(fmu_dir)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "connection plant.x -> pilot.xx" in err and "has no variable 'xx'" in err
+
+
+# -- the 6-DOF loop of the port contract: the plant, the heading autopilot, the bottom follower -------------
+#: The [plant] keys of slope-real the 6-DOF plant shares (its start, the current, the two thrusters).
+_SHARED_PLANT_KEYS = ("x0", "z0", "theta0", "u0", "w0", "q0", "V_c", "theta_c", "thruster_d", "T_fwd_max",
+                      "T_rev_max", "thruster_tau", "max_substep")
+
+
+def _six_dof_scenario(tmp_path, t_end=10.0):
+    """slope-real on closed_loop_6dof.toml: the auv160 plant with slope-real's start, current and thrusters, the
+    heading autopilot's defaults, slope-real's controller (a test scenario; the shipped ones are the lead's)."""
+    text = (SCENARIO_DIR / "slope-real.toml").read_text()
+    head, rest = text.split("[plant]\n", 1)
+    plant, ctrl = rest.split("[controller]\n", 1)
+    keep = [ln for ln in plant.splitlines() if ln.split("=")[0].strip() in _SHARED_PLANT_KEYS]
+    head = head.replace("[scenario]\n", '[scenario]\nsystem = "closed_loop_6dof.toml"\n', 1)
+    head = head.replace("t_end = 220.0", f"t_end = {t_end!r}").replace('name = "slope-real"', 'name = "slope-6dof-test"')
+    p = tmp_path / "slope-6dof-test.toml"
+    p.write_text(head + '[plant]\nvehicle = "auv160"\n' + "\n".join(keep) + "\n\n[heading]\n\n[controller]\n"
+                 + ctrl.split("[baseline]")[0])
+    return p
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_the_6dof_loop_runs_through_the_master_as_the_plain_loop_bit_for_bit(fmu_dir, tmp_path, master):
+    sc = load_scenario(_six_dof_scenario(tmp_path))
+    assert sc.roles == ("plant", "heading", "controller") and sc.system == str(SYSTEM_6DOF)
+    assert [type(sc.params(r)).__name__ for r in sc.roles] == ["SixDofParams", "HeadingParams", "ControllerParams"]
+    r = run_cosim(sc, H, master, fmu_dir=fmu_dir)
+    assert r.status == "ok" and r.steps == N
+    cols = result_columns(load_system(SYSTEM_6DOF, fmu_dir))
+    assert tuple(r.columns) == cols and not [c for c in cols if "." in c]   # no name repeats in this graph
+    s = run_sampled(sc, H, master)
+    assert s.status == "ok"
+    _assert_bit_equal(s.columns, r.columns)
+
+
+def test_campaigns_swap_the_controller_role_and_refuse_what_they_cannot_do(fmu_dir, tmp_path):
+    from harness.compare import controller_systems
+    from harness.roa import RoaError, run_roa
+    from harness.sweep import run_sweep
+    sc = load_scenario(_six_dof_scenario(tmp_path))
+    adaptive, baseline = controller_systems(sc)
+    assert adaptive.fmus == read_system(SYSTEM_6DOF).fmus
+    assert baseline.fmus == {**adaptive.fmus, "controller": "BaselineController.fmu"}
+    assert baseline.connections == adaptive.connections
+    r = run_cosim(sc, H, fmu_dir=fmu_dir, t_end=1.0, system=baseline, controller_params=sc.baseline_params())
+    assert r.status == "ok" and np.isnan(r.columns["m_u_hat"]).all() and "psi_d" in r.columns
+    # the sweep draws the 3-DOF plant's coefficients: refused before anything runs, naming what is missing
+    with pytest.raises(ScenarioError, match=r"the plant of this scenario \(SixDofParams\) has no m_u"):
+        run_sweep(sc, 2, 1, workers=1, out_dir=tmp_path / "sweep", fmu_dir=fmu_dir)
+    assert not (tmp_path / "sweep").exists()
+    # a scenario whose controller role is already the baseline has nothing to swap
+    base = tmp_path / "base.toml"
+    base.write_text('[scenario]\nsystem = "closed_loop_baseline.toml"\n')
+    with pytest.raises(RoaError, match="swaps the controller role's FMU; .* has BaselineController.fmu there"):
+        run_roa(load_scenario(base), out_dir=tmp_path / "roa", fmu_dir=fmu_dir)
