@@ -39,7 +39,7 @@ from tests.fmus.test_other_tools import _host_config, _run_host, c_host  # noqa:
 
 C_HOST_DIR = pathlib.Path(__file__).resolve().parent / "c_host"
 SCENARIO = "slope-real"            # thrusters, 20 Hz (step 0.05 s)
-T_END = 60.0                       # s: the approach, the corner at x = 50 m and the slope after it
+T_END = 220.0                      # s: the whole scenario (its t_end)
 #: Bound of the RSS growth from cycle 1 to cycle 100 (measured 2.8 MiB for FMI 2.0: ~28 KiB a cycle, the
 #: same as pythonfmu's own library with libpython preloaded; benchmarks/loader_cycles.py).
 CYCLE_GROWTH_BOUND_KIB = 8 * 1024
@@ -64,6 +64,7 @@ def fmus(tmp_path_factory):
 def reference():
     """The slope-real loop without FMI, Gauss-Seidel (harness/sampled.py; the master's computation)."""
     sc = load_scenario(SCENARIO)
+    assert sc.t_end == T_END
     return sc, run_sampled(sc, sc.step_s, "gauss-seidel", t_end=T_END).columns
 
 
