@@ -267,6 +267,11 @@ _OWN = [
                                        "EQUATIONS 15.1", min=0.0, min_exclusive=True)),
     ("sigma_altitude", float, param(0.0, "m", "Standard deviation of the altimeter noise.", "EQUATIONS 13.3",
                                     min=0.0)),
+] + [
+    (f"sigma_{name}", float, param(0.0, unit, f"Standard deviation of the noise on the {name} output (as the 3-DOF "
+                                   "plant's).", "EQUATIONS 13.3, 17.6", min=0.0))
+    for name, unit in (("x", "m"), ("z", "m"), ("theta", "rad"), ("u", "m/s"), ("w", "m/s"), ("q", "rad/s"))
+] + [
     ("sigma_sounder", float, param(0.0, "m", "Standard deviation of the forward echo sounder's noise.",
                                    "EQUATIONS 15.1", min=0.0)),
     ("noise_seed", float, param(2.0, "1", "Seed of the sensor noise (an integer value).", "EQUATIONS 13.3",

@@ -10,7 +10,7 @@ depends on (getFMUstate).
 import math
 
 from auvcore.sensors import Bottom, SampledSensor
-from auvcore.stochastic import GaussMarkov
+from auvcore.stochastic import GaussMarkov, Noise
 
 from . import dynamics
 from .model import resolve
@@ -36,6 +36,8 @@ class Vehicle:
         self.seabed = Bottom(p.bottom, p.bottom_columns, p.bottom_positive, p.bottom_offset)
         self.altimeter = SampledSensor(p.altimeter_rate, p.sigma_altitude, int(p.noise_seed) + 101)
         self.sounder = SampledSensor(p.sounder_rate, p.sigma_sounder, int(p.noise_seed) + 202)
+        # measurement noise on the six outputs the 3-DOF plant has it on (its stream, EQUATIONS 13.3)
+        self.noise = Noise((p.sigma_x, p.sigma_z, p.sigma_theta, p.sigma_u, p.sigma_w, p.sigma_q), int(p.noise_seed))
         self.t = 0.0
         self.outputs = None
         self.measure()
@@ -99,15 +101,18 @@ class Vehicle:
         T1, T2, n, ds, dr = self.act
         if self.mode != "thrusters":
             T1 = T2 = 0.0
-        self.outputs = (x, z, -theta, u, w, -q, Xa, Ma, alt, x, z, math.hypot(cn, cd), math.atan2(cd, cn),
-                        T1, T2, alt_valid, rng, rng_valid, alt_true,
-                        y, psi, phi, v, pr, r, ds, dr, n)
+        meas = (x, z, -theta, u, w, -q)
+        if self.noise.on:
+            meas = self.noise.apply(meas)
+        self.outputs = meas + (Xa, Ma, alt, x, z, math.hypot(cn, cd), math.atan2(cd, cn),
+                               T1, T2, alt_valid, rng, rng_valid, alt_true,
+                               y, psi, phi, v, pr, r, ds, dr, n)
         return self.outputs
 
     def save(self):
         return {"state": list(self.state), "act": list(self.act), "applied": list(self.applied), "t": self.t,
                 "altimeter": self.altimeter.state(), "sounder": self.sounder.state(),
-                "current": self.current.state(), "outputs": list(self.outputs)}
+                "current": self.current.state(), "noise": self.noise.state(), "outputs": list(self.outputs)}
 
     def restore(self, d):
         self.state = tuple(d["state"])
@@ -117,4 +122,5 @@ class Vehicle:
         self.altimeter.restore(d["altimeter"])
         self.sounder.restore(d["sounder"])
         self.current.restore(d["current"])
+        self.noise.restore(d["noise"])
         self.outputs = tuple(d["outputs"])

@@ -6,7 +6,7 @@ Built by the project's build code into a module-scoped folder, run by real fmpy:
 * the FMI 3.0 build (the same glue) gives the FMI 2.0 build's outputs bit for bit;
 * its outputs equal :class:`fmu_6dof.vehicle.Vehicle` stepped in Python bit for bit (auv160 with
   the thrusters and the rudder; remus100 with the propeller and the fins, a cross current and
-  a drifting current, the body-axis altimeter);
+  a drifting current, the body-axis altimeter, measurement noise);
 * a state saved with getFMUstate, or serialized and restored into another instance, replays the
   same outputs bit for bit.
 """
@@ -32,7 +32,8 @@ CASES = {
                              inputs=lambda k: (0.0, 0.0, 20.0 + 10.0 * math.sin(0.05 * k), 15.0, 0.0, 0.0,
                                                0.1 * math.sin(0.02 * k))),
     "remus100-fins": dict(params={"vehicle": "remus100", "u0": 1.5, "z0": 20.0, "V_c_east": 0.1,
-                                  "current_sigma": 0.05, "altimeter_axis": "body", "bottom": "sine"},
+                                  "current_sigma": 0.05, "altimeter_axis": "body", "bottom": "sine",
+                                  "sigma_z": 0.01, "sigma_theta": 0.002, "sigma_sounder": 0.1},
                           inputs=lambda k: (0.0, 0.0, 0.0, 0.0, 0.05 * math.sin(0.03 * k), 25.0,
                                             0.05 * math.cos(0.02 * k))),
 }
