@@ -6,7 +6,7 @@ maps, the bottom-following controllers allocate their demands through the
 inverses, so each actuator law is written once and both sides use the same
 one.
 
-Propeller (Fossen 2021, Handbook, section 9.1, eqs 9.2-9.3; the linear
+Propeller (Fossen 2021, Handbook, section 9.1, propeller thrust and torque; the linear
 K_T(J), K_Q(J) of PythonVehicleSimulator ``vehicles/remus100.py``, from the
 Wageningen B-series): with the advance ratio J = u_a / (n D),
 
@@ -16,7 +16,7 @@ Wageningen B-series): with the advance ratio J = u_a / (n D),
 written once for both signs of n (rev/s), so that T(-n, -u_a) = -T(n, u_a).
 With K_T1 < 0 the thrust falls as J grows and vanishes at J_0 = -K_T0/K_T1.
 The advance speed is u_a = (1 - w_wake) u and the force on the hull
-(1 - t_ded) T (wake fraction and thrust deduction, Fossen 2021 eq 9.5; the
+(1 - t_ded) T (wake fraction and thrust deduction, Fossen 2021 section 9.1; the
 REMUS values of Allen, Vorus and Prestero 2000 as used by Fossen: w = 0.056,
 t = 0.1); the caller applies them.
 
@@ -53,7 +53,7 @@ __all__ = [
 # ---------------------------------------------------------------------------------------------
 # REMUS 100 constants, defined once for the 6-DOF plant's preset and the controllers' defaults.
 # ---------------------------------------------------------------------------------------------
-#: Water density (kg/m^3), Prestero 2001 Table 4.1 (1030).
+#: Water density (kg/m^3): 1030, Prestero 2001 (as in Hall and Anstee 2011's coefficient file).
 REMUS100_RHO = 1030.0
 #: Propeller diameter (m): 5.5 in (Allen, Vorus, Prestero 2000; PythonVehicleSimulator remus100.py).
 REMUS100_PROP_D = 0.14
@@ -65,7 +65,7 @@ REMUS100_THRUST_DEDUCTION = 0.1
 #: P/D = 1 (PythonVehicleSimulator remus100.py, ``wageningen(0, 1, 0.718, 3)``).
 REMUS100_KT0 = 0.4566
 REMUS100_KQ0 = 0.0700
-#: Prestero's cruise point (2001, section 4.3 and Table 4.x "propeller terms"): 1500 rpm at
+#: Prestero's cruise point (2001, the propeller terms of his model; TRUTH-MODEL.md): 1500 rpm at
 #: 1.5 m/s with X_prop = 3.86 N on the hull and K_prop = -0.543 N.m (roll reaction on the hull).
 REMUS100_N_CRUISE = 1500.0 / 60.0           # rev/s
 REMUS100_U_CRUISE = 1.5                     # m/s
@@ -87,13 +87,13 @@ _KQ_CRUISE = -REMUS100_K_PROP_CRUISE / (REMUS100_RHO * REMUS100_PROP_D ** 5 * RE
 REMUS100_KT1 = (_KT_CRUISE - REMUS100_KT0) / _J_CRUISE
 REMUS100_KQ1 = (_KQ_CRUISE - REMUS100_KQ0) / _J_CRUISE
 
-#: Fin lift slope (1/rad) and area of one fin (m^2), Prestero 2001 Table 4.x (3.12, 0.00665).
+#: Fin lift slope (1/rad) and area of one fin (m^2), Prestero 2001 (3.12, 0.00665; as in Hall and Anstee 2011).
 REMUS100_CL_ALPHA = 3.12
 REMUS100_S_FIN = 0.00665
 #: Fin post position (m, body x, NED): x_fin = -M_uuds / Z_uuds = -0.638 (Prestero's tabulated
 #: fin coefficients; some copies give -0.6827, e.g. Hall and Anstee 2011's coefficient file).
 REMUS100_X_FIN = -0.638
-#: Prestero's (NED) control-surface coefficients, Table 4.x / C.x: Z_uuds = -9.64 kg/(m rad),
+#: Prestero's (NED) control-surface coefficients (2001; Hall and Anstee 2011): Z_uuds = -9.64 kg/(m rad),
 #: M_uuds = -6.15 kg/rad (stern planes), Y_uudr = 9.64 kg/(m rad), N_uudr = -6.15 kg/rad (rudders).
 #: In the project's nose-down pitch convention the stern-plane moment is M = -M_uuds u^2 delta_s.
 REMUS100_Z_UUDS = -9.64
@@ -101,7 +101,8 @@ REMUS100_M_UUDS = -6.15
 REMUS100_Y_UUDR = 9.64
 REMUS100_N_UUDR = -6.15
 #: Fin deflection limit (rad): 15 deg (PythonVehicleSimulator lib/actuator.py; REALISM.md lists
-#: +-13.6 deg for Prestero, unconfirmed, and +-20 deg for MSS remus100.m).
+#: +-13.6 deg for Prestero, unconfirmed, and +-20 deg for MSS remus100.m; the current
+#: PythonVehicleSimulator vehicles/remus100.py allows 30 deg).
 REMUS100_DELTA_MAX = math.radians(15.0)
 #: Stall angle (rad): 20 deg, this project's choice (low-aspect-ratio fins stall at 15-25 deg;
 #: not a measured REMUS figure).  Section 19.
@@ -113,7 +114,7 @@ FIN_U_MIN = 0.5
 def propeller_thrust(n, u_a, rho, D, KT0, KT1):
     """Propeller thrust T = rho D^4 (K_T0 n|n| + K_T1 (u_a/D) |n|) (N), section 19.1.
 
-    Fossen 2021, eq 9.2 with the linear K_T(J) = K_T0 + K_T1 J, J = u_a/(n D), of
+    Fossen 2021, section 9.1, with the linear K_T(J) = K_T0 + K_T1 J, J = u_a/(n D), of
     PythonVehicleSimulator ``vehicles/remus100.py`` (there for n > 0 only; here for both
     signs, odd in (n, u_a)).
 
@@ -142,7 +143,7 @@ def propeller_thrust(n, u_a, rho, D, KT0, KT1):
 def propeller_torque(n, u_a, rho, D, KQ0, KQ1):
     """Propeller shaft torque Q = rho D^5 (K_Q0 n|n| + K_Q1 (u_a/D) |n|) (N.m), section 19.1.
 
-    Fossen 2021, eq 9.3, with the linear K_Q(J) of PythonVehicleSimulator ``remus100.py``.
+    Fossen 2021, section 9.1, with the linear K_Q(J) of PythonVehicleSimulator ``remus100.py``.
     Q has the sign of n (the torque the shaft delivers to the propeller); the roll moment on
     the hull is its reaction, whose sign depends on the propeller's hand (Prestero: K_prop =
     -0.543 N.m at cruise): the caller applies it.

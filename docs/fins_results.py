@@ -4,9 +4,10 @@ ways, and the fin allocation at low speed.
 
     python docs/fins_results.py
 
-1. **Restoring moment** (19.4): slope-real and sine-real on the 3-DOF plant with the weight
-   (``z_G`` such that W z_G = 53.5 N.m/rad at 160 kg), the controller's ``W_zG_known`` = 0 (off), 53.5
-   (exact) and 40 (25 % low), and the plant as shipped; the plain-Python sampled engine at the
+1. **Known restoring terms** (19.4): slope-real and sine-real on the 3-DOF plant with the weight
+   (``z_G`` such that W z_G = 53.5 N.m/rad at 160 kg) and/or the net buoyancy (``B_minus_W`` = 17.5 N),
+   the controller's ``W_zG_known`` = 0 (off), 53.5 (exact) and 40 (25 % low), ``B_minus_W_known`` = 0 or
+   exact, and the plant as shipped; the plain-Python sampled engine at the
    scenarios' 20 Hz, Gauss-Seidel (bit for bit the FMUs, tests/fmus/test_fmus.py).
 2. **Fins at low speed** (19.3): the same scenarios with ``actuators = "fins"`` on the controller and
    the fins and propeller emulated on the 3-DOF plant by the controller's own laws
@@ -27,6 +28,8 @@ from harness.scenario import load_scenario
 
 #: W z_G = 53.5 N.m/rad at 160 kg (Prestero's z_G = 1.96 cm scaled by lambda; TRUTH-MODEL).
 Z_G = 53.5 / (MASS * GRAVITY)
+#: B - W = 0.75 lbf at 30.48 kg (Prestero) scaled by lambda^3: 17.5 N positively buoyant at 160 kg.
+B_W = 0.75 * 4.44822162 * LAMBDA ** 3
 #: The controller's fin and propeller coefficients scaled from REMUS 100 to 160 kg (lambda = 1.7379):
 #: moment ~ lambda^3, diameter ~ lambda, rate ~ 1/lambda (equal advance ratio at equal speed).
 FINS_160 = dict(actuators="fins", M_uuds=P.REMUS100_M_UUDS * LAMBDA ** 3, prop_D=P.REMUS100_PROP_D * LAMBDA,
@@ -34,17 +37,24 @@ FINS_160 = dict(actuators="fins", M_uuds=P.REMUS100_M_UUDS * LAMBDA ** 3, prop_D
 
 
 def restoring_table():
-    rows = ["| scenario | plant | W_zG_known | settle (s) | last-quarter max \\|z_F\\| (m) | max \\|M\\| commanded (N.m) "
-            "| max \\|M_applied\\| (N.m) |", "|---|---|---|---|---|---|---|"]
+    rows = ["| scenario | plant | W_zG_known | B_minus_W_known | settle (s) | last-quarter max \\|z_F\\| (m) | "
+            "max \\|M\\| commanded (N.m) | max \\|M_applied\\| (N.m) |", "|---|---|---|---|---|---|---|---|"]
+    weight, both = {"z_G": Z_G}, {"z_G": Z_G, "B_minus_W": B_W}
     for name in ("slope-real", "sine-real"):
         sc = load_scenario(name)
-        for label, plant, ctrl in (("as shipped", {}, {}), ("with the weight", {"z_G": Z_G}, {}),
-                                   ("with the weight", {"z_G": Z_G}, {"W_zG_known": 53.5}),
-                                   ("with the weight", {"z_G": Z_G}, {"W_zG_known": 40.0})):
+        for label, plant, ctrl in (("as shipped", {}, {}), ("with the weight", weight, {}),
+                                   ("with the weight", weight, {"W_zG_known": 53.5}),
+                                   ("with the weight", weight, {"W_zG_known": 40.0}),
+                                   ("buoyant", {"B_minus_W": B_W}, {}),
+                                   ("buoyant", {"B_minus_W": B_W}, {"B_minus_W_known": B_W}),
+                                   ("weight and buoyant", both, {}),
+                                   ("weight and buoyant", both, {"W_zG_known": 53.5}),
+                                   ("weight and buoyant", both, {"W_zG_known": 53.5, "B_minus_W_known": B_W})):
             s = sc.replace(plant=plant, controller=ctrl) if plant or ctrl else sc
             r = run_sampled(s, sc.step_s, "gauss-seidel")
             m = summarize(r.columns, s.controller.u_d)
-            rows.append(f"| {name} | {label} | {s.controller.W_zG_known:g} | {m['settle_time_s']} | "
+            rows.append(f"| {name} | {label} | {s.controller.W_zG_known:g} | {s.controller.B_minus_W_known:.3g} | "
+                        f"{m['settle_time_s']} | "
                         f"{m['last_quarter_max_abs_z_F']:.4f} | {m['max_abs_M']:.1f} | "
                         f"{np.max(np.abs(r.columns['M_applied'])):.2f} |")
     return "\n".join(rows)

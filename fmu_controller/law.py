@@ -25,7 +25,7 @@ from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, restoring, surge_damping
 
 __all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic",
-           "pitch_torque", "restoring_moment"]
+           "pitch_torque", "restoring_moment", "buoyancy_force"]
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -80,6 +80,8 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None):
     s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5): U cos chi + k2 x_F
     zf_dot = gz + c_c * s_dot * x_F                            # z_F_dot at u = u_d (eq 7)
     a, b = heave_terms(u_d, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)   # w_dot = a + b q at u_d (E8)
+    if cp.B_minus_W_known != 0.0:                              # the known net buoyancy in heave (19.4)
+        a = a + buoyancy_force(phi - theta_F, cp.B_minus_W_known)[1] / cp.m_w
     chi_w = (gx * cph + gz * sph) / u2                         # d chi / d w
     chi_phi = (gx * wx + gz * wz) / u2                         # d chi / d phi
     sigma = chi_phi + chi_w * b                                # gain of q in chi_dot (E8)
@@ -130,6 +132,8 @@ def evaluate(meas, s, theta_hat, cp, path, current=None):
     d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
     cross = x_F * cph + z_F * sph + cp.k1 * ev * e.b           # z1 terms of V1_dot
     X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross + m_q * q1 * z2        # eq 11/14 corrected
+    if cp.B_minus_W_known != 0.0:                              # cancel the known buoyancy in surge (19.4)
+        X -= buoyancy_force(meas[2], cp.B_minus_W_known)[0]
     M = pitch_torque(m_q, q0, d_q_hat, cp.k1, sig, ev, cp.k5, z2, cp.W_zG_known, meas[2])   # eq 11/14 corrected
 
     rates = adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_d_dot)       # eq 15 corrected
@@ -150,6 +154,17 @@ def restoring_moment(theta, W_zG):
     """
     m_ned = restoring(math.sin(theta), 0.0, math.cos(theta), W_zG, W_zG, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)[4]
     return -m_ned
+
+
+def buoyancy_force(theta, B_minus_W):
+    """Surge and heave force (N) of the net buoyancy B - W at the nose-down pitch theta (docs/EQUATIONS.md 19.4).
+
+    :func:`auvcore.model.restoring` with W - B = -B_minus_W and the down axis k = (sin theta, 0, cos theta):
+    ``(-(B - W) sin theta, -(B - W) cos theta)``, the 3-DOF plant's terms (section 3, B_minus_W).  Floats or
+    Duals (the kinematic design evaluates it along the vector field).
+    """
+    r = restoring(sin(theta), 0.0, cos(theta), 0.0, B_minus_W, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return r[0], r[2]
 
 
 def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, theta=0.0):
@@ -194,6 +209,8 @@ def kinematic_duals(meas, s, cp, path, current=None):
     gz = u_d * sph + w * cph + V_c * math.sin(th_cf)
     s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5)
     a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+    if cp.B_minus_W_known != 0.0:                              # the known net buoyancy in heave (19.4)
+        a_u = a_u + buoyancy_force(theta, cp.B_minus_W_known)[1] / cp.m_w
     # heave is affine in u: d(w_dot)/du = [a(1, w) - a(0, w)] + [b(1) - b(0)] q
     a_1, b_1 = heave_terms(1.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     a_0, b_0 = heave_terms(0.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)

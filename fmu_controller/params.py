@@ -178,6 +178,10 @@ class ControllerParams:
                               "the centre of buoyancy above the centre of gravity, N.m per unit sin theta): the law "
                               "adds W_zG_known sin(theta) to M to cancel the plant's -W z_G sin(theta) (0: off, the "
                               "paper's law).", "EQUATIONS 19.4")
+    B_minus_W_known: float = param(0.0, "N", "Known net buoyancy B - W (> 0: positively buoyant): the law adds the "
+                                   "heave force -(B - W) cos(theta) to its known heave model (E8) and cancels the surge "
+                                   "force -(B - W) sin(theta) by feed-forward in X (0: off, the paper's law).",
+                                   "EQUATIONS 19.4")
     M_uuds: float = fin_param("M_uuds", ", as the controller is told")
     delta_s_max: float = fin_param("delta_s_max")
     fin_u_min: float = fin_param("fin_u_min")

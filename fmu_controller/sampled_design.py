@@ -44,8 +44,8 @@ from collections import namedtuple
 from auvcore.allocation import allocate, allocate_fins, split
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, kinematics, pitch_damping, surge_damping
-from fmu_controller.law import (LawOutput, adaptation_rates, kinematic_duals, lyapunov_kinematic, pitch_torque,
-                                restoring_moment)
+from fmu_controller.law import (LawOutput, adaptation_rates, buoyancy_force, kinematic_duals, lyapunov_kinematic,
+                                pitch_torque, restoring_moment)
 
 __all__ = ["SampledOutput", "SampledDesign", "predict", "command_filter_rates", "allocate_commands"]
 
@@ -62,8 +62,13 @@ def _model_rates(y, X, M, th, cp, V_c, theta_c):
     d_q = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
     if cp.W_zG_known != 0.0:                                   # the known restoring moment (EQUATIONS 19.4)
         d_q = d_q + restoring_moment(theta, cp.W_zG_known)
-    return (xd, zd, thd, (X + surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)) / m_u, a + b * q,
-            (M + d_q) / m_q)
+    d_u = surge_damping(u, w, q, X_uu, X_ww, X_qq, m_wq)
+    w_dot = a + b * q
+    if cp.B_minus_W_known != 0.0:                              # the known net buoyancy (EQUATIONS 19.4)
+        f_x, f_z = buoyancy_force(theta, cp.B_minus_W_known)
+        d_u = d_u + f_x
+        w_dot = w_dot + f_z / cp.m_w
+    return (xd, zd, thd, (X + d_u) / m_u, w_dot, (M + d_q) / m_q)
 
 
 def predict(y, tau, X, M, th, cp, V_c, theta_c):
@@ -152,6 +157,8 @@ class SampledDesign:
         d_q_hat = pitch_damping(u, w, q, M_qabsq, M_uq, M_ww, M_uw, M_uabsw, M_wabsq, M_wabsw)
         cross = x_F * cph + z_F * sph + cp.k1 * e_bar * e.b                         # z1 terms of V1_dot (14.4)
         X = m_u * cp.u_d_dot - d_u_hat - cp.k4 * z1 - cross                          # (14.4a)
+        if cp.B_minus_W_known != 0.0:                          # cancel the known buoyancy in surge (19.4)
+            X -= buoyancy_force(y[2], cp.B_minus_W_known)[0]
         M = pitch_torque(m_q, r_c, d_q_hat, cp.k1, sig, e_bar, cp.k5, z2, cp.W_zG_known, y[2])   # (14.4b)
         T1, T2, X_a, M_a, delta_s, n_prop = allocate_commands(X, M, cp, meas[3])
         z1b, z2b = z1 - xi_1, z2 - xi_2

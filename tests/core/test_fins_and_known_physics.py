@@ -182,3 +182,31 @@ def test_known_restoring_moment_cancels_the_plants_exactly():
         M0 = law.pitch_torque(132.0, 0.1, -3.0, 50.0, 0.9, 0.05, 250.0, 0.02)
         M = law.pitch_torque(132.0, 0.1, -3.0, 50.0, 0.9, 0.05, 250.0, 0.02, W_zG, theta)
         assert M + plant_moment == pytest.approx(M0, rel=1e-14, abs=1e-12)
+
+
+@pytest.mark.parametrize("design", ["paper", "sampled"])
+def test_known_buoyancy_cancels_the_surge_force_and_enters_the_heave_model(design):
+    """B_minus_W_known: X gains (B - W) sin(theta) at the first evaluation (before any prediction); the
+    heave model gains -(B - W) cos(theta) / m_w, which moves q_d (the kinematic design), not only X."""
+    sc = load_scenario("slope-real")
+    cp0 = dataclasses.replace(sc.controller, design=design)
+    cpb = dataclasses.replace(cp0, B_minus_W_known=17.5)
+    meas = (5.0, 38.0, 0.2, 0.9, 0.02, 0.01, 3.0, 1.0)
+    a, b = DiscreteController(cp0).evaluate(meas), DiscreteController(cpb).evaluate(meas)
+    raw = (lambda o: o.aux[0]) if design == "sampled" else (lambda o: o.q_d)    # q_d0 before the filter
+    assert raw(b) != raw(a)                                # the known heave drift enters the design
+    cpx = dataclasses.replace(cpb, m_w=1.0e12)             # heave term negligible: only the surge feed-forward
+    c = DiscreteController(dataclasses.replace(cp0, m_w=1.0e12)).evaluate(meas)
+    d = DiscreteController(cpx).evaluate(meas)
+    assert d.X - c.X == pytest.approx(17.5 * math.sin(meas[2]), rel=1e-9)
+
+
+def test_prediction_model_carries_the_known_buoyancy():
+    cp = dataclasses.replace(ControllerParams(), B_minus_W_known=17.5)
+    th = ControllerParams().theta_hat0()
+    y = (1.0, 30.0, 0.35, 1.0, 0.05, 0.02)
+    r0 = _model_rates(y, 10.0, 5.0, th, ControllerParams(), 0.1, 0.7)
+    r1 = _model_rates(y, 10.0, 5.0, th, cp, 0.1, 0.7)
+    assert r0[:3] == r1[:3] and r0[5] == r1[5]
+    assert r1[3] - r0[3] == pytest.approx(-17.5 * math.sin(0.35) / th[0], rel=1e-12)     # surge, m_u_hat
+    assert r1[4] - r0[4] == pytest.approx(-17.5 * math.cos(0.35) / cp.m_w, rel=1e-12)    # heave, known m_w

@@ -50,9 +50,9 @@ def fd4(g, y, fy, h=H_T):
 class Loop:
     """The closed loop of one scenario: vector field, law evaluation and V3 on a state vector y."""
 
-    def __init__(self, name, controller=None):
+    def __init__(self, name, controller=None, plant=None):
         sc = SCENARIOS[name]
-        self.pp = sc.plant
+        self.pp = plant if plant is not None else sc.plant
         self.cp = controller if controller is not None else sc.controller
         self.path = controller_path(self.cp)
         self.rhs = closed_loop_rhs(self.pp, self.cp, self.path)
@@ -315,6 +315,41 @@ def test_V3_dot_without_adaptation_and_true_parameters(name):
     for k, y in enumerate(random_states(loop, 31, 4)):
         y[7:] = true_theta(loop.pp)
         _assert_V3_dot(loop, y, f"{name} known parameters #{k}")
+
+
+# --------------------------------------------------------------------------- known physics (EQUATIONS 19.4)
+def _weighted_loop(name):
+    """The plant with the weight and the net buoyancy of a REMUS-class vehicle at 160 kg (z_G: W z_G =
+    53.5 N.m/rad; B - W = 0.75 lbf scaled by lambda^3 = 17.5 N), the law told both exactly."""
+    from auvcore.model import GRAVITY, LAMBDA
+    from fmu_plant.params import MASS
+    sc = SCENARIOS[name]
+    pp = dataclasses.replace(sc.plant, z_G=0.0341, B_minus_W=0.75 * 4.44822162 * LAMBDA ** 3)
+    cp = dataclasses.replace(sc.controller, W_zG_known=MASS * GRAVITY * pp.z_G, B_minus_W_known=pp.B_minus_W)
+    return Loop(name, cp, pp)
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_known_weight_and_buoyancy_keep_qd_dot_exact_and_the_V3_identity(name):
+    """With the restoring terms in the plant and known exactly to the law (feed-forward in X and M, the
+    buoyancy in the known heave model), q_d_dot is still the exact derivative along the closed loop and
+    dV3/dt is still the formula of section 6: the terms cancel (EQUATIONS 19.4)."""
+    loop = _weighted_loop(name)
+    for k, y in enumerate(random_states(loop, 41, 4)):
+        _assert_qd_dot(loop, y, f"{name} weighted #{k}")
+        _assert_V3_dot(loop, y, f"{name} weighted #{k}")
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_unknown_weight_and_buoyancy_break_the_V3_identity(name):
+    """The same plant with the law told nothing: dV3/dt leaves the formula by the unmodelled terms, so the
+    identity above is not vacuous."""
+    weighted = _weighted_loop(name)
+    loop = Loop(name, SCENARIOS[name].controller, weighted.pp)
+    y = random_states(loop, 41, 1)[0]
+    o = loop.out(y)
+    fd = fd4(loop.V3, y, loop.f(y))
+    assert abs(fd - lyapunov_V3_dot_formula(o, loop.cp)) > 1e-3 * (1.0 + abs(fd))
 
 
 # --------------------------------------------------------------------------- every branch of evaluate
