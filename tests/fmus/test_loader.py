@@ -40,7 +40,7 @@ from tests.fmus.test_other_tools import _host_config, _run_host, c_host  # noqa:
 C_HOST_DIR = pathlib.Path(__file__).resolve().parent / "c_host"
 SCENARIO = "slope-real"            # thrusters, 20 Hz (step 0.05 s)
 T_END = 220.0                      # s: the whole scenario (its t_end)
-#: Bound of the RSS growth from cycle 1 to cycle 100 (measured 2.8 MiB for FMI 2.0: ~28 KiB a cycle, the
+#: Bound of the RSS growth from cycle 1 to cycle 100 (measured 2.9 MiB for FMI 2.0: ~30 KiB a cycle, the
 #: same as pythonfmu's own library with libpython preloaded; benchmarks/loader_cycles.py).
 CYCLE_GROWTH_BOUND_KIB = 8 * 1024
 CYCLES = 100
