@@ -439,3 +439,14 @@ def test_campaigns_swap_the_controller_role_and_refuse_what_they_cannot_do(fmu_d
     base.write_text('[scenario]\nsystem = "closed_loop_baseline.toml"\n')
     with pytest.raises(RoaError, match="swaps the controller role's FMU; .* has BaselineController.fmu there"):
         run_roa(load_scenario(base), out_dir=tmp_path / "roa", fmu_dir=fmu_dir)
+
+
+def test_compare_puts_the_baseline_in_the_controller_role_of_the_6dof_loop(fmu_dir, tmp_path):
+    p = _six_dof_scenario(tmp_path, t_end=2.0)
+    out = tmp_path / "cmp"
+    assert main(["compare", str(p), "--fmu-dir", str(fmu_dir), "--out", str(out)]) == 0
+    res = json.loads((out / "compare.json").read_text())
+    assert [c["status"] for c in res["controllers"].values()] == ["ok", "ok"]
+    sc = load_scenario(p)
+    ref = run_cosim(sc, H, fmu_dir=fmu_dir, t_end=2.0).columns          # the adaptive run, as compare ran it
+    assert res["controllers"]["adaptive"]["max_abs_M"] == float(np.max(np.abs(ref["M"])))
