@@ -127,3 +127,25 @@ def test_fmi3_three_fmus_equal_fmi2_bit_for_bit(fmu_dir, tmp_path_factory):
         assert list(a) == list(b)
         for k in a:
             np.testing.assert_array_equal(b[k], a[k], err_msg=k)
+
+
+def test_the_6dof_loop_exports_to_libcosim_and_the_container(fmu_dir, tmp_path):
+    """closed_loop_6dof.toml (plant, heading autopilot, bottom follower): libcosim = the master's Jacobi run but
+    for its nanosecond step sizes, its SSP run = its OSP run, the container = the master bit for bit."""
+    from tests.harness.test_system_n import _six_dof_scenario
+    sc = load_scenario(_six_dof_scenario(tmp_path, t_end=5.0))
+    h, n = 0.05, 100
+    ref = {m: run_cosim(sc, h, m, fmu_dir=fmu_dir).columns for m in ("jacobi", "gauss-seidel")}
+    osp = run_libcosim(export_osp(sc, tmp_path / "osp", fmu_dir), sc.t_end)
+    ssp = run_libcosim(export_ssp(sc, tmp_path / "six.ssp", fmu_dir), sc.t_end)
+    assert set(osp) == set(ref["jacobi"]) and len(osp["time"]) == n
+    for k in osp:
+        np.testing.assert_array_equal(ssp[k], osp[k], err_msg=k)
+    for k, tol in (("z_F", 1e-9), ("psi", 1e-9), ("y_track", 1e-9), ("delta_r", 1e-6), ("M", 1e-6)):
+        assert _max_diff(osp, ref["jacobi"], k) < tol, k
+    res = simulate_fmu(str(build_container(sc, tmp_path / "six.fmu", fmu_dir, None, "gauss-seidel")),
+                       stop_time=sc.t_end, output_interval=h)
+    names = [k for k in res.dtype.names if k != "time"]
+    assert set(names) == set(ref["gauss-seidel"]) - {"time"}
+    for k in names:
+        np.testing.assert_array_equal(res[k], ref["gauss-seidel"][k], err_msg=k)
