@@ -290,6 +290,23 @@ def test_default_scenarios_run_the_fast_loop_and_the_slave_loop_alike(fmu_dir):
     _assert_bit_equal(fmu, fast)
 
 
+def test_every_instance_is_ended_as_the_state_machine_allows(fmu_dir, pilot, lifecycle):
+    """A run stopped by a hook: all three terminated and freed.  The pilot refusing its parameter when
+    initialization ends (fatal in pythonfmu): the pilot left alone, the plant and the controller, initialized
+    before it in the file's order, terminated and freed."""
+    import dataclasses
+
+    from tests.helpers import assert_freed
+    r = run_cosim(pilot, H, fmu_dir=fmu_dir, t_end=1.0, step_finished=lambda n, t: "stop" if n == 3 else None)
+    assert r.status == "failed" and r.reason == "stop" and r.steps == 3 and len(r.columns["time"]) == 4
+    assert_freed(lifecycle, terminated=("plant", "controller", "pilot"))
+    lifecycle["calls"].clear()
+    bad = dataclasses.replace(pilot, others=(("pilot", dataclasses.replace(pilot.params("pilot"), lookahead=-1.0)),))
+    r = run_cosim(bad, H, fmu_dir=fmu_dir, t_end=1.0)
+    assert r.status == "failed" and r.phase == "initialization" and len(r.columns["time"]) == 0
+    assert_freed(lifecycle, terminated=("plant", "controller"), abandoned=("pilot",))
+
+
 def test_a_failure_names_the_role(fmu_dir, pilot):
     """The pilot's parameter out of bounds in a scenario built in code: the FMU refuses, naming its role."""
     import dataclasses
