@@ -198,7 +198,7 @@ def export_osp(scenario, out_dir, fmu_dir=None, step_s=None, system=None):
     q = lambda tag: f"{{{OSP_NS}}}{tag}"  # noqa: E731 - qualified tag
     root = ET.Element(q("OspSystemStructure"), version="0.1")
     note = (f" scenario {scenario.name!r}: {scenario.description} Written by 'auvbf export osp'. libcosim "
-            "steps both FMUs on the values exchanged at t_n: the project's Jacobi master. ")
+            "steps every FMU on the values exchanged at t_n: the project's Jacobi master. ")
     root.append(ET.Comment(note.replace("--", "- -")))        # '--' may not appear inside an XML comment
     ET.SubElement(root, q("StartTime")).text = "0.0"
     ET.SubElement(root, q("EndTime")).text = repr(float(scenario.t_end))
@@ -243,9 +243,10 @@ def export_ssp(scenario, out_file, fmu_dir=None, step_s=None, system=None):
 
     Contents: ``SystemStructure.ssd`` (components, connectors with units,
     connections, units, a DefaultExperiment with the scenario's end time and an
-    OSP annotation giving the fixed step), ``resources/<FMU>.fmu`` for both
-    FMUs and ``resources/<role>.ssv`` (one ``ssv:ParameterSet`` named after the
-    scenario per component, referenced by the component's ParameterBinding).
+    OSP annotation giving the fixed step), ``resources/<FMU>.fmu`` for every
+    FMU of the system and ``resources/<role>.ssv`` (one ``ssv:ParameterSet``
+    named after the scenario per component, one component per role, referenced
+    by the component's ParameterBinding).
 
     Parameters are as for :func:`export_osp`; returns the archive's path.
     """
@@ -576,11 +577,11 @@ def add_cli(subparsers):
     """
     p = subparsers.add_parser("export", help="write the closed loop for OSP/libcosim, SSP, or as one container FMU")
     sub = p.add_subparsers(dest="format", required=True)
-    specs = (("osp", _cmd_osp, "folder with OspSystemStructure.xml and both FMUs (libcosim loads it as it is)",
+    specs = (("osp", _cmd_osp, "folder with OspSystemStructure.xml and the system's FMUs (libcosim loads it as it is)",
               "output folder"),
-             ("ssp", _cmd_ssp, "SSP 1.0 archive: SystemStructure.ssd, both FMUs, a parameter set per FMU",
+             ("ssp", _cmd_ssp, "SSP 1.0 archive: SystemStructure.ssd, the system's FMUs, a parameter set per FMU",
               "output .ssp file"),
-             ("container", _cmd_container, "one FMU holding both FMUs and their links (fmu-manipulation-toolbox)",
+             ("container", _cmd_container, "one FMU holding the system's FMUs and their links (fmu-manipulation-toolbox)",
               "output .fmu file"))
     for name, func, help_text, out_help in specs:
         q = sub.add_parser(name, help=help_text)
@@ -592,6 +593,7 @@ def add_cli(subparsers):
                        help="communication step in s (default: the scenario's)")
         if name == "container":
             q.add_argument("--master", choices=("jacobi", "gauss-seidel"), default="jacobi",
-                           help="parallel schedule (jacobi) or sequential plant-first schedule (gauss-seidel)")
+                           help="parallel schedule (jacobi) or sequential schedule in the system file's order, "
+                                "plant first (gauss-seidel)")
         q.set_defaults(func=func)
     return p

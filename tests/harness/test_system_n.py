@@ -447,6 +447,13 @@ def test_campaigns_swap_the_controller_role_and_refuse_what_they_cannot_do(fmu_d
     assert baseline.connections == adaptive.connections
     r = run_cosim(sc, H, fmu_dir=fmu_dir, t_end=1.0, system=baseline, controller_params=sc.baseline_params())
     assert r.status == "ok" and np.isnan(r.columns["m_u_hat"]).all() and "psi_d" in r.columns
+    # a region-of-attraction cell with each controller in the controller role of the 6-DOF loop
+    from harness.roa import _point_scenario, run_cell
+    start = _point_scenario(sc, 1.0, 0.1, 0.3)
+    for c in ("adaptive", "baseline"):
+        row = run_cell({"controller": c, "dz0": 1.0, "dtheta0": 0.1, "u0": 0.3, "scenario": start,
+                        "fmu_dir": str(fmu_dir), "step_s": H, "t_end": 1.0})
+        assert (row["status"], row["reason"], row["t_reached_s"]) == ("ok", "", 1.0), c
     # the sweep draws the 3-DOF plant's coefficients: refused before anything runs, naming what is missing
     with pytest.raises(ScenarioError, match=r"the plant of this scenario \(SixDofParams\) has no m_u"):
         run_sweep(sc, 2, 1, workers=1, out_dir=tmp_path / "sweep", fmu_dir=fmu_dir)
