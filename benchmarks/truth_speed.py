@@ -10,7 +10,8 @@ Pinned to one CPU (``os.sched_setaffinity``).  It runs, alternately and ``--repe
   ``step_finished`` (instantiation and initialization excluded);
 * **slaves in Python**: ``harness.sampled.run_sampled``, which drives the three FMUs' own slave
   classes in this process as the master drives the FMUs (everything but the FMI C API:
-  pythonfmu's C wrapper, ctypes, fmpy);
+  pythonfmu's C wrapper, ctypes, fmpy); its cost per step is the difference of a whole and a
+  half-length run, so that the slaves' set-up cancels;
 
 and checks that both give the same results bit for bit.  Then each pure component is timed alone
 on the inputs recorded from that run, as the loop calls it: the plant's step
@@ -52,8 +53,9 @@ def _replay(columns, sc, h):
     step = vehicle.step
     t0 = clock()
     for k in range(n):
-        step(p_rows[k], h)
+        y = step(p_rows[k], h)
     out["plant"] = (clock() - t0) / n
+    _same("plant", plant_ports.OUTPUTS, y, col, n)
 
     heading = DiscreteHeading(sc.params("heading"))
     heading.evaluate(h_rows[0])
@@ -63,6 +65,7 @@ def _replay(columns, sc, h):
         adv(h)
         ev(h_rows[k])
     out["heading"] = (clock() - t0) / n
+    _same("heading", hdg_ports.OUTPUTS, heading.outputs(), col, n)
 
     ctrl = DiscreteController(sc.controller)
     ctrl.evaluate(c_rows[0])
@@ -72,7 +75,15 @@ def _replay(columns, sc, h):
         adv(h)
         ev(c_rows[k])
     out["controller"] = (clock() - t0) / n
+    _same("controller", ctrl_ports.OUTPUTS, ctrl.outputs(), col, n)
     return out
+
+
+def _same(what, names, values, col, k):
+    """The replayed component's outputs at step k are the recorded ones (the timing is of the real work)."""
+    for name, v in zip(names, values):
+        if name in col and not (v == col[name][k] or (v != v and col[name][k] != col[name][k])):
+            raise RuntimeError(f"{what}: replayed {name} = {v!r} at step {k}, recorded {col[name][k]!r}")
 
 
 def main(argv=None):
@@ -93,7 +104,8 @@ def main(argv=None):
         r_fmu, per_step = timed_cosim(sc, h, "gauss-seidel", fmu_dir, t_end)
         fmu.append(per_step)
         r_plain = run_sampled(sc, h, "gauss-seidel", t_end=t_end)
-        plain.append(r_plain.wall_s / r_plain.steps)
+        r_half = run_sampled(sc, h, "gauss-seidel", t_end=0.5 * t_end)   # the set-up cancels in the difference
+        plain.append((r_plain.wall_s - r_half.wall_s) / (r_plain.steps - r_half.steps))
         for name in r_fmu.columns:
             a, b = np.asarray(r_fmu.columns[name]), np.asarray(r_plain.columns[name])
             if not np.array_equal(a, b, equal_nan=True):
