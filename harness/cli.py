@@ -193,17 +193,20 @@ def figure_path(cp, columns):
 
 
 def plant_bottom(pp):
-    """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered."""
-    from fmu_plant.vehicle import Vehicle
-    v = Vehicle(pp)
-    if v.bottom is None:
+    """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered.
+
+    ``pp``: the parameters of either plant (3-DOF or 6-DOF): the :class:`auvcore.sensors.Bottom` both build.
+    """
+    from auvcore.sensors import Bottom
+    v = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
+    if v.path is None:
         return None
 
     class _Bottom:
         name = "bottom"
 
         def zfun(self, x):
-            return (v.bottom_z(x), 0.0, 0.0, 0.0)
+            return (v.z(x), 0.0, 0.0, 0.0)
     return _Bottom()
 
 
