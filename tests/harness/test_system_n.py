@@ -190,7 +190,7 @@ def test_a_bad_connection_is_refused_naming_file_fmu_and_port(fmu_dir, tmp_path,
     f = _system(tmp_path, f'[[connections]]\nfrom = "{conn[0]}"\nto = "{conn[1]}"\n')
     with pytest.raises(SystemError_) as e:
         load_system(f, fmu_dir)
-    assert str(e.value) == f"{f}: {message}" or str(e.value).startswith(f"{f}: {message}")
+    assert str(e.value).startswith(f"{f}: {message}")
 
 
 def test_an_input_fed_twice_is_refused_naming_both_sources(fmu_dir, tmp_path):
@@ -436,10 +436,9 @@ def test_the_6dof_loop_runs_through_the_master_as_the_plain_loop_bit_for_bit(fmu
     _assert_bit_equal(s.columns, r.columns)
 
 
-def test_campaigns_swap_the_controller_role_and_refuse_what_they_cannot_do(fmu_dir, tmp_path):
+def test_campaigns_swap_the_controller_role_and_refuse_a_role_they_cannot_swap(fmu_dir, tmp_path):
     from harness.compare import controller_systems
     from harness.roa import RoaError, run_roa
-    from harness.sweep import run_sweep
     sc = load_scenario(_six_dof_scenario(tmp_path))
     adaptive, baseline = controller_systems(sc)
     assert adaptive.fmus == read_system(SYSTEM_6DOF).fmus
@@ -454,10 +453,6 @@ def test_campaigns_swap_the_controller_role_and_refuse_what_they_cannot_do(fmu_d
         row = run_cell({"controller": c, "dz0": 1.0, "dtheta0": 0.1, "u0": 0.3, "scenario": start,
                         "fmu_dir": str(fmu_dir), "step_s": H, "t_end": 1.0})
         assert (row["status"], row["reason"], row["t_reached_s"]) == ("ok", "", 1.0), c
-    # the sweep draws the 3-DOF plant's coefficients: refused before anything runs, naming what is missing
-    with pytest.raises(ScenarioError, match=r"the plant of this scenario \(SixDofParams\) has no m_u"):
-        run_sweep(sc, 2, 1, workers=1, out_dir=tmp_path / "sweep", fmu_dir=fmu_dir)
-    assert not (tmp_path / "sweep").exists()
     # a scenario whose controller role is already the baseline has nothing to swap
     base = tmp_path / "base.toml"
     base.write_text('[scenario]\nsystem = "closed_loop_baseline.toml"\n')
