@@ -26,6 +26,13 @@ Distributions (``U(a, b)`` uniform; every factor multiplies the scenario's value
 * **initial offsets** from the scenario's initial state: ``dx0 ~ U(-5, 5)`` m,
   ``dz0 ~ U(-5, 5)`` m, ``dtheta0 ~ U(-0.3, 0.3)`` rad (about +-17 deg).
 
+On the 6-DOF truth plant (docs/EQUATIONS.md 17) the draws are :data:`DRAWN_6DOF`: a factor
+``U(0.7, 1.3)`` on each of its coefficients in ``PARAMETERS_6DOF`` (mass, inertias, every added
+mass, damping and lift coefficient, the fins' lift slope, and z_G), a net buoyancy offset
+``U(-17.6, 17.6)`` N that nobody is told, a 3-D current of speed ``U(0, 0.3)`` m/s, azimuth
+``U(-pi, pi)`` and elevation ``U(-pi/4, pi/4)`` whose north-down part the controller is told
+(its east part acts on the heading autopilot unannounced), and the same initial offsets.
+
 Execution: a Dask ``LocalCluster`` with ``workers`` worker processes of one
 thread each (an FMU runs inside its host's interpreter, so each co-simulation
 has a process of its own), or an existing scheduler at ``scheduler`` (its
@@ -53,7 +60,8 @@ import time
 import numpy as np
 
 __all__ = ["run_sweep", "add_cli", "draw_run", "run_one", "read_sweep", "convergence", "Journal", "RECYCLE_EVERY", "PARAMETERS",
-           "DRAWN", "SWEEP_COLUMNS", "SweepResult", "SPREAD"]
+           "DRAWN", "SWEEP_COLUMNS", "SweepResult", "SPREAD", "PARAMETERS_6DOF", "DRAWN_6DOF", "RANGES",
+           "TRACK_METRICS", "sweep_columns", "scenario_drawn", "is_6dof", "drawn_scenario", "check_drawable"]
 
 #: Relative half-width of the uniform factor on each drawn plant parameter.
 SPREAD = 0.30
@@ -70,6 +78,33 @@ DRAWN = tuple([(f"f_{p}", "1", f"U({1 - SPREAD:g}, {1 + SPREAD:g}); plant {p} = 
                  ("dz0", "m", "U(-5, 5); added to the scenario's z0"),
                  ("dtheta0", "rad", "U(-0.3, 0.3); added to the scenario's theta0")])
 
+#: The 6-DOF truth plant's coefficients drawn as factors U(1 - SPREAD, 1 + SPREAD) on its ``<name>_scale``
+#: (docs/EQUATIONS.md 17.3): the rigid-body mass and inertias, every added mass, every damping and lift
+#: coefficient, the fins' lift slope and the height z_G of the weight below the buoyancy.
+PARAMETERS_6DOF = ("m", "I_x", "I_y", "I_z", "X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot", "Y_rdot",
+                   "Z_qdot", "M_wdot", "N_vdot", "X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr", "Y_rr", "Z_qq",
+                   "M_ww", "N_vv", "Y_uv", "Y_ur", "Z_uw", "Z_uq", "M_uw", "M_uq", "N_uv", "N_ur", "C_L_alpha", "z_G")
+#: Half-width of the drawn net buoyancy B - W (N): 1.1 % of the 160 kg vehicle's weight, REMUS 100's own
+#: +3.34 N of its 299 N (Prestero 2001, TRUTH-MODEL.md), either way.
+B_MINUS_W_SPREAD = round(0.0112 * 160.0 * 9.81, 1)
+#: The 6-DOF campaign's drawn columns, in draw order.
+DRAWN_6DOF = tuple([(f"f_{p}", "1", f"U({1 - SPREAD:g}, {1 + SPREAD:g}); plant {p} = f_{p} x the scenario's")
+                    for p in PARAMETERS_6DOF]
+                   + [("B_minus_W", "N", f"U(-{B_MINUS_W_SPREAD:g}, {B_MINUS_W_SPREAD:g}); added to the scenario's "
+                       "net buoyancy (B_minus_W_offset); the controller is not told"),
+                      ("current_speed", "m/s", "U(0, 0.3); speed of the 3-D current"),
+                      ("current_azimuth", "rad", "U(-pi, pi); its horizontal direction, clockwise from north"),
+                      ("current_elevation", "rad", "U(-pi/4, pi/4); its angle below the horizontal (down positive)"),
+                      ("dx0", "m", "U(-5, 5); added to the scenario's x0"),
+                      ("dz0", "m", "U(-5, 5); added to the scenario's z0"),
+                      ("dtheta0", "rad", "U(-0.3, 0.3); added to the scenario's theta0")])
+
+#: The uniform range of every drawn column (the draws, and the failures figure's axes).
+RANGES = {**{f"f_{q}": (1 - SPREAD, 1 + SPREAD) for q in PARAMETERS + PARAMETERS_6DOF},
+          "V_c": (0.0, 0.3), "theta_c": (-math.pi, math.pi), "dx0": (-5.0, 5.0), "dz0": (-5.0, 5.0),
+          "dtheta0": (-0.3, 0.3), "B_minus_W": (-B_MINUS_W_SPREAD, B_MINUS_W_SPREAD), "current_speed": (0.0, 0.3),
+          "current_azimuth": (-math.pi, math.pi), "current_elevation": (-math.pi / 4, math.pi / 4)}
+
 #: Summary columns of each run (harness.metrics.summarize and :func:`convergence`).
 METRICS = (("settle_time_s", "s", "time after which |x_F| and |z_F| stay below 0.1 m (empty: never)"),
            ("rms_z_F_settled", "m", "RMS of z_F after the settle time"),
@@ -84,14 +119,24 @@ METRICS = (("settle_time_s", "s", "time after which |x_F| and |z_F| stay below 0
            ("converged", "1", "1 if the run stays in the 0.1 m tube after first entering it, "
                               "last-quarter |x_F|, |z_F| < 0.05 m and |u - u_d| < 0.01 m/s at the end"))
 
-#: Columns of sweep.csv, in order: (name, unit, description).
-SWEEP_COLUMNS = ((("run", "1", "run index i (its draws come from SeedSequence(seed, spawn_key=(i,)))"),
-                  ("status", "", "ok, or failed (the co-simulation failed, raised, or its worker died)"),
-                  ("reason", "", "why the run failed (empty when ok)"),
-                  ("t_reached_s", "s", "simulated time reached"))
-                 + tuple((n, u, d) for n, u, d in DRAWN) + METRICS
-                 + (("wall_s", "s", "wall time of the run in its worker (timing; varies between runs)"),
-                    ("worker", "", "the worker that ran it (scheduling; varies between runs)")))
+#: Metrics only a system with a heading autopilot has (harness.metrics._track_metrics).
+TRACK_METRICS = (("last_quarter_max_abs_cross_track_m", "m", "largest |cross-track error| over the last quarter"),
+                 ("max_abs_cross_track_m", "m", "largest |cross-track error| over the run"))
+
+
+def sweep_columns(drawn=DRAWN, extra=()):
+    """Columns of sweep.csv, in order: (name, unit, description), for the campaign's drawn columns."""
+    return ((("run", "1", "run index i (its draws come from SeedSequence(seed, spawn_key=(i,)))"),
+             ("status", "", "ok, or failed (the co-simulation failed, raised, or its worker died)"),
+             ("reason", "", "why the run failed (empty when ok)"),
+             ("t_reached_s", "s", "simulated time reached"))
+            + tuple((n, u, d) for n, u, d in drawn) + METRICS + tuple(extra)
+            + (("wall_s", "s", "wall time of the run in its worker (timing; varies between runs)"),
+               ("worker", "", "the worker that ran it (scheduling; varies between runs)")))
+
+
+#: Columns of sweep.csv of a campaign on the 3-DOF plant, in order: (name, unit, description).
+SWEEP_COLUMNS = sweep_columns()
 TIMING_COLUMNS = ("wall_s", "worker")
 
 
@@ -115,18 +160,22 @@ class SweepResult:
 
 
 # --------------------------------------------------------------------------- draws
-def draw_run(seed, index):
-    """The drawn values of run ``index`` of a campaign with ``seed`` (a dict, DRAWN order)."""
+def draw_run(seed, index, drawn=DRAWN):
+    """The drawn values of run ``index`` of a campaign with ``seed`` (a dict in the order of ``drawn``:
+    :data:`DRAWN` for the 3-DOF plant, :data:`DRAWN_6DOF` for the 6-DOF plant); each uniform in its
+    :data:`RANGES`."""
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(int(seed), spawn_key=(int(index),))))
-    out = {}
-    for p in PARAMETERS:
-        out[f"f_{p}"] = float(rng.uniform(1.0 - SPREAD, 1.0 + SPREAD))
-    out["V_c"] = float(rng.uniform(0.0, 0.3))
-    out["theta_c"] = float(rng.uniform(-math.pi, math.pi))
-    out["dx0"] = float(rng.uniform(-5.0, 5.0))
-    out["dz0"] = float(rng.uniform(-5.0, 5.0))
-    out["dtheta0"] = float(rng.uniform(-0.3, 0.3))
-    return out
+    return {name: float(rng.uniform(*RANGES[name])) for name, _, _ in drawn}
+
+
+def is_6dof(scenario):
+    """True when the scenario's plant is the 6-DOF truth plant (its draws are :data:`DRAWN_6DOF`)."""
+    return hasattr(scenario.plant, "B_minus_W_offset")
+
+
+def scenario_drawn(scenario):
+    """The drawn columns of a campaign on ``scenario``: :data:`DRAWN_6DOF` on the 6-DOF plant, else :data:`DRAWN`."""
+    return DRAWN_6DOF if is_6dof(scenario) else DRAWN
 
 
 def check_drawable(scenario):
@@ -135,18 +184,35 @@ def check_drawable(scenario):
     Raises ScenarioError (a ValueError) naming the role, its parameter class and the missing fields.
     """
     from harness.scenario import ScenarioError
-    for role, names in (("plant", PARAMETERS + ("V_c", "theta_c", "x0", "z0", "theta0")),
-                        ("controller", ("V_c", "theta_c"))):
+    plant_fields = ((tuple(f"{p}_scale" for p in PARAMETERS_6DOF)
+                     + ("B_minus_W_offset", "V_c", "theta_c", "V_c_east", "x0", "z0", "theta0")) if is_6dof(scenario)
+                    else PARAMETERS + ("V_c", "theta_c", "x0", "z0", "theta0"))
+    for role, names in (("plant", plant_fields), ("controller", ("V_c", "theta_c"))):
         p = getattr(scenario, role)
         missing = [n for n in names if not hasattr(p, n)]
         if missing:
-            raise ScenarioError(f"{scenario.source}: the sweep draws the 3-DOF plant's parameters and the current; "
-                             f"the {role} of this scenario ({type(p).__name__}) has no {', '.join(missing)}")
+            raise ScenarioError(f"{scenario.source}: the sweep draws the plant's parameters and the current; "
+                                f"the {role} of this scenario ({type(p).__name__}) has no {', '.join(missing)}")
 
 
 def drawn_scenario(scenario, draws):
-    """The scenario with one run's draws applied (bounds checked by ``Scenario.replace``)."""
+    """The scenario with one run's draws applied (bounds checked by ``Scenario.replace``).
+
+    3-DOF plant: its PARAMETERS times their factors, the current (true and told), the initial offsets.
+    6-DOF plant: each ``<name>_scale`` of PARAMETERS_6DOF times its factor, the net buoyancy offset, the 3-D
+    current split into the plant's north-down part (V_c, theta_c, which the controller is told, the paper's
+    known-current assumption) and its east part V_c_east (told to nobody), the initial offsets.
+    """
     pp = scenario.plant
+    if is_6dof(scenario):
+        plant = {f"{p}_scale": getattr(pp, f"{p}_scale") * draws[f"f_{p}"] for p in PARAMETERS_6DOF}
+        speed, az, el = draws["current_speed"], draws["current_azimuth"], draws["current_elevation"]
+        north, east, down = speed * math.cos(el) * math.cos(az), speed * math.cos(el) * math.sin(az), speed * math.sin(el)
+        V_c, theta_c = math.hypot(north, down), math.atan2(down, north)
+        plant.update(B_minus_W_offset=pp.B_minus_W_offset + draws["B_minus_W"], V_c=V_c, theta_c=theta_c,
+                     V_c_east=east, x0=pp.x0 + draws["dx0"], z0=pp.z0 + draws["dz0"],
+                     theta0=pp.theta0 + draws["dtheta0"])
+        return scenario.replace(plant=plant, controller={"V_c": V_c, "theta_c": theta_c})
     plant = {p: getattr(pp, p) * draws[f"f_{p}"] for p in PARAMETERS}
     plant.update(V_c=draws["V_c"], theta_c=draws["theta_c"], x0=pp.x0 + draws["dx0"], z0=pp.z0 + draws["dz0"],
                  theta0=pp.theta0 + draws["dtheta0"])
@@ -209,6 +275,7 @@ def run_one(task):
             row.update({k: s.get(k) for k in ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled",
                                               "last_quarter_max_abs_x_F", "last_quarter_max_abs_z_F",
                                               "max_abs_M", "max_abs_X", "mean_abs_M_last_20s")})
+            row.update({k: s[k] for k, _, _ in TRACK_METRICS if k in s})
             row["final_u_err"] = s["final"]["u_err"]
             row["final_z_F"] = s["final"]["z_F"]
             row["converged"] = 1 if (c["converged"] and r.status == "ok") else 0
@@ -435,14 +502,16 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     h = scenario.step_s if step_s is None else float(step_s)
     t_end = scenario.t_end if t_end is None else float(t_end)
     overrides = overrides or {}
-    tasks = [{"run": i, "draws": draw_run(seed, i), "scenario": scenario, "fmu_dir": fmu_dir, "step_s": h,
+    drawn = scenario_drawn(scenario)
+    extra = TRACK_METRICS if is_6dof(scenario) else ()
+    tasks = [{"run": i, "draws": draw_run(seed, i, drawn), "scenario": scenario, "fmu_dir": fmu_dir, "step_s": h,
               "master": master, "t_end": t_end, "overrides": overrides.get(i)} for i in range(runs)]
     if workers is None and scheduler is None:
         workers = os.cpu_count() or 1
 
     def failed_row(task, exc):          # the worker died (KilledWorker) or the task could not run
         return {"run": task["run"], "status": "failed", "reason": f"{type(exc).__name__}: {exc}",
-                "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS},
+                "t_reached_s": 0.0, **task["draws"], **{n: None for n, _, _ in METRICS + extra},
                 "wall_s": None, "worker": ""}
     stamp = time.time_ns()
     identity = {"command": "sweep", "scenario": scenario.name, "source": _source_digest(scenario), "runs": runs,
@@ -458,8 +527,8 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
             journal=journal, done=done, recycle_every=recycle_every)
     finally:
         journal.close()
-    write_sweep_csv(out / "sweep.csv", ordered, scenario.name, runs, seed, h, master, t_end)
-    figures = plot_sweep(ordered, out, scenario.name) if plots else []
+    write_sweep_csv(out / "sweep.csv", ordered, scenario.name, runs, seed, h, master, t_end, drawn, extra)
+    figures = plot_sweep(ordered, out, scenario.name, drawn) if plots else []
     wall = time.perf_counter() - t_start
     res = SweepResult(ordered, out, wall, compute_s, figures)
     from harness.results import write_json
@@ -469,8 +538,8 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
         "ok": res.n_ok, "converged": res.n_converged, "failed": runs - res.n_ok,
         "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
         "resumed_runs": len(done), "recycle_every": recycle_every,
-        "distributions": {n: d for n, _, d in DRAWN},
-        "sweep_csv": sweep_csv_metadata(scenario.name, runs, seed, h, master, t_end)})
+        "distributions": {n: d for n, _, d in drawn},
+        "sweep_csv": sweep_csv_metadata(scenario.name, runs, seed, h, master, t_end, drawn, extra)})
     return res
 
 
@@ -479,16 +548,18 @@ def _sweep_title(scenario_name, runs, seed, step_s, master, t_end):
     return f"auvbf sweep {scenario_name}: {runs} runs, seed {seed}, h = {step_s:g} s, {master}, t_end = {t_end:g} s"
 
 
-def sweep_csv_metadata(scenario_name, runs, seed, step_s, master, t_end):
+def sweep_csv_metadata(scenario_name, runs, seed, step_s, master, t_end, drawn=DRAWN, extra=()):
     """The title of sweep.csv and the unit and meaning of each column (kept in sweep.json)."""
     from harness.results import rows_csv_metadata
-    return rows_csv_metadata(_sweep_title(scenario_name, runs, seed, step_s, master, t_end), SWEEP_COLUMNS)
+    return rows_csv_metadata(_sweep_title(scenario_name, runs, seed, step_s, master, t_end),
+                             sweep_columns(drawn, extra))
 
 
-def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end):
+def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end, drawn=DRAWN, extra=()):
     """sweep.csv: a plain CSV, the header then one row per run (its columns described in sweep.json)."""
     from harness.results import write_rows_csv
-    return write_rows_csv(path, _sweep_title(scenario_name, runs, seed, step_s, master, t_end), SWEEP_COLUMNS, rows)
+    return write_rows_csv(path, _sweep_title(scenario_name, runs, seed, step_s, master, t_end),
+                          sweep_columns(drawn, extra), rows)
 
 
 def read_sweep(path):
@@ -498,8 +569,9 @@ def read_sweep(path):
 
 
 # --------------------------------------------------------------------------- figures
-def plot_sweep(rows, out_dir, name):
-    """histograms.png and failures.png; returns their paths."""
+def plot_sweep(rows, out_dir, name, drawn=DRAWN):
+    """histograms.png and failures.png (the runs over ``drawn``, the campaign's drawn columns); returns their
+    paths."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -532,10 +604,11 @@ def plot_sweep(rows, out_dir, name):
     figs.append(p)
 
     # Failures over the drawn values: every drawn variable scaled to its range [0, 1].
-    ranges = {f"f_{q}": (1 - SPREAD, 1 + SPREAD) for q in PARAMETERS}
-    ranges.update(V_c=(0.0, 0.3), theta_c=(-math.pi, math.pi), dx0=(-5.0, 5.0), dz0=(-5.0, 5.0),
-                  dtheta0=(-0.3, 0.3))
-    names = [d[0] for d in DRAWN]
+    ranges = RANGES
+    names = [d[0] for d in drawn]
+    # the right panel: the current's direction and speed (the 3-DOF campaign's theta_c, V_c; the 6-DOF one's
+    # horizontal azimuth and speed)
+    c_dir, c_speed = ("theta_c", "V_c") if "theta_c" in names else ("current_azimuth", "current_speed")
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.6, 1]})
     groups = ((lambda r: r["status"] == "ok" and r["converged"] == 1, "converged", "0.6", "o", 12),
               (lambda r: r["status"] == "ok" and r["converged"] != 1, "completed, not converged", "tab:orange",
@@ -551,7 +624,7 @@ def plot_sweep(rows, out_dir, name):
             xs = [(r[nm] - lo) / (hi - lo) for r in sel]
             ys = j + jitter.uniform(-0.18, 0.18, len(xs))
             ax.scatter(xs, ys, s=size, c=color, marker=marker, label=label if j == 0 else None, lw=1)
-        ax2.scatter([r["theta_c"] for r in sel], [r["V_c"] for r in sel], s=size, c=color, marker=marker,
+        ax2.scatter([r[c_dir] for r in sel], [r[c_speed] for r in sel], s=size, c=color, marker=marker,
                     label=f"{label} ({len(sel)})", lw=1)
     ax.set_yticks(range(len(names)))
     ax.set_yticklabels(names, fontsize=8)
@@ -561,8 +634,9 @@ def plot_sweep(rows, out_dir, name):
     ax.legend(fontsize=8, loc="upper right")
     ax2.set_xlim(-math.pi, math.pi)
     ax2.set_ylim(0.0, 0.3)
-    ax2.set_xlabel("current direction theta_c (rad, from x towards z)")
-    ax2.set_ylabel("current speed V_c (m/s)")
+    ax2.set_xlabel("current direction theta_c (rad, from x towards z)" if c_dir == "theta_c"
+                   else "current azimuth (rad, clockwise from north)")
+    ax2.set_ylabel("current speed V_c (m/s)" if c_speed == "V_c" else "3-D current speed (m/s)")
     ax2.set_title("current of each run")
     ax2.legend(fontsize=8)
     fig.suptitle(f"sweep {name}: failures over the drawn values ({n - n_ok} failed, "
