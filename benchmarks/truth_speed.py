@@ -57,26 +57,22 @@ def _replay(columns, sc, h):
     out["plant"] = (clock() - t0) / n
     _same("plant", plant_ports.OUTPUTS, y, col, n)
 
-    heading = DiscreteHeading(sc.params("heading"))
-    heading.evaluate(h_rows[0])
-    adv, ev = heading.advance, heading.evaluate
-    t0 = clock()
-    for k in range(1, n + 1):
-        adv(h)
-        ev(h_rows[k])
-    out["heading"] = (clock() - t0) / n
-    _same("heading", hdg_ports.OUTPUTS, heading.outputs(), col, n)
-
-    ctrl = DiscreteController(sc.controller)
-    ctrl.evaluate(c_rows[0])
-    adv, ev = ctrl.advance, ctrl.evaluate
-    t0 = clock()
-    for k in range(1, n + 1):
-        adv(h)
-        ev(c_rows[k])
-    out["controller"] = (clock() - t0) / n
-    _same("controller", ctrl_ports.OUTPUTS, ctrl.outputs(), col, n)
+    for role, obj, rows, names in (("heading", DiscreteHeading(sc.params("heading")), h_rows, hdg_ports.OUTPUTS),
+                                   ("controller", DiscreteController(sc.controller), c_rows, ctrl_ports.OUTPUTS)):
+        out[role] = _time_discrete(obj, rows, h, n)
+        _same(role, names, obj.outputs(), col, n)
     return out
+
+
+def _time_discrete(obj, rows, h, n):
+    """Seconds per step of a controller's sampled form (advance over the hold, then evaluate the new inputs)."""
+    obj.evaluate(rows[0])
+    adv, ev = obj.advance, obj.evaluate
+    t0 = time.perf_counter()
+    for k in range(1, n + 1):
+        adv(h)
+        ev(rows[k])
+    return (time.perf_counter() - t0) / n
 
 
 def _same(what, names, values, col, k):
