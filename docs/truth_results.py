@@ -20,6 +20,12 @@ system harness/systems/closed_loop_6dof.toml.  This script runs:
    budget (thrusters at +-0.5 m), on a gentler path (the slope's heights halved), without the
    cross current.
 
+3. the 200-run campaign on the 6-DOF plant, read from its shipped sweep.csv
+   (docs/performance/sweep200-slope-6dof.csv, made by ``auvbf sweep slope-6dof --runs 200 --seed 1
+   --workers 2``): the converged fraction by the drawn net buoyancy, and the runs that lost the track;
+4. the regions of attraction of both controllers, read from the shipped roa.csv of each scenario
+   (docs/roa/slope-6dof/, docs/roa/sine-6dof/, made by ``auvbf roa SCENARIO --controller both``).
+
 Writes ``truth_results.json`` and ``truth_results.md`` into ``--out``.
 """
 import argparse
@@ -137,7 +143,47 @@ def _row(r):
             f"{_fmt(s.get('min_altitude_m'), '{:.2f}')} |")
 
 
-def write_md(fmu_res, plain_res, path):
+SWEEP_CSV = ROOT / "docs" / "performance" / "sweep200-slope-6dof.csv"
+ROA_DIR = ROOT / "docs" / "roa"
+#: Bands of the drawn net buoyancy |B - W| (N) of the campaign's analysis.
+BW_BANDS = ((0.0, 3.0), (3.0, 9.0), (9.0, 18.0))
+#: A run whose cross-track error ever exceeds this has lost its track (m).
+LOST_TRACK_M = 5.0
+
+
+def campaign(path=SWEEP_CSV):
+    """The 6-DOF campaign's converged fraction by |B - W| band and its runs that lost the track."""
+    import numpy as np
+    import pandas as pd
+    d = pd.read_csv(path)
+    out = {"runs": len(d), "ok": int((d.status == "ok").sum()), "converged": int(d.converged.sum()), "bands": [],
+           "lost_track": int((d.max_abs_cross_track_m > LOST_TRACK_M).sum())}
+    lq = (d.last_quarter_max_abs_z_F < 0.05) & (d.last_quarter_max_abs_x_F < 0.05)
+    out["last_quarter_ok"] = int(lq.sum())
+    out["u_ok"] = int((d.final_u_err.abs() < 0.01).sum())
+    for lo, hi in BW_BANDS:
+        sel = d[(d.B_minus_W.abs() >= lo) & (d.B_minus_W.abs() < hi)]
+        out["bands"].append({"lo": lo, "hi": hi, "runs": len(sel), "converged": int(sel.converged.sum()),
+                             "median_last_quarter_z_F": float(np.median(sel.last_quarter_max_abs_z_F))})
+    lost = d[d.max_abs_cross_track_m > LOST_TRACK_M]
+    out["lost_track_min_current"] = float(lost.current_speed.min()) if len(lost) else None
+    out["lost_track_median_current"] = float(lost.current_speed.median()) if len(lost) else None
+    out["all_median_current"] = float(d.current_speed.median())
+    return out
+
+
+def roa(name):
+    """Converged starts of each controller in the shipped roa.csv of ``name`` (None if not shipped)."""
+    import pandas as pd
+    f = ROA_DIR / name / "roa.csv"
+    if not f.exists():
+        return None
+    d = pd.read_csv(f)
+    return {c: {"starts": int((d.controller == c).sum()), "converged": int(d[d.controller == c].converged.sum())}
+            for c in sorted(set(d.controller))}
+
+
+def write_md(fmu_res, plain_res, path, camp=None, roas=None):
     L = ["# The controller on a vehicle it was not designed on: measured (issue 19)", "",
          "Made by `python docs/truth_results.py`; the numbers are in `docs/truth_results.json`. The truth plant "
          "is AUV6DOF (docs/EQUATIONS.md 17, preset auv160: Prestero's REMUS 100 scaled to 160 kg, its weight "
@@ -165,6 +211,31 @@ def write_md(fmu_res, plain_res, path):
         for r in (r for r in plain_res if r["group"] == group):
             L.append(f"| {r['label']} {_row(r)}")
         L.append("")
+    if camp:
+        L += ["## 3. The 200-run campaign on the 6-DOF plant", "",
+              f"`auvbf sweep slope-6dof --runs 200 --seed 1 --workers 2` (harness/sweep.py: +-30 % on the 34 "
+              "coefficients, z_G among them, a net buoyancy B - W of U(-17.6, 17.6) N that nobody is told, a 3-D "
+              "current to 0.3 m/s whose north-down part the controller is told, the initial offsets): "
+              f"{camp['converged']} of {camp['runs']} runs converge ({100 * camp['converged'] / camp['runs']:.1f} %), "
+              f"{camp['ok']} complete; {camp['last_quarter_ok']} meet the last-quarter bound, {camp['u_ok']} the speed "
+              f"bound. {camp['lost_track']} runs lose the track (cross-track error beyond {LOST_TRACK_M:g} m at some "
+              f"time; their currents {camp['lost_track_min_current']:.2f} m/s and more, median "
+              f"{camp['lost_track_median_current']:.2f} m/s against {camp['all_median_current']:.2f} m/s for all runs).",
+              "", "| drawn \\|B - W\\| (N) | runs | converged | median last-quarter max \\|z_F\\| (m) |",
+              "|---|---|---|---|"]
+        for b in camp["bands"]:
+            L.append(f"| {b['lo']:g}-{b['hi']:g} | {b['runs']} | {b['converged']} "
+                     f"({100 * b['converged'] / max(b['runs'], 1):.0f} %) | {b['median_last_quarter_z_F']:.3f} |")
+        L.append("")
+    if roas:
+        L += ["## 4. Regions of attraction (`auvbf roa SCENARIO --controller both`, 63 starts: depth offset "
+              "-10..10 m, pitch offset -0.6..0.6 rad)", "", "| scenario | adaptive: converged | baseline: converged |",
+              "|---|---|---|"]
+        for name, r in roas.items():
+            if r:
+                L.append(f"| {name} | {r['adaptive']['converged']} of {r['adaptive']['starts']} | "
+                         f"{r['baseline']['converged']} of {r['baseline']['starts']} |")
+        L.append("")
     pathlib.Path(path).write_text("\n".join(L) + "\n")
 
 
@@ -190,8 +261,11 @@ def main(argv=None):
         for role, key in (("controller", "path"), ("plant", "bottom")):
             if key in r["tables"].get(role, {}):
                 r["tables"][role][key] = "slope heights halved (docs/truth_results.py gentler_slope)"
-    (out / "truth_results.json").write_text(json.dumps({"fmu": fmu_res, "plain": plain_res}, indent=1))
-    write_md(fmu_res, plain_res, out / "truth_results.md")
+    camp = campaign() if SWEEP_CSV.exists() else None
+    roas = {name: roa(name) for name in SHIPPED}
+    (out / "truth_results.json").write_text(json.dumps({"fmu": fmu_res, "plain": plain_res, "campaign": camp,
+                                                        "roa": roas}, indent=1))
+    write_md(fmu_res, plain_res, out / "truth_results.md", camp, roas)
     print(f"wrote {out / 'truth_results.md'} and truth_results.json")
 
 
