@@ -98,7 +98,7 @@ def timed_cosim(scenario, h, master, fmu_dir, t_end):
     first macro step (instantiation, initialization and the first step are
     excluded) and stops after the last one.
     """
-    from harness.cosim import run_cosim
+    from harness.engines.cosim import run_cosim
     stamps = [0.0, 0.0]
     clock = time.perf_counter
 

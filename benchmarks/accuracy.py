@@ -51,15 +51,15 @@ def max_dz(cols, ref):
 
 
 def run(engine, sc, h, master, fmu_dir):
-    from harness.cosim import run_cosim
-    from harness.sampled import run_sampled
+    from harness.engines.cosim import run_cosim
+    from harness.engines.sampled import run_sampled
     t0 = time.perf_counter()
     if engine == "fmu":
         r = run_cosim(sc, h, master, fmu_dir=fmu_dir)
         status, reason = r.status, r.reason
     else:
         # run_sampled has no divergence check: apply the master's (|z_F| beyond the limit, or NaN)
-        from harness.cosim import DIVERGENCE_LIMIT_M
+        from harness.engines.cosim import DIVERGENCE_LIMIT_M
         r = run_sampled(sc, h, master)
         status, reason = "ok", ""
         bad = np.nonzero(~(np.abs(r.columns["z_F"]) <= DIVERGENCE_LIMIT_M))[0]
@@ -78,11 +78,11 @@ def main(argv=None):
     args = ap.parse_args(argv)
     cpu = pin_one_core(args.cpu)
     print(f"pinned to CPU {cpu} (os.sched_setaffinity); engine for the table: {args.engine}")
-    from harness.cosim import run_cosim
-    from harness.monolithic import simulate_monolithic
-    from harness.sampled import RESULT_COLUMNS, run_sampled
+    from harness.engines.cosim import run_cosim
+    from harness.engines.monolithic import simulate_monolithic
+    from harness.engines.sampled import RESULT_COLUMNS, run_sampled
     from harness.scenario import DEFAULT_STEP_S, load_scenario
-    from harness.sweep import convergence
+    from harness.campaigns.sweep import convergence
     fmu_dir = build_fmus()
     res = {"machine": machine(cpu), "engine": args.engine, "steps": list(STEPS), "scenarios": {}}
     rows, orow = [], []

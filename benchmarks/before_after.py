@@ -23,8 +23,8 @@ import json, os, sys, tempfile, time
 os.sched_setaffinity(0, {{{cpu}}})
 sys.path.insert(0, {tree!r})
 from harness.fmubuild import build_all
-from harness.cosim import run_cosim
-from harness.sampled import run_sampled
+from harness.engines.cosim import run_cosim
+from harness.engines.sampled import run_sampled
 from harness.scenario import load_scenario
 d = tempfile.mkdtemp(prefix="auvbf_ba_")
 build_all(d)

@@ -7,14 +7,14 @@ Pinned to one CPU (``os.sched_setaffinity``).  For each communication step h
 it runs, alternately and ``--repeat`` times, the same Gauss-Seidel loop three
 ways and times only the stepping loop:
 
-* **FMUs**: the two real FMUs under the fmpy master (``harness.cosim.run_cosim``;
+* **FMUs**: the two real FMUs under the fmpy master (``harness.engines.cosim.run_cosim``;
   timed from the end of the first macro step to the end of the last through
   ``step_finished``, so instantiation and initialization are excluded);
 * **slaves in Python**: the FMUs' own slave classes (``AUVPlant``,
   ``BottomFollowingController``) called directly, with the master's batched
   get/set of the same value references: everything the FMUs run except the
   FMI C API (pythonfmu's C++ wrapper, ctypes, fmpy);
-* **plain loop**: ``harness.sampled.run_sampled``, the same pure functions
+* **plain loop**: ``harness.engines.sampled.run_sampled``, the same pure functions
   (``dynamics.integrate``, ``DiscreteController``) without any FMI layer.
 
 All three record every column per step into a preallocated array and
@@ -77,7 +77,7 @@ def run_slaves_direct(scenario, h, t_end):
     """
     from fmu_controller.slave import BottomFollowingController
     from fmu_plant.slave import AUVPlant
-    from harness.sampled import RESULT_COLUMNS
+    from harness.engines.sampled import RESULT_COLUMNS
     plant, ctrl = AUVPlant(instance_name="plant"), BottomFollowingController(instance_name="controller")
     pv = _setup_slave(plant, _param_values(scenario.plant))
     cv = _setup_slave(ctrl, _param_values(scenario.controller))
@@ -229,7 +229,7 @@ def main(argv=None):
     print(f"pinned to CPU {cpu} (os.sched_setaffinity); scenario {args.scenario}, {args.t_end:g} s per run, "
           f"{args.repeat} alternating repetitions")
 
-    from harness.sampled import RESULT_COLUMNS, run_sampled
+    from harness.engines.sampled import RESULT_COLUMNS, run_sampled
     from harness.scenario import load_scenario
     sc = load_scenario(args.scenario)
     steps = [float(x) for x in args.steps.split(",")]

@@ -39,9 +39,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     cpu = pin_one_core(args.cpu)
     print(f"pinned to CPU {cpu} (os.sched_setaffinity); best of {args.repeat}")
-    from harness.cosim import run_cosim
-    from harness.monolithic import simulate_monolithic
-    from harness.sampled import run_sampled
+    from harness.engines.cosim import run_cosim
+    from harness.engines.monolithic import simulate_monolithic
+    from harness.engines.sampled import run_sampled
     from harness.scenario import DEFAULT_STEP_S, load_scenario
     fmu_dir = build_fmus()
     res = {"machine": machine(cpu), "repeat": args.repeat, "default_step_s": DEFAULT_STEP_S, "runs": []}

@@ -3,7 +3,7 @@
     python benchmarks/sweep_scaling.py [--out FILE.json] [--runs 40] [--seed 1] [--scenario slope]
                                        [--workers 1,2] [--t-end T]
 
-Runs ``harness.sweep.run_sweep`` with the same scenario, runs and seed on a
+Runs ``harness.campaigns.sweep.run_sweep`` with the same scenario, runs and seed on a
 local cluster of each worker count (one thread per worker process), one after
 the other, and reports the campaign wall time (cluster start to figures
 written), the compute time (first submission to last result) and the speed-up
@@ -29,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=None)
     ap.add_argument("--keep", default=None, help="folder for the campaigns' outputs (default: a temp folder)")
     args = ap.parse_args(argv)
-    from harness.sweep import TIMING_COLUMNS, read_sweep, run_sweep
+    from harness.campaigns.sweep import TIMING_COLUMNS, read_sweep, run_sweep
     fmu_dir = build_fmus()
     base = pathlib.Path(args.keep or tempfile.mkdtemp(prefix="auvbf_scaling_"))
     res = {"machine": machine(None), "runs": args.runs, "seed": args.seed, "scenario": args.scenario,

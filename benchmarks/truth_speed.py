@@ -6,9 +6,9 @@
 Pinned to one CPU (``os.sched_setaffinity``).  It runs, alternately and ``--repeat`` times:
 
 * **FMUs**: AUV6DOF, HeadingAutopilot and BottomFollowingController under the fmpy master
-  (``harness.cosim.run_cosim``, Gauss-Seidel), the stepping loop alone timed through
+  (``harness.engines.cosim.run_cosim``, Gauss-Seidel), the stepping loop alone timed through
   ``step_finished`` (instantiation and initialization excluded);
-* **slaves in Python**: ``harness.sampled.run_sampled``, which drives the three FMUs' own slave
+* **slaves in Python**: ``harness.engines.sampled.run_sampled``, which drives the three FMUs' own slave
   classes in this process as the master drives the FMUs (everything but the FMI C API:
   pythonfmu's C wrapper, ctypes, fmpy); its cost per step is the difference of a whole and a
   half-length run, so that the slaves' set-up cancels;
@@ -89,7 +89,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
     cpu = pin_one_core(args.cpu)
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
     sc = load_scenario(args.scenario)
     h = sc.step_s

@@ -6,7 +6,7 @@ Two campaigns of ``--runs`` short runs of the slope scenario (t_end 0.1 s at
 h = 0.0025 s: instantiation, initialization and 40 steps of both FMUs, the part
 of a run that leaks) on ONE local Dask worker each, run side by side: one whose
 worker is never restarted, one restarted every ``--recycle-every`` runs
-(:func:`harness.sweep.map_on_dask`, as ``auvbf sweep`` does by default).  After
+(:func:`harness.campaigns.sweep.map_on_dask`, as ``auvbf sweep`` does by default).  After
 every run the task reports its worker's RSS (psutil).  Writes OUT.json (every
 RSS, the growth per run by least squares over the second half) and OUT.png.
 """
@@ -21,12 +21,12 @@ sys.path.insert(0, str(ROOT))
 
 
 def measured_run(task):
-    """harness.sweep.run_one, then the worker's resident memory (MiB) and its pid."""
+    """harness.campaigns.sweep.run_one, then the worker's resident memory (MiB) and its pid."""
     import os
 
     import psutil
 
-    from harness.sweep import run_one
+    from harness.campaigns.sweep import run_one
     row = run_one(task)
     return {"run": task["run"], "status": row["status"], "rss_mib": psutil.Process().memory_info().rss / 2**20,
             "pid": os.getpid()}
@@ -34,7 +34,7 @@ def measured_run(task):
 
 def campaign(runs, recycle_every, fmu_dir, out):
     from harness.scenario import load_scenario
-    from harness.sweep import draw_run, map_on_dask
+    from harness.campaigns.sweep import draw_run, map_on_dask
     sc = load_scenario("slope")
     tasks = [{"run": i, "draws": draw_run(0, i), "scenario": sc, "fmu_dir": fmu_dir, "step_s": 0.0025,
               "master": "gauss-seidel", "t_end": 0.1, "overrides": None} for i in range(runs)]

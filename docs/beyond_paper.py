@@ -23,9 +23,9 @@ import numpy as np  # noqa: E402
 
 from auvcore.frame import errors_in_frame  # noqa: E402
 from auvcore.paths import make_path  # noqa: E402
-from harness.cosim import run_cosim  # noqa: E402
+from harness.engines.cosim import run_cosim  # noqa: E402
 from harness.fmubuild import ensure_built  # noqa: E402
-from harness.metrics import settle_time, summarize  # noqa: E402
+from harness.outputs.metrics import settle_time, summarize  # noqa: E402
 from harness.scenario import DEFAULT_STEP_S, load_scenario  # noqa: E402
 
 NOISE_LEVELS_M = (0.0, 0.005, 0.01, 0.02, 0.05)

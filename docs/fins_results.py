@@ -22,8 +22,8 @@ from auvcore.model import GRAVITY, LAMBDA
 from fmu_controller.discrete import DiscreteController
 from fmu_plant.params import MASS
 from fmu_plant.vehicle import Vehicle
-from harness.metrics import settle_time, summarize
-from harness.sampled import run_sampled
+from harness.outputs.metrics import settle_time, summarize
+from harness.engines.sampled import run_sampled
 from harness.scenario import load_scenario
 
 #: W z_G = 53.5 N.m/rad at 160 kg (Prestero's z_G = 1.96 cm scaled by lambda; TRUTH-MODEL).

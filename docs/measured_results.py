@@ -2,12 +2,12 @@
 
     python docs/measured_results.py          # writes docs/measured_results.md, .json and docs/figures/measured-*.png
 
-Every run is the plain-Python sampled-data loop (harness.sampled.run_sampled,
+Every run is the plain-Python sampled-data loop (harness.engines.sampled.run_sampled,
 the computation of the FMU pair bit for bit) of the scenario ``bottom-measured``
 (real thrusters, sampled design, 20 Hz) with the bottom and the sensors changed
 as each table says.  "known" is the same vehicle, gains and start with the
 controller given the bottom in advance (path = the profile file, altitude_d =
-8 m, the same fillets w_s = 2 m, as `auvbf compare --against known`).  Metrics (harness.metrics): the least
+8 m, the same fillets w_s = 2 m, as `auvbf compare --against known`).  Metrics (harness.outputs.metrics): the least
 true altitude over the run, and the RMS and largest |true altitude - 8 m| after
 the first entry into the 1 m band.
 """
@@ -21,8 +21,8 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.metrics import summarize  # noqa: E402
-from harness.sampled import run_sampled  # noqa: E402
+from harness.outputs.metrics import summarize  # noqa: E402
+from harness.engines.sampled import run_sampled  # noqa: E402
 from harness.scenario import load_scenario  # noqa: E402
 
 PROFILES = ROOT / "harness" / "profiles"
@@ -64,7 +64,7 @@ def _row(label, a, b=None):
 
 def main():
     from harness.cli import plant_bottom
-    from harness.plots import plot_measured
+    from harness.outputs.plots import plot_measured
     FIG.mkdir(parents=True, exist_ok=True)
     res = {"bottoms": {}, "sounder_range": {}, "noise": {}, "cases": {}}
     md = ["# Bottom following with the path built from the sensors", "",

@@ -19,11 +19,11 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from auvcore.paths import make_path  # noqa: E402
-from harness.cosim import fmu_paths, run_cosim  # noqa: E402
+from harness.engines.cosim import fmu_paths, run_cosim  # noqa: E402
 from harness.fmubuild import build_all  # noqa: E402
-from harness.metrics import summarize  # noqa: E402
-from harness.monolithic import simulate_monolithic, true_theta  # noqa: E402
-from harness.plots import plot_run  # noqa: E402
+from harness.outputs.metrics import summarize  # noqa: E402
+from harness.engines.monolithic import simulate_monolithic, true_theta  # noqa: E402
+from harness.outputs.plots import plot_run  # noqa: E402
 from harness.scenario import DEFAULT_STEP_S, load_scenario  # noqa: E402
 
 SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper")

@@ -7,7 +7,7 @@ Builds the FMUs from this tree (or uses ``--fmu-dir``) and runs, through the
 FMUs under the fmpy master (Gauss-Seidel):
 
 1. slope-real and sine-real (two stern thrusters, design = "sampled") at
-   h = 0.0025, 0.05 and 0.1 s: the convergence numbers (harness.sweep.convergence),
+   h = 0.0025, 0.05 and 0.1 s: the convergence numbers (harness.campaigns.sweep.convergence),
    the settle time against h = 0.0025 s, the applied and the commanded
    force and moment against the thrusters' limits, the integral of |T1| + |T2|;
 2. the paper's slope and sine scenarios (free X, M) with design = "sampled"
@@ -57,10 +57,10 @@ def rough_bottom(path):
 def _job(job):
     """One co-simulation through the FMUs; returns its numbers (never raises)."""
     import numpy as np
-    from harness.cosim import BASELINE_SYSTEM, run_cosim
-    from harness.metrics import summarize
+    from harness.engines.cosim import BASELINE_SYSTEM, run_cosim
+    from harness.outputs.metrics import summarize
     from harness.scenario import load_scenario
-    from harness.sweep import convergence
+    from harness.campaigns.sweep import convergence
     t0 = time.perf_counter()
     sc = load_scenario(job["scenario"])
     if job.get("plant") or job.get("controller"):
@@ -94,7 +94,7 @@ LIMITS = [("slope", "paper", None, 0.2), ("sine", "paper", None, 0.2),
 
 def _limit(job):
     """The mission step limit (harness.stability.mission) of one scenario and design, on the plain loop."""
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
     from harness.stability.mission import mission_step_limit
     name, design, controller, h_hi = job
@@ -110,10 +110,10 @@ def _limit(job):
 
 
 def _mono(name, controller=None):
-    from harness.metrics import summarize
-    from harness.monolithic import simulate_monolithic
+    from harness.outputs.metrics import summarize
+    from harness.engines.monolithic import simulate_monolithic
     from harness.scenario import load_scenario
-    from harness.sweep import convergence
+    from harness.campaigns.sweep import convergence
     sc = load_scenario(name)
     r = simulate_monolithic(sc.plant, sc.controller, sc.t_end)
     return {"summary": summarize(r.columns, sc.controller.u_d), "convergence": convergence(r.columns, sc.controller.u_d)}

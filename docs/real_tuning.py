@@ -3,8 +3,8 @@
 
     python docs/real_tuning.py [--out docs] [--workers 2]
 
-Plain-Python loop (harness.sampled.run_sampled, which the FMUs equal bit for
-bit), h = 0.05 s, Gauss-Seidel, judged by harness.sweep.convergence:
+Plain-Python loop (harness.engines.sampled.run_sampled, which the FMUs equal bit for
+bit), h = 0.05 s, Gauss-Seidel, judged by harness.campaigns.sweep.convergence:
 
 1. **Hard starts**: nine starts on each real path (nominal; z0 -10, -5, +5,
    +10 m; theta0 -0.6, +0.6 rad; z0 -10 m with theta0 +0.6; z0 +10 m with
@@ -45,10 +45,10 @@ FILTERS = [("0.15 / 0.08", OLD_FILTER), ("0.3 / 0.3 (shipped)", {"q_max": 0.3, "
 
 def _start(args):
     name, ctrl, start, bottom = args
-    from harness.metrics import summarize
-    from harness.sampled import run_sampled
+    from harness.outputs.metrics import summarize
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
-    from harness.sweep import convergence
+    from harness.campaigns.sweep import convergence
     sc = load_scenario(name)
     if start == "rough":
         sc = sc.replace(plant={"z0": 50.0, "theta0": 0.0}, controller={**ctrl, "path": bottom, "altitude_d": 5.0},
@@ -66,9 +66,9 @@ def _start(args):
 def _draw(args):
     i, ctrl = args
     import numpy as np
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
-    from harness.sweep import convergence, draw_run, drawn_scenario
+    from harness.campaigns.sweep import convergence, draw_run, drawn_scenario
     sc = drawn_scenario(load_scenario("slope-real"), draw_run(1, i)).replace(controller=ctrl)
     r = run_sampled(sc, 0.05)
     return bool(convergence(r.columns, 1.0)["converged"] and r.status == "ok"), float(np.max(np.abs(r.columns["M"])))

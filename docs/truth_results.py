@@ -9,11 +9,11 @@ system harness/systems/closed_loop_6dof.toml.  This script runs:
 
 1. the shipped scenarios slope-6dof and sine-6dof through the FMUs (fmpy master, Gauss-Seidel) at
    h = 0.05 s and 0.1 s, with the adaptive law and with the baseline in the controller role
-   (closed_loop_6dof_baseline.toml): the convergence numbers (harness.sweep.convergence), the
+   (closed_loop_6dof_baseline.toml): the convergence numbers (harness.campaigns.sweep.convergence), the
    cross-track error, the applied and the commanded moment against the thrusters' limit, wall
    time and real-time factor;
 2. what the controller loses on the truth plant and what each remedy buys, one change at a time,
-   on the plain-Python loop (harness.sampled.run_sampled, bit for bit the FMUs' result:
+   on the plain-Python loop (harness.engines.sampled.run_sampled, bit for bit the FMUs' result:
    tests/harness/test_system_n.py): the 3-DOF plant with and without the weight, the 6-DOF plant
    without the weight, with the real scenarios' controller unchanged, with the restoring moment
    fed forward (W_zG_known), with the gentler approach angle (k0 = 4), with twice the pitch-moment
@@ -89,8 +89,8 @@ def variants(gentle_file):
 
 def _numbers(columns, sc, wall_s, status, reason):
     import numpy as np
-    from harness.metrics import summarize
-    from harness.sweep import convergence
+    from harness.outputs.metrics import summarize
+    from harness.campaigns.sweep import convergence
     u_d = sc.controller.u_d
     out = {"status": status, "reason": reason, "wall_s": wall_s}
     if len(columns["time"]):
@@ -105,7 +105,7 @@ def _numbers(columns, sc, wall_s, status, reason):
 
 def _fmu_job(job):
     """One co-simulation through the FMUs (never raises)."""
-    from harness.cosim import run_cosim
+    from harness.engines.cosim import run_cosim
     from harness.scenario import load_scenario
     sc = load_scenario(job["scenario"])
     kw = {"system": BASELINE_6DOF, "controller_params": sc.baseline_params()} if job["baseline"] else {}
@@ -117,7 +117,7 @@ def _fmu_job(job):
 
 def _plain_job(v):
     """One variant on the plain-Python loop (never raises)."""
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
     group, name, label, tables = v
     sc = load_scenario(name)
@@ -190,7 +190,7 @@ def write_md(fmu_res, plain_res, path, camp=None, roas=None):
          "3.41 cm below the buoyancy, W z_G = 53.47 N.m/rad), with the heading autopilot (section 18) against a "
          "0.2 m/s cross current; the bottom follower's design model is the paper's 3-DOF model. Converged: "
          "stays in the 0.1 m tube after first entering it, last-quarter |x_F|, |z_F| < 0.05 m, |u - u_d| < "
-         "0.01 m/s at the end (harness.sweep.convergence). The thrusters give |M| <= 22.5 N.m (d = 0.25 m).", ""]
+         "0.01 m/s at the end (harness.campaigns.sweep.convergence). The thrusters give |M| <= 22.5 N.m (d = 0.25 m).", ""]
     L += ["## 1. slope-6dof and sine-6dof through the FMUs, adaptive and baseline", "",
           "| scenario | controller | h (s) | converged | settle (s) | last-quarter max \\|z_F\\| (m) "
           "| last-quarter max \\|cross-track\\| (m) | max \\|M\\| applied (N.m) | max \\|M\\| commanded / limit "
@@ -213,7 +213,7 @@ def write_md(fmu_res, plain_res, path, camp=None, roas=None):
         L.append("")
     if camp:
         L += ["## 3. The 200-run campaign on the 6-DOF plant", "",
-              f"`auvbf sweep slope-6dof --runs 200 --seed 1 --workers 2` (harness/sweep.py: +-30 % on the 34 "
+              f"`auvbf sweep slope-6dof --runs 200 --seed 1 --workers 2` (harness/campaigns/sweep.py: +-30 % on the 34 "
               "coefficients, z_G among them, a net buoyancy B - W of U(-17.6, 17.6) N that nobody is told, a 3-D "
               "current to 0.3 m/s whose north-down part the controller is told, the initial offsets): "
               f"{camp['converged']} of {camp['runs']} runs converge ({100 * camp['converged'] / camp['runs']:.1f} %), "

@@ -19,7 +19,7 @@ and exit code 2, before any FMU is instantiated; a run that does not complete
 (an FMU refusal or fault, divergence, Ctrl-C) exits 1 after writing the rows
 it computed to results.csv and ``status: "failed"``, the reason and the time
 to summary.json.  Every file is written through a temporary file and a rename
-(:mod:`harness.results`).  docs/RELIABILITY.md tabulates each case.
+(:mod:`harness.outputs.results`).  docs/RELIABILITY.md tabulates each case.
 """
 import argparse
 import pathlib
@@ -58,7 +58,7 @@ def _ensure_fmus(fmu_dir, rebuild=False, controllers=("adaptive",), fmi=2, syste
         return
     from harness.fmubuild import is_current
     if system is not None:                  # every FMU of the system that this project builds
-        from harness.system import fmu_kind
+        from harness.engines.system import fmu_kind
         kinds = [k for k in (fmu_kind(f) for f in system.fmus.values()) if k is not None]
     else:
         kinds = ["plant"] + ["controller" if c == "adaptive" else "baseline" for c in controllers]
@@ -94,8 +94,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     are written before the figures, so a failure while drawing loses neither
     (the summary then carries ``plot_error``).
     """
-    from harness.metrics import summarize
-    from harness.results import write_csv, write_json
+    from harness.outputs.metrics import summarize
+    from harness.outputs.results import write_csv, write_json
     if controller not in CONTROLLERS:
         raise ValueError(f"controller = {controller!r} is not one of {CONTROLLERS}")
     if controller == "baseline" and engine != "fmu":
@@ -107,9 +107,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         raise ValueError(f"fmi = {fmi!r} is not one of {tuple(DEFAULT_FMU_DIRS)}")
     h = check_inputs(scenario, step_s, controller)
     if engine == "monolithic":
-        from harness.monolithic import check_continuous
+        from harness.engines.monolithic import check_continuous
         if not getattr(scenario, "default_system", True):
-            from harness.run import EngineError
+            from harness.engines.run import EngineError
             raise EngineError(f"{scenario.source}: the monolithic engine integrates the two-FMU loop of "
                               f"closed_loop.toml; this scenario runs {pathlib.Path(scenario.system).name} "
                               f"({', '.join(scenario.roles)}): use --engine fmu")
@@ -147,7 +147,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     write_json(out / "summary.json", summary)           # results are safe before any figure
     if plots and len(columns["time"]) > 1:
         try:
-            from harness.plots import plot_measured, plot_run
+            from harness.outputs.plots import plot_measured, plot_run
             cp = bp if bp is not None else scenario.controller
             title = (f"{scenario.name} ({r.engine}" + (", baseline" if bp is not None else "")
                      + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"))
@@ -164,11 +164,11 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
 
 
 def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2):
-    """One run of ``engine`` ("fmu" or "monolithic"): a :class:`harness.run.RunResult`."""
+    """One run of ``engine`` ("fmu" or "monolithic"): a :class:`harness.engines.run.RunResult`."""
     if engine == "monolithic":
-        from harness.monolithic import simulate_monolithic
+        from harness.engines.monolithic import simulate_monolithic
         return simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)
-    from harness.cosim import run_cosim, scenario_system
+    from harness.engines.cosim import run_cosim, scenario_system
     from harness.fmubuild import BASELINE_FMU
     system = scenario_system(scenario)                 # the scenario's system; the baseline in the controller's role
     if baseline_params is not None:
@@ -186,7 +186,7 @@ NOT_FILE_PATHS = BUILTIN_PATHS + ("measured",)
 def figure_path(cp, columns):
     """The desired path to draw for controller parameters ``cp``: the fixed path, or the one a run built."""
     if cp.path == "measured":
-        from harness.plots import RecordedPath
+        from harness.outputs.plots import RecordedPath
         return RecordedPath(columns)
     from auvcore.paths import make_path
     return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
@@ -237,7 +237,7 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
     """
     from auvcore.paths import read_profile
     from auvcore.spec import check
-    from harness.cosim import check_time
+    from harness.engines.cosim import check_time
     src = getattr(scenario, "source", "") or scenario.name
     for role in getattr(scenario, "roles", ("plant", "controller")):
         p = scenario.params(role) if hasattr(scenario, "params") else getattr(scenario, role)
@@ -364,10 +364,10 @@ def _cmd_stability(args):
                             f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
     out = args.out or f"out/stability-{scenario.name}"
     if getattr(args, "engine", "fmu") == "sampled":
-        from harness.sampled import run_sampled
+        from harness.engines.sampled import run_sampled
         runner = run_sampled
     else:
-        from harness.cosim import fmu_paths, run_cosim
+        from harness.engines.cosim import fmu_paths, run_cosim
         fmu_dir = getattr(args, "fmu_dir", "dist")
         if not all(p.exists() for p in fmu_paths(fmu_dir)):
             from harness.fmubuild import build_all
@@ -464,7 +464,7 @@ def build_parser():
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.export", "harness.sweep", "harness.animate", "harness.compare", "harness.roa"):
+    for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
@@ -478,9 +478,9 @@ def build_parser():
 def main(argv=None):
     from auvcore.paths import ProfileError
     from auvcore.spec import ParameterError
-    from harness.run import EngineError
+    from harness.engines.run import EngineError
     from harness.scenario import ScenarioError
-    from harness.system import SystemError_
+    from harness.engines.system import SystemError_
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

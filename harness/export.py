@@ -62,12 +62,12 @@ def scenario_parameters(scenario, system=None):
     """Every FMU parameter of the scenario: ``{"plant": [(name, kind, value)], "controller": [...], ...}``.
 
     One entry per role of the system (``system``, default the scenario's own:
-    :func:`harness.cosim.role_parameters`), in its order; an FMU of no kind this
+    :func:`harness.engines.cosim.role_parameters`), in its order; an FMU of no kind this
     project builds has none (it runs on its start values).  ``kind`` is
     ``"real"``, ``"string"`` or ``"boolean"``; the names are the FMU variable
     names (the dataclass fields, ``auvcore.spec.describe``).
     """
-    from harness.cosim import role_parameters, scenario_system
+    from harness.engines.cosim import role_parameters, scenario_system
     out = {}
     for role, obj in role_parameters(scenario, scenario_system(scenario, system)).items():
         rows = []
@@ -85,7 +85,7 @@ def scenario_parameters(scenario, system=None):
 def connections(system=None):
     """``(fmus, links)`` of the system description (a file or a SystemDescription; default closed_loop.toml):
     ``{role: file}`` in the file's order and ``[(src, port, dst, port)]``."""
-    from harness.cosim import SystemDescription, read_system
+    from harness.engines.cosim import SystemDescription, read_system
     sysd = system if isinstance(system, SystemDescription) else read_system(system)
     links = [(s, sp, d, dp) for (s, sp), (d, dp) in sysd.connections]
     return dict(sysd.fmus), links
@@ -156,7 +156,7 @@ def _step(scenario, step_s):
 
 def _system(scenario, system):
     """The system description an export of ``scenario`` carries (``system`` if given, else the scenario's)."""
-    from harness.cosim import scenario_system
+    from harness.engines.cosim import scenario_system
     return scenario_system(scenario, system)
 
 
@@ -333,13 +333,13 @@ def build_container(scenario, out_file, fmu_dir=None, step_s=None, master="jacob
     -------
     pathlib.Path
         The container FMU.  Its outputs are every output of every FMU, named
-        as the master names its columns (:func:`harness.cosim.column_names`:
+        as the master names its columns (:func:`harness.engines.cosim.column_names`:
         the output's own name, ``<role>.<name>`` when an earlier FMU has an
         output of that name).
     """
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
-    from harness.cosim import column_names, role_parameters
+    from harness.engines.cosim import column_names, role_parameters
     if master not in ("jacobi", "gauss-seidel"):
         raise ExportError(f"master = {master!r} is not 'jacobi' or 'gauss-seidel'")
     h = _step(scenario, step_s)
@@ -393,7 +393,7 @@ def run_libcosim(config, t_end, step_s=None, record=None):
     step_s : float, optional
         Step (s) for an SSP archive without an OSP annotation; an OSP file gives its own.
     record : iterable of str, optional
-        Columns to record, named as the master names them (:func:`harness.cosim.column_names`; default every
+        Columns to record, named as the master names them (:func:`harness.engines.cosim.column_names`; default every
         output of every FMU).
 
     Returns
@@ -424,7 +424,7 @@ def run_libcosim(config, t_end, step_s=None, record=None):
         ex = CosimExecution.from_osp_config_file(str(xml))
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
-    from harness.cosim import column_names
+    from harness.engines.cosim import column_names
     members, refs = [], {}                        # (role, output names) in the file's order; their references
     for role in _config_roles(config):
         idx = ex.slave_index_from_instance_name(role)
@@ -435,7 +435,7 @@ def run_libcosim(config, t_end, step_s=None, record=None):
         refs[role] = (idx, [v.reference for v in outs])
     if not members:
         raise ExportError(f"{config}: no simulator")
-    columns, names = column_names(members)        # the master's column names (harness.cosim.column_names)
+    columns, names = column_names(members)        # the master's column names (harness.engines.cosim.column_names)
     outputs = {}                                  # column name -> (slave index, value reference)
     for role, _ in members:
         idx, vrs = refs[role]
@@ -496,7 +496,7 @@ def run_ssp_fmpy(ssp_file, t_end, step_s):
     -------
     dict
         ``{name: array}`` of every component's output connector (named as the
-        master names its columns, :func:`harness.cosim.column_names`) and
+        master names its columns, :func:`harness.engines.cosim.column_names`) and
         ``time``, one row per step, the first after the first step (fmpy labels
         each row with the step's start time; here ``time`` is its end).
     """
@@ -525,7 +525,7 @@ def run_ssp_fmpy(ssp_file, t_end, step_s):
                                                            value=value))
     res = simulate_ssp(str(ssp_file), start_time=0.0, stop_time=t_end - 0.5 * step_s, step_size=step_s,
                        parameter_set=merged)
-    from harness.cosim import column_names
+    from harness.engines.cosim import column_names
     members = [(comp.name, [c.name for c in comp.connectors if c.kind == "output"])
                for comp in find_components(ssd.system)]
     _, names = column_names(members)              # the master's column names (role.name for a repeat)

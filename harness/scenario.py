@@ -29,7 +29,7 @@ from fmu_baseline.params import BaselineParams
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
 from auvcore.spec import ParameterError, check
-from harness.system import DEFAULT_SYSTEM, ROLES, SystemError_, fmu_kind, kind_params, read_system, system_file
+from harness.engines.system import DEFAULT_SYSTEM, ROLES, SystemError_, fmu_kind, kind_params, read_system, system_file
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "same_system", "SCENARIO_DIR",
            "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER"]

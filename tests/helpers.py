@@ -74,7 +74,7 @@ def one_line(text):
 class Raw:
     """One FMU instance through fmpy with its log captured; ``step`` returns the raw fmi2Status.
 
-    ``close`` follows the FMI 2.0 state machine as harness.cosim does: nothing after
+    ``close`` follows the FMI 2.0 state machine as harness.engines.cosim does: nothing after
     fmi2Fatal (pythonfmu 0.7.0 crashes the process later if such an instance is freed),
     fmi2FreeInstance only after fmi2Error or before initialization.
     """
@@ -84,7 +84,7 @@ class Raw:
         from fmpy import read_model_description
         from fmpy.fmi2 import FMU2Slave
 
-        from harness.fmi2 import _callbacks
+        from harness.engines.fmi2 import _callbacks
         self.md = read_model_description(str(fmu_file))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]

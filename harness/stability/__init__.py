@@ -70,7 +70,7 @@ What the package builds (the ``auvbf stability`` command runs all of it):
    c_c = 0 exactly, so that w = q = 0 sit on the kinks rather than within a
    difference step of them.
 
-6. **Sampled data** (docs/EQUATIONS.md section 7, :mod:`harness.sampled`):
+6. **Sampled data** (docs/EQUATIONS.md section 7, :mod:`harness.engines.sampled`):
    macro step n, t_n = n h.  Gauss-Seidel: u_n = g(y_n, xi_n),
    y_{n+1} = Phi_h(y_n, u_n), s_{n+1} = s_n + h f(y_n, s_n).  Jacobi:
    u_n = g(y_{n-1}, s_n), s_{n+1} = s_n + h f(y_{n-1}, s_n).  The explicit
@@ -91,8 +91,8 @@ What the package builds (the ``auvbf stability`` command runs all of it):
    that the translation-invariant plant does not see.
 
 7. **Checks against the nonlinear co-simulation** (``runner``: the FMU
-   co-simulation :func:`harness.cosim.run_cosim` by default, or its
-   plain-Python twin :func:`harness.sampled.run_sampled`), on the horizontal
+   co-simulation :func:`harness.engines.cosim.run_cosim` by default, or its
+   plain-Python twin :func:`harness.engines.sampled.run_sampled`), on the horizontal
    straight path with the adaptation frozen at the true values: (a) the
    response of z_F to an offset of :data:`Z_OFFSET_M` from the trim, the
    linear sampled model's prediction against the co-simulation's; (b) runs at
@@ -100,7 +100,7 @@ What the package builds (the ``auvbf stability`` command runs all of it):
    order, which must stay bounded below and grow above.
 """
 from auvcore.paths import FrozenArcPath
-from harness.cosim import MASTERS
+from harness.engines.cosim import MASTERS
 from harness.stability.figures import FIGURES
 from harness.stability.linearize import (ABS_ZERO, CD_STEP, KINK_RTOL, LINEARIZE_EPS, LinearModel,
                                          central_jacobian, linearize_point, modal_table, row_rel_diff)

@@ -7,7 +7,7 @@ plant, closed by the static frame controller).  For ``design = "sampled"``
 hold, the command filter (q_c, r_c), the compensators (xi_e, xi_1, xi_2), the
 exponential integrator of s and the thruster lag all live inside the step.
 This module linearises instead the exact computation of one macro step of
-the co-simulation, the plain-Python loop of :func:`harness.sampled.run_sampled`
+the co-simulation, the plain-Python loop of :func:`harness.engines.sampled.run_sampled`
 (which the FMUs equal bit for bit), Gauss-Seidel order:
 
     u_n = g(y_n, xi_n);  y_{n+1} = Phi_h(y_n, u_n);  xi_{n+1} = advance_h(xi_n, evaluation at y_n)
@@ -603,7 +603,7 @@ def linear_step_limit(scenario, h_lo=STEP_RANGE_S[0], h_hi=STEP_RANGE_S[1], n_sc
         "saturation_margins_at_limit": margins,
         "promise": SAMPLED_DESIGN_PROMISE if scenario.controller.design == "sampled" else PAPER_MAP_PROMISE,
         "method": {
-            "map": "one Gauss-Seidel macro step of harness.sampled.run_sampled's loop (Vehicle.step with the held "
+            "map": "one Gauss-Seidel macro step of harness.engines.sampled.run_sampled's loop (Vehicle.step with the held "
                    "commands, DiscreteController.advance, evaluate at the new outputs): the FMUs' computation",
             "state": "plant state, thrusts (thrusters) or applied X, M (rate-limited force actuators), s and the "
                      "sampled design's q_c, r_c, xi_e, xi_1, xi_2, held X, M and s_rate",

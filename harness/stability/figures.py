@@ -12,7 +12,7 @@ import math
 import control as ct
 import numpy as np
 
-from harness.cosim import MASTERS
+from harness.engines.cosim import MASTERS
 from harness.stability.margins import loop_margins, loop_transfer
 from harness.stability.sampled_data import discrete_loop, spectral_radius
 

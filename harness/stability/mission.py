@@ -9,7 +9,7 @@ the approach angle), the curved path, the running adaptation and the
 convergence numbers that the shipped scenarios are judged by.  The mission
 limit is found by co-simulating the whole scenario (its own initial state,
 path and ``t_end``) at a sequence of steps chosen by bisection, each run judged
-by :func:`harness.sweep.convergence` (docs/EQUATIONS.md section 10.1).
+by :func:`harness.campaigns.sweep.convergence` (docs/EQUATIONS.md section 10.1).
 
 What the result promises, and what it does not:
 
@@ -44,10 +44,10 @@ MISSION_REL_TOL = 0.05
 MISSION_MAX_RUNS = 10
 #: Default factors of the limit found at which one more run each tests the single-threshold assumption.
 MISSION_CHECK_FACTORS = (0.9, 0.7)
-#: The convergence criterion of every run (harness.sweep.convergence with its defaults).
+#: The convergence criterion of every run (harness.campaigns.sweep.convergence with its defaults).
 CRITERION = ("the whole scenario (its initial state, path and t_end) with status ok, staying in the 0.1 m tube "
              "of |x_F|, |z_F| after first entering it, last-quarter |x_F|, |z_F| < 0.05 m and "
-             "|u - u_d| < 0.01 m/s at the end (harness.sweep.convergence)")
+             "|u - u_d| < 0.01 m/s at the end (harness.campaigns.sweep.convergence)")
 
 _ROUND_DIGITS = 4     # steps tried are rounded to 4 significant digits (readable, still strictly inside)
 
@@ -69,7 +69,7 @@ def _runner_name(runner):
 
 def _judge(runner, scenario, h, master, purpose):
     """Run the whole scenario at step ``h``; return the run's record (see :func:`mission_step_limit`)."""
-    from harness.sweep import convergence
+    from harness.campaigns.sweep import convergence
     t0 = time.perf_counter()
     try:
         res = runner(scenario, h, master=master, t_end=scenario.t_end)
@@ -137,7 +137,7 @@ def mission_step_limit(scenario, runner, h_lo=None, h_hi=MISSION_H_HI_S, rel_tol
 
     Each run co-simulates the whole ``scenario`` (its own initial state, path
     and ``t_end``) at one step h and is judged by
-    :func:`harness.sweep.convergence` (:data:`CRITERION`): status ok, stays in
+    :func:`harness.campaigns.sweep.convergence` (:data:`CRITERION`): status ok, stays in
     the 0.1 m tube after first entering it, last-quarter |x_F|, |z_F| < 0.05 m,
     |u - u_d| < 0.01 m/s at the end.  The search runs ``h_lo`` (which must
     converge), then ``h_hi``, then bisects the bracket on a log scale (each new
@@ -159,10 +159,10 @@ def mission_step_limit(scenario, runner, h_lo=None, h_hi=MISSION_H_HI_S, rel_tol
         Run as it is, for its whole ``t_end``.
     runner : callable
         ``runner(scenario, step_s, master=..., t_end=...)`` returning an object
-        with ``.columns`` (harness.run.RESULT_COLUMNS) and ``.status``,
-        ``.reason``: :func:`harness.cosim.run_cosim` (through the FMUs, e.g.
+        with ``.columns`` (harness.engines.run.RESULT_COLUMNS) and ``.status``,
+        ``.reason``: :func:`harness.engines.cosim.run_cosim` (through the FMUs, e.g.
         ``functools.partial(run_cosim, fmu_dir=...)``) or
-        :func:`harness.sampled.run_sampled` (the plain-Python twin, the same
+        :func:`harness.engines.sampled.run_sampled` (the plain-Python twin, the same
         numbers).  An ArithmeticError or ValueError it raises counts as a
         failed run.
     h_lo : float, optional
@@ -207,7 +207,7 @@ def mission_step_limit(scenario, runner, h_lo=None, h_hi=MISSION_H_HI_S, rel_tol
         ``final_u_err``, ``t_reached_s``, ``wall_s``) and ``wall_s`` (the
         whole search).
     """
-    from harness.cosim import MASTERS
+    from harness.engines.cosim import MASTERS
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
     h_lo = float(scenario.step_s if h_lo is None else h_lo)

@@ -20,7 +20,7 @@ import numpy as np
 from auvcore.paths import FrozenArcPath, make_path
 from fmu_controller.params import THETA_NAMES
 from fmu_plant.ports import STATES as PLANT_STATES
-from harness.cosim import MASTERS
+from harness.engines.cosim import MASTERS
 from harness.stability.figures import FIGURES, _plot_all
 from harness.stability.linearize import CD_STEP, LINEARIZE_EPS, linearize_point, modal_table
 from harness.stability.margins import _finite, loop_margins, loop_transfer
@@ -92,9 +92,9 @@ def offset_scenario(scenario, point, offset, t_end):
 
 def _default_runner():
     try:
-        from harness.cosim import run_cosim
+        from harness.engines.cosim import run_cosim
     except ImportError:
-        from harness.sampled import run_sampled
+        from harness.engines.sampled import run_sampled
         return run_sampled
     return run_cosim
 
@@ -276,10 +276,10 @@ def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, miss
         Output folder (created).
     runner : callable, optional
         ``runner(scenario, step_s, master=..., t_end=...)`` returning an
-        object with ``.columns`` (harness.sampled.RESULT_COLUMNS) and
-        ``.status``.  Default: :func:`harness.cosim.run_cosim` (FMUs from
+        object with ``.columns`` (harness.engines.sampled.RESULT_COLUMNS) and
+        ``.status``.  Default: :func:`harness.engines.cosim.run_cosim` (FMUs from
         ``dist``) when importable at call time, else
-        :func:`harness.sampled.run_sampled`.
+        :func:`harness.engines.sampled.run_sampled`.
     plots : bool
         Write the figures (:data:`FIGURES`).
     mission : bool
@@ -444,6 +444,6 @@ def run_stability(scenario, out_dir, runner=None, plots=True, mission=True, miss
     # --- end design = "sampled" ---------------------------------------------------------------------------------
     if plots:
         _plot_all(report, lins, primary, out_dir)
-    from harness.results import write_json
+    from harness.outputs.results import write_json
     write_json(out_dir / "stability.json", report)
     return report

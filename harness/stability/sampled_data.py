@@ -15,7 +15,7 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
-from harness.cosim import MASTERS
+from harness.engines.cosim import MASTERS
 
 __all__ = ["discrete_loop", "spectral_radius", "max_stable_step", "predict_offset_response",
            "continuous_offset_response", "STEP_SEARCH_MAX_S"]

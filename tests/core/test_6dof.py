@@ -51,7 +51,7 @@ def test_kinetic_energy_is_conserved_without_damping(vehicle):
 
 
 def _slope_commands(t_end):
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
     sc = load_scenario("slope")
     h = 0.0025

@@ -17,7 +17,7 @@ from fmu_controller.params import ControllerParams
 from fmu_controller.ports import OUTPUTS
 from fmu_controller.sampled_design import _model_rates
 from fmu_plant.params import PlantParams
-from harness.monolithic import controller_path
+from harness.engines.monolithic import controller_path
 from harness.scenario import load_scenario
 
 CP = ControllerParams(actuators="fins")

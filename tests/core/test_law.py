@@ -1,7 +1,7 @@
 """The adaptive law (fmu_controller.law): approach angle, exact q_d_dot, angle error, Lyapunov derivative.
 
 The decisive checks are numerical derivatives along the closed-loop vector
-field ``f = harness.monolithic.closed_loop_rhs`` (plant + target + estimates):
+field ``f = harness.engines.monolithic.closed_loop_rhs`` (plant + target + estimates):
 
 * q_d_dot returned by the law must equal d q_d / dt along f (ERRATA E9), and
 * d V3 / dt along f must equal ``lyapunov_V3_dot_formula`` (<= 0): the
@@ -32,7 +32,7 @@ from hypothesis import strategies as st
 from auvcore.frame import errors_in_frame, wrap_angle
 from fmu_controller import law
 from auvcore.dual import Dual
-from harness.monolithic import (closed_loop_rhs, controller_path, lyapunov_V3, lyapunov_V3_dot_formula,
+from harness.engines.monolithic import (closed_loop_rhs, controller_path, lyapunov_V3, lyapunov_V3_dot_formula,
                                 simulate_monolithic, true_theta)
 from harness.scenario import load_scenario
 

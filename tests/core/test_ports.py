@@ -21,7 +21,7 @@ def test_every_controller_input_is_a_plant_output_and_every_plant_input_a_contro
 
 
 def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
-    """harness.monolithic and DiscreteController.outputs pick the law's outputs by port name."""
+    """harness.engines.monolithic and DiscreteController.outputs pick the law's outputs by port name."""
     assert set(controller_ports.OUTPUTS) == ({n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields}
                                              | {"s"} | set(controller_ports.ESTIMATES)
                                              | set(controller_ports.THRUSTS)

@@ -113,7 +113,7 @@ def test_body_axis_altimeter_reads_the_slant_range():
 
 
 def test_altitude_metrics_min_and_rms_after_the_band():
-    from harness.metrics import summarize
+    from harness.outputs.metrics import summarize
     t = np.arange(0.0, 10.0, 0.5)
     alt = np.where(t < 3.0, 10.0 - t, 5.0 + 0.1 * np.sin(t))      # descends to the 5 m target, then +-0.1 m
     cols = {"time": t, "x_F": np.zeros_like(t), "z_F": np.zeros_like(t), "X": np.zeros_like(t),

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from harness.cosim import run_cosim
-from harness.metrics import summarize
-from harness.monolithic import simulate_monolithic
+from harness.engines.cosim import run_cosim
+from harness.outputs.metrics import summarize
+from harness.engines.monolithic import simulate_monolithic
 from harness.scenario import DEFAULT_STEP_S, load_scenario
 
 DT_OUT = 0.05  # monolithic output grid (s); a multiple of every step tried

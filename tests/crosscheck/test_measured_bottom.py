@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from auvcore.paths import read_profile
-from harness.compare import compare, known_bottom
-from harness.cosim import run_cosim
-from harness.sampled import run_sampled
+from harness.campaigns.compare import compare, known_bottom
+from harness.engines.cosim import run_cosim
+from harness.engines.sampled import run_sampled
 from harness.scenario import load_scenario
 
 T_END = 40.0      # s: the start from 10 m altitude, the first rise of the transect, the first path_mode 1 lift
@@ -52,7 +52,7 @@ def test_shipped_profiles_are_what_the_generator_writes_and_are_read_unchanged()
 
 
 def test_simulate_writes_the_measured_figure_and_the_summary_metrics_and_animate_draws_it(fmu_dir, tmp_path):
-    from harness.animate import animate_run
+    from harness.outputs.animate import animate_run
     from harness.cli import simulate
     sc = load_scenario("bottom-measured").replace(t_end=30.0)
     s = simulate(sc, "fmu", "gauss-seidel", None, tmp_path / "run", True, fmu_dir)

@@ -1,4 +1,4 @@
-"""Closed-loop runs of the monolithic reference engine (harness.monolithic) on the shipped scenarios.
+"""Closed-loop runs of the monolithic reference engine (harness.engines.monolithic) on the shipped scenarios.
 
 Each scenario is integrated once (DOP853, rtol 1e-8, atol 1e-9, samples every
 0.05 s; 4-8 s of compute each) and shared by every test of this module.
@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from fmu_controller.params import THETA_NAMES
-from harness.metrics import summarize
-from harness.monolithic import simulate_monolithic
+from harness.outputs.metrics import summarize
+from harness.engines.monolithic import simulate_monolithic
 from harness.scenario import load_scenario
 
 CONVERGING = ["slope", "sine"]

@@ -12,10 +12,10 @@ FMUs equal bit for bit: the last test).
 import numpy as np
 import pytest
 
-from harness.cosim import run_cosim
-from harness.sampled import RESULT_COLUMNS, run_sampled
+from harness.engines.cosim import run_cosim
+from harness.engines.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import load_scenario
-from harness.sweep import convergence
+from harness.campaigns.sweep import convergence
 
 NAMES = ("slope-real", "sine-real")
 

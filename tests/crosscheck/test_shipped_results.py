@@ -17,8 +17,8 @@ import pathlib
 import numpy as np
 import pytest
 
-from harness.results import write_csv
-from harness.sampled import RESULT_COLUMNS, run_sampled
+from harness.outputs.results import write_csv
+from harness.engines.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import load_scenario
 
 RECORD = json.loads((pathlib.Path(__file__).resolve().parents[2] / "docs" / "results_checksums.json").read_text())

@@ -1,6 +1,6 @@
 """The shipped scenarios on the 6-DOF truth plant (issue 19; docs/EQUATIONS.md 17-19) on the plain-Python loop.
 
-``harness.sampled.run_sampled`` drives the FMUs' own slave classes (plant, heading autopilot,
+``harness.engines.sampled.run_sampled`` drives the FMUs' own slave classes (plant, heading autopilot,
 controller of harness/systems/closed_loop_6dof.toml) as the master drives the FMUs, bit for bit
 (tests/harness/test_system_n.py); so these runs are the FMU runs without the FMI cost.
 
@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from harness.metrics import summarize
-from harness.sampled import run_sampled
+from harness.outputs.metrics import summarize
+from harness.engines.sampled import run_sampled
 from harness.scenario import load_scenario
 
 

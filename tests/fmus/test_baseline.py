@@ -39,9 +39,9 @@ from auvcore.spec import ParameterError, describe
 from fmu_plant.vehicle import Vehicle
 from tests.helpers import check_feedthrough_by_perturbation
 from harness.cli import main
-from harness.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, read_system, run_cosim
-from harness.metrics import TUBE_M, summarize
-from harness.results import read_csv
+from harness.engines.cosim import BASELINE_SYSTEM, DEFAULT_SYSTEM, read_system, run_cosim
+from harness.outputs.metrics import TUBE_M, summarize
+from harness.outputs.results import read_csv
 from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
 H = 0.01
@@ -399,11 +399,11 @@ def test_compare_writes_both_controllers_and_the_figure(tmp_path, fmu_dir):
 
 
 def test_compare_function_runs_what_the_cli_runs(tmp_path, fmu_dir):
-    from harness.compare import compare
+    from harness.campaigns.compare import compare
     sc = load_scenario(_short(tmp_path, "sine", 5.0))
     res = compare(sc, tmp_path / "c", step_s=H, fmu_dir=fmu_dir)
     """compare.json holds, per controller, the metrics of the run_cosim run of that controller, exactly."""
-    from harness.compare import METRIC_KEYS
+    from harness.campaigns.compare import METRIC_KEYS
     bp = sc.baseline_params()
     runs = {"adaptive": (run_cosim(sc, H, fmu_dir=fmu_dir), sc.controller.u_d),
             "baseline": (run_cosim(sc, H, fmu_dir=fmu_dir, system=BASELINE_SYSTEM, controller_params=bp), bp.u_d)}

@@ -11,7 +11,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from harness.cosim import run_cosim
+from harness.engines.cosim import run_cosim
 from harness.export import ExportError, build_container, export_osp, export_ssp
 from harness.fmubuild import FMU_KINDS, build_all, is_current
 from harness.scenario import load_scenario

@@ -19,8 +19,8 @@ from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
 from fmu_plant.ports import INPUTS as PLANT_INPUTS
 from fmu_plant.ports import STATES as PLANT_OUTPUTS
 from auvcore.spec import describe
-from harness.cosim import read_system, run_cosim
-from harness.sampled import RESULT_COLUMNS, run_sampled
+from harness.engines.cosim import read_system, run_cosim
+from harness.engines.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import DEFAULT_STEP_S, load_scenario
 from tests.helpers import check_feedthrough_by_perturbation
 
@@ -123,7 +123,7 @@ def test_outputs_right_at_t0(fmu_dir):
     # The commands at t = 0 are the law at the initial state, to the last bit (the FMU runs its
     # bundled copy of the same code): M = -1305 N.m, the nose-up moment towards the path above.
     from fmu_controller import law
-    from harness.monolithic import controller_path
+    from harness.engines.monolithic import controller_path
     cp = sc.controller
     o = law.evaluate((pp.x0, pp.z0, pp.theta0, pp.u0, pp.w0, pp.q0), cp.s0, cp.theta_hat0(), cp,
                      controller_path(cp))

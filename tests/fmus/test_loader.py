@@ -5,7 +5,7 @@ The library a host loads (``binaries/<platform>/<modelIdentifier>``) is the proj
 here, with FMUs built by the project's build code:
 
 * the C host (tests/fmus/c_host/host.c) under ``env -i``: plant and controller in one process, the
-  ``slope-real`` closed loop bit for bit equal to the plain loop :func:`harness.sampled.run_sampled`
+  ``slope-real`` closed loop bit for bit equal to the plain loop :func:`harness.engines.sampled.run_sampled`
   (bit-identical to the master), FMI 2.0 and FMI 3.0;
 * the standalone FMUs with the Python installation hidden (an empty folder bound over
   ``sys.base_prefix`` in a mount namespace): the same bits; the normal FMUs there fail cleanly, naming
@@ -32,8 +32,8 @@ from fmpy.validation import validate_fmu
 
 from harness import fmuloader
 from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU, build, is_current
-from harness.results import read_csv
-from harness.sampled import RESULT_COLUMNS, run_sampled
+from harness.outputs.results import read_csv
+from harness.engines.sampled import RESULT_COLUMNS, run_sampled
 from harness.scenario import load_scenario
 from tests.fmus.test_other_tools import _host_config, _run_host, c_host  # noqa: F401  (c_host: a fixture)
 
@@ -62,7 +62,7 @@ def fmus(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def reference():
-    """The slope-real loop without FMI, Gauss-Seidel (harness/sampled.py; the master's computation)."""
+    """The slope-real loop without FMI, Gauss-Seidel (harness/engines/sampled.py; the master's computation)."""
     sc = load_scenario(SCENARIO)
     assert sc.t_end == T_END
     return sc, run_sampled(sc, sc.step_s, "gauss-seidel", t_end=T_END).columns

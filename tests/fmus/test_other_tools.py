@@ -1,6 +1,6 @@
 """The FMUs in other FMI tools, run for real: libcosim (OSP and SSP), fmpy.ssp, a container FMU, a C host.
 
-Each tool's run is compared with the project's own master (``harness.cosim``)
+Each tool's run is compared with the project's own master (``harness.engines.cosim``)
 in the same coupling order and step, on the slope scenario for T_END at H.
 Where a tool initializes the loop differently from the master, its run is
 also compared with the plain-Python loop given that tool's initialization
@@ -24,12 +24,12 @@ from fmpy.validation import validate_fmu
 from fmu_controller.discrete import DiscreteController
 from fmu_plant import dynamics
 from harness.cli import main
-from harness.cosim import run_cosim
+from harness.engines.cosim import run_cosim
 from harness.export import (OSP_FILE, OSP_NS, SSD_FILE, ExportError, build_container, connections,
                             export_osp, export_ssp, run_libcosim, run_ssp_fmpy, scenario_parameters)
-from harness.results import read_csv
+from harness.outputs.results import read_csv
 from fmu_plant.vehicle import Vehicle
-from harness.sampled import RESULT_COLUMNS
+from harness.engines.sampled import RESULT_COLUMNS
 from harness.scenario import load_scenario
 
 H = 0.01          # communication step (s)
@@ -40,7 +40,7 @@ C_HOST = pathlib.Path(__file__).resolve().parent / "c_host" / "host.c"
 
 # -- the project's computation with a tool's initialization --------------------------
 def _loop(scenario, steps, master="jacobi", ctrl_init=None, first_u=None, first_y=None):
-    """The plain-Python sampled loop (harness/sampled.py) with a given initialization.
+    """The plain-Python sampled loop (harness/engines/sampled.py) with a given initialization.
 
     ``ctrl_init``: the inputs the controller sees when initialization ends
     (default: the plant's initial state, as in the project's master).

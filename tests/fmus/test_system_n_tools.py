@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from harness.cosim import DEFAULT_SYSTEM, read_system, run_cosim
+from harness.engines.cosim import DEFAULT_SYSTEM, read_system, run_cosim
 from harness.export import build_container, export_osp, export_ssp, run_libcosim, run_ssp_fmpy
 from harness.scenario import SCENARIO_DIR, load_scenario
 from tests.harness.test_system_n import _pilot_scenario

@@ -5,7 +5,7 @@ import tempfile
 import pytest
 from fmpy.fmi2 import FMU2Slave
 
-from harness.cosim import run_cosim
+from harness.engines.cosim import run_cosim
 from harness.scenario import load_scenario
 from tests.helpers import FAULT_MODES, H, build_faulty_plant, forget_fmu_modules
 

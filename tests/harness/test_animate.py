@@ -4,7 +4,7 @@ import json
 import numpy as np
 from PIL import Image
 
-from harness.animate import LENGTH_M, animate_run, vehicle_outline
+from harness.outputs.animate import LENGTH_M, animate_run, vehicle_outline
 from harness.cli import main
 
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.metrics import summarize
-from harness.monolithic import simulate_monolithic
-from harness.plots import RUN_FIGURES
-from harness.results import read_csv
-from harness.sampled import RESULT_COLUMNS
+from harness.outputs.metrics import summarize
+from harness.engines.monolithic import simulate_monolithic
+from harness.outputs.plots import RUN_FIGURES
+from harness.outputs.results import read_csv
+from harness.engines.sampled import RESULT_COLUMNS
 from harness.scenario import SCENARIO_DIR, load_scenario
 
 SUMMARY_KEYS = {"status", "engine", "master", "step_s", "t_end", "steps", "wall_s", "final", "settle_time_s",

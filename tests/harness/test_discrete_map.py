@@ -324,7 +324,7 @@ def test_run_stability_reports_the_sampled_design_limit(tmp_path):
     plain-Python runner, no mission, no plots."""
     import json
 
-    from harness.sampled import run_sampled
+    from harness.engines.sampled import run_sampled
     sc = load_scenario("slope-real").replace(controller={"path": "straight"})
     rep = st.run_stability(sc, tmp_path, runner=run_sampled, plots=False, mission=False)
     sdl = rep["sampled_design_linear"]

@@ -1,6 +1,6 @@
 """The mission step limit (harness/stability/mission.py): the whole scenario, bisected on the step.
 
-The bisection logic runs on :func:`harness.sampled.run_sampled` (the FMU
+The bisection logic runs on :func:`harness.engines.sampled.run_sampled` (the FMU
 co-simulation's plain-Python twin, bit for bit; cheaper), its decisions are
 cross-checked by direct runs through the real FMUs (``fmu_dir`` fixture), and
 one search runs through the FMUs end to end.  Every run is a whole shipped
@@ -23,12 +23,12 @@ import functools
 
 import pytest
 
-from harness.cosim import run_cosim
-from harness.sampled import run_sampled
+from harness.engines.cosim import run_cosim
+from harness.engines.sampled import run_sampled
 from harness.scenario import load_scenario
 from harness.stability import FrozenArcPath, frozen_controller, linearize_point, max_stable_step, trim, true_estimates
 from harness.stability.mission import CRITERION, mission_step_limit
-from harness.sweep import convergence
+from harness.campaigns.sweep import convergence
 
 RUN_KEYS = {"step_s", "purpose", "converged", "status", "reason", "settle_time_s", "last_quarter_max_abs_x_F",
             "last_quarter_max_abs_z_F", "final_u_err", "t_reached_s", "wall_s"}
@@ -76,7 +76,7 @@ def test_bracket_and_record(slope, slope_limit):
     assert r["bracket_rel_width"] == pytest.approx(r["first_failing_s"] / r["limit_s"] - 1.0)
     assert r["tolerance_met"] is True and r["rel_tol"] == REL_TOL
     assert r["h_lo_s"] == slope.step_s and r["h_hi_s"] == 0.2 and r["t_end_s"] == slope.t_end
-    assert r["master"] == "gauss-seidel" and r["runner"] == "harness.sampled.run_sampled"
+    assert r["master"] == "gauss-seidel" and r["runner"] == "harness.engines.sampled.run_sampled"
     assert r["criterion"] == CRITERION
     runs = r["runs"]
     assert all(set(x) == RUN_KEYS for x in runs)
@@ -124,7 +124,7 @@ def test_scenario_that_fails_at_its_own_step_has_no_limit(slope, fmu_dir):
     assert r["reason"].endswith(r["runs"][0]["reason"]) and r["runs"][0]["reason"]     # the run's own reason
     assert r["promise"].startswith("none:")
     assert len(r["runs"]) == 1 and r["runs"][0]["converged"] is False and r["checks"] == []
-    assert r["runner"] == "harness.cosim.run_cosim"
+    assert r["runner"] == "harness.engines.cosim.run_cosim"
 
 
 def test_limit_at_the_top_of_the_search(slope):

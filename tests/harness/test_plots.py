@@ -1,4 +1,4 @@
-"""Figures of harness.plots drawn from real short runs: files, sizes, content, no open figures."""
+"""Figures of harness.outputs.plots drawn from real short runs: files, sizes, content, no open figures."""
 import math
 import pathlib
 import sys
@@ -13,9 +13,9 @@ import matplotlib.image  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
 from fmu_controller.params import THETA_NAMES  # noqa: E402
-from harness import plots  # noqa: E402
-from harness.monolithic import controller_path, simulate_monolithic, true_theta  # noqa: E402
-from harness.sampled import run_sampled  # noqa: E402
+from harness.outputs import plots  # noqa: E402
+from harness.engines.monolithic import controller_path, simulate_monolithic, true_theta  # noqa: E402
+from harness.engines.sampled import run_sampled  # noqa: E402
 from harness.scenario import load_scenario  # noqa: E402
 
 T_END = 20.0
@@ -175,8 +175,8 @@ def test_estimate_columns_are_all_drawn(slope, tmp_path):
 
 def test_comparison_draws_applied_force_and_torque_solid_and_commands_dashed_when_limited(tmp_path, monkeypatch):
     """With the thrusters (slope-real) the applied X, M differ from the commands: both are drawn."""
-    import harness.plots as plots
-    from harness.sampled import run_sampled
+    import harness.outputs.plots as plots
+    from harness.engines.sampled import run_sampled
     from harness.scenario import load_scenario
     r = run_sampled(load_scenario("slope-real"), 0.05, t_end=10.0)
     seen = {}

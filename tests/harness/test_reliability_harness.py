@@ -31,12 +31,12 @@ import pytest
 from auvcore.paths import EXTENSION, make_path
 from auvcore.spec import ParameterError
 from fmu_controller.params import ControllerParams
-from harness import cosim
+from harness.engines import cosim
 from harness.cli import main, simulate
-from harness.cosim import DIVERGENCE_LIMIT_M, run_cosim
+from harness.engines.cosim import DIVERGENCE_LIMIT_M, run_cosim
 from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
-from harness.results import FILE_MODE, atomic_write_bytes, read_csv, write_json
-from harness.sampled import RESULT_COLUMNS
+from harness.outputs.results import FILE_MODE, atomic_write_bytes, read_csv, write_json
+from harness.engines.sampled import RESULT_COLUMNS
 from harness.scenario import load_scenario
 from tests.helpers import (FAULT_MODES, PARAM_CASES, PARAM_IDS, PROFILE_CASES, H, T_FAULT, _profile, assert_freed,
                            assert_same_columns, one_line, scenario_file)
@@ -287,7 +287,7 @@ def test_sigint_during_a_run_stops_between_steps(fmu_dir, lifecycle, default_sig
 
 _CHILD = """
 import sys
-import harness.cosim as cosim
+import harness.engines.cosim as cosim
 run = cosim.run_cosim
 def announced(*a, **k):
     k["step_finished"] = lambda n, t: n == 200 and print("RUNNING", flush=True)
@@ -348,12 +348,12 @@ def test_cli_fault_writes_kept_rows_and_failed_summary_and_exits_1(tmp_path, cap
 
 
 def test_a_failing_figure_does_not_lose_results(tmp_path, capsys, fmu_dir, monkeypatch):
-    import harness.plots
+    import harness.outputs.plots
 
     def broken(*a, **k):
         raise RuntimeError("no display")
 
-    monkeypatch.setattr(harness.plots, "plot_run", broken)
+    monkeypatch.setattr(harness.outputs.plots, "plot_run", broken)
     f = scenario_file(tmp_path, t_end=0.5)
     out = tmp_path / "run"
     assert main(["simulate", str(f), "--step", str(H), "--out", str(out), "--fmu-dir", str(fmu_dir)]) == 0

@@ -1,4 +1,4 @@
-"""Region of attraction maps on Dask (harness/roa.py): the real FMUs, a real LocalCluster.
+"""Region of attraction maps on Dask (harness/campaigns/roa.py): the real FMUs, a real LocalCluster.
 
 The map is small (2 x 2 grid, both controllers, 40 s per run at h = 0.005 s on
 slope-limited) so the module stays well under a minute.  Known cells, from
@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.cosim import run_cosim
-from harness.metrics import summarize
-from harness.roa import (DEFAULT_GRID, ROA_COLUMNS, GridError, parse_grid, read_roa, run_cell, run_roa)
+from harness.engines.cosim import run_cosim
+from harness.outputs.metrics import summarize
+from harness.campaigns.roa import (DEFAULT_GRID, ROA_COLUMNS, GridError, parse_grid, read_roa, run_cell, run_roa)
 from harness.scenario import load_scenario
-from harness.sweep import convergence
-from harness.system import BASELINE_SYSTEM
+from harness.campaigns.sweep import convergence
+from harness.engines.system import BASELINE_SYSTEM
 
 SCENARIO = "slope-limited"
 STEP = 0.005          # s, twice the scenario's step: the loop is stable and the cells keep their verdict

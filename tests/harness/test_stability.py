@@ -366,7 +366,7 @@ def test_margins(name):
 def _macro_step_maps(lin, h):
     """Nonlinear macro step of the co-simulation in error coordinates, from the pure functions.
 
-    The same calls as harness.sampled: dynamics.integrate with X, M held, the target moved by the
+    The same calls as harness.engines.sampled: dynamics.integrate with X, M held, the target moved by the
     explicit Euler step h s_dot, the law evaluated at the plant output of the step's start
     (Gauss-Seidel) or of the previous one (Jacobi).
     """
@@ -452,7 +452,7 @@ def test_predicted_offset_response_is_the_iterated_map():
 
 @pytest.fixture(scope="module")
 def reports(fmu_dir, tmp_path_factory):
-    from harness.cosim import run_cosim
+    from harness.engines.cosim import run_cosim
     runner = functools.partial(run_cosim, fmu_dir=fmu_dir)
     out = {}
     for name in SCENARIOS:
@@ -466,7 +466,7 @@ def test_report_file_and_keys(reports, name):
     rep, d = reports[name]
     on_disk = json.loads((d / "stability.json").read_text())
     assert on_disk == json.loads(json.dumps(rep))
-    assert rep["runner"] == "harness.cosim.run_cosim"
+    assert rep["runner"] == "harness.engines.cosim.run_cosim"
     assert rep["stable"] is True
     assert all(len(p) == 2 for p in rep["eigenvalues"]) and len(rep["eigenvalues"]) == 6
     assert all(re < 0 for re, _ in rep["eigenvalues"])
@@ -506,7 +506,7 @@ def test_linear_vs_cosim_difference_is_second_order(fmu_dir):
     max |diff| / dz^2 measured 6.7e-3, 3.8e-3, 5.1e-3, 5.8e-3, 6.1e-3, 6.3e-3 1/m for dz = 0.4 ... 0.0125 m
     (cubic terms of the other sign dent it near 0.2 m); between 0.05 and 0.025 m the ratio is 3.78.
     """
-    from harness.cosim import run_cosim
+    from harness.engines.cosim import run_cosim
     sc = load_scenario("slope")
     lin = _linear("slope")
     diffs = []
@@ -547,7 +547,7 @@ def test_report_puts_the_mission_limit_beside_the_linear_limit(reports, name):
     rep, d = reports[name]
     assert set(rep["mission_step_limit"]) == {"gauss-seidel"}
     r = rep["mission_step_limit"]["gauss-seidel"]
-    assert r["runner"] == "harness.cosim.run_cosim" and r["status"] == "found" and r["tolerance_met"]
+    assert r["runner"] == "harness.engines.cosim.run_cosim" and r["status"] == "found" and r["tolerance_met"]
     assert r["first_failing_s"] / r["limit_s"] - 1 <= r["rel_tol"] == 0.05
     sl = rep["step_limits"]
     assert sl["master"] == "gauss-seidel" and sl["linear_s"] == rep["max_stable_step_s"]["gauss-seidel"]

@@ -1,4 +1,4 @@
-"""Monte Carlo campaigns on Dask (harness/sweep.py): reproducible, fault-tolerant, local or remote.
+"""Monte Carlo campaigns on Dask (harness/campaigns/sweep.py): reproducible, fault-tolerant, local or remote.
 
 Speed is never asserted here (the machine is shared); benchmarks/sweep_scaling.py measures it.
 """
@@ -14,7 +14,7 @@ import time
 import numpy as np
 import pytest
 
-from harness.sweep import DRAWN, PARAMETERS, SPREAD, SWEEP_COLUMNS, TIMING_COLUMNS, draw_run, read_sweep, run_sweep
+from harness.campaigns.sweep import DRAWN, PARAMETERS, SPREAD, SWEEP_COLUMNS, TIMING_COLUMNS, draw_run, read_sweep, run_sweep
 
 T_END = 3.0     # s per run: enough for the FMUs to step, short enough for a test
 RUNS = 6
@@ -68,10 +68,10 @@ def test_campaign_is_reproducible_from_the_seed(campaigns):
 
 def _direct_row(fmu_dir, i, **run_kw):
     """Run i of the campaign run here, without Dask: (its result, summarize, convergence)."""
-    from harness.cosim import run_cosim
-    from harness.metrics import summarize
+    from harness.engines.cosim import run_cosim
+    from harness.outputs.metrics import summarize
     from harness.scenario import load_scenario
-    from harness.sweep import convergence, drawn_scenario
+    from harness.campaigns.sweep import convergence, drawn_scenario
     sc = drawn_scenario(load_scenario("slope"), draw_run(SEED, i))
     r = run_cosim(sc, sc.step_s, "gauss-seidel", fmu_dir=fmu_dir, t_end=T_END, **run_kw)
     return r, summarize(r.columns, sc.controller.u_d), convergence(r.columns, sc.controller.u_d)

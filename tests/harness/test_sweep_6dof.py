@@ -1,10 +1,10 @@
-"""The campaign's draws on the 6-DOF truth plant (harness.sweep.DRAWN_6DOF, drawn_scenario)."""
+"""The campaign's draws on the 6-DOF truth plant (harness.campaigns.sweep.DRAWN_6DOF, drawn_scenario)."""
 import math
 
 import pytest
 
 from harness.scenario import load_scenario
-from harness.sweep import (DRAWN, DRAWN_6DOF, PARAMETERS_6DOF, RANGES, check_drawable, draw_run, drawn_scenario,
+from harness.campaigns.sweep import (DRAWN, DRAWN_6DOF, PARAMETERS_6DOF, RANGES, check_drawable, draw_run, drawn_scenario,
                            scenario_drawn, sweep_columns)
 
 

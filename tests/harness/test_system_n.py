@@ -13,7 +13,7 @@ the order, and two FMUs read one.  Checked:
   docs/EQUATIONS.md section 7 states: Gauss-Seidel in the file's order (each
   FMU on the newest outputs of those before it, the previous step's of those
   after it), for two orders, and Jacobi;
-* the FMU run = the plain-Python loop of harness/sampled.py (the slave classes
+* the FMU run = the plain-Python loop of harness/engines/sampled.py (the slave classes
   without FMI) bit for bit, every column, both orders;
 * a third FMU that only reads changes nothing: the plant and the pilot equal
   the two-FMU baseline run bit for bit;
@@ -34,13 +34,13 @@ from fmu_controller.discrete import DiscreteController
 from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
 from harness.cli import main
-from harness.cosim import (BASELINE_SYSTEM, DEFAULT_SYSTEM, SystemError_, column_names, load_system, read_system,
+from harness.engines.cosim import (BASELINE_SYSTEM, DEFAULT_SYSTEM, SystemError_, column_names, load_system, read_system,
                            result_columns, run_cosim)
-from harness.results import read_csv
-from harness.run import RESULT_COLUMNS
-from harness.sampled import run_sampled
+from harness.outputs.results import read_csv
+from harness.engines.run import RESULT_COLUMNS
+from harness.engines.sampled import run_sampled
 from harness.scenario import SCENARIO_DIR, ScenarioError, load_scenario
-from harness.system import SYSTEM_DIR, system_file
+from harness.engines.system import SYSTEM_DIR, system_file
 
 H = 0.05            # s: slope-real's 20 Hz
 T_END = 10.0        # s: 200 steps through the approach (thrusters saturating, the adaptation gated)
@@ -437,8 +437,8 @@ def test_the_6dof_loop_runs_through_the_master_as_the_plain_loop_bit_for_bit(fmu
 
 
 def test_campaigns_swap_the_controller_role_and_refuse_a_role_they_cannot_swap(fmu_dir, tmp_path):
-    from harness.compare import controller_systems
-    from harness.roa import RoaError, run_roa
+    from harness.campaigns.compare import controller_systems
+    from harness.campaigns.roa import RoaError, run_roa
     sc = load_scenario(_six_dof_scenario(tmp_path))
     adaptive, baseline = controller_systems(sc)
     assert adaptive.fmus == read_system(SYSTEM_6DOF).fmus
@@ -447,7 +447,7 @@ def test_campaigns_swap_the_controller_role_and_refuse_a_role_they_cannot_swap(f
     r = run_cosim(sc, H, fmu_dir=fmu_dir, t_end=1.0, system=baseline, controller_params=sc.baseline_params())
     assert r.status == "ok" and np.isnan(r.columns["m_u_hat"]).all() and "psi_d" in r.columns
     # a region-of-attraction cell with each controller in the controller role of the 6-DOF loop
-    from harness.roa import _point_scenario, run_cell
+    from harness.campaigns.roa import _point_scenario, run_cell
     start = _point_scenario(sc, 1.0, 0.1, 0.3)
     for c in ("adaptive", "baseline"):
         row = run_cell({"controller": c, "dz0": 1.0, "dtheta0": 0.1, "u0": 0.3, "scenario": start,

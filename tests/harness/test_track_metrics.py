@@ -1,8 +1,8 @@
-"""summary.json's cross-track metrics (harness.metrics._track_metrics) for a system with a heading autopilot."""
+"""summary.json's cross-track metrics (harness.outputs.metrics._track_metrics) for a system with a heading autopilot."""
 import numpy as np
 import pytest
 
-from harness.metrics import summarize
+from harness.outputs.metrics import summarize
 
 
 def _columns(y_track=None):

@@ -20,7 +20,7 @@ from auvcore.allocation import split
 from auvcore.paths import make_path
 from fmu_plant import dynamics
 from fmu_plant import ports as plant_ports
-from harness.run import RESULT_COLUMNS, EngineError, RunResult
+from harness.engines.run import RESULT_COLUMNS, EngineError, RunResult
 
 __all__ = ["EngineError", "check_continuous", "closed_loop_rhs", "simulate_monolithic", "true_theta", "lyapunov_V3",
            "lyapunov_V3_dot_formula", "controller_path", "MONOLITHIC_COLUMNS"]

@@ -1,7 +1,7 @@
 """Figures of a run: the paper's Figures 3-8 and the diagnostics behind them.
 
 Every function takes results as a ``columns`` dict of equal-length 1-D arrays
-keyed by the names of :data:`harness.sampled.RESULT_COLUMNS` (the monolithic
+keyed by the names of :data:`harness.engines.sampled.RESULT_COLUMNS` (the monolithic
 engine's columns work too) and writes PNG files with matplotlib's Agg backend;
 nothing is shown on screen and every figure is closed before returning.
 
@@ -358,7 +358,7 @@ def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=Non
     Parameters
     ----------
     columns : dict of str to numpy.ndarray
-        Results of one run keyed by :data:`harness.sampled.RESULT_COLUMNS`
+        Results of one run keyed by :data:`harness.engines.sampled.RESULT_COLUMNS`
         (``time``, ``x``, ``z``, ``u``, ``w``, ``q``, ``X``, ``M``, ``x_F``,
         ``z_F``, ``theta_err``, ``V`` and the 13 ``<name>_hat`` are used; ``V3``
         is drawn too when present).
@@ -373,7 +373,7 @@ def plot_run(columns, path, out_dir, title="", reference=None, *, true_theta=Non
         on ``track.png`` and ``overview.png``.
     true_theta : sequence of float, optional
         Plant values of the 13 adapted parameters (THETA_NAMES order, e.g.
-        :func:`harness.monolithic.true_theta`), drawn dashed on ``estimates.png``.
+        :func:`harness.engines.monolithic.true_theta`), drawn dashed on ``estimates.png``.
     u_d : float, optional
         Desired surge speed (m/s) drawn dashed on the u panels.
     figures : sequence of str, optional

@@ -2,7 +2,7 @@
 
 Three layers:
 
-* **The system** (:func:`harness.system.load_system`, re-exported here): a system description file
+* **The system** (:func:`harness.engines.system.load_system`, re-exported here): a system description file
   (``harness/systems/closed_loop.toml``; ``closed_loop_baseline.toml`` puts the
   baseline controller in the controller's place; ``closed_loop_6dof.toml`` the
   6-DOF plant, the heading autopilot and the bottom follower) names the FMUs by
@@ -12,9 +12,9 @@ Three layers:
 * **The plain master** (:func:`co_simulate`): instantiate, set parameters,
   initialize, step, record, release.  Time is ``start + n * h`` from an
   integer step count; every get/set is one batched FMI call per FMU and
-  direction (:class:`harness.fmi2._FMI2Calls`, the one place that goes around
+  direction (:class:`harness.engines.fmi2._FMI2Calls`, the one place that goes around
   fmpy's public API, and why); every FMI call's status is checked and a failure
-  raises :class:`harness.fmi2.FMUError` naming the instance, the function, the time and the
+  raises :class:`harness.engines.fmi2.FMUError` naming the instance, the function, the time and the
   FMU's own log message; the instances are always ended as the FMI state
   machine allows (terminated and freed; after fmi2Fatal left alone, see
   ``_Instance.close``).  After every macro step the master calls its step
@@ -53,10 +53,10 @@ import time
 import numpy as np
 
 from auvcore.spec import describe
-from harness.fmi2 import FMUError, _FMI2Calls, _Instance  # noqa: F401 (tests patch _Instance.step)
-from harness.fmi3 import instance
-from harness.run import RESULT_COLUMNS, RunResult
-from harness.system import (BASELINE_SYSTEM, DEFAULT_SYSTEM, ROLES, FMUPorts, Link, System,  # noqa: F401
+from harness.engines.fmi2 import FMUError, _FMI2Calls, _Instance  # noqa: F401 (tests patch _Instance.step)
+from harness.engines.fmi3 import instance
+from harness.engines.run import RESULT_COLUMNS, RunResult
+from harness.engines.system import (BASELINE_SYSTEM, DEFAULT_SYSTEM, ROLES, FMUPorts, Link, System,  # noqa: F401
                             SystemDescription, SystemError_, fmu_paths, load_system, read_system)
 
 __all__ = ["run_cosim", "co_simulate", "RunResult", "FMUError", "SystemError_", "SystemDescription", "System",
@@ -140,7 +140,7 @@ def column_names(members):
         (``fmu_controller.ports.OUTPUTS``) first, then any output of its own
         beyond it: a baseline controller there leaves the estimates it does
         not have as NaN columns, as in every results table so far.  For the
-        default two-FMU systems the columns are :data:`harness.run.RESULT_COLUMNS`.
+        default two-FMU systems the columns are :data:`harness.engines.run.RESULT_COLUMNS`.
     names : dict
         ``{role: (column name of each output, in the order given)}``.
     """
@@ -361,7 +361,7 @@ def role_parameters(scenario, desc, controller_params=None):
     (the adaptive/baseline swap).  Raises SystemError_ when a role's parameters
     are not of the class its FMU takes, naming the role and both classes.
     """
-    from harness.system import fmu_kind, kind_params
+    from harness.engines.system import fmu_kind, kind_params
     out = {}
     roles = getattr(scenario, "roles", ROLES)
     for role, f in desc.fmus.items():

@@ -21,13 +21,13 @@ u_d, the baseline's default gains and the optional ``[baseline]`` table).
 Writes to DIR (default ``out/compare-SCENARIO``):
 
 * ``compare.json``: the scenario, the step, the master and, per controller, the
-  run's status and the metrics of :func:`harness.metrics.summarize`:
+  run's status and the metrics of :func:`harness.outputs.metrics.summarize`:
   ``settle_time_s`` (last entry into the 0.1 m tube for good, None if never),
   ``rms_z_F_settled``, ``max_abs_z_F_settled``, ``max_abs_M``, ``int_abs_M``
   and ``int_abs_X`` (the integrals of |M| and |X| over the run, N.m.s and
   N.s), and a few more; plus the baseline's parameters;
 * ``compare.png``: both tracks over the desired path, both z_F(t) and both
-  pitch torques M(t) (:func:`harness.plots.plot_comparison`).
+  pitch torques M(t) (:func:`harness.outputs.plots.plot_comparison`).
 
 Exit code 0 when both runs completed, 1 when one did not (its rows up to the
 fault are still compared), 2 for an error in the input.
@@ -39,7 +39,7 @@ import time
 
 __all__ = ["compare", "known_bottom", "controller_systems", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
 
-#: The metrics compare.json carries for every controller (from harness.metrics.summarize).
+#: The metrics compare.json carries for every controller (from harness.outputs.metrics.summarize).
 METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X",
                "max_abs_X", "last_quarter_max_abs_z_F", "last_quarter_max_abs_x_F", "mean_abs_M_last_20s")
 #: Controllers in the order they are run and drawn.
@@ -48,7 +48,7 @@ CONTROLLER_KEYS = ("adaptive", "baseline")
 
 #: What a run is compared against: the baseline controller, or (path = 'measured') the same bottom known in advance.
 AGAINST = ("baseline", "known")
-#: The altitude metrics compare.json adds for a measured-bottom comparison (harness.metrics).
+#: The altitude metrics compare.json adds for a measured-bottom comparison (harness.outputs.metrics).
 ALTITUDE_KEYS = ("min_altitude_m", "rms_altitude_error_m", "max_abs_altitude_error_m")
 
 
@@ -58,7 +58,7 @@ def controller_systems(scenario):
 
     Raises ValueError when the scenario's controller role is not the adaptive controller's FMU.
     """
-    from harness.cosim import scenario_system
+    from harness.engines.cosim import scenario_system
     from harness.fmubuild import BASELINE_FMU, CONTROLLER_FMU
     desc = scenario_system(scenario)
     if desc.fmus["controller"] != CONTROLLER_FMU:
@@ -111,9 +111,9 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     """
     from auvcore.paths import make_path
     from harness.cli import _ensure_fmus, check_inputs
-    from harness.cosim import run_cosim
-    from harness.metrics import summarize
-    from harness.results import write_json
+    from harness.engines.cosim import run_cosim
+    from harness.outputs.metrics import summarize
+    from harness.outputs.results import write_json
     from harness.scenario import load_scenario
     if isinstance(scenario, (str, pathlib.Path)):
         scenario = load_scenario(scenario)
@@ -147,7 +147,7 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
               "controllers": report, "baseline_params": dataclasses.asdict(bp)}
     write_json(out / "compare.json", result)            # the numbers are safe before the figure
     try:
-        from harness.plots import plot_comparison
+        from harness.outputs.plots import plot_comparison
         cp = scenario.controller
         path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
         drawn = {k: c for k, c in runs.items() if len(c["time"]) > 1}
@@ -164,14 +164,14 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
 def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
     """The measured-bottom run against the same bottom known in advance (both adaptive, through the FMUs)."""
     from harness.cli import _ensure_fmus, check_inputs, plant_bottom, target_altitude
-    from harness.cosim import run_cosim
-    from harness.metrics import summarize
-    from harness.results import write_json
+    from harness.engines.cosim import run_cosim
+    from harness.outputs.metrics import summarize
+    from harness.outputs.results import write_json
     known = known_bottom(scenario)
     h = check_inputs(scenario, step_s)
     check_inputs(known, step_s)
     out.mkdir(parents=True, exist_ok=True)
-    from harness.cosim import scenario_system
+    from harness.engines.cosim import scenario_system
     _ensure_fmus(fmu_dir, system=scenario_system(scenario))
     runs, report = {}, {}
     for key, sc in (("measured", scenario), ("known", known)):
@@ -188,7 +188,7 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
               "known_path": known.controller.path}
     write_json(out / "compare.json", result)
     try:
-        from harness.plots import plot_measured
+        from harness.outputs.plots import plot_measured
         if len(runs["measured"]["time"]) > 1:
             cp = scenario.controller
             plot_measured(runs["measured"], plant_bottom(scenario.plant), out / "compare.png",

@@ -4,7 +4,7 @@
                          [--t-end T] [--step H] [--master gauss-seidel|jacobi] [--fmu-dir DIR]
 
 Each run is one co-simulation of the two real FMUs under the fmpy master
-(:func:`harness.cosim.run_cosim`), with values drawn around the scenario's
+(:func:`harness.engines.cosim.run_cosim`), with values drawn around the scenario's
 own.  Run ``i`` draws from ``numpy.random.Generator(PCG64(SeedSequence(seed,
 spawn_key=(i,))))``, its own stream, in the fixed order below, so the values
 of a run depend only on ``(seed, i)`` and never on which worker runs it or
@@ -105,7 +105,7 @@ RANGES = {**{f"f_{q}": (1 - SPREAD, 1 + SPREAD) for q in PARAMETERS + PARAMETERS
           "dtheta0": (-0.3, 0.3), "B_minus_W": (-B_MINUS_W_SPREAD, B_MINUS_W_SPREAD), "current_speed": (0.0, 0.3),
           "current_azimuth": (-math.pi, math.pi), "current_elevation": (-math.pi / 4, math.pi / 4)}
 
-#: Summary columns of each run (harness.metrics.summarize and :func:`convergence`).
+#: Summary columns of each run (harness.outputs.metrics.summarize and :func:`convergence`).
 METRICS = (("settle_time_s", "s", "time after which |x_F| and |z_F| stay below 0.1 m (empty: never)"),
            ("rms_z_F_settled", "m", "RMS of z_F after the settle time"),
            ("max_abs_z_F_settled", "m", "largest |z_F| after the settle time"),
@@ -119,7 +119,7 @@ METRICS = (("settle_time_s", "s", "time after which |x_F| and |z_F| stay below 0
            ("converged", "1", "1 if the run stays in the 0.1 m tube after first entering it, "
                               "last-quarter |x_F|, |z_F| < 0.05 m and |u - u_d| < 0.01 m/s at the end"))
 
-#: Metrics only a system with a heading autopilot has (harness.metrics._track_metrics).
+#: Metrics only a system with a heading autopilot has (harness.outputs.metrics._track_metrics).
 TRACK_METRICS = (("last_quarter_max_abs_cross_track_m", "m", "largest |cross-track error| over the last quarter"),
                  ("max_abs_cross_track_m", "m", "largest |cross-track error| over the run"))
 
@@ -227,7 +227,7 @@ def convergence(columns, u_d, tube=0.1, last_quarter_m=0.05, u_tol=0.01):
     ``stays`` (never leaves the tube after first entering it), ``last_quarter_ok``,
     ``u_ok`` and ``converged`` (all three).
     """
-    from harness.metrics import settle_time
+    from harness.outputs.metrics import settle_time
     t = np.asarray(columns["time"])
     if len(t) == 0:
         return {"first_entry_s": None, "settle_time_s": None, "stays": False, "last_quarter_ok": False,
@@ -250,7 +250,7 @@ def run_one(task):
     ``task`` holds ``run``, ``draws``, ``scenario``, ``fmu_dir``, ``step_s``,
     ``master``, ``t_end`` and ``overrides`` (a dict with optional ``plant`` and
     ``controller`` field overrides applied after the draws, and ``run``
-    keyword arguments for :func:`harness.cosim.run_cosim`; used to provoke a
+    keyword arguments for :func:`harness.engines.cosim.run_cosim`; used to provoke a
     failure on purpose).  Never raises: an exception becomes the row's reason.
     """
     import socket
@@ -259,8 +259,8 @@ def run_one(task):
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     t0 = time.perf_counter()
     try:
-        from harness.cosim import run_cosim
-        from harness.metrics import summarize
+        from harness.engines.cosim import run_cosim
+        from harness.outputs.metrics import summarize
         ov = task.get("overrides") or {}
         sc = drawn_scenario(task["scenario"], task["draws"])
         if ov.get("plant") or ov.get("controller"):
@@ -531,7 +531,7 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     figures = plot_sweep(ordered, out, scenario.name, drawn) if plots else []
     wall = time.perf_counter() - t_start
     res = SweepResult(ordered, out, wall, compute_s, figures)
-    from harness.results import write_json
+    from harness.outputs.results import write_json
     write_json(out / "sweep.json", {
         "scenario": scenario.name, "runs": runs, "seed": seed, "step_s": h, "master": master, "t_end_s": t_end,
         "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
@@ -550,21 +550,21 @@ def _sweep_title(scenario_name, runs, seed, step_s, master, t_end):
 
 def sweep_csv_metadata(scenario_name, runs, seed, step_s, master, t_end, drawn=DRAWN, extra=()):
     """The title of sweep.csv and the unit and meaning of each column (kept in sweep.json)."""
-    from harness.results import rows_csv_metadata
+    from harness.outputs.results import rows_csv_metadata
     return rows_csv_metadata(_sweep_title(scenario_name, runs, seed, step_s, master, t_end),
                              sweep_columns(drawn, extra))
 
 
 def write_sweep_csv(path, rows, scenario_name, runs, seed, step_s, master, t_end, drawn=DRAWN, extra=()):
     """sweep.csv: a plain CSV, the header then one row per run (its columns described in sweep.json)."""
-    from harness.results import write_rows_csv
+    from harness.outputs.results import write_rows_csv
     return write_rows_csv(path, _sweep_title(scenario_name, runs, seed, step_s, master, t_end),
                           sweep_columns(drawn, extra), rows)
 
 
 def read_sweep(path):
     """Rows of a sweep.csv as dicts (numbers as floats, empty cells as None)."""
-    from harness.results import read_rows_csv
+    from harness.outputs.results import read_rows_csv
     return read_rows_csv(path, text=("status", "reason", "worker"))
 
 
@@ -703,7 +703,7 @@ def add_cli(subparsers):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m harness.sweep")
+    ap = argparse.ArgumentParser(prog="python -m harness.campaigns.sweep")
     sub = ap.add_subparsers(dest="command", required=True)
     add_cli(sub)
     args = ap.parse_args(["sweep", *(argv if argv is not None else sys.argv[1:])])

@@ -12,12 +12,12 @@ the benchmarks.  Two paths, one result:
   (the fast loop every shipped result is checked with);
 * **any other system** (N FMUs, any connection graph, e.g.
   ``closed_loop_6dof.toml``): each role's slave class, imported directly by
-  its FMU kind (:func:`harness.system.slave_class`: the class the FMU itself
+  its FMU kind (:func:`harness.engines.system.slave_class`: the class the FMU itself
   runs), instantiated in this process and driven through the calls the FMU
   wrapper makes (set_real/string/boolean, setup_experiment, initialization,
   set_real, do_step, get_real), in the master's order
-  (:func:`harness.cosim.co_simulate`), so the rows equal the FMU run's bit for
-  bit; the columns are :func:`harness.cosim.result_columns`'s.
+  (:func:`harness.engines.cosim.co_simulate`), so the rows equal the FMU run's bit for
+  bit; the columns are :func:`harness.engines.cosim.result_columns`'s.
 
 Master orders (macro step n, t_n = n h), two-FMU loop:
 
@@ -39,12 +39,12 @@ from fmu_controller import ports as controller_ports
 from fmu_controller.discrete import DiscreteController
 from fmu_plant import ports as plant_ports
 from fmu_plant.vehicle import Vehicle
-from harness.cosim import (DEFAULT_SYSTEM, MASTERS, column_names, read_system, role_parameters, scenario_system,
+from harness.engines.cosim import (DEFAULT_SYSTEM, MASTERS, column_names, read_system, role_parameters, scenario_system,
                            _param_values)
-from harness.run import RESULT_COLUMNS, RunResult
-from harness.system import fmu_kind, fmu_ports, resolve_system, slave_class
+from harness.engines.run import RESULT_COLUMNS, RunResult
+from harness.engines.system import fmu_kind, fmu_ports, resolve_system, slave_class
 
-#: RESULT_COLUMNS is defined in harness.run (next to RunResult) and re-exported here.
+#: RESULT_COLUMNS is defined in harness.engines.run (next to RunResult) and re-exported here.
 __all__ = ["run_sampled", "RESULT_COLUMNS"]
 
 
@@ -69,19 +69,19 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     record : bool
         Keep every step's row (False: only the last, for timing).
     system, controller_params : optional
-        As for :func:`harness.cosim.run_cosim`: the system description (default
+        As for :func:`harness.engines.cosim.run_cosim`: the system description (default
         the scenario's) and the controller role's parameters.
 
     Returns
     -------
     RunResult
         ``engine`` "sampled", ``columns`` keyed by RESULT_COLUMNS (another system:
-        :func:`harness.cosim.result_columns`).  When the
+        :func:`harness.engines.cosim.result_columns`).  When the
         loop breaks down (an ArithmeticError or ValueError in a step, e.g.
         ``cos(inf)`` after divergence) the run is "failed" in phase
         "stepping", ``steps``/``t_end`` name the last good step and the rows
         after it are NaN (their times filled in).  There is no divergence
-        guard (the FMU master's :func:`harness.cosim.divergence_guard`).  Another
+        guard (the FMU master's :func:`harness.engines.cosim.divergence_guard`).  Another
         system: a slave that refuses a call (as the FMU would: a step returning
         False, an exception) ends the run the same way with a reason naming the
         role, the call and the time; a failed initialization keeps no row (as
@@ -145,7 +145,7 @@ class _SlaveRefused(Exception):
 
 def _slave(role, fmu_file, source):
     """``(slave instance, FMUPorts)`` of ``role``: the slave class of its FMU's kind, its own variables."""
-    from harness.cosim import SystemError_
+    from harness.engines.cosim import SystemError_
     kind = fmu_kind(fmu_file)
     if kind is None:
         raise SystemError_(f"{source}: {role} is {fmu_file}, of no FMU kind this project builds; the plain-Python "
@@ -158,8 +158,8 @@ def _slave(role, fmu_file, source):
 
 
 def _set_parameters(slave, ports, values):
-    """The parameters as the master sets them (harness.fmi2._Instance.set_parameters): reals, strings, booleans."""
-    from harness.cosim import SystemError_
+    """The parameters as the master sets them (harness.engines.fmi2._Instance.set_parameters): reals, strings, booleans."""
+    from harness.engines.cosim import SystemError_
     by_name = {v.name: v for v in ports.md.modelVariables}
     groups = {"String": [], "Boolean": [], "Real": []}
     for name, value in values.items():
@@ -185,7 +185,7 @@ def _refusal(role, slave, call, t, exc=None):
 
 
 def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record):
-    """The N-FMU loop of :func:`harness.cosim.co_simulate` on the slave classes, without FMI."""
+    """The N-FMU loop of :func:`harness.engines.cosim.co_simulate` on the slave classes, without FMI."""
     params = role_parameters(scenario, desc, controller_params)
     pairs = {role: _slave(role, f, desc.source) for role, f in desc.fmus.items()}
     slaves = {r: p[0] for r, p in pairs.items()}

@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from auvcore.paths import make_path  # noqa: E402
-from harness.results import read_csv  # noqa: E402
+from harness.outputs.results import read_csv  # noqa: E402
 
 __all__ = ["animate_run", "vehicle_outline", "add_cli", "LENGTH_M", "DIAMETER_M", "DRAW_SCALE"]
 
@@ -59,7 +59,7 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
     summary = json.loads((run_dir / "summary.json").read_text())
     spec = summary.get("path_spec") or {"path": summary.get("scenario", "slope")}
     if spec.get("path") == "measured":                # the path the run built (its recorded x_p, z_p)
-        from harness.plots import RecordedPath
+        from harness.outputs.plots import RecordedPath
         path = RecordedPath(cols)
     else:
         path = make_path(spec.get("path", "slope"), spec.get("altitude_d", spec.get("altitude", 0.0)),

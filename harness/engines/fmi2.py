@@ -104,7 +104,7 @@ class _FMI2Calls:
 
 
 class _Instance:
-    """One FMU instance with status-checked, batched FMI calls (FMI 2.0; :class:`harness.fmi3.Instance3`
+    """One FMU instance with status-checked, batched FMI calls (FMI 2.0; :class:`harness.engines.fmi3.Instance3`
     changes the names below and how an instance starts)."""
 
     #: Prefix of the FMI function names in messages, and the names of the real-valued calls.

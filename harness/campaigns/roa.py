@@ -5,7 +5,7 @@
                        [--fmu-dir DIR]
 
 Each grid point is one co-simulation of the real FMUs under the fmpy master
-(:func:`harness.cosim.run_cosim`, Gauss-Seidel, the scenario's own step
+(:func:`harness.engines.cosim.run_cosim`, Gauss-Seidel, the scenario's own step
 ``step_s`` unless ``--step``), started from the scenario's initial state moved
 by the point: plant ``z0 + dz0`` (m), ``theta0 + dtheta0`` (rad) and surge speed
 ``u0`` (m/s, absolute).  Everything else is the scenario's.  Every point runs
@@ -26,7 +26,7 @@ and so is a grid point whose initial state is outside the plant's bounds
 (theta0 must stay in [-pi, pi]), before any FMU is built or any run started.
 
 Converged: the run ended with status "ok" and meets the convergence numbers of
-docs/EQUATIONS.md section 10 (:func:`harness.sweep.convergence`): it stays in
+docs/EQUATIONS.md section 10 (:func:`harness.campaigns.sweep.convergence`): it stays in
 the 0.1 m tube around the virtual target (|x_F|, |z_F| < 0.1 m) after first
 entering it, |x_F| and |z_F| stay below 0.05 m over the last quarter of the run
 and |u - u_d| < 0.01 m/s at the end.  The rule depends on ``t_end``: a run too
@@ -34,7 +34,7 @@ short to reach the tube and the speed is not converged.  A run that fails
 (status "failed", an exception in its worker, a dead worker) is a row with its
 reason and ``converged = 0``; the map goes on.
 
-Execution as in :mod:`harness.sweep`: a Dask ``LocalCluster`` of ``workers``
+Execution as in :mod:`harness.campaigns.sweep`: a Dask ``LocalCluster`` of ``workers``
 one-thread worker processes (default: the number of CPUs) or an existing
 scheduler at ``scheduler``; the FMUs are built once, before the runs, into
 ``out_dir/fmus`` unless ``fmu_dir`` is given (then it must hold them, at the
@@ -250,10 +250,10 @@ def run_cell(task):
            "last_quarter_max_abs_z_F": None, "max_abs_M": None}
     t0 = time.perf_counter()
     try:
-        from harness.compare import controller_systems
-        from harness.cosim import run_cosim
-        from harness.metrics import summarize
-        from harness.sweep import convergence
+        from harness.campaigns.compare import controller_systems
+        from harness.engines.cosim import run_cosim
+        from harness.outputs.metrics import summarize
+        from harness.campaigns.sweep import convergence
         sc = task["scenario"]
         if task["controller"] == "baseline":        # the baseline FMU in the controller's role of the same system
             bp = sc.baseline_params()
@@ -292,7 +292,7 @@ def _controllers(controllers):
 
 
 def _needed_fmus(fmu_dir, controllers, scenario=None):
-    from harness.compare import controller_systems
+    from harness.campaigns.compare import controller_systems
     from harness.fmubuild import FMU_KINDS
     d = pathlib.Path(fmu_dir)
     if scenario is not None:                      # every FMU of the scenario's system, each controller in its role
@@ -345,9 +345,9 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
         Bad input, before any FMU is built or any run started.
     """
     from harness.cli import check_inputs
-    from harness.cosim import check_time
+    from harness.engines.cosim import check_time
     from harness.scenario import load_scenario
-    from harness.sweep import campaign_fmu_dir, map_on_dask
+    from harness.campaigns.sweep import campaign_fmu_dir, map_on_dask
     if workers is not None and scheduler is not None:
         raise RoaError("give workers or scheduler, not both")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -356,7 +356,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
         scenario = load_scenario(scenario)
     controllers = _controllers(controllers)
     try:
-        from harness.compare import controller_systems
+        from harness.campaigns.compare import controller_systems
         controller_systems(scenario)              # the controller role is the adaptive FMU, to swap for the baseline
     except ValueError as exc:
         raise RoaError(str(exc)) from None
@@ -384,7 +384,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
                 "status": "failed", "reason": " ".join(f"{type(exc).__name__}: {exc}".split()),
                 "t_reached_s": 0.0, "converged": 0}
     stamp = time.time_ns()
-    from harness.sweep import Journal, _source_digest
+    from harness.campaigns.sweep import Journal, _source_digest
     journal = Journal(out / "roa.journal", {"command": "roa", "scenario": scenario.name,
                                             "source": _source_digest(scenario), "controllers": list(controllers),
                                             "grid": g.as_dict(), "step_s": h, "t_end_s": t_end})
@@ -406,7 +406,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
                      "run_wall_s": sum(r["wall_s"] or 0.0 for r in mine)}
         fractions[c] = conv / len(mine)
     write_roa_csv(out / "roa.csv", ordered, scenario.name, g, h, t_end)
-    from harness.results import write_json
+    from harness.outputs.results import write_json
 
     def report(figures, wall):
         return write_json(out / "roa.json", {
@@ -418,7 +418,7 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
             "workers": workers, "scheduler": scheduler, "workers_seen": n_workers, "fmu_dir": fmu_dir,
             "wall_s": wall, "compute_s": compute_s, "figures": [p.name for p in figures],
             "roa_csv": roa_csv_metadata(scenario.name, g, h, t_end),
-            "criterion": "status ok and docs/EQUATIONS.md section 10 (harness.sweep.convergence): stays in "
+            "criterion": "status ok and docs/EQUATIONS.md section 10 (harness.campaigns.sweep.convergence): stays in "
                          "the 0.1 m tube after first entry, last-quarter |x_F|, |z_F| < 0.05 m, "
                          "|u - u_d| < 0.01 m/s at the end"})
 
@@ -437,19 +437,19 @@ def _roa_title(scenario_name, grid, step_s, t_end):
 
 def roa_csv_metadata(scenario_name, grid, step_s, t_end):
     """The title of roa.csv and the unit and meaning of each column (kept in roa.json)."""
-    from harness.results import rows_csv_metadata
+    from harness.outputs.results import rows_csv_metadata
     return rows_csv_metadata(_roa_title(scenario_name, grid, step_s, t_end), ROA_COLUMNS)
 
 
 def write_roa_csv(path, rows, scenario_name, grid, step_s, t_end):
     """roa.csv: a plain CSV, the header then one row per run (its columns described in roa.json)."""
-    from harness.results import write_rows_csv
+    from harness.outputs.results import write_rows_csv
     return write_rows_csv(path, _roa_title(scenario_name, grid, step_s, t_end), ROA_COLUMNS, rows)
 
 
 def read_roa(path):
     """Rows of a roa.csv as dicts (numbers as floats, empty cells as None; controller, status, reason as text)."""
-    from harness.results import read_rows_csv
+    from harness.outputs.results import read_rows_csv
     return read_rows_csv(path, text=("controller", "status", "reason"))
 
 
@@ -550,7 +550,7 @@ def _cmd_roa(args):
 
 def add_cli(subparsers):
     """Register ``auvbf roa``."""
-    from harness.sweep import RECYCLE_EVERY
+    from harness.campaigns.sweep import RECYCLE_EVERY
     p = subparsers.add_parser("roa", help="region of attraction: a grid of initial offsets on Dask",
                               description=__doc__.split("\n\n")[1],
                               formatter_class=argparse.RawDescriptionHelpFormatter)

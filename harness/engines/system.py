@@ -27,7 +27,7 @@ import pathlib
 import re
 import tomllib
 
-from harness.fmi2 import FMUError, SystemError_
+from harness.engines.fmi2 import FMUError, SystemError_
 
 __all__ = ["SystemError_", "SystemDescription", "FMUPorts", "Link", "Inputs", "System", "read_system",
            "load_system", "resolve_system", "fmu_ports", "fmu_paths", "system_file", "fmu_kind", "kind_params", "slave_class",
@@ -36,7 +36,7 @@ __all__ = ["SystemError_", "SystemDescription", "FMUPorts", "Link", "Inputs", "S
 #: The roles of the default system (closed_loop.toml), in the order they are instantiated (and stepped by
 #: Gauss-Seidel); a system file may name any roles, in its own order.
 ROLES = ("plant", "controller")
-SYSTEM_DIR = pathlib.Path(__file__).resolve().parent / "systems"
+SYSTEM_DIR = pathlib.Path(__file__).resolve().parent.parent / "systems"
 DEFAULT_SYSTEM = SYSTEM_DIR / "closed_loop.toml"
 #: The same loop with the baseline controller FMU (same ports, same connections).
 BASELINE_SYSTEM = DEFAULT_SYSTEM.with_name("closed_loop_baseline.toml")
@@ -89,7 +89,7 @@ def slave_class(kind):
     """The slave class of FMU ``kind``: the one concrete ``PortSlave`` its ``<package>/slave.py`` defines.
 
     The class the FMU runs (pythonfmu instantiates it inside the FMU), imported
-    here from the source package, for the plain-Python loop (harness/sampled.py).
+    here from the source package, for the plain-Python loop (harness/engines/sampled.py).
     """
     import importlib
     import inspect
@@ -343,7 +343,7 @@ def resolve_system(desc, sides):
     """Resolve and check the connections of description ``desc`` over the FMUs ``sides`` (``{role: FMUPorts}``).
 
     What :func:`load_system` does once it has read the model descriptions; the
-    plain-Python loop (harness/sampled.py) calls it with the slaves' own
+    plain-Python loop (harness/engines/sampled.py) calls it with the slaves' own
     variables.  Raises SystemError_ as :func:`load_system` does.
     """
     wires = {(s, d): [] for s in sides for d in sides if s != d}

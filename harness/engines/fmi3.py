@@ -1,6 +1,6 @@
-"""One FMI 3.0 co-simulation instance for the master: :class:`harness.fmi2._Instance` for fmpy's FMU3Slave.
+"""One FMI 3.0 co-simulation instance for the master: :class:`harness.engines.fmi2._Instance` for fmpy's FMU3Slave.
 
-The master (:mod:`harness.cosim`) drives both standards through one interface
+The master (:mod:`harness.engines.cosim`) drives both standards through one interface
 (``call``, ``get``, ``set``, ``step``, ``set_parameters``, ``close``, ``check``);
 :func:`instance` picks the class by the FMU's ``fmiVersion``.  What differs in
 FMI 3.0, and how it is mapped:
@@ -14,14 +14,14 @@ FMI 3.0, and how it is mapped:
   early return) and a termination request is a refusal;
 * the log callback gets no instance name: the instance's own name is used.
 
-As for FMI 2.0 (:class:`harness.fmi2._FMI2Calls`), the stepping loop's calls go
+As for FMI 2.0 (:class:`harness.engines.fmi2._FMI2Calls`), the stepping loop's calls go
 straight to the C functions fmpy has loaded (``_functions``, fmpy-private) with
 ctypes arrays allocated once per run.
 """
 import ctypes
 import functools
 
-from harness.fmi2 import _Instance
+from harness.engines.fmi2 import _Instance
 
 __all__ = ["Instance3", "instance"]
 
@@ -83,7 +83,7 @@ class Instance3(_Instance):
 
 
 def instance(ports, unzip_root, log):
-    """The instance class for the FMU's standard: :class:`harness.fmi2._Instance` (2.0) or :class:`Instance3`."""
+    """The instance class for the FMU's standard: :class:`harness.engines.fmi2._Instance` (2.0) or :class:`Instance3`."""
     if str(ports.md.fmiVersion).startswith("3"):
         return Instance3(ports, unzip_root, log)
     return _Instance(ports, unzip_root, log)

@@ -1,8 +1,8 @@
 """What every engine returns: one result type and the one table of result columns.
 
-The three engines, the FMU co-simulation (:func:`harness.cosim.run_cosim`),
-its plain-Python twin (:func:`harness.sampled.run_sampled`) and the monolithic
-reference (:func:`harness.monolithic.simulate_monolithic`), return a
+The three engines, the FMU co-simulation (:func:`harness.engines.cosim.run_cosim`),
+its plain-Python twin (:func:`harness.engines.sampled.run_sampled`) and the monolithic
+reference (:func:`harness.engines.monolithic.simulate_monolithic`), return a
 :class:`RunResult`; ``auvbf simulate``, compare, sweep, the benchmarks and the
 docs scripts read it the same way whatever the engine.
 """

@@ -1,0 +1,1 @@
+"""The engines that run a scenario: the fmpy master of N FMUs (cosim, with one instance class per FMI standard in fmi2 and fmi3), the system descriptions (system), the same loop without FMI (sampled), the monolithic scipy oracle (monolithic) and the one result type (run)."""
