@@ -1,7 +1,7 @@
 """The plant as a sampled system: the exact computation of the plant FMU.
 
 Used by the plant slave and by the plain-Python twin of the co-simulation
-(``harness/sampled.py``), so the two agree bit for bit.  One communication
+(``harness/engines/sampled.py``), so the two agree bit for bit.  One communication
 step advances the true state with RK4 substeps through the actuators
 (saturation and rate limit, or the two stern thrusters), then the drifting current, and forms the outputs:
 the measured state (true state plus seeded noise), the applied force and
