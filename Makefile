@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+# test processes (pytest-xdist): the suite takes about 16 min in one process, about half on two cores
+TEST_WORKERS ?= 2
 
 .PHONY: demo test install fmus clean
 
@@ -24,7 +26,7 @@ demo: fmus
 	@echo "demo: results.csv, summary.json and figures (*.png) are in out/slope/; FMUs in dist/"
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS)
 
 clean:
 	rm -rf dist out build *.egg-info .pytest_cache

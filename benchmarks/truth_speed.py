@@ -8,18 +8,15 @@ Pinned to one CPU (``os.sched_setaffinity``).  It runs, alternately and ``--repe
 * **FMUs**: AUV6DOF, HeadingAutopilot and BottomFollowingController under the fmpy master
   (``harness.engines.cosim.run_cosim``, Gauss-Seidel), the stepping loop alone timed through
   ``step_finished`` (instantiation and initialization excluded);
-* **slaves in Python**: ``harness.engines.sampled.run_sampled``, which drives the three FMUs' own slave
-  classes in this process as the master drives the FMUs (everything but the FMI C API:
-  pythonfmu's C wrapper, ctypes, fmpy); its cost per step is the difference of a whole and a
-  half-length run, so that the slaves' set-up cancels;
-
-and checks that both give the same results bit for bit.  Then each pure component is timed alone
+and checks that the plain loop (``harness.engines.sampled.run_sampled``, the three FMUs' slave
+classes driven in this process) gives the same results bit for bit.  Then each pure component is timed alone
 on the inputs recorded from that run, as the loop calls it: the plant's step
 (``fmu_6dof.vehicle.Vehicle.step``: the RK4 substeps of the 6-DOF equations, the actuators, the
 current, the sensors), the heading autopilot (``fmu_heading.discrete.DiscreteHeading``: advance
 and evaluate) and the bottom follower (``fmu_controller.discrete.DiscreteController``: advance
-and evaluate).  The slave glue is the plain loop less the components; the FMI layer is the FMU
-loop less the plain loop.  The real-time factor is h over the cost of one macro step.
+and evaluate).  What is left of the FMU step is the FMI layer: pythonfmu's C wrapper and slave
+glue, ctypes, fmpy and the master's batched get/set.  The real-time factor is h over the cost of
+one macro step.
 """
 import sys
 import time
@@ -95,33 +92,31 @@ def main(argv=None):
     h = sc.step_s
     t_end = sc.t_end if args.t_end is None else args.t_end
     fmu_dir = build_fmus()
-    fmu, plain, parts = [], [], []
+    fmu, parts = [], []
+    r_plain = run_sampled(sc, h, "gauss-seidel", t_end=t_end)
     for _ in range(args.repeat):
         r_fmu, per_step = timed_cosim(sc, h, "gauss-seidel", fmu_dir, t_end)
         fmu.append(per_step)
-        r_plain = run_sampled(sc, h, "gauss-seidel", t_end=t_end)
-        r_half = run_sampled(sc, h, "gauss-seidel", t_end=0.5 * t_end)   # the set-up cancels in the difference
-        plain.append((r_plain.wall_s - r_half.wall_s) / (r_plain.steps - r_half.steps))
         for name in r_fmu.columns:
             a, b = np.asarray(r_fmu.columns[name]), np.asarray(r_plain.columns[name])
             if not np.array_equal(a, b, equal_nan=True):
                 raise RuntimeError(f"the FMU run and the plain loop differ in column {name}")
         parts.append(_replay(r_fmu.columns, sc, h))
     best = {k: min(p[k] for p in parts) for k in parts[0]}
-    t_fmu, t_plain = min(fmu), min(plain)
+    t_fmu = min(fmu)
     t_comp = sum(best.values())
     rows = [("plant (6-DOF step: RK4, actuators, current, sensors)", best["plant"]),
             ("heading autopilot", best["heading"]), ("bottom follower (sampled design)", best["controller"]),
-            ("slave glue (plain loop less the components)", t_plain - t_comp),
-            ("FMI layer (FMU loop less the plain loop)", t_fmu - t_plain), ("whole macro step, FMUs", t_fmu)]
+            ("FMI layer (the FMU step less the three components)", t_fmu - t_comp),
+            ("whole macro step, FMUs", t_fmu)]
     print(table(f"{args.scenario}: one macro step of h = {h:g} s, best of {args.repeat} (one core)",
                 ["part", "us / step", "share of the FMU step"],
                 [(name, f"{v * 1e6:.0f}", f"{v / t_fmu:.1%}") for name, v in rows],
-                note=f"real-time factor: FMUs {h / t_fmu:.0f}, plain loop {h / t_plain:.0f}; "
-                     f"the FMU loop costs {t_fmu / t_plain:.2f}x the plain loop"))
+                note=f"real-time factor through the FMUs {h / t_fmu:.0f}; the three components alone "
+                     f"{h / t_comp:.0f}"))
     write_json(args.out, {"machine": machine(cpu), "scenario": args.scenario, "h": h, "t_end": t_end,
-                          "repeat": args.repeat, "fmu_s_per_step": fmu, "plain_s_per_step": plain,
-                          "parts_s_per_step": parts, "rtf_fmu": h / t_fmu, "rtf_plain": h / t_plain})
+                          "repeat": args.repeat, "fmu_s_per_step": fmu, "parts_s_per_step": parts,
+                          "rtf_fmu": h / t_fmu, "rtf_components": h / t_comp})
 
 
 if __name__ == "__main__":
