@@ -107,3 +107,28 @@ def test_6dof_scenarios_load_and_run(name):
         assert np.all(c[k] <= pp.T_fwd_max + 1e-12) and np.all(c[k] >= -pp.T_rev_max - 1e-12), k
     assert np.max(np.abs(c["delta_r_applied"])) <= pp.fin_delta_max + 1e-12
     assert np.max(np.abs(c["theta"])) < math.pi / 2               # from the paper's 60 deg nose-down start
+
+
+@pytest.mark.parametrize("name, settle_s", [("slope-6dof", 94.50), ("sine-6dof", 61.85)])
+def test_the_6dof_scenarios_meet_the_issue_numbers_over_the_whole_mission(name, settle_s):
+    """Issue 19's figures for the shipped 6-DOF scenarios, the whole mission at 20 Hz: converged
+    (harness.campaigns.sweep.convergence), last-quarter |z_F| <= 0.05 m, last-quarter cross-track
+    <= 0.5 m, the thrusters' moment and force never beyond their limits; the settle time as
+    docs/truth_results.md records it (to the step)."""
+    from harness.campaigns.sweep import convergence
+    sc = load_scenario(name)
+    r = run_sampled(sc, sc.step_s, "gauss-seidel")
+    assert r.status == "ok", r.reason
+    c = r.columns
+    conv = convergence(c, sc.controller.u_d)
+    m = summarize(c, sc.controller.u_d)
+    assert conv["converged"], conv
+    assert conv["settle_time_s"] == pytest.approx(settle_s, abs=0.5 * sc.step_s)
+    assert m["last_quarter_max_abs_z_F"] <= 0.05
+    assert m["last_quarter_max_abs_cross_track_m"] <= 0.5
+    pp = sc.params("plant")
+    M_lim = pp.thruster_d * (pp.T_fwd_max + pp.T_rev_max)
+    assert np.nanmax(np.abs(c["M_applied"])) <= M_lim * (1 + 1e-12)
+    T = np.concatenate([c["T1_applied"], c["T2_applied"]])
+    assert np.nanmax(T) <= pp.T_fwd_max * (1 + 1e-12) and np.nanmin(T) >= -pp.T_rev_max * (1 + 1e-12)
+    assert np.nanmax(np.abs(c["delta_r_applied"])) <= pp.fin_delta_max * (1 + 1e-12)
