@@ -55,7 +55,7 @@ def _is_default(desc):
 
 
 def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True, system=None,
-                controller_params=None):
+                controller_params=None, record_every=1, probe=None):
     """Run the sampled-data loop of the co-simulation without FMI.
 
     Parameters
@@ -68,6 +68,11 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
         End time (s); default ``scenario.t_end``.
     record : bool
         Keep every step's row (False: only the last, for timing).
+    record_every : int
+        Keep the row of every ``record_every``-th step (and the last): a long mission's rows in bounded
+        memory (1: every step, as before).  The kept rows are the same numbers as with 1.
+    probe : callable, optional
+        ``probe(steps_done)`` after each kept row (benchmarks: wall time and memory against distance).
     system, controller_params : optional
         As for :func:`harness.engines.cosim.run_cosim`: the system description (default
         the scenario's) and the controller role's parameters.
@@ -90,9 +95,11 @@ def run_sampled(scenario, step_s, master="gauss-seidel", t_end=None, record=True
     if master not in MASTERS:
         raise ValueError(f"master = {master!r} is not one of {MASTERS}")
     t_end = scenario.t_end if t_end is None else t_end
+    if not (isinstance(record_every, int) and record_every >= 1):
+        raise ValueError(f"record_every = {record_every!r} must be an integer >= 1")
     desc = scenario_system(scenario, system)
-    if controller_params is not None or not _is_default(desc):
-        return _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record)
+    if controller_params is not None or not _is_default(desc) or record_every != 1 or probe is not None:
+        return _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record, record_every, probe)
     pp, cp = scenario.plant, scenario.controller
     n_steps = int(round(t_end / step_s))
     plant = Vehicle(pp)
@@ -184,8 +191,17 @@ def _refusal(role, slave, call, t, exc=None):
     return _SlaveRefused(f"{role}: {call} failed at t = {t:.6g} s: {' '.join(what.split())}")
 
 
-def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record):
-    """The N-FMU loop of :func:`harness.engines.cosim.co_simulate` on the slave classes, without FMI."""
+def _kept(n_steps, every):
+    """The steps whose rows are kept, 0, every, 2 every, ... and n_steps, as an integer array."""
+    kept = np.arange(0, n_steps + 1, every)
+    return kept if kept[-1] == n_steps else np.append(kept, n_steps)
+
+
+def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record, every=1, probe=None):
+    """The N-FMU loop of :func:`harness.engines.cosim.co_simulate` on the slave classes, without FMI.
+
+    Keeps the rows of the steps :func:`_kept` names (every step with ``every`` = 1).
+    """
     params = role_parameters(scenario, desc, controller_params)
     pairs = {role: _slave(role, f, desc.source) for role, f in desc.fmus.items()}
     slaves = {r: p[0] for r, p in pairs.items()}
@@ -195,8 +211,10 @@ def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record
     col_of = {c: i for i, c in enumerate(names)}
     cols = {r: np.array([col_of[c] for c in out_cols[r]], dtype=int) for r in roles}
     n_steps = int(round(t_end / step_s))
-    rows = np.full((n_steps + 1 if record else 1, len(names)), np.nan)
+    kept = _kept(n_steps, every)
+    rows = np.full((len(kept) if record else 1, len(names)), np.nan)
     outs = {r: [0.0] * len(system.ports(r).outputs) for r in roles}
+    k_row = 0                                       # the row the last kept step went to
     rank = {r: i for i, r in enumerate(roles)}
     status, reason, done, phase = "ok", "", 0, "initialization"
     t0 = time.perf_counter()
@@ -260,15 +278,20 @@ def _run_slaves(scenario, desc, controller_params, step_s, master, t_end, record
                     if out_vrs:
                         outs[role] = s.get_real(out_vrs)
             done = n + 1
-            row = rows[done] if record else rows[0]
+            if every != 1 and done % every and done != n_steps:
+                continue
+            k_row += 1
+            row = rows[k_row] if record else rows[0]
             row[0] = done * step_s
             for role in roles:
                 row[cols[role]] = outs[role]
+            if probe is not None:
+                probe(done)
     except _SlaveRefused as exc:
         status, reason = "failed", str(exc)
         if record:
-            rows[done + 1:] = np.nan
-            rows[done + 1:, 0] = np.arange(done + 1, n_steps + 1) * step_s
+            rows[k_row + 1:] = np.nan
+            rows[k_row + 1:, 0] = kept[k_row + 1:] * step_s
     finally:
         for s in slaves.values():
             s.terminate()
