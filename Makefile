@@ -13,7 +13,7 @@ $(PY):
 	$(PY) -m pip install --quiet --upgrade pip
 
 $(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[test,tools]'
+	$(PY) -m pip install --quiet -e '.[test,tools,grids]'
 	touch $(STAMP)
 
 install: $(STAMP)

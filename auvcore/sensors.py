@@ -19,17 +19,25 @@ dropout: the output keeps its last valid sample and its ``*_valid`` output is
 0 (a held number never passes for a fresh one; before the first return the value is 0 with the flag 0).  Sample instants are
 ``k / rate`` on the plant's time axis; a sample is taken at the first
 communication point at or after each instant.
+
+Over a seabed grid z_b(x, y) (a ``.asc`` or ``.xyz`` file, :mod:`auvcore.grid`, EQUATIONS 21) the rays are
+cast in 3-D by :func:`grid_ray_range`: a march whose steps the grid's slope bound makes safe, then the
+same bisection (EQUATIONS 21.6).  The profile ray :func:`ray_range` is unchanged.
 """
 import math
 import random
 
+from auvcore.grid import GridError, is_grid_file, read_grid
 from auvcore.paths import make_path
 
-__all__ = ["ray_range", "SampledSensor", "Bottom", "RAY_STEP_M", "RAY_TOL_M"]
+__all__ = ["ray_range", "grid_ray_range", "SampledSensor", "Bottom", "RAY_STEP_M", "RAY_TOL_M", "GRID_STEP_MIN_M"]
 
 #: Step of the march along a ray before the bisection (m), and the bisection's tolerance (m).
 RAY_STEP_M = 0.5
 RAY_TOL_M = 1e-6
+#: Floor of a step of the march over a grid (m): a bottom feature thinner than this along the ray can be
+#: stepped over (EQUATIONS 21.6).
+GRID_STEP_MIN_M = 1e-3
 
 
 def ray_range(bottom_z, x, z, dx, dz, r_max):
@@ -59,6 +67,41 @@ def ray_range(bottom_z, x, z, dx, dz, r_max):
                     lo = mid
             return 0.5 * (lo + hi)
         lo = hi
+    return None
+
+
+def grid_ray_range(grid, x, y, z, dx, dy, dz, r_max):
+    """Distance along the unit ray (dx, dy, dz) (NED) from (x, y, z) to the grid bottom, or None beyond r_max.
+
+    EQUATIONS 21.6.  With g(r) = z + r dz - z_b(x + r dx, y + r dy) (< 0 above the bottom) and L =
+    ``grid.slope_max``, g grows at most at the rate dz + L |(dx, dy)|: from a point where g = -gap no
+    crossing lies within gap / (dz + L |(dx, dy)|), the step of the march (at least GRID_STEP_MIN_M,
+    at most to r_max).  A ray along which g cannot grow (dz + L |(dx, dy)| <= 0) has no return.  The
+    first step whose end is at or below the bottom is bisected to RAY_TOL_M.  At or below the bottom: 0.
+    """
+    zb = grid.z
+    g = z - zb(x, y)
+    if g >= 0.0:
+        return 0.0
+    rate = dz + grid.slope_max * math.sqrt(dx * dx + dy * dy)
+    if rate <= 0.0:
+        return None
+    lo = 0.0
+    while lo < r_max:
+        step = -g / rate
+        hi = lo + (step if step > GRID_STEP_MIN_M else GRID_STEP_MIN_M)
+        if hi > r_max:
+            hi = r_max
+        g_hi = z + hi * dz - zb(x + hi * dx, y + hi * dy)
+        if g_hi >= 0.0:
+            while hi - lo > RAY_TOL_M:
+                mid = 0.5 * (lo + hi)
+                if z + mid * dz - zb(x + mid * dx, y + mid * dy) >= 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            return 0.5 * (lo + hi)
+        lo, g = hi, g_hi
     return None
 
 
@@ -103,30 +146,55 @@ class SampledSensor:
 
 
 class Bottom:
-    """The bottom a plant's sensors see: a built-in path lowered by ``offset``, or a profile file's own bottom.
+    """The bottom a plant's sensors see: a built-in path lowered by ``offset``, a profile file's own bottom, or a grid.
 
-    docs/EQUATIONS.md 13.3 and 15.1: ``name`` is a built-in path ('slope', 'sine', 'straight') or a
-    profile file (:func:`auvcore.paths.make_path`; ``columns``, ``positive`` choose its columns and
-    vertical convention); a profile file is the bottom itself (``offset`` does not apply to it).
-    An empty ``name``: no bottom (the altitude is NaN and no ray returns).
+    docs/EQUATIONS.md 13.3, 15.1 and 21: ``name`` is a built-in path ('slope', 'sine', 'straight'), a
+    grid file (``.asc`` ESRI ASCII or ``.xyz`` XYZ text, :func:`auvcore.grid.read_grid`; ``positive``
+    its vertical convention) or a profile file (any other name, :func:`auvcore.paths.make_path`;
+    ``columns``, ``positive`` choose its columns and vertical convention).  A file is the bottom
+    itself (``offset`` does not apply to it).  An empty ``name``: no bottom (the altitude is NaN and
+    no ray returns).  On a path or profile y and the east component of a ray are ignored (the
+    numbers are those of the vertical-plane bottom bit for bit); over a grid x is north, y east.
     """
 
     def __init__(self, name, columns="", positive="auto", offset=0.0):
+        self.grid = None
+        if name and is_grid_file(name):
+            if columns:
+                raise GridError(name, 0, f"columns = {columns!r} applies to a profile file; a grid's columns are "
+                                "its format's (.xyz: by header name, else the first three)")
+            self.grid = read_grid(name, positive)
+            self.path = self.grid           # "has a bottom"; its name starts with 'grid:'
+            self.offset = 0.0
+            return
         self.path = make_path(name, columns=columns, positive=positive) if name else None
         self.offset = 0.0 if self.path is None or self.path.name.startswith("profile:") else offset
 
-    def z(self, x):
-        """Depth of the bottom at x (m, z down)."""
+    def z(self, x, y=0.0):
+        """Depth of the bottom at north x (and east y over a grid) (m, z down)."""
+        if self.grid is not None:
+            return self.grid.z(x, y)
         return self.path.zfun(x)[0] + self.offset
 
-    def altitude(self, x, z):
-        """Vertical distance from (x, z) down to the bottom (m); NaN without a bottom."""
+    def altitude(self, x, y, z):
+        """Vertical distance from (x, y, z) down to the bottom (m); NaN without a bottom."""
         if self.path is None:
             return math.nan
+        if self.grid is not None:
+            return self.grid.z(x, y) - z
         return self.path.zfun(x)[0] + self.offset - z
 
-    def range(self, x, z, dx, dz, r_max):
-        """:func:`ray_range` to this bottom (None without a bottom)."""
+    def range(self, x, y, z, dx, dy, dz, r_max):
+        """Range along the unit ray (dx, dy, dz) from (x, y, z) (None without a bottom or no return).
+
+        A path or profile: :func:`ray_range` in the north-down plane (y, dy ignored); a grid:
+        :func:`grid_ray_range`.
+        """
         if self.path is None:
             return None
-        return ray_range(self.z, x, z, dx, dz, r_max)
+        if self.grid is not None:
+            return grid_ray_range(self.grid, x, y, z, dx, dy, dz, r_max)
+        return ray_range(self._z_profile, x, z, dx, dz, r_max)
+
+    def _z_profile(self, x):
+        return self.path.zfun(x)[0] + self.offset

@@ -27,7 +27,8 @@ import math
 from auvcore import propulsion as prop
 from auvcore.allocation import T_fwd_param, T_rev_param, thruster_d_param
 from auvcore.model import GRAVITY, LAMBDA, scaled
-from auvcore.paths import check_profile_options, columns_param, positive_param
+from auvcore.grid import bottom_positive_param
+from auvcore.paths import check_profile_options, columns_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["SixDofParams", "PRESETS", "VEHICLES", "ACTUATORS", "COEFFICIENTS", "coefficient", "preset_actuators"]
@@ -247,10 +248,11 @@ _OWN = [
     ("thrust_deduction", float, param(prop.REMUS100_THRUST_DEDUCTION, "1", "Thrust deduction t: the hull feels "
                                       "(1 - t) T (Fossen's remus100.py).", "EQUATIONS 19", min=0.0, max=0.9)),
     # --- bottom and its sensors (the 3-DOF plant's, docs/EQUATIONS.md 15.1) ---------------------------
-    ("bottom", str, param("slope", "", "Bottom for the sensors: 'slope', 'sine', 'straight' or a profile CSV file "
-                          "(depth against the north coordinate).", "EQUATIONS 13.3, 17.6", kind="string")),
+    ("bottom", str, param("slope", "", "Bottom for the sensors: 'slope', 'sine', 'straight', a profile CSV file "
+                          "(depth against the north coordinate) or a seabed grid file (.asc ESRI ASCII, .xyz XYZ "
+                          "text: depth against north x and east y).", "EQUATIONS 13.3, 17.6, 21", kind="string")),
     ("bottom_columns", str, columns_param("bottom")),
-    ("bottom_positive", str, positive_param("bottom")),
+    ("bottom_positive", str, bottom_positive_param()),
     ("bottom_offset", float, param(8.0, "m", "Depth of the bottom below a built-in path; a profile file is the "
                                    "bottom itself.", "EQUATIONS 13.3, 15.1")),
     ("altimeter_axis", str, param("vertical", "", "Altimeter ray: 'vertical' or 'body' (along the body's z axis, "

@@ -81,18 +81,19 @@ class Vehicle:
         R = dynamics.rotation(e0, e1, e2, e3)
         phi, theta, psi = dynamics.euler(e0, e1, e2, e3)
         seabed = self.seabed
-        alt_true = seabed.altitude(x, z)
+        alt_true = seabed.altitude(x, y, z)
 
         def altimeter():
             if seabed.path is None:
                 return None
             if p.altimeter_axis == "vertical":
                 return alt_true if alt_true <= p.altimeter_max_range else None
-            return seabed.range(x, z, R[2], R[8], p.altimeter_max_range)     # body z axis: (R13, R33)
+            return seabed.range(x, y, z, R[2], R[5], R[8], p.altimeter_max_range)   # body z axis: (R13, R23, R33)
 
         def sounder():
             ca, sa = math.cos(p.sounder_angle), math.sin(p.sounder_angle)   # body (cos a, 0, sin a) in {n}
-            return seabed.range(x, z, R[0] * ca + R[2] * sa, R[6] * ca + R[8] * sa, p.sounder_max_range)
+            return seabed.range(x, y, z, R[0] * ca + R[2] * sa, R[3] * ca + R[5] * sa, R[6] * ca + R[8] * sa,
+                                p.sounder_max_range)                  # EQUATIONS 21.6: east matters over a grid
 
         alt, alt_valid = self.altimeter.update(self.t, altimeter)
         rng, rng_valid = self.sounder.update(self.t, sounder)

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 from auvcore import allocation
 from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thruster_d_param
 from auvcore.model import LAMBDA, scaled
-from auvcore.paths import check_profile_options, columns_param, positive_param
+from auvcore.grid import bottom_positive_param
+from auvcore.paths import check_profile_options, columns_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["PlantParams", "LAMBDA", "ACTUATORS", "MASS"]
@@ -115,10 +116,11 @@ class PlantParams:
     sigma_altitude: float = param(0.0, "m", "Standard deviation of the altimeter noise.", "EQUATIONS 13.3", min=0.0)
     noise_seed: float = param(2.0, "1", "Seed of the measurement noise (an integer value).", "EQUATIONS 13.3",
                               min=0.0)
-    bottom: str = param("slope", "", "Bottom for the altimeter: 'slope', 'sine', 'straight' or a profile CSV file.",
+    bottom: str = param("slope", "", "Bottom for the altimeter: 'slope', 'sine', 'straight', a profile CSV file or a "
+                        "seabed grid file (.asc ESRI ASCII, .xyz XYZ text; the plant's vertical plane is y = 0).",
                         "EQUATIONS 13.3", kind="string")
     bottom_columns: str = columns_param("bottom")
-    bottom_positive: str = positive_param("bottom")
+    bottom_positive: str = bottom_positive_param()
     bottom_offset: float = param(8.0, "m", "Depth of the bottom below a built-in path (slope, sine, straight); a "
                                  "profile file is the bottom itself and is not moved.", "EQUATIONS 13.3, 15.1")
     # --- beyond the paper: bottom sensors (docs/EQUATIONS.md section 15.1) ---

@@ -46,12 +46,12 @@ class Vehicle:
         self.measure()
 
     def altitude(self, x, z):
-        """Vertical distance from the vehicle down to the bottom (m)."""
-        return self.seabed.altitude(x, z)
+        """Vertical distance from the vehicle down to the bottom (m; over a grid the vertical plane is y = 0)."""
+        return self.seabed.altitude(x, 0.0, z)
 
     def bottom_z(self, x):
-        """Depth of the bottom at x (m, z down)."""
-        return self.seabed.z(x)
+        """Depth of the bottom at x (m, z down; over a grid at y = 0)."""
+        return self.seabed.z(x, 0.0)
 
     def _altimeter_range(self, x, z, theta, alt):
         pp = self.pp
@@ -59,11 +59,11 @@ class Vehicle:
             return None
         if pp.altimeter_axis == "vertical":
             return alt if alt <= pp.altimeter_max_range else None
-        return self.seabed.range(x, z, -math.sin(theta), math.cos(theta), pp.altimeter_max_range)
+        return self.seabed.range(x, 0.0, z, -math.sin(theta), 0.0, math.cos(theta), pp.altimeter_max_range)
 
     def _sounder_range(self, x, z, theta):
         a = theta + self.pp.sounder_angle
-        return self.seabed.range(x, z, math.cos(a), math.sin(a), self.pp.sounder_max_range)
+        return self.seabed.range(x, 0.0, z, math.cos(a), 0.0, math.sin(a), self.pp.sounder_max_range)
 
     def propose(self, X, M, h, T1=0.0, T2=0.0):
         """The state, applied commands and thrusts after one step of h with the inputs held (nothing changed yet).

@@ -254,7 +254,12 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
         paths.append((pp.bottom, pp.bottom_columns, pp.bottom_positive))
     for p, columns, positive in dict.fromkeys(paths):
         if p not in NOT_FILE_PATHS:
-            read_profile(p, columns, positive)
+            from auvcore.grid import is_grid_file
+            from auvcore.sensors import Bottom
+            if p == getattr(pp, "bottom", None) and is_grid_file(p):      # a seabed grid (EQUATIONS 21)
+                Bottom(p, columns, positive)
+            else:
+                read_profile(p, columns, positive)
     return h
 
 
