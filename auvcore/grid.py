@@ -14,12 +14,13 @@ docs/EQUATIONS.md section 21 ("Seabed grids").  Plant coordinates: x north, y ea
   C1 (value and gradient continuous).  Bilinear (C0) puts kinks in the sounder range and in the
   path the controller builds from it; a C2 cubic B-spline needs a global prefilter (a solve over
   the whole grid) and does not pass through the nodes.  At the edges the missing outer nodes are
-  extrapolated linearly (f_-1 = 2 f_0 - f_1, so the edge slope is the one-sided difference).
-  Outside the grid the bottom is the edge value continued horizontally (the point is clamped into
-  the grid), so z_b is defined, continuous and bounded everywhere.
-* **Slope bound** :attr:`Grid.slope_max` (EQUATIONS 21.4): |grad z_b| <= sqrt(Bx^2 + By^2) with
-  Bx = 15/8 max|f_{i+1,j} - f_{i,j}| / dx over the padded nodes (15/8 = 3/2 * 5/4: the largest sum
-  of |weights| of the derivative kernel written on differences, times that of the value kernel).
+  mirrored (f_-1 = f_1): the slope across the edge is 0 there, so with the outside rule the surface
+  is C1 everywhere.  Outside the grid the bottom is the edge value continued horizontally (the point
+  is clamped into the grid), so z_b is defined, C1 and bounded everywhere.
+* **Slope bound** :attr:`Grid.slope_max` (EQUATIONS 21.4): in each cell |grad z_b| <= sqrt(Bx^2 + By^2)
+  with Bx = 15/8 max|f_{i+1,j} - f_{i,j}| / dx over the cell's 4 x 4 stencil (15/8 = 3/2 * 5/4: the
+  largest sum of |weights| of the derivative kernel written on differences, times that of the value
+  kernel), and likewise By; ``slope_max`` is the largest over the cells.
 """
 import math
 import os
@@ -76,6 +77,30 @@ def _uniform(coords, what):
     return coords[0], d
 
 
+def _window_max(a, rows, cols):
+    """m[i][j] = max of a[i..i+rows-1][j..j+cols-1] (a separable running maximum)."""
+    wide = [[max(r[j:j + cols]) for j in range(len(r) - cols + 1)] for r in a]
+    return [[max(wide[i + k][j] for k in range(rows)) for j in range(len(wide[0]))]
+            for i in range(len(wide) - rows + 1)]
+
+
+def _slope_bounds(pad, dn, de):
+    """(bound on |dz/dx|, on |dz/dy|, on |grad z|) of the interpolant over the padded nodes (EQUATIONS 21.4).
+
+    In cell (i, j) dz/dt = sum_k c_k(t) sum_l D_kl w_l(u) with D_kl the differences along t of its 4 x 4
+    stencil (three rows of four), sum_k |c_k| <= 3/2 and sum_l |w_l| <= 5/4; so |dz/dx| <= 15/8 max|D| / dx
+    in the cell, and likewise along y with the stencil's four rows of three differences.  The bound on
+    |grad z| is the largest over the cells of the hypotenuse of the cell's two bounds.
+    """
+    diff_n = [[abs(b - a) for a, b in zip(r0, r1)] for r0, r1 in zip(pad, pad[1:])]
+    diff_e = [[abs(r[k + 1] - r[k]) for k in range(len(r) - 1)] for r in pad]
+    bn = _window_max(diff_n, 3, 4)             # cell (i, j): stencil rows i..i+3, columns j..j+3 of pad
+    be = _window_max(diff_e, 4, 3)
+    kn, ke = SLOPE_CONSTANT / dn, SLOPE_CONSTANT / de
+    worst = max(math.hypot(kn * a, ke * b) for ra, rb in zip(bn, be) for a, b in zip(ra, rb))
+    return kn * max(map(max, bn)), ke * max(map(max, be)), worst
+
+
 # Catmull-Rom (Keys a = -1/2) basis: weights of f_-1, f_0, f_1, f_2 are sum_k M[k][p] t^k (k = power).
 _M = ((0.0, 1.0, 0.0, 0.0), (-0.5, 0.0, 0.5, 0.0), (1.0, -2.5, 2.0, -0.5), (-0.5, 1.5, -1.5, 0.5))
 
@@ -108,19 +133,13 @@ class Grid:
             raise ValueError(f"grid {name}: rows must be {nn} x {ne} (north x east)")
         if not all(math.isfinite(v) for r in self.rows for v in r):
             raise ValueError(f"grid {name}: every depth must be finite")
-        # padded nodes: one linearly extrapolated ring (f_-1 = 2 f_0 - f_1), rows then columns
+        # padded nodes: one mirrored ring (f_-1 = f_1), rows then columns (EQUATIONS 21.3)
         pr = [list(r) for r in self.rows]
-        pr = [[2.0 * a - b for a, b in zip(pr[0], pr[1])]] + pr + [[2.0 * a - b for a, b in zip(pr[-1], pr[-2])]]
-        pad = [[2.0 * r[0] - r[1]] + r + [2.0 * r[-1] - r[-2]] for r in pr]
-        self._pad = pad
+        pr = [pr[1]] + pr + [pr[-2]]
+        pad = [[r[1]] + r + [r[-2]] for r in pr]
         self._w = ne + 2                       # padded row width
         self._flat = [v for r in pad for v in r]
-        dmax_n = max(abs(b - a) for r0, r1 in zip(pad, pad[1:]) for a, b in zip(r0, r1))
-        dmax_e = max(abs(r[k + 1] - r[k]) for r in pad for k in range(ne + 1))
-        #: Bound on |dz/dx| and |dz/dy| (EQUATIONS 21.4), and on |grad z|.
-        self.slope_north = SLOPE_CONSTANT * dmax_n / self.dn
-        self.slope_east = SLOPE_CONSTANT * dmax_e / self.de
-        self.slope_max = math.hypot(self.slope_north, self.slope_east)
+        self.slope_north, self.slope_east, self.slope_max = _slope_bounds(pad, self.dn, self.de)
         self.depth_min = min(min(r) for r in self.rows)
         self.depth_max = max(max(r) for r in self.rows)
         self._cells = [None] * ((nn - 1) * (ne - 1))
@@ -427,7 +446,13 @@ def read_xyz(filename, positive="auto"):
         cs = sorted(first_line)
         if len(cs) < 2:
             raise GridError(filename, 0, f"all nodes have the same {what} {cs[0]!r}; a grid needs 2 or more")
-        d = min(b - a for a, b in zip(cs, cs[1:]))
+        # the spacing: the most common difference of neighbouring coordinates (the smallest of a tie), so
+        # that a coordinate off it is irregular and a gap a whole number of spacings wide is missing nodes
+        diffs = {}
+        for a, b in zip(cs, cs[1:]):
+            key = float(f"{b - a:.9g}")
+            diffs[key] = diffs.get(key, 0) + 1
+        d = min(diffs, key=lambda v: (-diffs[v], v))
         index = {}
         for c in cs:
             m = (c - cs[0]) / d

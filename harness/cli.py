@@ -9,6 +9,7 @@
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
+    auvbf grid SRC DST.asc [--h-scale F] [--v-scale F] [--crop X0,X1,Y0,Y1] ...   (harness/grids.py)
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
@@ -469,7 +470,8 @@ def build_parser():
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa"):
+    for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa",
+                "harness.grids"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
