@@ -124,13 +124,16 @@ def stats(path):
     slopes = [math.hypot(*g.gradient(inside(g.north[i], i, nn, g.dn), inside(g.east[j], j, ne, g.de)))
               for i in range(nn) for j in range(ne)]
     slopes.sort()
+    fine = max(math.hypot(*g.gradient(g.north[0] + a * g.dn / 4, g.east[0] + b * g.de / 4))
+               for a in range(4 * (nn - 1) + 1) for b in range(4 * (ne - 1) + 1))
     pick = lambda q: slopes[min(len(slopes) - 1, int(q * len(slopes)))]       # noqa: E731
     return {"nodes": f"{len(g.east)} x {len(g.north)} (east x north)",
             "extent": f"{g.east[-1] - g.east[0]:.1f} m east x {g.north[-1] - g.north[0]:.1f} m north",
             "cells": f"{g.de:.3f} m x {g.dn:.3f} m",
             "depth": f"{g.depth_min:.2f}-{g.depth_max:.2f} m",
             "slope": (f"|grad z| at the nodes: median {pick(0.5):.3f}, 90 % {pick(0.9):.3f}, 99 % {pick(0.99):.3f}, "
-                      f"max {slopes[-1]:.3f} ({math.degrees(math.atan(slopes[-1])):.1f} deg); bound slope_max "
+                      f"max {slopes[-1]:.3f} ({math.degrees(math.atan(slopes[-1])):.1f} deg); of the interpolant on a lattice of "
+                      f"4 x 4 points a cell: max {fine:.3f} ({math.degrees(math.atan(fine)):.1f} deg); bound slope_max "
                       f"{g.slope_max:.3f}"),
             "bytes": path.stat().st_size}
 

@@ -358,7 +358,8 @@ def add_cli(sub):
     g.add_argument("--v-scale", type=float, default=1.0, help="vertical factor on the depth")
     g.add_argument("--depth-offset", type=float, default=0.0, help="metres added to the scaled depth")
     g.add_argument("--crop", type=lambda s: _floats(s, 4, "--crop"), default=None, metavar="X0,X1,Y0,Y1",
-                   help="keep the nodes inside, in source coordinates (degrees lon/lat or metres)")
+                   help="keep the nodes inside, in source coordinates (degrees lon/lat or metres); a negative first "
+                        "number needs the = form: --crop=-125,-124.9,48,48.05")
     g.add_argument("--decimals", type=int, default=3, help="decimals of the written values (default 3)")
     g.set_defaults(func=_cmd_grid)
 
