@@ -155,7 +155,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             figs = plot_run(columns, figure_path(cp, columns), out, title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             if cp.path == "measured":
-                figs.append(plot_measured(columns, plant_bottom(scenario.plant), out / "measured.png", title,
+                figs.append(plot_measured(columns, plant_bottom(scenario.plant, columns), out / "measured.png", title,
                                           cp.altitude_d, cp.min_altitude))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
@@ -193,21 +193,33 @@ def figure_path(cp, columns):
     return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
 
 
-def plant_bottom(pp):
+def plant_bottom(pp, columns=None):
     """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered.
 
     ``pp``: the parameters of either plant (3-DOF or 6-DOF): the :class:`auvcore.sensors.Bottom` both build.
+    Over a seabed grid (EQUATIONS 21) the bottom under the run's track: at y = 0 for the 3-DOF plant, at
+    the recorded y(x) of a 6-DOF run whose x only increases (``columns``), else None (no profile to draw).
     """
     from auvcore.sensors import Bottom
     v = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
     if v.path is None:
         return None
+    track = None
+    if v.grid is not None and columns is not None and "y" in columns:
+        import numpy as np
+        xs, ys = np.asarray(columns["x"], dtype=float), np.asarray(columns["y"], dtype=float)
+        if len(xs) < 2 or not np.all(np.diff(xs) > 0.0):
+            return None
+        track = (xs, ys)
 
     class _Bottom:
         name = "bottom"
 
         def zfun(self, x):
-            return (v.z(x), 0.0, 0.0, 0.0)
+            if track is None:
+                return (v.z(x), 0.0, 0.0, 0.0)
+            import numpy as np
+            return (v.z(x, float(np.interp(x, *track))), 0.0, 0.0, 0.0)
     return _Bottom()
 
 

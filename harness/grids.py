@@ -94,9 +94,19 @@ class _Raw:
         self.degrees, self.up, self.src = degrees, up, src
 
 
+def _need(src, *modules):
+    """Import the optional converters' modules, or say which extra installs them."""
+    import importlib
+    try:
+        return [importlib.import_module(m) for m in modules]
+    except ModuleNotFoundError as exc:
+        raise GridConversionError(src, 0, f"needs {exc.name}, which is not installed: pip install "
+                                  "'auvbf[grids]' (xarray, netCDF4, rasterio; make install does)") from None
+
+
 def _read_netcdf(src, variable, positive):
     import numpy as np
-    import xarray as xr
+    xr, _ = _need(src, "xarray", "netCDF4")
     try:
         ds = xr.open_dataset(src)
     except FileNotFoundError:
@@ -180,7 +190,7 @@ def _read_netcdf(src, variable, positive):
 
 def _read_geotiff(src, band, positive):
     import numpy as np
-    import rasterio
+    rasterio, = _need(src, "rasterio")
     if not os.path.exists(src):
         raise GridConversionError(src, 0, "cannot be read (no such file)")
     try:

@@ -10,6 +10,7 @@ extension, missing file) gives an error naming the file and what is wrong, and l
 """
 import math
 import os
+import pathlib
 
 import numpy as np
 import pytest
@@ -203,3 +204,31 @@ def test_auvbf_grid_command(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("auvbf: error: grid ") and "cells are missing" in err[0]
     assert not (tmp_path / "h.asc").exists()
+
+
+def test_simulate_refuses_a_broken_grid_before_anything_runs(tmp_path, capsys):
+    bad = tmp_path / "bad.xyz"
+    bad.write_text("0 0 10\n10 0 10\n20 0 10\n0 10 10\n20 10 10\n", encoding="utf-8")
+    out = tmp_path / "run"
+    assert main(["simulate", "bottom-measured-6dof", "--set", f"plant.bottom={bad}", "--out", str(out),
+                 "--fmu-dir", str(tmp_path / "fmus")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"auvbf: error: grid {bad}: incomplete grid: node (easting 10, northing 10) is missing, 1 of the "
+                   "3 x 2 nodes in all"]
+    assert not out.exists() and not (tmp_path / "fmus").exists()
+
+
+def test_the_figures_draw_the_grid_under_the_track():
+    from auvcore.grid import read_grid
+    from fmu_6dof.params import SixDofParams
+    from fmu_plant.params import PlantParams
+    from harness.cli import plant_bottom
+    f = str(pathlib.Path(__file__).resolve().parents[2] / "harness" / "grids" / "topobathy.asc")
+    g = read_grid(f)
+    xs = np.linspace(100.0, 400.0, 50)
+    cols = {"x": xs, "y": 600.0 + 0.1 * (xs - 100.0)}
+    b = plant_bottom(SixDofParams(bottom=f), cols)
+    for x in (100.0, 250.0, 399.0):
+        assert b.zfun(x)[0] == pytest.approx(g.z(x, 600.0 + 0.1 * (x - 100.0)), abs=1e-9)
+    assert plant_bottom(SixDofParams(bottom=f), {"x": xs[::-1], "y": cols["y"]}) is None   # x not increasing
+    assert plant_bottom(PlantParams(bottom=f)).zfun(250.0)[0] == g.z(250.0, 0.0)            # the 3-DOF plane y = 0
