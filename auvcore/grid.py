@@ -118,7 +118,8 @@ class Grid:
         What to call it in messages (the file name).
 
     Attributes: ``north``, ``east``, ``rows`` (tuples), ``dn``, ``de`` (spacings, m), ``slope_max``
-    (a bound on |grad z| everywhere, inside and outside), ``name`` (``"grid:<file>"``).
+    (a bound on |grad z| everywhere, inside and outside), ``depth_min``, ``depth_max`` (of the nodes),
+    ``z_low``, ``z_high`` (bounds of the interpolant everywhere), ``name`` (``"grid:<file>"``).
     """
 
     def __init__(self, north, east, rows, name="grid"):
@@ -142,6 +143,11 @@ class Grid:
         self.slope_north, self.slope_east, self.slope_max = _slope_bounds(pad, self.dn, self.de)
         self.depth_min = min(min(r) for r in self.rows)
         self.depth_max = max(max(r) for r in self.rows)
+        # bounds of the interpolant itself (it overshoots the nodes): z - m = sum w_p w_q (f - m) with m the
+        # nodes' mid-range and sum |w_p| |w_q| <= (5/4)^2, so z lies within (25/16) (max - min) / 2 of m
+        half = 0.78125 * (self.depth_max - self.depth_min)
+        mid = 0.5 * (self.depth_max + self.depth_min)
+        self.z_low, self.z_high = mid - half, mid + half
         self._cells = [None] * ((nn - 1) * (ne - 1))
         self.z = self._make_z()
 

@@ -76,8 +76,10 @@ def grid_ray_range(grid, x, y, z, dx, dy, dz, r_max):
     EQUATIONS 21.6.  With g(r) = z + r dz - z_b(x + r dx, y + r dy) (< 0 above the bottom) and L =
     ``grid.slope_max``, g grows at most at the rate dz + L |(dx, dy)|: from a point where g = -gap no
     crossing lies within gap / (dz + L |(dx, dy)|), the step of the march (at least GRID_STEP_MIN_M,
-    at most to r_max).  A ray along which g cannot grow (dz + L |(dx, dy)| <= 0) has no return.  The
-    first step whose end is at or below the bottom is bisected to RAY_TOL_M.  At or below the bottom: 0.
+    at most to r_max).  A ray along which g cannot grow (dz + L |(dx, dy)| <= 0) has no return, nor one
+    past the bound ``grid.z_high`` on the bottom's depth (going down: the crossing is before) or above
+    ``grid.z_low`` (going up).  The first step whose end is at or below the bottom is bisected to
+    RAY_TOL_M.  At or below the bottom: 0.
     """
     zb = grid.z
     g = z - zb(x, y)
@@ -86,12 +88,21 @@ def grid_ray_range(grid, x, y, z, dx, dy, dz, r_max):
     rate = dz + grid.slope_max * math.sqrt(dx * dx + dy * dy)
     if rate <= 0.0:
         return None
+    # the bottom lies between z_low and z_high everywhere: a crossing is at most where the ray passes
+    # z_high (going down), none once it is above z_low (going up)
+    r_end = r_max
+    if dz > 0.0:
+        r_end = min(r_end, (grid.z_high - z) / dz * (1.0 + 1e-12) + 1e-9)
+    elif dz < 0.0:
+        r_end = min(r_end, (z - grid.z_low) / -dz)
+    elif z <= grid.z_low:
+        return None
     lo = 0.0
-    while lo < r_max:
+    while lo < r_end:
         step = -g / rate
         hi = lo + (step if step > GRID_STEP_MIN_M else GRID_STEP_MIN_M)
-        if hi > r_max:
-            hi = r_max
+        if hi > r_end:
+            hi = r_end
         g_hi = z + hi * dz - zb(x + hi * dx, y + hi * dy)
         if g_hi >= 0.0:
             while hi - lo > RAY_TOL_M:

@@ -24,7 +24,7 @@ class _Counting:
     """A grid whose z counts its calls (same numbers)."""
 
     def __init__(self, g):
-        self.g, self.n, self.slope_max = g, 0, g.slope_max
+        self.g, self.n, self.slope_max, self.z_low, self.z_high = g, 0, g.slope_max, g.z_low, g.z_high
 
     def z(self, x, y=0.0):
         self.n += 1

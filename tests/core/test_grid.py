@@ -268,6 +268,15 @@ def test_slope_max_bounds_the_gradient_of_the_shipped_grids(name):
     assert a <= g.slope_max and fd <= g.slope_max
     assert g.slope_max <= math.hypot(g.slope_north, g.slope_east) * (1 + 1e-15)
     assert g.slope_max < 3.5 * a                           # the bound is within a small factor
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_z_low_z_high_bound_the_interpolant(seed):
+    g = _random_grid(seed)
+    zs = [g.z(g.north[0] + a * g.dn / 8, g.east[0] + b * g.de / 8)
+          for a in range(8 * (len(g.north) - 1) + 1) for b in range(8 * (len(g.east) - 1) + 1)]
+    assert g.z_low <= min(zs) and max(zs) <= g.z_high
+    assert min(zs) < g.depth_min or max(zs) > g.depth_max          # it does overshoot the nodes
     assert SLOPE_CONSTANT == 1.875
 
 
@@ -346,6 +355,30 @@ def test_a_plane_grid_gives_the_analytic_range_and_heading_matters(tmp_path):
     assert grid_ray_range(g, x, y, z, 0.0, 0.6, -0.8, 100.0) is None
     assert grid_ray_range(g, x, y, 80.0, 1.0, 0.0, 0.0, 100.0) == 0.0
     assert grid_ray_range(g, x, y, z, 0.0, 0.0, 1.0, 5.0) is None          # beyond r_max
+
+
+class _Counting:
+    def __init__(self, g):
+        self.g, self.n = g, 0
+        self.slope_max, self.z_low, self.z_high = g.slope_max, g.z_low, g.z_high
+
+    def z(self, x, y=0.0):
+        self.n += 1
+        return self.g.z(x, y)
+
+
+def test_rays_that_cannot_return_end_early_even_with_a_huge_range():
+    """The 6-DOF plant's body altimeter has a 1e6 m range by default: a ray that climbs or runs level above
+    every possible bottom ends at once or once above z_low, not after 1e6 m."""
+    g = read_grid(str(SHIPPED["topobathy"]))
+    c = _Counting(g)
+    assert grid_ray_range(c, 300.0, 500.0, g.z_low - 1.0, 1.0, 0.0, 0.0, 1e6) is None and c.n == 1
+    c.n = 0
+    assert grid_ray_range(c, 300.0, 500.0, g.z(300.0, 500.0) - 0.5, 0.999, 0.0, -0.0447, 1e6) is None
+    assert c.n < 200
+    c.n = 0                                     # going down at 1 deg: the crossing within (z_high - z) / dz
+    r = grid_ray_range(c, 300.0, 500.0, 10.0, math.cos(0.01745), 0.0, math.sin(0.01745), 1e6)
+    assert r is not None and r < (g.z_high - 10.0) / math.sin(0.01745) and c.n < 2000
 
 
 def test_six_dof_sounder_over_a_sloped_grid_follows_heading_and_roll(tmp_path):
