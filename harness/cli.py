@@ -9,6 +9,7 @@
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
+    auvbf grid SRC DST.asc [--h-scale F] [--v-scale F] [--crop X0,X1,Y0,Y1] ...   (harness/grids.py)
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
@@ -154,7 +155,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             figs = plot_run(columns, figure_path(cp, columns), out, title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             if cp.path == "measured":
-                figs.append(plot_measured(columns, plant_bottom(scenario.plant), out / "measured.png", title,
+                figs.append(plot_measured(columns, plant_bottom(scenario.plant, columns), out / "measured.png", title,
                                           cp.altitude_d, cp.min_altitude))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
@@ -192,21 +193,33 @@ def figure_path(cp, columns):
     return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
 
 
-def plant_bottom(pp):
+def plant_bottom(pp, columns=None):
     """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered.
 
     ``pp``: the parameters of either plant (3-DOF or 6-DOF): the :class:`auvcore.sensors.Bottom` both build.
+    Over a seabed grid (EQUATIONS 21) the bottom under the run's track: at y = 0 for the 3-DOF plant, at
+    the recorded y(x) of a 6-DOF run whose x only increases (``columns``), else None (no profile to draw).
     """
     from auvcore.sensors import Bottom
     v = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
     if v.path is None:
         return None
+    track = None
+    if v.grid is not None and columns is not None and "y" in columns:
+        import numpy as np
+        xs, ys = np.asarray(columns["x"], dtype=float), np.asarray(columns["y"], dtype=float)
+        if len(xs) < 2 or not np.all(np.diff(xs) > 0.0):
+            return None
+        track = (xs, ys)
 
     class _Bottom:
         name = "bottom"
 
         def zfun(self, x):
-            return (v.z(x), 0.0, 0.0, 0.0)
+            if track is None:
+                return (v.z(x), 0.0, 0.0, 0.0)
+            import numpy as np
+            return (v.z(x, float(np.interp(x, *track))), 0.0, 0.0, 0.0)
     return _Bottom()
 
 
@@ -254,7 +267,12 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
         paths.append((pp.bottom, pp.bottom_columns, pp.bottom_positive))
     for p, columns, positive in dict.fromkeys(paths):
         if p not in NOT_FILE_PATHS:
-            read_profile(p, columns, positive)
+            from auvcore.grid import is_grid_file
+            from auvcore.sensors import Bottom
+            if p == getattr(pp, "bottom", None) and is_grid_file(p):      # a seabed grid (EQUATIONS 21)
+                Bottom(p, columns, positive)
+            else:
+                read_profile(p, columns, positive)
     return h
 
 
@@ -464,7 +482,8 @@ def build_parser():
     # Subcommands contributed by their own modules: each module defines
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
-    for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa"):
+    for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa",
+                "harness.grids"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
