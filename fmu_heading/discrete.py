@@ -37,12 +37,16 @@ class DiscreteHeading:
         self.track = track_segments(hp)
         self.segment = 0
         self.integrals = [0.0, 0.0]
+        #: (s, x, y): the along-track distance flown at the last step's position; None before the first step
+        #: (EQUATIONS 22.3).
+        self.anchor = None
         self.last = None
 
     def evaluate(self, meas):
         """Evaluate the law at the inputs (x, y, psi, r, u) on the active segment; raises ValueError if not finite."""
-        out = law.evaluate(meas, self.track[self.segment], self.integrals, self.cp)
-        bad = [n for n, v in zip(out._fields[:7] + ("y_int_dot", "psi_int_dot"), out[:7] + out.int_dot)
+        out = law.evaluate(meas, self.track[self.segment], self.integrals, self.cp, self.anchor)
+        bad = [n for n, v in zip(out._fields[:7] + ("y_int_dot", "psi_int_dot", "x_along"),
+                                 out[:7] + out.int_dot + (out.x_along,))
                if not math.isfinite(v)]
         if bad:                        # the glue's generic check names X and M; this names the heading outputs
             raise ValueError(f"the law gives non-finite {', '.join(bad)} at {tuple(meas)!r}")
@@ -50,14 +54,14 @@ class DiscreteHeading:
         return out
 
     def outputs(self):
-        """The output values in port order (fmu_heading.ports.OUTPUTS)."""
-        return self.last[:5]
+        """The output values in port order (fmu_heading.ports.OUTPUTS): x_along appended last (EQUATIONS 22.3)."""
+        return self.last[:5] + (self.last.x_along,)
 
     def snapshot(self):
-        return self.segment, list(self.integrals)
+        return self.segment, list(self.integrals), self.anchor
 
     def rollback(self, snap):
-        self.segment, self.integrals = snap[0], list(snap[1])
+        self.segment, self.integrals, self.anchor = snap[0], list(snap[1]), snap[2]
 
     def advance(self, h):
         """Explicit Euler step of the integrators with the last evaluation's rates (EQUATIONS 18.5).
@@ -69,9 +73,11 @@ class DiscreteHeading:
         opposite to the saturation, psi_int when e_psi has the same sign; both are also held while
         the yaw-rate command is at its limit (the loop then flies a turn at r_max, not a heading).
         Then each is clamped to its bound.  Past the end of the active segment the next one is taken
-        (the integrals carry over, as in Fossen's MSS ``ILOSpsi.m``).
+        (the integrals carry over, as in Fossen's MSS ``ILOSpsi.m``).  The along-track distance flown is
+        anchored at this evaluation's position (EQUATIONS 22.3).
         """
         out, hp, it = self.last, self.cp, self.integrals
+        self.anchor = (out.x_along, out.position[0], out.position[1])
         sat, far = out.saturated, abs(out.y_track) > hp.y_int_band
         turn = hp.anti_windup and out.rate_limited
         hold = (far or turn or (hp.anti_windup and sat != 0 and out.int_dot[0] * sat < 0.0),

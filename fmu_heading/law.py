@@ -37,7 +37,8 @@ from collections import namedtuple
 from auvcore.frame import wrap_angle
 from auvcore.propulsion import fin_angle
 
-__all__ = ["Segment", "HeadingOutput", "segments", "track_errors", "ilos", "heading_pid", "evaluate"]
+__all__ = ["Segment", "HeadingOutput", "segments", "track_errors", "ilos", "heading_pid", "along_distance",
+           "evaluate"]
 
 Segment = namedtuple("Segment", ["x0", "y0", "chi", "length", "s0"])
 Segment.__doc__ = """One straight segment of the track (docs/EQUATIONS.md 18.1).
@@ -55,7 +56,7 @@ s0 : float
 """
 
 HeadingOutput = namedtuple("HeadingOutput", ["delta_r", "N_d", "psi_d", "y_track", "x_track", "e_psi", "r_d",
-                                             "int_dot", "saturated", "rate_limited"])
+                                             "int_dot", "saturated", "rate_limited", "x_along", "position"])
 HeadingOutput.__doc__ = """The law at one instant.
 
 Attributes
@@ -80,6 +81,11 @@ saturated : int
     which the demand exceeds the rudder's authority).
 rate_limited : bool
     True when the yaw-rate command is at +-r_max.
+x_along : float
+    Along-track distance flown (m, EQUATIONS 22.3): the arc length of the horizontal path through the
+    positions of the evaluations, from the x_track of the first one (:func:`along_distance`).
+position : tuple of float
+    The (x, y) the law was evaluated at (m): the next step's anchor of x_along.
 """
 
 
@@ -171,7 +177,21 @@ def heading_pid(e_psi, r, psi_int, Kp, Ki, Kd, r_max):
     return Kd * (r_d - r) + Ki * psi_int, r_d, limited
 
 
-def evaluate(meas, seg, integrals, hp):
+def along_distance(x, y, anchor, x_track):
+    """Along-track distance flown to (x, y) (m), EQUATIONS 22.3.
+
+    ``anchor`` is None before the first step (then the distance is the along-track position ``x_track`` on the
+    planned track), else ``(s, x_a, y_a)``: the distance s flown to the position (x_a, y_a) of the previous
+    step's evaluation, so that s_n = s_(n-1) + hypot(x_n - x_(n-1), y_n - y_(n-1)).  It never decreases, through
+    a turn or a segment switch (where the projection x_track jumps back or shrinks).
+    """
+    if anchor is None:
+        return x_track
+    s, xa, ya = anchor
+    return s + math.hypot(x - xa, y - ya)
+
+
+def evaluate(meas, seg, integrals, hp, anchor=None):
     """Commands and the integrators' rates at one instant, eqs 18.1-18.5.
 
     Parameters
@@ -184,6 +204,9 @@ def evaluate(meas, seg, integrals, hp):
     integrals : sequence of float
         (y_int (s), psi_int (rad.s)).
     hp : fmu_heading.params.HeadingParams
+    anchor : tuple of float or None
+        ``(s, x_a, y_a)``, the along-track distance flown at the previous step's position (None before the first
+        step): :func:`along_distance`.
 
     Returns
     -------
@@ -200,5 +223,6 @@ def evaluate(meas, seg, integrals, hp):
     N_d, r_d, limited = heading_pid(e_psi, r, psi_int, hp.Kp_psi, hp.Ki_psi, hp.Kd_psi, r_max)
     delta_r = fin_angle(N_d, hp.N_uudr, u, hp.delta_max, hp.u_min)
     saturated = 0 if abs(delta_r) < hp.delta_max else (1 if N_d > 0.0 else -1)
-    return HeadingOutput(delta_r, N_d, psi_d, y_e, seg.s0 + x_e, e_psi, r_d, (y_int_dot, e_psi), saturated,
-                         limited)
+    x_track = seg.s0 + x_e
+    return HeadingOutput(delta_r, N_d, psi_d, y_e, x_track, e_psi, r_d, (y_int_dot, e_psi), saturated,
+                         limited, along_distance(x, y, anchor, x_track), (x, y))

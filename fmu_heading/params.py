@@ -20,10 +20,12 @@ import math
 from dataclasses import dataclass
 
 from auvcore.model import LAMBDA, scaled
+from auvcore.paths import ProfileError, _header_cell, _pick
 from auvcore.propulsion import FIN_U_MIN, REMUS100_DELTA_MAX, REMUS100_N_UUDR
 from auvcore.spec import ParameterError, param
 
-__all__ = ["HeadingParams", "YAW_INERTIA", "waypoint_list"]
+__all__ = ["HeadingParams", "YAW_INERTIA", "waypoint_list", "read_waypoints", "is_waypoint_file", "WaypointFileError",
+           "NORTH_NAMES", "EAST_NAMES", "LINE_NAMES"]
 
 #: Yaw inertia with added inertia of the 160 kg vehicle, (I_z - N_rdot) lambda^5 (kg.m^2), Prestero
 #: 2001: I_z = 3.45 kg.m^2, N_rdot = -4.88 kg.m^2 at 30.48 kg.  Used to size the gains (section 18.6).
@@ -31,15 +33,120 @@ YAW_INERTIA = (3.45 + 4.88) * LAMBDA ** 5
 _OMEGA, _ZETA = 0.8, 0.9                     # the yaw loop's natural frequency (rad/s) and damping
 
 
+#: Header names of a waypoint file's north, east and survey-line columns (EQUATIONS 22.2), compared in lower
+#: case with the unit suffix taken off as for a profile (``x_m``, ``north (m)``: :func:`auvcore.paths._header_cell`).
+NORTH_NAMES = ("x", "north", "n", "northing")
+EAST_NAMES = ("y", "east", "e", "easting")
+LINE_NAMES = ("line",)
+
+
+class WaypointFileError(ProfileError):
+    """A waypoint file that cannot be read; names the file and the line (as a profile's ProfileError does)."""
+
+    def __init__(self, path, line, reason):
+        super().__init__(path, line, reason)
+        where = f"{path}:{line}" if line else f"{path}"
+        self.args = (f"waypoints file {where}: {reason}",)
+
+    def __str__(self):
+        return self.args[0]
+
+
+def read_waypoints(filename):
+    """Read a waypoint CSV: ``(points, lines)``, points ((north, east), ...) in m, lines (int, ...) (EQUATIONS 22.2).
+
+    Lines starting with ``#`` and blank lines are ignored.  The first other line may be a header naming the
+    columns with or without a unit suffix in metres (``x_m,y_m``, ``north_m,east_m``, ``north (m)``; another unit
+    is refused naming it): north is the first of :data:`NORTH_NAMES`, east the first of :data:`EAST_NAMES`, an
+    optional ``line`` column (:data:`LINE_NAMES`) the survey line each waypoint starts or ends (an integer, 0
+    for the run-in and the turns: :mod:`harness.survey`); other columns are ignored.  Without a header: north,
+    east in the first two columns, then an optional line number.  ``lines`` is all zeros without a line
+    column.  At least two points, consecutive points distinct.  Raises :class:`WaypointFileError` (a
+    ProfileError) naming the file and the line.
+    """
+    try:
+        with open(filename, "r", encoding="utf-8") as fh:
+            text = fh.read().splitlines()
+    except OSError as exc:
+        raise WaypointFileError(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise WaypointFileError(filename, 0, "is not UTF-8 text") from None
+    cols, header_done, points, lines = (0, 1, None), False, [], []
+    for lineno, raw in enumerate(text, start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        cells = [c.strip() for c in line.replace(";", ",").split(",")]
+        if not header_done:
+            header_done = True
+            try:
+                float(cells[0])
+            except ValueError:
+                parsed = [_header_cell(c) for c in cells]
+                names = [n for n, _ in parsed]
+                found = []
+                for what, wanted in (("north", NORTH_NAMES), ("east", EAST_NAMES), ("line", LINE_NAMES)):
+                    found.append(next((_pick(names, cells, w, what, filename, lineno) for w in wanted
+                                       if w in names), None))
+                if found[0] is None or found[1] is None:
+                    raise WaypointFileError(filename, lineno, f"header {cells!r} must name a north column "
+                                            f"({', '.join(NORTH_NAMES)}) and an east column "
+                                            f"({', '.join(EAST_NAMES)}), in m")
+                for i in found[:2]:
+                    if parsed[i][1] not in ("", "m"):
+                        raise WaypointFileError(filename, lineno, f"column {cells[i]!r} is in {parsed[i][1]!r}; "
+                                                "north and east must be in metres (m)")
+                cols = tuple(found)
+                continue
+            if len(cells) >= 3:
+                cols = (0, 1, 2)
+        need = max(i for i in cols if i is not None) + 1
+        if len(cells) < need:
+            raise WaypointFileError(filename, lineno, f"expected at least {need} columns, got {len(cells)}")
+        p = []
+        for i, what in zip(cols[:2], ("north", "east")):
+            try:
+                v = float(cells[i])
+            except ValueError:
+                raise WaypointFileError(filename, lineno, f"{what} cell {cells[i]!r} is not a number") from None
+            if not math.isfinite(v):
+                raise WaypointFileError(filename, lineno, f"{what} cell {cells[i]!r} is not finite")
+            p.append(v)
+        if points and tuple(p) == points[-1]:
+            raise WaypointFileError(filename, lineno, f"waypoint {tuple(p)!r} repeats the previous one")
+        k = 0
+        if cols[2] is not None:
+            try:
+                k = int(cells[cols[2]])
+            except ValueError:
+                raise WaypointFileError(filename, lineno, f"line cell {cells[cols[2]]!r} is not an integer") \
+                    from None
+        points.append(tuple(p))
+        lines.append(k)
+    if len(points) < 2:
+        raise WaypointFileError(filename, 0, f"holds {len(points)} waypoint(s); a track needs at least 2")
+    return tuple(points), tuple(lines)
+
+
+def is_waypoint_file(text):
+    """True when the ``waypoints`` value ``text`` names a file: not empty, neither ``;`` nor ``,`` in it."""
+    text = text.strip()
+    return bool(text) and ";" not in text and "," not in text
+
+
 def waypoint_list(text, owner="HeadingParams"):
     """The waypoints of the ``waypoints`` parameter as ((x, y), ...) in m; () for the empty string.
 
     Format: ``"x0, y0; x1, y1; ..."`` (north, east in m), at least two points, consecutive points
-    distinct.  Raises :class:`auvcore.spec.ParameterError` naming ``waypoints`` otherwise.
+    distinct.  Raises :class:`auvcore.spec.ParameterError` naming ``waypoints`` otherwise.  A value with neither
+    ``;`` nor ``,`` is the name of a waypoint CSV file (:func:`read_waypoints`, EQUATIONS 22.2; a broken file raises
+    :class:`WaypointFileError` naming the file and the line).
     """
     text = text.strip()
     if not text:
         return ()
+    if is_waypoint_file(text):
+        return read_waypoints(text)[0]
     bound = "'x0, y0; x1, y1; ...' (north, east in m): two or more distinct consecutive points"
     points = []
     for item in text.split(";"):
@@ -67,8 +174,9 @@ class HeadingParams:
     track_chi: float = param(0.0, "rad", "Azimuth of the straight track, clockwise from north (0: north-going).",
                              "EQUATIONS 18.1", min=-2.0 * math.pi, max=2.0 * math.pi)
     waypoints: str = param("", "", "Polyline track 'x0, y0; x1, y1; ...' (north, east in m), followed segment by "
-                           "segment and past its last point; empty: the straight track of track_x0, track_y0, "
-                           "track_chi.", "EQUATIONS 18.1", kind="string")
+                           "segment and past its last point, or the name of a waypoint CSV file (columns north, "
+                           "east in m, e.g. header x_m,y_m; optional line); empty: the straight track of "
+                           "track_x0, track_y0, track_chi.", "EQUATIONS 18.1, 22.2", kind="string")
     lookahead: float = param(8.0, "m", "Line-of-sight look-ahead distance Delta (about 3.5 lengths of the 2.3 m "
                              "vehicle).", "EQUATIONS 18.2, 18.6", min=0.0, min_exclusive=True)
     kappa: float = param(0.5, "m/s", "Integral gain of the ILOS law (0: proportional LOS, no integral action).",

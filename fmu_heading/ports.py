@@ -32,6 +32,10 @@ PORTS = (
     port("y_track", "output", "m", "Cross-track error, positive to the right of the track (east of a north-going "
          "one).", _TRACK),
     port("x_track", "output", "m", "Along-track distance from the track's first point.", _TRACK),
+    # appended (issue 21): existing value references unchanged
+    port("x_along", "output", "m", "Along-track distance flown: the arc length of the horizontal path through the "
+         "positions (x, y) of the steps, from the first evaluation's x_track; never decreases (EQUATIONS 22.3; the "
+         "bottom follower's x on a survey).", _TRACK),
 )
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")

@@ -141,9 +141,10 @@ def scenario_names():
 #: Old parameter names still read from scenario files: ``altitude`` became ``altitude_d`` when the
 #: controllers gained the altimeter input port ``altitude`` (FMI needs unique variable names).
 _RENAMED = {"altitude": "altitude_d"}
-#: Parameters naming a profile file: a relative name is looked up beside the scenario file first (the tables
-#: of the FMU roles; not [baseline], whose path comes from [controller]).
-_FILE_KEYS = ("bottom", "path")
+#: Parameters naming a profile file (or the heading autopilot's waypoint file, EQUATIONS 22.2): a relative name is
+#: looked up beside the scenario file first (the tables of the FMU roles; not [baseline], whose path comes from
+#: [controller]).  An inline waypoint list ("x0, y0; x1, y1") is no file there and stays as written.
+_FILE_KEYS = ("bottom", "path", "waypoints")
 _NOT_FILES = ("", "slope", "sine", "straight", "measured")
 
 

@@ -97,7 +97,7 @@ def closed_loop(hp, t_end, y0=0.0, psi0=0.0, u=U, v_c=V_C, h=H):
         c.advance(h)
         rows[-1] += tuple(c.integrals)
     a = np.array(rows)
-    names = ("t", "x", "y", "psi", "r", "u", "delta_r", "N_d", "psi_d", "y_track", "x_track", "saturated",
+    names = ("t", "x", "y", "psi", "r", "u", "delta_r", "N_d", "psi_d", "y_track", "x_track", "x_along", "saturated",
              "rate_limited", "v", "y_int", "psi_int")
     return {k: a[:, i] for i, k in enumerate(names)}
 

@@ -134,7 +134,7 @@ def test_variables_units_bounds_and_descriptions(heading_fmus, fmi):
     byc = {c: [v.name for v in md.modelVariables if v.causality == c] for c in ("parameter", "input", "output")}
     assert byc["parameter"] == [n for n, _, _ in describe(HeadingParams)]
     assert byc["input"] == list(ports.INPUTS) == ["x", "y", "psi", "r", "u"]
-    assert byc["output"] == list(ports.OUTPUTS) == ["delta_r", "N_d", "psi_d", "y_track", "x_track"]
+    assert byc["output"] == list(ports.OUTPUTS) == ["delta_r", "N_d", "psi_d", "y_track", "x_track", "x_along"]
     units = {u.name for u in md.unitDefinitions}
     byname = {v.name: v for v in md.modelVariables}
     for v in md.modelVariables:
@@ -143,7 +143,7 @@ def test_variables_units_bounds_and_descriptions(heading_fmus, fmi):
         assert v.description, v.name
         if v.type in ("Real", "Float64"):
             assert v.unit in units, v.name
-    assert [byname[n].unit for n in ports.OUTPUTS] == ["rad", "N.m", "rad", "m", "m"]
+    assert [byname[n].unit for n in ports.OUTPUTS] == ["rad", "N.m", "rad", "m", "m", "m"]
     assert byname["lookahead"].min == "0.0" and byname["N_uudr"].max == "0.0" and byname["Kd_psi"].unit == "N.m.s"
     assert byname["anti_windup"].type == "Boolean" and byname["waypoints"].type == "String"
     assert float(byname["N_uudr"].start) == HeadingParams().N_uudr
@@ -160,7 +160,7 @@ def test_declared_output_dependencies_match_perturbation(heading_fmus, tmp_path)
 
     def point(along, cross, dpsi, r):
         return dict(x=along * c - cross * s, y=along * s + cross * c, psi=chi + dpsi, r=r, u=1.0)
-    track = {"psi_d": {"x", "y"}, "y_track": {"x", "y"}, "x_track": {"x", "y"}}
+    track = {"psi_d": {"x", "y"}, "y_track": {"x", "y"}, "x_track": {"x", "y"}, "x_along": {"x", "y"}}
     check_feedthrough_by_perturbation(heading_fmus[2], ports, point(10.0, 0.2, -0.02, 0.003), tmp_path / "a",
                                       parameters={"track_chi": chi},
                                       expected={"delta_r": {"x", "y", "psi", "r", "u"},
@@ -196,7 +196,7 @@ def test_saved_state_restores_and_serializes_bit_for_bit(heading_fmus, recorded,
         saved = inst.f.getFMUstate()
         blob = bytes(inst.f.serializeFMUstate(saved))
         state = json.loads(blob)
-        assert {"_segment", "_integrals", "_meas_eval", "_dirty", *ports.INPUTS} <= set(state)
+        assert {"_segment", "_integrals", "_along", "_meas_eval", "_dirty", *ports.INPUTS} <= set(state)
         assert state["_segment"] == 0
         first = inst.run(recorded[700:], 699)
         after = json.loads(bytes(inst.f.serializeFMUstate(inst.f.getFMUstate())))
