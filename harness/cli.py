@@ -9,6 +9,7 @@
     auvbf export osp|ssp ...
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
+    auvbf survey --origin N,E --length L (--lines K | --width W) --spacing S [--heading DEG] [--out FILE.csv]
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
@@ -135,6 +136,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
     target = target_altitude(scenario)
     summary.update(summarize(columns, u_d, target))
+    from harness.survey import scenario_survey
+    survey = scenario_survey(scenario)            # heading waypoints from a file with survey lines (EQUATIONS 22)
+    if survey is not None:
+        from harness.outputs.survey_metrics import survey_metrics
+        summary.update(survey_metrics(columns, survey, target))
+        summary["survey_waypoints"] = survey.source                 # for 'auvbf animate'
+        summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
@@ -159,6 +167,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+        if survey is not None:    # the survey's map and profile (harness/outputs/survey_plots.py, EQUATIONS 22.5)
+            try:
+                from harness.outputs.survey_plots import survey_figures
+                figs = survey_figures(columns, survey, out, scenario.name, target, summary["bottom_file"])
+                summary.setdefault("figures", []).extend(str(p.name) for p in figs)
+            except Exception as exc:
+                summary["survey_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
 
@@ -472,6 +487,8 @@ def build_parser():
                 raise
             continue
         m.add_cli(sub)
+    from harness import survey                 # auvbf survey: lawnmower waypoints (EQUATIONS 22)
+    survey.add_cli(sub)
     return ap
 
 

@@ -3,7 +3,9 @@
     auvbf animate DIR [--out FILE.gif] [--fps N] [--frame-dt S]
 
 reads ``DIR/results.csv`` and ``DIR/summary.json`` (written by ``auvbf
-simulate``) and writes ``DIR/animation.gif``.  The outline is a torpedo of the
+simulate``) and writes ``DIR/animation.gif``.  A survey run (summary key
+``survey_waypoints``) is drawn as a map view instead: the vehicle's marker moving
+along the track over the seabed's relief (harness/outputs/survey_plots.py).  The outline is a torpedo of the
 scaled REMUS length (1.33 m x 1.738 = 2.31 m) and diameter (0.19 m x 1.738 =
 0.33 m), drawn at the vehicle's position and pitch (nose-down positive, z down).
 The bottom is drawn at the path plus the altitude (the profile itself for a
@@ -57,6 +59,13 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
     run_dir = pathlib.Path(run_dir)
     cols = read_csv(run_dir / "results.csv")
     summary = json.loads((run_dir / "summary.json").read_text())
+    if summary.get("survey_waypoints"):        # a survey: the map view over the relief (EQUATIONS 22.5)
+        from harness.outputs.survey_plots import animate_survey, bottom_grid
+        from harness.survey import read_survey
+        out = pathlib.Path(out) if out else run_dir / "animation.gif"
+        return animate_survey(out, cols, read_survey(summary["survey_waypoints"]),
+                              bottom_grid(summary.get("bottom_file")), summary.get("scenario", ""), fps,
+                              frame_dt, dpi)
     spec = summary.get("path_spec") or {"path": summary.get("scenario", "slope")}
     if spec.get("path") == "measured":                # the path the run built (its recorded x_p, z_p)
         from harness.outputs.plots import RecordedPath
