@@ -63,6 +63,39 @@ def turn_radius_flown(hp=HeadingParams(), v_c_east=0.0, t_end=120.0):
     return r_water, float(np.max(np.abs(c["r"]))), float(0.5 * (c["y"].max() - c["y"].min()))
 
 
+
+
+def margin_scan(ratios=(0.5, 0.65, 0.8, 1.0, 1.2, 1.5), cases=((0.0, "right", 0.2), (0.0, "left", 0.2),
+                                                                  (90.0, "right", 0.2), (0.0, "right", 0.4),
+                                                                  (0.0, "left", 0.4))):
+    """Rows (ratio, spacing, heading_deg, turn, current, max |y_track| after line 1, max |r|, largest per-line max
+    |cross-track|, coverage) of 4-line, 150 m lawnmowers with turns of radius ratio x turn_radius_min (EQUATIONS 22.1)."""
+    from harness.outputs.survey_metrics import survey_metrics
+    from harness.survey import lawnmower
+    hp0 = HeadingParams()
+    rows = []
+    for ratio in ratios:
+        for hd, turn, vc in cases:
+            S = 2.0 * ratio * hp0.turn_radius_min
+            sv = lawnmower(150.0, S, lines=4, run_in=50.0, heading_deg=hd, turn=turn)
+            n0, e0, psi0 = sv.start
+            c = fly(dataclasses.replace(hp0, waypoints=sv.inline(6)), (650.0 + 1.5 * math.pi * S) / (1.0 - vc) + 60.0,
+                    x0=n0, y0=e0, psi0=psi0, v_c_east=vc)
+            m = survey_metrics(c, sv)["survey"]
+            late = c["x_along"] > c["x_along"][0] + 200.0
+            rows.append((ratio, S, hd, turn, vc, float(np.max(np.abs(c["y_track"][late]))),
+                         float(np.max(np.abs(c["r"]))),
+                         max(d["max_abs_cross_track_m"] for d in m["lines"]), m["coverage"]))
+    return rows
+
+
 if __name__ == "__main__":
     for vc in (0.0, 0.2):
-        print(f"turn at the rate limit, cross current {vc} m/s: radius u/|r| {turn_radius_flown(v_c_east=vc)}")
+        r, rmax, half = turn_radius_flown(v_c_east=vc)
+        print(f"turn at the rate limit (turn_radius_min 25 m, r_max 0.04 rad/s), cross current {vc} m/s: radius "
+              f"u/|r| {r:.2f} m, largest |r| {rmax:.4f} rad/s, east extent / 2 {half:.2f} m")
+    print("| S/2 / R_min | spacing (m) | heading (deg) | turn | current (m/s) | max |y_track| after line 1 (m) | "
+          "max |r| (rad/s) | largest per-line max |cross-track| (m) | coverage |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for row in margin_scan():
+        print("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in row) + " |")
