@@ -243,12 +243,14 @@ def _pair(text, what):
 def add_cli(subparsers):
     p = subparsers.add_parser("survey", help="lawnmower survey lines as heading-autopilot waypoints")
     p.add_argument("--origin", default="0,0", help="start of the first line, N,E in m (default 0,0)")
-    p.add_argument("--length", type=float, required=True, help="length of each line (m)")
-    g = p.add_mutually_exclusive_group(required=True)
+    p.add_argument("--from", dest="from_file", default=None, metavar="FILE.csv",
+                   help="read the survey from a user's waypoint CSV (north, east in m; a line column labels the "
+                        "survey lines) instead of making a lawnmower: checked, listed, written with --out")
+    p.add_argument("--length", type=float, help="length of each line (m)")
+    g = p.add_mutually_exclusive_group()
     g.add_argument("--lines", type=int, help="number of lines")
     g.add_argument("--width", type=float, help="across-track width covered (m): lines = floor(width/spacing) + 1")
-    p.add_argument("--spacing", type=float, required=True, help="distance between lines (m); turns of radius "
-                   "spacing/2")
+    p.add_argument("--spacing", type=float, help="distance between lines (m); turns of radius spacing/2")
     p.add_argument("--heading", type=float, default=0.0, help="azimuth of the first line (deg, clockwise from "
                    "north; default 0)")
     p.add_argument("--turn", choices=TURNS, default="right", help="side of the first turn (default right)")
@@ -263,6 +265,16 @@ def add_cli(subparsers):
     p.add_argument("--inline", action="store_true", help="print the inline waypoints string")
 
     def run(args):
+        import sys
+        if args.from_file is not None:
+            s = read_survey(args.from_file)
+            return _report(s, args)
+        missing = [o for o, v in (("--length", args.length), ("--spacing", args.spacing)) if v is None]
+        if args.lines is None and args.width is None:
+            missing.append("--lines or --width")
+        if missing:
+            print(f"auvbf survey: error: give {', '.join(missing)} (or --from FILE.csv)", file=sys.stderr)
+            return 2
         if args.turn_radius_min is not None:
             rmin = args.turn_radius_min
         elif args.scenario is not None:
@@ -276,16 +288,29 @@ def add_cli(subparsers):
                           origin=_pair(args.origin, "origin"), heading_deg=args.heading, turn=args.turn,
                           run_in=args.run_in, turn_radius_min=rmin)
         except SurveyError as exc:
-            import sys
             print(f"auvbf survey: error: {exc}", file=sys.stderr)
             return 2
-        n0, e0, psi0 = s.start
-        nl = len(s.survey_lines())
-        if args.out:
-            write_waypoints(s, args.out)
-            print(f"wrote {args.out}: {len(s.points)} waypoints, {nl} lines; start the vehicle at x0 = {n0:g}, "
-                  f"y0 = {e0:g} m, psi0 = {psi0:.6g} rad")
-        if args.inline or not args.out:
-            print(s.inline())
-        return 0
+        return _report(s, args)
     p.set_defaults(func=run)
+
+
+def _report(s, args):
+    """Write/print the survey ``s`` for ``auvbf survey``: the file, the start, the lines' waypoint indices."""
+    import sys
+    try:
+        lines = s.survey_lines()
+    except SurveyError as exc:
+        print(f"auvbf survey: error: {exc}", file=sys.stderr)
+        return 2
+    n0, e0, psi0 = s.start
+    if args.out:
+        write_waypoints(s, args.out)
+    print(f"{args.out + ': ' if args.out else ''}{len(s.points)} waypoints, {len(lines)} survey lines; start the "
+          f"vehicle at x0 = {n0:g}, y0 = {e0:g} m, psi0 = {psi0:.6g} rad", file=sys.stderr if not args.out else
+          sys.stdout)
+    for ln in lines:
+        print(f"  line {ln.number}: waypoints {ln.first}-{ln.last} (0-based), {ln.length:g} m at "
+              f"{math.degrees(ln.chi) % 360.0:g} deg", file=sys.stderr if not args.out else sys.stdout)
+    if args.inline or not args.out:
+        print(s.inline())
+    return 0

@@ -251,3 +251,18 @@ def test_auvbf_survey_writes_the_waypoints_and_refuses_an_unflyable_spacing(tmp_
     assert len(waypoint_list(capsys.readouterr().out.strip())) == 1 + 4 * 2 + 3 * 17
     assert isinstance(Survey((), ()), Survey)
     json.dumps(survey_metrics(_flown(s, 0.1), s))                  # summary.json takes it
+
+
+def test_auvbf_survey_reads_a_users_file(tmp_path, capsys):
+    user = tmp_path / "mine.csv"
+    user.write_text("north_m,east_m,line\n-20,0,0\n0,0,1\n100,0,1\n120,40,0\n100,80,2\n0,80,2\n")
+    assert main(["survey", "--from", str(user), "--out", str(tmp_path / "w.csv")]) == 0
+    out = capsys.readouterr().out
+    assert "line 1: waypoints 1-2 (0-based), 100 m at 0 deg" in out and "line 2: waypoints 4-5 (0-based), 100 m at 180 deg" in out
+    assert read_survey(tmp_path / "w.csv").points == read_survey(user).points
+    user.write_text("north_m,east_m,line\n0,0,1\n10,0,0\n20,0,1\n")
+    assert main(["survey", "--from", str(user)]) == 2
+    assert "line 1 is labelled on waypoints [0, 2]" in capsys.readouterr().err
+    user.write_text("north_m,east_m\n0,0\nfoo,1\n")
+    assert main(["survey", "--from", str(user)]) == 2
+    assert f"waypoints file {user}:3: north cell 'foo' is not a number" in capsys.readouterr().err
