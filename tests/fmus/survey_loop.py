@@ -89,11 +89,30 @@ def margin_scan(ratios=(0.5, 0.65, 0.8, 1.0, 1.2, 1.5), cases=((0.0, "right", 0.
     return rows
 
 
+def remus_turn_radius_flown(v_c_east=V_C, t_end=60.0):
+    """The same turn for bottom-measured-6dof's REMUS 100 (fins, 1.5 m/s, its heading autopilot: turn_radius_min
+    14.4 m, r_max 0.104 rad/s) on the shipped scenario's plain loop (harness.engines.sampled, the bottom follower
+    holding the altitude), the track turned to south: (radius u / |r| in the water, median over the turn from 20
+    to 170 deg after 8 s (m); the largest |r| (rad/s)).
+    """
+    from harness.engines.sampled import run_sampled
+    from harness.scenario import load_scenario
+    sc = load_scenario("bottom-measured-6dof")
+    sc = sc.replace(tables={"heading": {"track_chi": math.pi - 1e-9}, "plant": {"V_c_east": v_c_east}})
+    c = run_sampled(sc, sc.step_s, "gauss-seidel", t_end=t_end).columns
+    turned = np.abs(np.unwrap(c["psi"]) - c["psi"][0])
+    turn = (c["time"] > 8.0) & (turned > math.radians(20.0)) & (turned < math.radians(170.0))
+    return float(np.median(c["u"][turn] / np.abs(c["r"][turn]))), float(np.max(np.abs(c["r"])))
+
+
 if __name__ == "__main__":
     for vc in (0.0, 0.2):
         r, rmax, half = turn_radius_flown(v_c_east=vc)
         print(f"turn at the rate limit (turn_radius_min 25 m, r_max 0.04 rad/s), cross current {vc} m/s: radius "
               f"u/|r| {r:.2f} m, largest |r| {rmax:.4f} rad/s, east extent / 2 {half:.2f} m")
+        r, rmax = remus_turn_radius_flown(vc)
+        print(f"bottom-measured-6dof's REMUS 100 (turn_radius_min 14.4 m, r_max 0.104 rad/s), cross current {vc} m/s: "
+              f"radius u/|r| {r:.2f} m, largest |r| {rmax:.4f} rad/s")
     print("| S/2 / R_min | spacing (m) | heading (deg) | turn | current (m/s) | max |y_track| after line 1 (m) | "
           "max |r| (rad/s) | largest per-line max |cross-track| (m) | coverage |")
     print("|---|---|---|---|---|---|---|---|---|")

@@ -8,7 +8,8 @@
   set): asserted rms <= 0.02 m, max <= 0.05 m, coverage 1;
   x_along never decreases, grows through every turn, and ends at the arc length of the track flown.
 * Turning at its rate limit (r_max = u / turn_radius_min = 0.04 rad/s at 1 m/s) the plant flies a radius of 16.6 m,
-  not 25 m: the loop overshoots its rate command by half (EQUATIONS 18.6: the largest yaw rate 0.060 rad/s).
+  not 25 m: the loop overshoots its rate command by half (EQUATIONS 18.6: the largest yaw rate 0.060 rad/s);
+  bottom-measured-6dof's REMUS 100 (turn_radius_min 14.4 m) flies 9.3 m, the same ratio.
 * On the straight default track x_along equals x up to the cross-track wiggle: 0 <= x_along - x <= 0.12 m over 200 s
   (measured 0.114 m on the 6-DOF plant, the drift of 1.18 m at the start).
 * HeadingAutopilot.fmu (FMI 2.0 and 3.0, built by the project's builder) reads the waypoint file itself and, driven
@@ -28,7 +29,7 @@ from fmu_heading.params import HeadingParams
 from harness.fmubuild import build
 from harness.outputs.survey_metrics import SETTLE_M, survey_metrics
 from harness.survey import lawnmower, read_survey, write_waypoints
-from tests.fmus.survey_loop import H, V_C, fly, turn_radius_flown
+from tests.fmus.survey_loop import H, V_C, fly, remus_turn_radius_flown, turn_radius_flown
 from tests.fmus.test_heading_fmu import _Instance
 from tests.helpers import forget_fmu_modules
 
@@ -93,6 +94,10 @@ def test_the_plant_turns_tighter_than_turn_radius_min_at_the_rate_limit():
     assert rmax == pytest.approx(0.0604, abs=0.001)
     r_c, _, _ = turn_radius_flown(v_c_east=V_C)
     assert r_c == pytest.approx(r, abs=0.1)                     # in the water the current changes nothing
+    # bottom-measured-6dof's REMUS 100, its autopilot made dynamically similar: 9.33 m for 14.4 m (0.65, auv160 0.66)
+    r_remus, rmax_remus = remus_turn_radius_flown(V_C)
+    assert 8.5 <= r_remus <= 10.5 and r_remus / 14.4 == pytest.approx(r / 25.0, abs=0.05)
+    assert rmax_remus <= 0.18                                   # measured 0.169 rad/s against r_max 0.104
 
 
 # ----------------------------------------------------------------------------- the FMU, from the waypoint file
