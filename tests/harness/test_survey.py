@@ -266,3 +266,38 @@ def test_auvbf_survey_reads_a_users_file(tmp_path, capsys):
     user.write_text("north_m,east_m\n0,0\nfoo,1\n")
     assert main(["survey", "--from", str(user)]) == 2
     assert f"waypoints file {user}:3: north cell 'foo' is not a number" in capsys.readouterr().err
+
+
+def test_simulate_a_survey_through_the_fmus_writes_the_metrics_and_figures(tmp_path):
+    """auvbf simulate on a survey scenario (3 FMUs built by the project's builder; a system file of this test with
+    the heading autopilot's x_along read as the bottom follower's x, as the survey system file does): summary.json
+    has the per-line metrics, the survey figures are drawn, auvbf animate draws the map view."""
+    from harness.engines.system import DEFAULT_SYSTEM
+    sysf = (DEFAULT_SYSTEM.parent / "closed_loop_6dof.toml").read_text()
+    assert 'from = "plant.x"\nto = "controller.x"' in sysf
+    (tmp_path / "sys.toml").write_text(sysf.replace('from = "plant.x"\nto = "controller.x"',
+                                                    'from = "heading.x_along"\nto = "controller.x"'))
+    assert main(["survey", "--length", "60", "--lines", "2", "--spacing", "75", "--run-in", "30",
+                 "--out", str(tmp_path / "lines.csv")]) == 0
+    import tomllib
+    from harness.scenario import SCENARIO_DIR
+    ctrl = tomllib.loads((SCENARIO_DIR / "slope-6dof.toml").read_text())["controller"]   # its bottom follower
+    ctrl = {**{k: v for k, v in ctrl.items() if k != "path_smoothing"}, "path": "straight"}
+    (tmp_path / "sv.toml").write_text(
+        '[scenario]\nname = "survey-test"\nsystem = "sys.toml"\nt_end = 280.0\nstep_s = 0.05\n'
+        '[plant]\nvehicle = "auv160"\nactuators = "thrusters"\nthruster_d = 0.25\nx0 = -30.0\nz0 = 0.0\nu0 = 1.0\n'
+        'V_c = 0.0\nV_c_east = 0.2\n'
+        '[heading]\nwaypoints = "lines.csv"\n[controller]\n'
+        + "".join(f"{k} = {json.dumps(v)}\n" for k, v in ctrl.items()))
+    out = tmp_path / "out"
+    assert main(["simulate", str(tmp_path / "sv.toml"), "--fmu-dir", str(tmp_path / "dist"), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "ok" and s["survey_waypoints"] == str((tmp_path / "lines.csv").resolve())
+    lines = s["survey"]["lines"]
+    assert [d["line"] for d in lines] == [1, 2] and all(d["coverage"] == 1.0 for d in lines)
+    # measured: per-line max 0.057 m (line 1, 30 m of run-in) and 0.010 m (line 2)
+    assert s["survey_max_abs_cross_track_m"] <= 0.1
+    assert set(SURVEY_FIGURES) <= set(s["figures"]) and "plot_error" not in s and "survey_plot_error" not in s
+    assert main(["animate", str(out), "--frame-dt", "20"]) == 0
+    from PIL import Image
+    assert Image.open(out / "animation.gif").n_frames >= 10
