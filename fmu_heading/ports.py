@@ -3,7 +3,8 @@
 Inputs: the horizontal state read from the 6-DOF plant's outputs of the same names (NED: x
 north, y east, heading psi clockwise from north, yaw rate r, surge speed u through the water).
 Outputs: the rudder command (read by the plant input ``delta_r``), then the yaw moment demand,
-the desired heading and the track errors (docs/EQUATIONS.md section 18).  Every output is a
+the desired heading and the track errors (docs/EQUATIONS.md section 18), and, appended last, the
+along-track distance flown ``x_along`` (EQUATIONS 22.3: the bottom follower's x on a survey).  Every output is a
 direct-feedthrough function of the inputs and the internal state (the active segment and the
 two integrators): the dependencies below are the inputs each one reads.
 """
