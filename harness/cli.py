@@ -159,7 +159,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             cp = bp if bp is not None else scenario.controller
             title = (f"{scenario.name} ({r.engine}" + (", baseline" if bp is not None else "")
                      + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"))
-            figs = plot_run(columns, figure_path(cp, columns), out, title=title,
+            figs = plot_run(_vertical_plane_columns(scenario, columns, survey), figure_path(cp, columns), out,
+                            title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             if cp.path == "measured":
                 figs.append(plot_measured(columns, plant_bottom(scenario.plant), out / "measured.png", title,
@@ -176,6 +177,19 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                 summary["survey_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
+
+
+def _vertical_plane_columns(scenario, columns, survey):
+    """The columns the vertical-plane figures draw: on a survey whose system feeds the heading autopilot's x_along
+    to the bottom follower's x (EQUATIONS 22.3), x is that distance flown (the controller's x, along which its
+    path runs), not the plant's north coordinate; else the columns as they are."""
+    if survey is None or getattr(scenario, "default_system", True):
+        return columns
+    from harness.engines.system import read_system
+    if (("heading", "x_along"), ("controller", "x")) not in read_system(scenario.system).connections:
+        return columns
+    xa = columns.get("x_along", columns.get("heading.x_along"))
+    return columns if xa is None else {**columns, "x": xa}
 
 
 def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2):

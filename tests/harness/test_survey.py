@@ -298,6 +298,16 @@ def test_simulate_a_survey_through_the_fmus_writes_the_metrics_and_figures(tmp_p
     # measured: per-line max 0.057 m (line 1, 30 m of run-in) and 0.010 m (line 2)
     assert s["survey_max_abs_cross_track_m"] <= 0.1
     assert set(SURVEY_FIGURES) <= set(s["figures"]) and "plot_error" not in s and "survey_plot_error" not in s
+    # the vertical-plane figures are drawn against the controller's x, the distance flown
+    from harness.cli import _vertical_plane_columns
+    from harness.outputs.results import read_csv
+    from harness.scenario import load_scenario
+    cols = read_csv(out / "results.csv")
+    sc = load_scenario(tmp_path / "sv.toml")
+    drawn = _vertical_plane_columns(sc, cols, scenario_survey(sc))
+    np.testing.assert_array_equal(drawn["x"], cols["x_along"])
+    assert np.min(np.diff(cols["x"])) < 0 < np.min(np.diff(cols["x_along"]))     # line 2 flies south
+    assert (out / "track.png").stat().st_size > 10_000
     assert main(["animate", str(out), "--frame-dt", "20"]) == 0
     from PIL import Image
     assert Image.open(out / "animation.gif").n_frames >= 10
