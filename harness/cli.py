@@ -10,6 +10,7 @@
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
     auvbf grid SRC DST.asc [--h-scale F] [--v-scale F] [--crop X0,X1,Y0,Y1] ...   (harness/grids.py)
+    auvbf survey --origin N,E --length L (--lines K | --width W) --spacing S [--heading DEG] [--out FILE.csv]
     auvbf scenarios
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
@@ -136,6 +137,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     # the target altitude: the controller's altitude above a profile it follows, over that same bottom
     target = target_altitude(scenario)
     summary.update(summarize(columns, u_d, target))
+    from harness.survey import scenario_survey
+    survey = scenario_survey(scenario)            # heading waypoints from a file with survey lines (EQUATIONS 22)
+    if survey is not None:
+        from harness.outputs.survey_metrics import survey_metrics
+        summary.update(survey_metrics(columns, survey, target))
+        summary["survey_waypoints"] = survey.source                 # for 'auvbf animate'
+        summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
@@ -152,7 +160,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             cp = bp if bp is not None else scenario.controller
             title = (f"{scenario.name} ({r.engine}" + (", baseline" if bp is not None else "")
                      + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"))
-            figs = plot_run(columns, figure_path(cp, columns), out, title=title,
+            figs = plot_run(_vertical_plane_columns(scenario, columns, survey), figure_path(cp, columns), out,
+                            title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             if cp.path == "measured":
                 figs.append(plot_measured(columns, plant_bottom(scenario.plant, columns), out / "measured.png", title,
@@ -160,8 +169,28 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+        if survey is not None:    # the survey's map and profile (harness/outputs/survey_plots.py, EQUATIONS 22.5)
+            try:
+                from harness.outputs.survey_plots import survey_figures
+                figs = survey_figures(columns, survey, out, scenario.name, target, summary["bottom_file"])
+                summary.setdefault("figures", []).extend(str(p.name) for p in figs)
+            except Exception as exc:
+                summary["survey_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
+
+
+def _vertical_plane_columns(scenario, columns, survey):
+    """The columns the vertical-plane figures draw: on a survey whose system feeds the heading autopilot's x_along
+    to the bottom follower's x (EQUATIONS 22.3), x is that distance flown (the controller's x, along which its
+    path runs), not the plant's north coordinate; else the columns as they are."""
+    if survey is None or getattr(scenario, "default_system", True):
+        return columns
+    from harness.engines.system import read_system
+    if (("heading", "x_along"), ("controller", "x")) not in read_system(scenario.system).connections:
+        return columns
+    xa = columns.get("x_along", columns.get("heading.x_along"))
+    return columns if xa is None else {**columns, "x": xa}
 
 
 def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2):
@@ -491,6 +520,8 @@ def build_parser():
                 raise
             continue
         m.add_cli(sub)
+    from harness import survey                 # auvbf survey: lawnmower waypoints (EQUATIONS 22)
+    survey.add_cli(sub)
     return ap
 
 
