@@ -13,7 +13,8 @@ The controllers' input ports are the plant's output ports of the same names
 from collections import namedtuple
 
 __all__ = ["Port", "port", "names", "inputs", "outputs", "units", "descriptions", "dependencies",
-           "initial_dependencies", "limits", "CONTROLLER_INPUT_PORTS", "PLANT_PORTS"]
+           "initial_dependencies", "limits", "CONTROLLER_INPUT_PORTS", "PLANT_PORTS",
+           "SAMPLE_COUNT_OUTPUTS", "SAMPLE_COUNT_INPUTS"]
 
 Port = namedtuple("Port", ["name", "causality", "unit", "description", "depends", "initial", "limit"])
 Port.__doc__ = """One FMU port.
@@ -147,4 +148,23 @@ PLANT_PORTS = (
     port("range_forward_valid", "output", "1", "1 when the forward echo sounder's last sample found the bottom "
          "within its range, 0 after a dropout."),
     port("altitude_true", "output", "m", "True vertical distance from the vehicle down to the bottom."),
+)
+
+
+#: The sample counters of both plants (docs/EQUATIONS.md 16.8), APPENDED at the end of each plant's table (after
+#: the 6-DOF plant's own outputs there) so that no earlier port moves.  A counter goes up by one at every sample
+#: its sensor takes, valid or not; between samples it holds, so a change tells a fresh sample from a held one.
+SAMPLE_COUNT_OUTPUTS = (
+    port("altitude_count", "output", "1", "Samples the altimeter has taken so far, valid or not (changes exactly "
+         "when a fresh sample is output; EQUATIONS 16.8)."),
+    port("range_forward_count", "output", "1", "Samples the forward echo sounder has taken so far, valid or not "
+         "(changes exactly when a fresh sample is output; EQUATIONS 16.8)."),
+)
+#: The same counters as inputs of both controllers (wired by name), APPENDED at the end of each controller's table;
+#: read only with fresh_samples = true (EQUATIONS 16.8), default 0.
+SAMPLE_COUNT_INPUTS = (
+    port("altitude_count", "input", "1", "Altimeter samples taken so far (read from the plant output altitude_count; "
+         "used with path = 'measured' and fresh_samples = true).", limit=1.0e15),
+    port("range_forward_count", "input", "1", "Forward echo sounder samples taken so far (read from the plant output "
+         "range_forward_count; used with path = 'measured' and fresh_samples = true).", limit=1.0e15),
 )

@@ -67,7 +67,9 @@ class SampledSensor:
 
     ``value`` is the last valid sample (0.0 before the first: a port must carry a finite number, and FMI
     masters, ours included, refuse NaN on an input; the flag says it is no return), ``valid`` 1.0
-    when the last sample found the bottom, 0.0 after a dropout.
+    when the last sample found the bottom, 0.0 after a dropout; ``count`` the samples taken so far, valid or not
+    (the plants' ``*_count`` outputs: a controller tells a fresh sample from a held one by its change,
+    docs/EQUATIONS.md 16.8).
     """
 
     def __init__(self, rate, sigma, seed):
@@ -77,11 +79,13 @@ class SampledSensor:
         self.k = 0                      # index of the next sample instant k * period
         self.value = 0.0
         self.valid = 0.0
+        self.count = 0                  # samples taken so far (valid or not)
 
     def update(self, t, measure):
         """At plant time t: take a sample if one is due (``measure()`` -> range or None); return (value, valid)."""
         if self.period == 0.0 or t >= self.k * self.period * (1.0 - 1e-12):
             r = measure()
+            self.count += 1
             if r is None:
                 self.valid = 0.0
             else:
@@ -93,11 +97,12 @@ class SampledSensor:
 
     def state(self):
         version, internal, gauss_next = self.rng.getstate()
-        return {"k": self.k, "value": self.value, "valid": self.valid,
+        return {"k": self.k, "value": self.value, "valid": self.valid, "count": self.count,
                 "rng": [version, list(internal), gauss_next]}
 
     def restore(self, d):
         self.k, self.value, self.valid = int(d["k"]), float(d["value"]), float(d["valid"])
+        self.count = int(d.get("count", 0))
         s = d["rng"]
         self.rng.setstate((s[0], tuple(s[1]), s[2]))
 

@@ -107,6 +107,7 @@ class Vehicle:
         self.outputs = meas + (Xa, Ma, alt, x, z, math.hypot(cn, cd), math.atan2(cd, cn),
                                T1, T2, alt_valid, rng, rng_valid, alt_true,
                                y, psi, phi, v, pr, r, ds, dr, n)
+        self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
         return self.outputs
 
     def save(self):

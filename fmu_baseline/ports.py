@@ -7,7 +7,7 @@ the thrust commands T1, T2 (the same allocation as the adaptive controller), the
 stern-plane and propeller commands delta_s, n_prop (actuators = 'fins', EQUATIONS 19.3).
 The applied force and torque are read (and checked) but feed no output.
 """
-from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
+from auvcore.ports import CONTROLLER_INPUT_PORTS, SAMPLE_COUNT_INPUTS, names, port
 
 __all__ = ["PORTS", "INPUTS", "OUTPUTS", "DIAGNOSTICS", "THRUSTS", "FIN_COMMANDS"]
 
@@ -36,7 +36,7 @@ PORTS = CONTROLLER_INPUT_PORTS + (
          ("x", "z", "theta", "u", "q")),
     port("n_prop", "output", "1/s", "Propeller rate command, rev/s (rpm = 60 n), from X through the propeller's "
          "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0).", ("u",)),
-)
+) + SAMPLE_COUNT_INPUTS                  # appended last (as the adaptive controller's; unused here, EQUATIONS 16.8)
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")
 THRUSTS = ("T1", "T2")                   # before the fin commands

@@ -116,8 +116,9 @@ class ControllerParams:
     min_altitude: float = param(1.5, "m", "Measured path: least altitude above the estimated bottom, kept before "
                                 "tracking and before the curvature bound (DUNE: 0.8 m on a 2 m LAUV, REALISM.md; "
                                 "x 1.74 for this vehicle's length).", "EQUATIONS 16.3", min=0.0, min_exclusive=True)
-    climb_slope_max: float = param(0.364, "1", "Measured path: largest climb or dive slope dz/dx (tan 20 deg: "
-                                   "DUNE's safe pitch, REALISM.md).", "EQUATIONS 16.4", min=0.0, min_exclusive=True,
+    climb_slope_max: float = param(0.364, "1", "Measured path: largest climb slope -dz/dx, and the dive slope too "
+                                   "unless dive_slope_max is set (tan 20 deg: DUNE's safe pitch, REALISM.md).",
+                                   "EQUATIONS 16.4, 16.10", min=0.0, min_exclusive=True,
                                    max=5.0)
     path_curvature_max: float = param(0.05, "1/m", "Measured path: curvature bound of the path built (radius 20 m: "
                                       "|q| = u_d c <= 0.05 rad/s at 1 m/s).", "EQUATIONS 16.2",
@@ -192,6 +193,22 @@ class ControllerParams:
     prop_KT1: float = fin_param("prop_KT1", ", as the controller is told")
     wake_fraction: float = fin_param("wake_fraction", ", as the controller is told")
     thrust_deduction: float = fin_param("thrust_deduction", ", as the controller is told")
+    # --- the measured path made to fly what the vehicle can fly (docs/EQUATIONS.md 16.8-16.12; all off by default) ---
+    fresh_samples: bool = param(False, "", "Measured path: take a sensor reading into the terrain estimate only when "
+                                "its sample counter (inputs altitude_count, range_forward_count) has changed since the "
+                                "last one taken, so a held sample counts once, placed with the pose it was taken at "
+                                "(false: every step's valid reading, as before).", "EQUATIONS 16.8", kind="boolean")
+    terrain_filter: str = param("mean", "", "Measured path: per-cell filter of the terrain estimate: 'mean' (the "
+                                "running mean of up to terrain_window readings, as before) or 'median' (the median of "
+                                "the cell's last terrain_window readings; DUNE: a 7-sample median, REALISM.md).",
+                                "EQUATIONS 16.9", kind="string")
+    terrain_window: float = param(28.0, "1", "Measured path: readings per terrain cell the filter uses (an integer; "
+                                  "28 = 1.4 s at 20 Hz with held samples; with fresh_samples, 7 is DUNE's 7 samples).",
+                                  "EQUATIONS 16.9", min=1.0, max=1000.0)
+    dive_slope_max: float = param(0.0, "1", "Measured path: largest descent slope dz/dx of the path and of the "
+                                  "estimate's trend (0: the same as climb_slope_max, as before; sized to what the "
+                                  "vehicle holds in a steady descent, EQUATIONS 16.10).", "EQUATIONS 16.10", min=0.0,
+                                  max=5.0)
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
@@ -201,6 +218,10 @@ class ControllerParams:
         check_profile_options("path_columns", self.path_columns, "path_positive", self.path_positive, owner)
         if self.altimeter_axis not in ("vertical", "body"):
             raise ParameterError("altimeter_axis", self.altimeter_axis, "one of ('vertical', 'body')", owner)
+        if self.terrain_filter not in ("mean", "median"):
+            raise ParameterError("terrain_filter", self.terrain_filter, "one of ('mean', 'median')", owner)
+        if self.terrain_window != int(self.terrain_window):
+            raise ParameterError("terrain_window", self.terrain_window, "a whole number of readings", owner)
         if self.path == "measured":
             if not self.altitude_d > self.min_altitude:
                 raise ParameterError("altitude_d", self.altitude_d, f"> min_altitude = {self.min_altitude!r} "

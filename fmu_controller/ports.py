@@ -7,7 +7,7 @@ one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.
 the virtual target's point, the bottom below it and the measured path's mode (section 16), then
 the stern-plane and propeller commands delta_s, n_prop (section 19.3).
 """
-from auvcore.ports import CONTROLLER_INPUT_PORTS, names, port
+from auvcore.ports import CONTROLLER_INPUT_PORTS, SAMPLE_COUNT_INPUTS, names, port
 
 from .params import ESTIMATE_UNITS, THETA_NAMES
 
@@ -59,7 +59,7 @@ _PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
     port("n_prop", "output", "1/s", "Propeller rate command, rev/s (rpm = 60 n), from X through the propeller's "
          "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0; read by the 6-DOF plant input "
          "n_prop).", _M),
-)
+) + SAMPLE_COUNT_INPUTS                  # appended last: the plant's sample counters (EQUATIONS 16.8)
 
 #: The paper design's exact direct feedthrough (output -> inputs), as the table above states it
 #: (a test perturbs every input of the FMU with design = "paper" and checks it).

@@ -58,7 +58,7 @@ import math
 
 from auvcore.paths import Path, graph_frame
 
-__all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN"]
+__all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN", "KEEP_BEHIND"]
 
 #: path_mode values (docs/EQUATIONS.md 16.6).
 MODES = {0: "following", 1: "lifted (climb limit or minimum altitude)", 2: "no forward return (holding)",
@@ -78,6 +78,18 @@ BEHIND = 20.0
 SAFE_LOOKBACK = 100.0
 #: A control point lifted more than this above its altitude target sets path_mode 1 (m).
 LIFT_TOL = 0.25
+#: Metres of terrain cells and path knots kept behind the virtual target (16.12): more than SAFE_LOOKBACK, and
+#: the locked segments are ahead of the target.  Older ones are trimmed, so the state stays bounded.
+KEEP_BEHIND = SAFE_LOOKBACK + 28.0
+#: Knots trimmed at a time (the trimming is amortized: a list's front is deleted once every TRIM_CHUNK knots).
+TRIM_CHUNK = 64
+
+def _median(vals):
+    """The median of a short list (the mean of the middle two for an even count)."""
+    v = sorted(vals)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
 
 # 5-point Gauss-Legendre nodes and weights on [0, 1] (as auvcore.paths).
 _GL = ((0.046910077030668, 0.118463442528095), (0.230765344947158, 0.239314335249683), (0.5, 0.284444444444444),
@@ -113,6 +125,13 @@ class TerrainPath(Path):
         self.dx = cp.path_knot
         self.started = False
         self.updated = False
+        self.keep_behind = KEEP_BEHIND                    # math.inf: never trim (benchmarks/terrain_cost.py)
+        self.window = int(round(cp.terrain_window))       # readings per cell (16.9; 28 = TERRAIN_AVERAGE)
+        self.median = cp.terrain_filter == "median"
+        self.fresh = bool(cp.fresh_samples)               # only readings whose sample counter moved (16.8)
+        dive = cp.dive_slope_max if cp.dive_slope_max > 0.0 else cp.climb_slope_max
+        self.lim_climb = cp.climb_slope_max * self.dx     # largest rise of the estimate / path per knot (16.10)
+        self.lim_dive = dive * self.dx                    # largest descent per knot (16.10)
 
     # ------------------------------------------------------------------ start
     def start(self, meas):
@@ -121,8 +140,10 @@ class TerrainPath(Path):
         x, z = meas[0], meas[1]
         self.x0 = x - BEHIND
         self.k_start = int(round(BEHIND / dx))           # the knot at the first measured x (s = 0 there)
-        self.cells = {}                                   # knot index -> [mean bottom depth, samples]
+        self.cells = {}                                   # knot index -> [filtered depth, samples(, last readings)]
         self._known = []                                  # sorted knot indices of the cells with data
+        self.off = 0                                      # knot index of P[0], flags[0], coef[0], S[0] (16.12)
+        self.counts = (-1.0, -1.0)                        # the sample counters of the last readings taken (16.8)
         self.t = 0.0
         self.t_valid = 0.0                                # time of the last valid sample of either sensor
         self.fwd_ok = False
@@ -153,26 +174,55 @@ class TerrainPath(Path):
             pts.append((x + rng * math.cos(a), z + rng * math.sin(a)))
         return pts, alt_ok > 0.5 or rng_ok > 0.5, rng_ok > 0.5
 
-    def _ingest(self, meas):
+    def _bottom_points_fresh(self, meas):
+        """As :meth:`_bottom_points`, keeping only the readings whose sample counter moved since the last one
+        taken (16.8): a held sample is never counted twice, and the pose is the sampling pose."""
         pts, any_ok, fwd_ok = self._bottom_points(meas)
+        if len(meas) < 14:                                # no counters among the inputs: every valid reading
+            return pts, any_ok, fwd_ok
+        n_alt, n_fwd = meas[12], meas[13]
+        fresh_alt, fresh_fwd = n_alt != self.counts[0], n_fwd != self.counts[1]
+        self.counts = (n_alt, n_fwd)
+        alt_ok = meas[9] > 0.5
+        keep = []
+        if alt_ok and fresh_alt:
+            keep.append(pts[0])
+        if fwd_ok and fresh_fwd:
+            keep.append(pts[-1])
+        return keep, any_ok, fwd_ok
+
+    def _ingest(self, meas):
+        pts, any_ok, fwd_ok = self._bottom_points_fresh(meas) if self.fresh else self._bottom_points(meas)
         if any_ok:
             self.t_valid = self.t
         self.fwd_ok = fwd_ok
         dx, cells = self.dx, self.cells
+        window, median = self.window, self.median
         for xb, zb in pts:
             k = int(round((xb - self.x0) / dx))
             c = cells.get(k)
-            if c is None:
+            if median:                                    # the median of the cell's last `window` readings (16.9)
+                if c is None:
+                    cells[k] = [zb, 1, [zb]]
+                    bisect.insort(self._known, k)
+                else:
+                    vals = c[2]
+                    vals.append(zb)
+                    if len(vals) > window:
+                        del vals[0]
+                    c[0] = _median(vals)
+                    c[1] = len(vals)
+            elif c is None:
                 cells[k] = [zb, 1]
                 bisect.insort(self._known, k)
-            else:
-                n = min(c[1] + 1, TERRAIN_AVERAGE)
+            else:                                         # the running mean of up to `window` readings (16.1)
+                n = min(c[1] + 1, window)
                 c[0] += (zb - c[0]) / n
                 c[1] = n
 
     def _estimate(self, k):
-        """Estimated bottom depth at knot k: the cell's mean, linear between known cells, level before the first,
-        the trend of the last TREND knots past the last (within the climb slope)."""
+        """Estimated bottom depth at knot k: the cell's value, linear between known cells, level before the first,
+        the trend of the last TREND knots past the last (within the climb and dive slopes, 16.10)."""
         known = self._known
         i = bisect.bisect_left(known, k)
         if i < len(known) and known[i] == k:
@@ -185,8 +235,7 @@ class TerrainPath(Path):
             k0 = known[bisect.bisect_left(known, k1 - TREND)]
             if k0 == k1:
                 return z1
-            lim = self.cp.climb_slope_max * self.dx
-            slope = max(-lim, min(lim, (z1 - self.cells[k0][0]) / (k1 - k0)))
+            slope = max(-self.lim_climb, min(self.lim_dive, (z1 - self.cells[k0][0]) / (k1 - k0)))
             return z1 + slope * (k - k1)
         k0, k1 = known[i - 1], known[i]
         z0, z1 = self.cells[k0][0], self.cells[k1][0]
@@ -210,86 +259,119 @@ class TerrainPath(Path):
         self.t += h
         self.updated = True
         self._ingest(meas)
-        cp, dx = self.cp, self.dx
-        j_t = self._segment(self._x_of_s(s))
+        cp, dx, off = self.cp, self.dx, self.off
+        x_t = self._x_of_s(s)
+        j_t = self._segment(x_t)
         i0 = j_t + 3 + LOCK_MARGIN                        # first control point that may change
         k_data = self._known[-1] if self.cells else i0
         i_end = max(k_data, i0) + int(math.ceil(AHEAD / dx))   # AHEAD past the last data and the lock
-        n_old = len(self.P)
-        while len(self.P) <= i_end + 2:                  # room for the segments that use P up to i_end + 2
-            self.P.append(self.P[-1])
-            self.flags.append(self.flags[-1])
+        P, flags = self.P, self.flags
+        n_old = off + len(P)                              # knot indices: P[i - off] is P_i
+        while off + len(P) <= i_end + 2:                  # room for the segments that use P up to i_end + 2
+            P.append(P[-1])
+            flags.append(flags[-1])
             self.coef.append(None)
             self.S.append(0.0)
-        n = len(self.P)
+        n = off + len(P)
         if i0 >= n - 2:
             self._rebuild_from(n_old - 3)                 # only the segments the growth added
+            self._trim(x_t)
             return
         timed_out = self.t - self.t_valid > cp.sensor_timeout
+        b = i0 - 1                                        # T[i - b], U[i - b], ... for knots i >= i0 - 1
+        m = n - b
         if not self.cells:                                 # never a return: hold the depth
-            T = [self.P[i0 - 1]] * n
-            U = [math.inf] * n
+            T = [P[i0 - 1 - off]] * m
+            U = [math.inf] * m
             H = T
         else:
             base = i0 - 3
             est = [self._estimate(k) for k in range(base, n + 3)]        # est[k - base]
-            U = [math.inf] * n                                # caps (16.3)
-            H = [0.0] * n                                     # the path at the altitude (16.4)
-            T = [0.0] * n                                     # targets: H within the caps
+            U = [0.0] * m                                     # caps (16.3)
+            H = [0.0] * m                                     # the path at the altitude (16.4)
+            T = [0.0] * m                                     # targets: H within the caps
             for i in range(i0 - 1, n):                    # from the last frozen point (the tracker's goal there)
                 lo, hi = i - 2 - base, i + 3 - base
-                U[i] = min(est[lo:hi + 1]) - cp.min_altitude
-                H[i] = 0.5 * (est[i - base] + est[i + 1 - base]) - cp.altitude_d
-                T[i] = min(H[i], U[i])
+                u = min(est[lo:hi + 1]) - cp.min_altitude
+                hh = 0.5 * (est[i - base] + est[i + 1 - base]) - cp.altitude_d
+                U[i - b] = u
+                H[i - b] = hh
+                T[i - b] = min(hh, u)
             if timed_out:
-                k_lo = int(math.floor((self._x_of_s(s) - SAFE_LOOKBACK - self.x0) / dx))
-                seen = [self.cells[k][0] for k in self._known if k >= k_lo] or [self.cells[self._known[-1]][0]]
+                k_lo = int(math.floor((x_t - SAFE_LOOKBACK - self.x0) / dx))
+                seen = [self.cells[k][0] for k in self._known[bisect.bisect_left(self._known, k_lo):]] or [
+                    self.cells[self._known[-1]][0]]
                 z_safe = min(seen) - cp.safe_altitude
-                for i in range(i0 - 1, n):
+                for i in range(m):
                     T[i] = min(T[i], z_safe)
-        V = cp.climb_slope_max * dx                        # largest increment of P per knot (climb slope)
+        Vc, Vd = self.lim_climb, self.lim_dive             # largest rise and descent of P per knot (16.2, 16.10)
         A = cp.path_curvature_max * dx * dx                # largest second difference (curvature bound, 16.2)
-        E = [0.0] * n                                      # climb envelope: the least of T_j + V (j - i), j >= i
+        E = [0.0] * m                                      # climb envelope: the least of T_j + Vc (j - i), j >= i
         run = math.inf
-        for i in range(n - 1, i0 - 2, -1):
-            run = min(run + V, T[i])
+        for i in range(m - 1, -1, -1):
+            run = min(run + Vc, T[i])
             E[i] = run
         wd = dx / cp.path_filter_length                   # the tracker's natural frequency per knot
         kp, kd = wd * wd, 2.0 * wd                         # critically damped, with the goal's slope fed forward
-        P, flags = self.P, self.flags
-        v = P[i0 - 1] - P[i0 - 2]
-        for i in range(i0, n):
+        v = P[i0 - 1 - off] - P[i0 - 2 - off]
+        p_prev = P[i0 - 1 - off]
+        for i in range(i0 - b, m):
             g = E[i - 1]                                  # exact on a ramp: P_i-1 = E_i-1 and v = E_i - E_i-1
-            a = kp * (g - P[i - 1]) + kd * (E[i] - g - v)
+            a = kp * (g - p_prev) + kd * (E[i] - g - v)
             v_new = v + max(-A, min(A, a))
-            v_new = max(-V, min(V, v_new))
-            p = P[i - 1] + v_new
+            v_new = max(-Vc, min(Vd, v_new))
+            p = p_prev + v_new
             if p > U[i]:                                  # the minimum altitude first, the curvature bound second
                 p = U[i]
-            flags[i] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
-            v = p - P[i - 1]
-            P[i] = p
+            flags[i + b - off] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
+            v = p - p_prev
+            P[i + b - off] = p
+            p_prev = p
         self._rebuild_from(min(i0 - 2, n_old - 3))        # the rewritten segments and those the growth added
+        self._trim(x_t)
+
+    def _trim(self, x_t):
+        """Drop the cells and knots more than keep_behind behind the target x_t (16.12), TRIM_CHUNK at a time.
+
+        Kept: every cell from k_keep on and the last one before it (the linear estimate between them is the same),
+        the knots from k_keep - 3 on (the segments there, their coefficients and arc length).  Nothing that is
+        read again is dropped, so the path, the estimate and the commands are the untrimmed ones bit for bit."""
+        if self.keep_behind == math.inf:
+            return
+        k_keep = int(math.floor((x_t - self.keep_behind - self.x0) / self.dx))
+        drop = k_keep - 3 - self.off
+        if drop >= TRIM_CHUNK and k_keep - 3 > self.k_start:
+            del self.P[:drop], self.flags[:drop], self.coef[:drop], self.S[:drop]
+            self.off += drop
+            self.j_first = self.off + 2
+            known = self._known
+            i = bisect.bisect_left(known, k_keep) - 1    # the anchor: the last cell before k_keep
+            if i > 0:
+                cells = self.cells
+                for k in known[:i]:
+                    del cells[k]
+                del known[:i]
 
     def _rebuild_from(self, j0):
         """Recompute the segments j >= j0 (their coefficients and the arc length at their knots)."""
-        P, coef, S, dx = self.P, self.coef, self.S, self.dx
-        n = len(P)
-        j0 = max(j0, 2)
+        P, coef, S, off = self.P, self.coef, self.S, self.off
+        n = off + len(P)
+        j0 = max(j0, 2, off + 2)
         for j in range(j0, n - 2):
-            coef[j] = _coefficients(P[j - 2], P[j - 1], P[j], P[j + 1], P[j + 2])
+            coef[j - off] = _coefficients(P[j - 2 - off], P[j - 1 - off], P[j - off], P[j + 1 - off], P[j + 2 - off])
         if j0 <= self.k_start:                            # the arc length origin: s = 0 at the first x
-            S[self.k_start] = 0.0
+            S[self.k_start - off] = 0.0
             for j in range(self.k_start - 1, 1, -1):
-                S[j] = S[j + 1] - self._seg_length(j, 1.0)
+                S[j - off] = S[j + 1 - off] - self._seg_length(j, 1.0)
             j0 = self.k_start
         for j in range(j0, n - 2):
-            S[j + 1] = S[j] + self._seg_length(j, 1.0)
+            S[j + 1 - off] = S[j - off] + self._seg_length(j, 1.0)
         self.j_last = n - 3                               # last segment with coefficients
+        self.j_first = max(2, off + 2)                    # first segment kept with its coefficients
 
     # ------------------------------------------------------------ geometry
     def _slope(self, j, u):
-        a0, a1, a2, a3, a4 = self.coef[j]
+        a0, a1, a2, a3, a4 = self.coef[j - self.off]
         return (a1 + u * (2.0 * a2 + u * (3.0 * a3 + u * 4.0 * a4))) / self.dx
 
     def _seg_length(self, j, u_end):
@@ -302,19 +384,19 @@ class TerrainPath(Path):
 
     def _segment(self, x):
         j = int(math.floor((x - self.x0) / self.dx))
-        return min(max(j, 2), self.j_last)
+        return min(max(j, self.j_first), self.j_last)
 
     def _x_of_s(self, s):
-        S = self.S
-        j = bisect.bisect_right(S, s, 2, self.j_last + 1) - 1
-        j = min(max(j, 2), self.j_last)
-        ds = s - S[j]
-        if ds < 0.0 or ds > S[j + 1] - S[j]:             # outside the built segments: along the end tangent
+        S, off = self.S, self.off
+        j = bisect.bisect_right(S, s, self.j_first - off, self.j_last + 1 - off) - 1 + off
+        j = min(max(j, self.j_first), self.j_last)
+        s0, s1 = S[j - off], S[j + 1 - off]
+        ds = s - s0
+        if ds < 0.0 or ds > s1 - s0:                     # outside the built segments: along the end tangent
             u = 0.0 if ds < 0.0 else 1.0
             sl = self._slope(j, u)
-            return self.x0 + (j + u) * self.dx + (ds - (0.0 if ds < 0.0 else S[j + 1] - S[j])) / math.sqrt(
-                1.0 + sl * sl)
-        u = ds / (S[j + 1] - S[j])
+            return self.x0 + (j + u) * self.dx + (ds - (0.0 if ds < 0.0 else s1 - s0)) / math.sqrt(1.0 + sl * sl)
+        u = ds / (s1 - s0)
         for _ in range(8):                                # Newton on the arc length within the segment
             sl = self._slope(j, u)
             f = self._seg_length(j, u) - ds
@@ -329,15 +411,15 @@ class TerrainPath(Path):
         dx = self.dx
         f = (x - self.x0) / dx
         j = int(math.floor(f))
-        if j < 2 or j > self.j_last:
-            j = 2 if j < 2 else self.j_last
-            u_end = 0.0 if f < 2 else 1.0
-            a0, a1, a2, a3, a4 = self.coef[j]
+        if j < self.j_first or j > self.j_last:
+            j = self.j_first if j < self.j_first else self.j_last
+            u_end = 0.0 if f < self.j_first else 1.0
+            a0, a1, a2, a3, a4 = self.coef[j - self.off]
             z_end = a0 + u_end * (a1 + u_end * (a2 + u_end * (a3 + u_end * a4)))
             t = self._slope(j, u_end)
             return z_end + t * (x - (self.x0 + (j + u_end) * dx)), t, 0.0, 0.0
         u = f - j
-        a0, a1, a2, a3, a4 = self.coef[j]
+        a0, a1, a2, a3, a4 = self.coef[j - self.off]
         z = a0 + u * (a1 + u * (a2 + u * (a3 + u * a4)))
         z1 = (a1 + u * (2.0 * a2 + u * (3.0 * a3 + u * 4.0 * a4))) / dx
         z2 = (2.0 * a2 + u * (6.0 * a3 + u * 12.0 * a4)) / (dx * dx)
@@ -351,7 +433,7 @@ class TerrainPath(Path):
     def mode(self, s):
         """path_mode at the target s (docs/EQUATIONS.md 16.6)."""
         j = self._segment(self._x_of_s(s))
-        m = max(self.flags[j - 2:j + 3])
+        m = max(self.flags[max(j - 2 - self.off, 0):j + 3 - self.off])
         if m == 3:
             return 3
         if not self.fwd_ok:
@@ -360,12 +442,19 @@ class TerrainPath(Path):
 
     # ------------------------------------------------------------ saved state
     def state(self):
+        """The saved state: bounded, the trimmed window (16.12).  P and flags from P_off on, the arc length at
+        the first segment kept, the median's readings per cell, the counters of the last readings taken."""
         if not self.started:
             return {"started": False}
-        return {"started": True, "updated": self.updated, "x0": self.x0, "k_start": self.k_start,
-                "cells": [[k, v[0], v[1]] for k, v in sorted(self.cells.items())],
-                "t": self.t, "t_valid": self.t_valid, "fwd_ok": self.fwd_ok,
-                "P": list(self.P), "flags": list(self.flags)}
+        d = {"started": True, "updated": self.updated, "x0": self.x0, "k_start": self.k_start,
+             "cells": [[k] + v[:2] + ([list(v[2])] if len(v) > 2 else []) for k, v in sorted(self.cells.items())],
+             "t": self.t, "t_valid": self.t_valid, "fwd_ok": self.fwd_ok,
+             "P": list(self.P), "flags": list(self.flags)}
+        if self.off:
+            d.update(off=self.off, S_first=self.S[self.j_first - self.off])
+        if self.fresh:
+            d["counts"] = list(self.counts)
+        return d
 
     def restore(self, d):
         self.started = bool(d["started"])
@@ -374,12 +463,25 @@ class TerrainPath(Path):
             return
         self.updated = bool(d["updated"])
         self.x0, self.k_start = float(d["x0"]), int(d["k_start"])
-        self.cells = {int(k): [float(v), int(n)] for k, v, n in d["cells"]}
+        self.cells = {int(c[0]): [float(c[1]), int(c[2])] + ([[float(v) for v in c[3]]] if len(c) > 3 else [])
+                      for c in d["cells"]}
         self._known = sorted(self.cells)
         self.t, self.t_valid, self.fwd_ok = float(d["t"]), float(d["t_valid"]), bool(d["fwd_ok"])
         self.P = [float(p) for p in d["P"]]
         self.flags = [int(f) for f in d["flags"]]
+        self.off = off = int(d.get("off", 0))
+        self.counts = tuple(float(c) for c in d.get("counts", (-1.0, -1.0)))
         n = len(self.P)
         self.coef = [None] * n
         self.S = [0.0] * n
-        self._rebuild_from(2)
+        if off:                                           # the arc length chained on from the first segment kept
+            self.j_first = j0 = off + 2
+            for j in range(j0, off + n - 2):
+                self.coef[j - off] = _coefficients(*self.P[j - 2 - off:j + 3 - off])
+            S = self.S
+            S[j0 - off] = float(d["S_first"])
+            for j in range(j0, off + n - 2):
+                S[j + 1 - off] = S[j - off] + self._seg_length(j, 1.0)
+            self.j_last = off + n - 3
+        else:
+            self._rebuild_from(2)

@@ -100,6 +100,7 @@ class Vehicle:
         vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)
         self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc) + self.thrust + (alt_valid, rng, rng_valid,
                                                                                           alt_true)
+        self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
         return self.outputs
 
     def save(self):

@@ -28,7 +28,8 @@ SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sin
 #: a new output port; every recorded column must stay as recorded.
 ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
                  "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode",
-                 "delta_s", "n_prop")           # issue 19: the controllers' stern-plane and propeller commands
+                 "delta_s", "n_prop",           # issue 19: the controllers' stern-plane and propeller commands
+                 "altitude_count", "range_forward_count")   # issue 21: the plant's sample counters (EQUATIONS 16.8)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
