@@ -160,12 +160,14 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             cp = bp if bp is not None else scenario.controller
             title = (f"{scenario.name} ({r.engine}" + (", baseline" if bp is not None else "")
                      + (f", {r.master}, h = {r.step_s:g} s)" if r.step_s is not None else ")"))
-            figs = plot_run(_vertical_plane_columns(scenario, columns, survey), figure_path(cp, columns), out,
+            vcols = _vertical_plane_columns(scenario, columns, survey)
+            figs = plot_run(vcols, figure_path(cp, columns), out,
                             title=title,
                             u_d=u_d, **({"figures": BASELINE_FIGURES} if bp is not None else {}))
             if cp.path == "measured":
-                figs.append(plot_measured(columns, plant_bottom(scenario.plant, columns), out / "measured.png", title,
-                                          cp.altitude_d, cp.min_altitude))
+                bottom = plant_bottom(scenario.plant, columns, along=None if vcols is columns else vcols["x"])
+                figs.append(plot_measured(vcols, bottom, out / "measured.png", title, cp.altitude_d,
+                                          cp.min_altitude))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -222,12 +224,14 @@ def figure_path(cp, columns):
     return make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns, cp.path_positive)
 
 
-def plant_bottom(pp, columns=None):
+def plant_bottom(pp, columns=None, along=None):
     """The plant's bottom as a path in z (m, down), or None: a profile file itself, a built-in path lowered.
 
     ``pp``: the parameters of either plant (3-DOF or 6-DOF): the :class:`auvcore.sensors.Bottom` both build.
     Over a seabed grid (EQUATIONS 21) the bottom under the run's track: at y = 0 for the 3-DOF plant, at
     the recorded y(x) of a 6-DOF run whose x only increases (``columns``), else None (no profile to draw).
+    ``along``: the distance the controller read as x on a survey (x_along, EQUATIONS 22.3), one value per row
+    of ``columns``: the bottom is then a function of that distance, under the recorded (x, y) track.
     """
     from auvcore.sensors import Bottom
     v = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
@@ -237,9 +241,16 @@ def plant_bottom(pp, columns=None):
     if v.grid is not None and columns is not None and "y" in columns:
         import numpy as np
         xs, ys = np.asarray(columns["x"], dtype=float), np.asarray(columns["y"], dtype=float)
-        if len(xs) < 2 or not np.all(np.diff(xs) > 0.0):
+        if along is not None:
+            s = np.asarray(along, dtype=float)
+            keep = np.concatenate(([True], np.diff(s) > 0.0))
+            if keep.sum() < 2:
+                return None
+            track = (s[keep], xs[keep], ys[keep])
+        elif len(xs) < 2 or not np.all(np.diff(xs) > 0.0):
             return None
-        track = (xs, ys)
+        else:
+            track = (xs, xs, ys)
 
     class _Bottom:
         name = "bottom"
@@ -248,7 +259,8 @@ def plant_bottom(pp, columns=None):
             if track is None:
                 return (v.z(x), 0.0, 0.0, 0.0)
             import numpy as np
-            return (v.z(x, float(np.interp(x, *track))), 0.0, 0.0, 0.0)
+            return (v.z(float(np.interp(x, track[0], track[1])), float(np.interp(x, track[0], track[2]))),
+                    0.0, 0.0, 0.0)
     return _Bottom()
 
 

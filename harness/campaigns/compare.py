@@ -37,7 +37,7 @@ import pathlib
 import sys
 import time
 
-__all__ = ["compare", "known_bottom", "controller_systems", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
+__all__ = ["compare", "known_bottom", "track_profile", "TRACK_PROFILE_STEP_M", "controller_systems", "add_cli", "METRIC_KEYS", "CONTROLLER_KEYS", "AGAINST", "ALTITUDE_KEYS"]
 
 #: The metrics compare.json carries for every controller (from harness.outputs.metrics.summarize).
 METRIC_KEYS = ("settle_time_s", "rms_z_F_settled", "max_abs_z_F_settled", "max_abs_M", "int_abs_M", "int_abs_X",
@@ -69,12 +69,60 @@ def controller_systems(scenario):
 
 
 def known_bottom(scenario):
-    """``scenario`` with the controller given the plant's bottom in advance (path = the bottom's profile file)."""
+    """``scenario`` with the controller given the plant's bottom in advance (path = the bottom's profile file).
+
+    A seabed grid (EQUATIONS 21) is not a path in the controller's x: :func:`track_profile` makes one from a
+    measured run's track, and :func:`compare` does that itself (``--against known``).
+    """
     bottom = getattr(scenario.plant, "bottom", "")
     if scenario.controller.path != "measured" or bottom in ("", "slope", "sine", "straight"):
         raise ValueError(f"--against known needs a scenario whose controller path is 'measured' over a profile "
                          f"file bottom (path = {scenario.controller.path!r}, bottom = {bottom!r})")
+    if _is_grid(bottom):
+        raise ValueError(f"bottom = {bottom!r} is a seabed grid: the bottom known in advance is the grid under a "
+                         "track (track_profile), which compare(against='known') makes from the measured run")
     return scenario.replace(controller={"path": bottom})
+
+
+def _is_grid(bottom):
+    from auvcore.grid import is_grid_file
+    return is_grid_file(bottom)
+
+
+#: Spacing of the profile track_profile writes (m of the controller's x).
+TRACK_PROFILE_STEP_M = 1.0
+
+
+def track_profile(columns, grid_file, positive, out_csv, x_column):
+    """The seabed grid under a run's track as a profile in the controller's x; written to ``out_csv``.
+
+    ``columns``: a run's columns with the plant's ``x``, ``y`` (north, east) and ``x_column``, the column the
+    controller read as x (``x_along`` on a survey, EQUATIONS 22.2).  The profile is the depth of the grid
+    (:func:`auvcore.grid.read_grid`) at the track's (x, y), interpolated at every TRACK_PROFILE_STEP_M of the
+    controller's x over the range the run covered: the bottom the controller would have been given had the map
+    been known in advance, along the very track flown.  Written atomically (``x_m,depth_m``); returns the path.
+    """
+    import numpy as np
+
+    from auvcore.grid import read_grid
+    from harness.outputs.results import atomic_write_bytes
+    grid = read_grid(grid_file, positive)
+    s = np.asarray(columns[x_column], dtype=float)
+    n = np.asarray(columns["plant.x" if "plant.x" in columns else "x"], dtype=float)
+    e = np.asarray(columns["plant.y" if "plant.y" in columns else "y"], dtype=float)
+    ok = np.isfinite(s) & np.isfinite(n) & np.isfinite(e)
+    s, n, e = s[ok], n[ok], e[ok]
+    keep = np.concatenate(([True], np.diff(s) > 0.0))          # x only increases on the way (x_along)
+    s, n, e = s[keep], n[keep], e[keep]
+    if len(s) < 2:
+        raise ValueError(f"track_profile: the run's {x_column!r} covers no distance")
+    xs = np.arange(np.ceil(s[0]), np.floor(s[-1]) + TRACK_PROFILE_STEP_M / 2, TRACK_PROFILE_STEP_M)
+    depth = [grid.z(a, b) for a, b in zip(np.interp(xs, s, n), np.interp(xs, s, e))]
+    text = "# the seabed grid " + str(grid_file) + " under a run's track, in the controller's x " + x_column + \
+        " (harness/campaigns/compare.py: track_profile)\nx_m,depth_m\n" + \
+        "".join(f"{a:.3f},{d:.4f}\n" for a, d in zip(xs, depth))
+    atomic_write_bytes(out_csv, text.encode("utf-8"))
+    return pathlib.Path(out_csv)
 
 
 def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel", t_end=None, progress=False,
@@ -167,17 +215,32 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
     from harness.engines.cosim import run_cosim
     from harness.outputs.metrics import summarize
     from harness.outputs.results import write_json
-    known = known_bottom(scenario)
+    grid = _is_grid(getattr(scenario.plant, "bottom", ""))
+    known = None if grid else known_bottom(scenario)
+    if grid and scenario.controller.path != "measured":
+        raise ValueError(f"--against known needs a scenario whose controller path is 'measured' "
+                         f"(path = {scenario.controller.path!r})")
     h = check_inputs(scenario, step_s)
-    check_inputs(known, step_s)
+    if known is not None:
+        check_inputs(known, step_s)
     out.mkdir(parents=True, exist_ok=True)
     from harness.engines.cosim import scenario_system
-    _ensure_fmus(fmu_dir, system=scenario_system(scenario))
+    desc = scenario_system(scenario)
+    _ensure_fmus(fmu_dir, system=desc)
     runs, report = {}, {}
-    for key, sc in (("measured", scenario), ("known", known)):
+    for key in ("measured", "known"):
+        if key == "known" and grid:                  # the grid under the measured run's own track (track_profile)
+            role, port = next(((si, sp) for (si, sp), (di, dp) in desc.connections
+                               if (di, dp) == ("controller", "x")), ("plant", "x"))
+            col = f"{role}.{port}" if f"{role}.{port}" in runs["measured"] else port
+            prof = track_profile(runs["measured"], scenario.plant.bottom, scenario.plant.bottom_positive,
+                                 out / "known_profile.csv", col)
+            known = scenario.replace(controller={"path": str(prof)})
+            check_inputs(known, step_s)
+        sc = scenario if key == "measured" else known
         t0 = time.perf_counter()
         r = run_cosim(sc, h, master, fmu_dir=fmu_dir, t_end=t_end, progress=progress)
-        m = summarize(r.columns, sc.controller.u_d, target_altitude(sc))
+        m = summarize(r.columns, sc.controller.u_d, scenario.controller.altitude_d if grid else target_altitude(sc))
         runs[key] = r.columns
         report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps, "interrupted": r.interrupted,
                        "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS + ALTITUDE_KEYS}}
@@ -191,10 +254,16 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
         from harness.outputs.plots import plot_measured
         if len(runs["measured"]["time"]) > 1:
             cp = scenario.controller
-            plot_measured(runs["measured"], plant_bottom(scenario.plant), out / "compare.png",
+            from harness.cli import _vertical_plane_columns
+            from harness.survey import scenario_survey
+            survey = scenario_survey(scenario)
+            vm = _vertical_plane_columns(scenario, runs["measured"], survey)
+            kn = runs["known"] if "known" in runs and len(runs["known"]["time"]) > 1 else None
+            plot_measured(vm, plant_bottom(scenario.plant, runs["measured"],
+                                           along=None if vm is runs["measured"] else vm["x"]), out / "compare.png",
                           f"{scenario.name}: bottom measured vs known in advance ({master}, h = {h:g} s)",
                           cp.altitude_d, cp.min_altitude,
-                          known=runs["known"] if "known" in runs and len(runs["known"]["time"]) > 1 else None)
+                          known=None if kn is None else _vertical_plane_columns(scenario, kn, survey))
             result["figure"] = "compare.png"
     except Exception as exc:  # a figure must not cost the comparison: compare.json is written
         result["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
