@@ -167,7 +167,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             if cp.path == "measured":
                 bottom = plant_bottom(scenario.plant, columns, along=None if vcols is columns else vcols["x"])
                 figs.append(plot_measured(vcols, bottom, out / "measured.png", title, cp.altitude_d,
-                                          cp.min_altitude))
+                                          cp.min_altitude, xlabel="x (m)" if vcols is columns else ALONG_LABEL))
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
@@ -180,6 +180,10 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                 summary["survey_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
+
+
+#: The x axis of a survey's vertical-plane figures (EQUATIONS 22.3).
+ALONG_LABEL = "distance flown along the track, x_along (m)"
 
 
 def _vertical_plane_columns(scenario, columns, survey):

@@ -254,7 +254,7 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
         from harness.outputs.plots import plot_measured
         if len(runs["measured"]["time"]) > 1:
             cp = scenario.controller
-            from harness.cli import _vertical_plane_columns
+            from harness.cli import ALONG_LABEL, _vertical_plane_columns
             from harness.survey import scenario_survey
             survey = scenario_survey(scenario)
             vm = _vertical_plane_columns(scenario, runs["measured"], survey)
@@ -263,7 +263,8 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
                                            along=None if vm is runs["measured"] else vm["x"]), out / "compare.png",
                           f"{scenario.name}: bottom measured vs known in advance ({master}, h = {h:g} s)",
                           cp.altitude_d, cp.min_altitude,
-                          known=None if kn is None else _vertical_plane_columns(scenario, kn, survey))
+                          known=None if kn is None else _vertical_plane_columns(scenario, kn, survey),
+                          xlabel="x (m)" if vm is runs["measured"] else ALONG_LABEL)
             result["figure"] = "compare.png"
     except Exception as exc:  # a figure must not cost the comparison: compare.json is written
         result["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())

@@ -609,7 +609,8 @@ _MODE_TEXT = ("following", "lifted (climb / min altitude)", "no forward return",
 
 
 @_closes_on_error
-def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitude=None, known=None):
+def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitude=None, known=None,
+                  xlabel="x (m)"):
     """The measured-bottom figure (docs/EQUATIONS.md 16): bottom, estimated bottom, path and track; altitude(t).
 
     Parameters
@@ -625,6 +626,8 @@ def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitu
         The target and the minimum altitude (m), drawn dashed on the altitude panel.
     known : dict of str to numpy.ndarray, optional
         The same run with the bottom known in advance; its track and altitude are overlaid.
+    xlabel : str
+        What ``x`` is (a survey draws the distance flown along the track, EQUATIONS 22.3).
     """
     x, z = _col(columns, "x"), _col(columns, "z")
     t = _col(columns, "time")
@@ -644,7 +647,7 @@ def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitu
     ax.plot(x, z, color=_RUN_COLOR, lw=1.1, label="vehicle")
     if known is not None:
         ax.plot(_col(known, "x"), _col(known, "z"), color="C2", lw=1.0, ls="--", label="vehicle, bottom known")
-    ax.set_xlabel("x (m)")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("z, depth (m)")
     ax.invert_yaxis()
     ax.legend(fontsize=8, loc="best")
