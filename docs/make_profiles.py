@@ -19,6 +19,16 @@ source and licence, are in harness/profiles/README.md beside them.
   the area, not the survey; a USGS product is a US Government work in the
   public domain).  The same command rebuilds the file from the installed
   matplotlib.
+* ``jacksboro_descent.csv`` (issue 21): another row of the same DEM, row 68, columns 300-399, made
+  the same way (depth = 40 m - elevation change / 20, 1:20 in both axes, so its slopes are the
+  terrain's): a 7 m climb of up to 23 deg, then a 9 m descent of up to 35 deg (0.70) over 15 m.
+* ``topobathy_slope.csv`` (issue 21): real bathymetry, column 1 (longitude 234.05 E, i.e.
+  125.95 W) of matplotlib's sample ``topobathy.npz`` (2 arc-minute cells, the north-east Pacific off
+  Vancouver Island), rows 39 down to 0 running south: the continental slope from 67 m to 1437 m deep.
+  Scaled 1:250 along the track and 1:83.33 in depth (a vertical exaggeration of 3: the real slopes, at
+  most 0.164 = 9.3 deg over a 2.5 km cell, become at most 0.49 = 26 deg), the first sample put at 30 m.
+  Same licence as the sample data above (matplotlib's examples do not name the survey).
+* ``descent30.csv`` (issue 21): synthetic, level at 40 m, a 30 deg descent of 23 m, level.
 """
 import argparse
 import math
@@ -30,6 +40,10 @@ OUT = pathlib.Path(__file__).resolve().parent.parent / "harness" / "profiles"
 
 #: The real transect: DEM row, first column, number of samples, scale (both axes), depth of the first sample.
 JACKSBORO = {"row": 112, "col0": 250, "n": 100, "scale": 20.0, "depth0": 40.0}
+#: The real transect with a descent steeper than 20 deg (issue 21): the same DEM, made the same way.
+JACKSBORO_DESCENT = {"row": 68, "col0": 300, "n": 100, "scale": 20.0, "depth0": 40.0}
+#: Real bathymetry (issue 21): topobathy.npz column, first row, rows, scales along the track and in depth, first depth.
+TOPOBATHY = {"col": 1, "row0": 0, "n": 40, "scale_x": 250.0, "exaggeration": 3.0, "depth0": 30.0}
 
 
 def _fmt(rows):
@@ -63,11 +77,11 @@ def rough():
             pts)
 
 
-def jacksboro():
+def jacksboro(j=None, what="real terrain transect"):
     """The real transect (see the module docstring): depth from a row of matplotlib's sample DEM."""
     import numpy as np
     from matplotlib import cbook
-    j = JACKSBORO
+    j = j or JACKSBORO
     with np.load(cbook.get_sample_data("jacksboro_fault_dem.npz", asfileobj=False)) as dem:
         elev = dem["elevation"][j["row"], j["col0"]:j["col0"] + j["n"]].astype(float)
         lat_step = (float(dem["ymax"]) - float(dem["ymin"])) / (dem["elevation"].shape[0] - 1)
@@ -75,7 +89,7 @@ def jacksboro():
         lon0 = float(dem["xmin"]) + j["col0"] * float(dem["dx"])
         cell = float(dem["dx"]) * 111320.0 * math.cos(math.radians(lat))       # m per DEM column
     pts = [(i * cell / j["scale"], j["depth0"] - (e - elev[0]) / j["scale"]) for i, e in enumerate(elev)]
-    head = (f"# real terrain transect, scaled 1:{j['scale']:g} in x and depth (slopes unchanged): row {j['row']}, "
+    head = (f"# {what}, scaled 1:{j['scale']:g} in x and depth (slopes unchanged): row {j['row']}, "
             f"columns {j['col0']}-{j['col0'] + j['n'] - 1} of matplotlib's sample DEM jacksboro_fault_dem.npz\n"
             f"# (Jacksboro Fault area, Tennessee, USA; latitude {lat:.4f}, "
             f"longitude {lon0:.4f} eastwards, 3 arc-second cells of {cell:.1f} m)\n"
@@ -84,13 +98,49 @@ def jacksboro():
     return head, pts
 
 
+def jacksboro_descent():
+    """A second real transect of the same DEM with a descent steeper than 20 deg (issue 21)."""
+    return jacksboro(JACKSBORO_DESCENT, "a real terrain transect with a 35 deg descent")
+
+
+def topobathy_slope():
+    """Real bathymetry (issue 21): a north-running column of matplotlib's sample topobathy.npz, exaggerated 4x."""
+    import numpy as np
+    from matplotlib import cbook
+    t = TOPOBATHY
+    r0, r1 = t["row0"], t["row0"] + t["n"] - 1
+    with np.load(cbook.get_sample_data("topobathy.npz", asfileobj=False)) as tb:
+        topo = tb["topo"][r0:r1 + 1, t["col"]].astype(float)[::-1]              # southwards: row r1 first
+        lat = tb["latitude"].astype(float)
+        lon = float(tb["longitude"][t["col"]])
+    cell = (lat[1] - lat[0]) * 111320.0                                      # m per row (north)
+    scale_z = t["scale_x"] / t["exaggeration"]
+    pts = [(i * cell / t["scale_x"], t["depth0"] + (topo[0] - e) / scale_z) for i, e in enumerate(topo)]
+    head = (f"# real bathymetry, column {t['col']} (longitude {lon:.4f} E = {360.0 - lon:.4f} W), rows {r1} down to "
+            f"{r0}, southwards (latitude {lat[r1]:.4f} to {lat[r0]:.4f}), of matplotlib's sample topobathy.npz\n"
+            f"# (north-east Pacific off Vancouver Island: the continental slope, {-topo.max():.0f} m to "
+            f"{-topo.min():.0f} m deep, 2 arc-minute cells of {cell:.0f} m north-south)\n"
+            f"# scaled 1:{t['scale_x']:g} along the track and 1:{scale_z:.2f} in depth (vertical exaggeration "
+            f"{t['exaggeration']:g}: slopes {t['exaggeration']:g} times the real ones); depth = {t['depth0']:g} m + "
+            "(first elevation - elevation) / 83.33; licence: matplotlib licence (sample data); docs/make_profiles.py\n")
+    return head, pts
+
+
+def descent30():
+    drop = 40.0 * math.tan(math.radians(30.0))
+    pts = [(0.0, 40.0), (120.0, 40.0), (160.0, 40.0 + drop), (400.0, 40.0 + drop)]
+    return (f"# synthetic 30 deg descent: level at 40 m, down {drop:.1f} m over 40 m from x = 120 m (slope 0.577), "
+            "level\n", pts)
+
+
 def trench():
     pts = [(0.0, 40.0), (120.0, 40.0), (125.0, 62.0), (200.0, 62.0), (204.0, 40.0), (400.0, 40.0)]
     return ("# synthetic trench: 22 m deep between x = 125 and 200 m, beyond a 15 m sensor range, with walls of\n"
             "# slope 4.4 and 5.5 (the dropout and rising-wall case)\n", pts)
 
 
-PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "trench": trench, "jacksboro": jacksboro}
+PROFILES = {"slope": slope, "sine": sine, "step": step, "rough": rough, "trench": trench, "jacksboro": jacksboro,
+            "jacksboro_descent": jacksboro_descent, "topobathy_slope": topobathy_slope, "descent30": descent30}
 
 
 def render(name):

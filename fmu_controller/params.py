@@ -209,6 +209,11 @@ class ControllerParams:
                                   "estimate's trend (0: the same as climb_slope_max, as before; sized to what the "
                                   "vehicle holds in a steady descent, EQUATIONS 16.10).", "EQUATIONS 16.10", min=0.0,
                                   max=5.0)
+    early_climb: bool = param(False, "", "Measured path: past the last cell with data, continue the bottom along the "
+                              "slope from the estimate 3 knots behind the newest forward-sounder hit to that hit (up "
+                              "to 45 deg, from the shallower of the hit and the last cell) instead of the trend of "
+                              "the last 5 cells within the climb slope, so a face seen rising starts the climb at "
+                              "once (false: as before).", "EQUATIONS 16.11", kind="boolean")
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__

@@ -78,6 +78,10 @@ BEHIND = 20.0
 SAFE_LOOKBACK = 100.0
 #: A control point lifted more than this above its altitude target sets path_mode 1 (m).
 LIFT_TOL = 0.25
+#: early_climb (16.11): knots behind the newest forward hit the trend past the data is taken from, and the largest
+#: rise of that trend per metre (45 deg: a face seen rising, not a climb the vehicle flies).
+EARLY_BACK = 3
+EARLY_TREND_MAX = 1.0
 #: Metres of terrain cells and path knots kept behind the virtual target (16.12): more than SAFE_LOOKBACK, and
 #: the locked segments are ahead of the target.  Older ones are trimmed, so the state stays bounded.
 KEEP_BEHIND = SAFE_LOOKBACK + 28.0
@@ -132,6 +136,7 @@ class TerrainPath(Path):
         dive = cp.dive_slope_max if cp.dive_slope_max > 0.0 else cp.climb_slope_max
         self.lim_climb = cp.climb_slope_max * self.dx     # largest rise of the estimate / path per knot (16.10)
         self.lim_dive = dive * self.dx                    # largest descent per knot (16.10)
+        self.early = bool(cp.early_climb)                 # the trend past the data from the newest hit (16.11)
 
     # ------------------------------------------------------------------ start
     def start(self, meas):
@@ -144,6 +149,7 @@ class TerrainPath(Path):
         self._known = []                                  # sorted knot indices of the cells with data
         self.off = 0                                      # knot index of P[0], flags[0], coef[0], S[0] (16.12)
         self.counts = (-1.0, -1.0)                        # the sample counters of the last readings taken (16.8)
+        self.hit = None                                   # early_climb: the newest forward hit (knot, depth) (16.11)
         self.t = 0.0
         self.t_valid = 0.0                                # time of the last valid sample of either sensor
         self.fwd_ok = False
@@ -159,7 +165,8 @@ class TerrainPath(Path):
 
     # ------------------------------------------------------------ the terrain
     def _bottom_points(self, meas):
-        """(x, depth) bottom points of the valid readings in ``meas``, whether any and whether the sounder returned."""
+        """(x, depth) bottom points of the valid readings in ``meas``, whether any, whether the sounder returned, and
+        its point (None without a return)."""
         cp = self.cp
         x, z, theta = meas[0], meas[1], meas[2]
         alt, alt_ok, rng, rng_ok = meas[8], meas[9], meas[10], meas[11]
@@ -172,16 +179,18 @@ class TerrainPath(Path):
         if rng_ok > 0.5:                                 # along the body x axis turned down by sounder_angle
             a = theta + cp.sounder_angle
             pts.append((x + rng * math.cos(a), z + rng * math.sin(a)))
-        return pts, alt_ok > 0.5 or rng_ok > 0.5, rng_ok > 0.5
+        return pts, alt_ok > 0.5 or rng_ok > 0.5, rng_ok > 0.5, pts[-1] if rng_ok > 0.5 else None
 
     def _bottom_points_fresh(self, meas):
         """As :meth:`_bottom_points`, keeping only the readings whose sample counter moved since the last one
         taken (16.8): a held sample is never counted twice, and the pose is the sampling pose."""
-        pts, any_ok, fwd_ok = self._bottom_points(meas)
+        pts, any_ok, fwd_ok, fwd_pt = self._bottom_points(meas)
         if len(meas) < 14:                                # no counters among the inputs: every valid reading
-            return pts, any_ok, fwd_ok
+            return pts, any_ok, fwd_ok, fwd_pt
         n_alt, n_fwd = meas[12], meas[13]
-        fresh_alt, fresh_fwd = n_alt != self.counts[0], n_fwd != self.counts[1]
+        # a counter that reads 0 is not wired (a plant's is 1 from its first sample on): every valid reading
+        fresh_alt = n_alt != self.counts[0] or n_alt == 0.0
+        fresh_fwd = n_fwd != self.counts[1] or n_fwd == 0.0
         self.counts = (n_alt, n_fwd)
         alt_ok = meas[9] > 0.5
         keep = []
@@ -189,10 +198,10 @@ class TerrainPath(Path):
             keep.append(pts[0])
         if fwd_ok and fresh_fwd:
             keep.append(pts[-1])
-        return keep, any_ok, fwd_ok
+        return keep, any_ok, fwd_ok, fwd_pt if fresh_fwd else None
 
     def _ingest(self, meas):
-        pts, any_ok, fwd_ok = self._bottom_points_fresh(meas) if self.fresh else self._bottom_points(meas)
+        pts, any_ok, fwd_ok, fwd_pt = self._bottom_points_fresh(meas) if self.fresh else self._bottom_points(meas)
         if any_ok:
             self.t_valid = self.t
         self.fwd_ok = fwd_ok
@@ -219,6 +228,8 @@ class TerrainPath(Path):
                 n = min(c[1] + 1, window)
                 c[0] += (zb - c[0]) / n
                 c[1] = n
+        if self.early and fwd_pt is not None:            # the newest forward hit, as read (16.11)
+            self.hit = (int(round((fwd_pt[0] - self.x0) / dx)), fwd_pt[1])
 
     def _estimate(self, k):
         """Estimated bottom depth at knot k: the cell's value, linear between known cells, level before the first,
@@ -232,10 +243,17 @@ class TerrainPath(Path):
         if i == len(known):                              # past the data: the trend of the last TREND knots
             k1 = known[-1]
             z1 = self.cells[k1][0]
+            hit = self.hit
+            if hit is not None and hit[0] >= k1 - 1:     # early_climb (16.11): from the newest forward hit
+                kh, zh = hit
+                kb = kh - EARLY_BACK
+                zb = self._estimate(kb) if kb < k1 else z1
+                slope = max(-EARLY_TREND_MAX * self.dx, min(self.lim_climb, (zh - zb) / EARLY_BACK))
+                return min(zh, z1) + slope * (k - k1)
             k0 = known[bisect.bisect_left(known, k1 - TREND)]
             if k0 == k1:
                 return z1
-            slope = max(-self.lim_climb, min(self.lim_dive, (z1 - self.cells[k0][0]) / (k1 - k0)))
+            slope = max(-self.lim_climb, min(self.lim_climb, (z1 - self.cells[k0][0]) / (k1 - k0)))
             return z1 + slope * (k - k1)
         k0, k1 = known[i - 1], known[i]
         z0, z1 = self.cells[k0][0], self.cells[k1][0]
@@ -454,6 +472,8 @@ class TerrainPath(Path):
             d.update(off=self.off, S_first=self.S[self.j_first - self.off])
         if self.fresh:
             d["counts"] = list(self.counts)
+        if self.hit is not None:
+            d["hit"] = list(self.hit)
         return d
 
     def restore(self, d):
@@ -471,6 +491,7 @@ class TerrainPath(Path):
         self.flags = [int(f) for f in d["flags"]]
         self.off = off = int(d.get("off", 0))
         self.counts = tuple(float(c) for c in d.get("counts", (-1.0, -1.0)))
+        self.hit = (int(d["hit"][0]), float(d["hit"][1])) if d.get("hit") is not None else None
         n = len(self.P)
         self.coef = [None] * n
         self.S = [0.0] * n
