@@ -7,10 +7,10 @@ theta, the altimeter's altitude and the forward echo sounder's range, each with
 its valid flag) it keeps a **terrain estimate**: one cell per knot (spacing
 ``path_knot``), each the running mean of the last ``TERRAIN_AVERAGE`` bottom
 points that fell in it.  Every step's valid reading is a point, placed with the
-pose of that step: the controller cannot tell a fresh sample from a held one
-(the sensors hold between samples, docs/EQUATIONS.md 15.1), and a held reading
-is misplaced by at most the distance flown over the hold (0.2 m at 5 Hz and
-1 m/s).
+pose of that step: without ``fresh_samples`` the controller does not tell a fresh
+sample from a held one (the sensors hold between samples, docs/EQUATIONS.md 15.1),
+and a held reading is misplaced by at most the distance flown over the hold (0.2 m
+at 5 Hz and 1 m/s).
 
 The path is a **uniform quartic B-spline** z_p(x) = sum_i P_i N_i(x) over the
 knots x_k = x_0 + k dx (16.1): segment j = [x_j, x_j+1] is the quartic
@@ -47,6 +47,17 @@ the path ahead is the one built (it holds).  With no valid sample from either
 sensor for ``sensor_timeout`` s, every recomputed control point targets the
 shallowest bottom seen within ``SAFE_LOOKBACK`` m behind the target less
 ``safe_altitude`` (a climb to a safe altitude), until a return comes back.
+
+**Made to fly what the vehicle can fly (16.8-16.12; each off by default but the trimming, which is bit for
+bit).**  ``fresh_samples``: a reading is taken only when the plant's sample counter (inputs
+``altitude_count``, ``range_forward_count``) has moved, so a held sample counts once, at its own pose.
+``terrain_filter = "median"``: each cell is the median of its last ``terrain_window`` readings.
+``dive_slope_max``: the tracker's increments lie in [-climb_slope_max dx, dive_slope_max dx] (the envelope
+and the trend past the data keep the climb slope).  ``early_climb``: past the last cell the estimate
+follows the slope up to the newest forward hit (up to 45 deg), so a face seen rising lifts the path from the
+lock at once.  Cells and knots more than KEEP_BEHIND behind the target are dropped (the arrays carry the
+knot index ``off`` of their first entry), so the state, its per-step snapshot and the saved FMU state stay
+bounded with distance.
 
 ``path_mode`` (at the virtual target): 0 following at the altitude; 1 lifted
 above it by the climb limit or the minimum altitude (the bottom ahead rises
