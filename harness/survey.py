@@ -199,11 +199,13 @@ def lawnmower(length, spacing, lines=None, width=None, origin=(0.0, 0.0), headin
 
 
 def write_waypoints(survey, filename, digits=4):
-    """Write ``survey`` as a waypoint CSV (``north_m,east_m,line``) through a temporary file; return the path."""
+    """Write ``survey`` as a waypoint CSV (``north_m,east_m,line``) through a temporary file; return the path.
+
+    A plain CSV, the header first and no comment lines (every tool reads it without options): ``line`` is the
+    survey line a waypoint starts or ends, 0 for the run-in and the turns (EQUATIONS 22.2).
+    """
     path = pathlib.Path(filename)
-    rows = ["# survey waypoints (harness/survey.py, EQUATIONS 22.2): north, east in m; line = the survey line "
-            "a waypoint starts or ends, 0 for the run-in and the turns",
-            f"# {survey.source}" if survey.source else None, "north_m,east_m,line"]
+    rows = ["north_m,east_m,line"]
     rows += [f"{_num(nn, digits)},{_num(ee, digits)},{k}" for (nn, ee), k in zip(survey.points, survey.lines)]
     tmp = path.with_name("." + path.name + ".tmp")
     tmp.write_text("\n".join(r for r in rows if r is not None) + "\n", encoding="utf-8")

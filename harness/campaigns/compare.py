@@ -118,9 +118,7 @@ def track_profile(columns, grid_file, positive, out_csv, x_column):
         raise ValueError(f"track_profile: the run's {x_column!r} covers no distance")
     xs = np.arange(np.ceil(s[0]), np.floor(s[-1]) + TRACK_PROFILE_STEP_M / 2, TRACK_PROFILE_STEP_M)
     depth = [grid.z(a, b) for a, b in zip(np.interp(xs, s, n), np.interp(xs, s, e))]
-    text = "# the seabed grid " + str(grid_file) + " under a run's track, in the controller's x " + x_column + \
-        " (harness/campaigns/compare.py: track_profile)\nx_m,depth_m\n" + \
-        "".join(f"{a:.3f},{d:.4f}\n" for a, d in zip(xs, depth))
+    text = "x_m,depth_m\n" + "".join(f"{a:.3f},{d:.4f}\n" for a, d in zip(xs, depth))
     atomic_write_bytes(out_csv, text.encode("utf-8"))
     return pathlib.Path(out_csv)
 

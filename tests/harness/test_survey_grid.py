@@ -42,7 +42,7 @@ def test_track_profile_is_the_grid_under_the_track_in_the_controllers_x(tmp_path
     a = s / 50.0
     cols = {"heading.x_along": s + 3.0, "plant.x": 10.0 + 50.0 * np.sin(a), "plant.y": 10.0 + 50.0 * (1 - np.cos(a))}
     out = track_profile(cols, str(grid), "auto", tmp_path / "known.csv", "heading.x_along")
-    data = np.loadtxt(out, delimiter=",", skiprows=2)
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert data[0, 0] == 3.0 and data[-1, 0] == 83.0 and np.all(np.diff(data[:, 0]) == 1.0)
     aa = (data[:, 0] - 3.0) / 50.0
     n, e = 10.0 + 50.0 * np.sin(aa), 10.0 + 50.0 * (1 - np.cos(aa))
