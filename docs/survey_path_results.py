@@ -60,25 +60,28 @@ def run6(bottom, controller=None):
 
 def ramp(veh, deg, sign):
     """A long straight ramp (60 m level, 150 m at deg, level), the bottom known (path = the profile, 8 m):
-    the steady altitude error on the ramp and the largest stern-plane angle / thrust there."""
+    the steady altitude error on the ramp and the largest stern-plane angle / applied thrust there."""
     import tempfile
     s = math.tan(math.radians(deg)) * sign
     z0 = 40.0 if sign > 0 else 40.0 + 150.0 * abs(s)
     pts = [(0.0, z0), (60.0, z0), (210.0, z0 + 150.0 * s), (450.0, z0 + 150.0 * s)]
     with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as fh:
         fh.write("x_m,depth_m\n" + "".join(f"{x:.3f},{d:.3f}\n" for x, d in pts))
-    sc = load_scenario("bottom-measured" if veh == "3dof" else "bottom-measured-6dof")
-    u = 1.0 if veh == "3dof" else 1.5
+    sc = load_scenario({"3dof": "bottom-measured", "remus": "bottom-measured-6dof", "auv160": "slope-6dof"}[veh])
+    u = 1.5 if veh == "remus" else 1.0
     t_end = round((120.0 + 150.0 / math.cos(math.radians(deg))) / u + 5.0)
-    sc = sc.replace(plant={"bottom": fh.name, "z0": z0 - 10.0}, controller={"path": fh.name}, t_end=t_end)
+    plant, ctrl = {"bottom": fh.name, "z0": z0 - 10.0}, {"path": fh.name}
+    if veh == "auv160":                 # slope-6dof (auv160 on thrusters, W z_G fed forward) on the ramp at 8 m
+        plant, ctrl = {"bottom": fh.name, "z0": z0 - 8.0, "u0": 1.0}, {"path": fh.name, "altitude_d": 8.0}
+    sc = sc.replace(plant=plant, controller=ctrl, t_end=t_end)
     c = run_sampled(sc, sc.step_s).columns
     pathlib.Path(fh.name).unlink()
     x, alt = np.asarray(c["x_true"]), np.asarray(c["altitude_true"])
     sel = (x > 110.0) & (x < 200.0)
     out = {"rms_on_ramp_m": float(np.sqrt(np.mean((alt[sel] - 8.0) ** 2))), "min_altitude_m": float(alt.min()),
            "theta_deg": float(np.degrees(np.mean(np.asarray(c["theta"])[sel])))}
-    if veh == "3dof":
-        out["max_thrust_N"] = float(max(np.max(np.abs(c["T1"][sel])), np.max(np.abs(c["T2"][sel]))))
+    if veh != "remus":
+        out["max_thrust_N"] = float(max(np.max(np.abs(c["T1_applied"][sel])), np.max(np.abs(c["T2_applied"][sel]))))
     else:
         out["max_delta_s_deg"] = float(np.degrees(np.max(np.abs(c["delta_s_applied"][sel]))))
     return out
@@ -175,14 +178,17 @@ def main():
            "|---|---|---|---|---|---|"]
     res["ramps"] = {}
     for veh, cases in (("3dof", ((20, 1), (30, 1), (40, 1), (50, 1), (20, -1), (30, -1), (40, -1), (50, -1))),
-                       ("remus", ((20, 1), (30, 1), (40, 1), (50, 1), (20, -1), (30, -1), (40, -1)))):
+                       ("remus", ((20, 1), (30, 1), (40, 1), (50, 1), (20, -1), (30, -1), (40, -1))),
+                       ("auv160", ((20, 1), (25, 1), (30, 1), (20, -1), (25, -1), (30, -1)))):
         for deg, sign in cases:
             m = ramp(veh, deg, sign)
             key = f"{veh} {'descent' if sign > 0 else 'climb'} {deg}"
             res["ramps"][key] = m
-            act = (f"thrust {m['max_thrust_N']:.1f} N of 50" if veh == "3dof"
+            act = (f"thrust {m['max_thrust_N']:.1f} N of 50" if veh != "remus"
                    else f"stern planes {m['max_delta_s_deg']:.1f} deg of 15")
-            md.append(f"| {'3-DOF, thrusters' if veh == '3dof' else 'REMUS 100, fins, 1.5 m/s'} | "
+            name = {"3dof": "3-DOF, thrusters", "remus": "REMUS 100, fins, 1.5 m/s",
+                    "auv160": "auv160 (6-DOF), thrusters, W z_G fed forward (slope-6dof)"}[veh]
+            md.append(f"| {name} | "
                       f"{'descent' if sign > 0 else 'climb'} {deg} deg | {m['rms_on_ramp_m']:.3f} | "
                       f"{m['min_altitude_m']:.2f} | {m['theta_deg']:.1f} | {act} |")
     md += ["", "## Why the climb starts late on step.csv: one cause removed at a time (3-DOF, shipped otherwise)", "",

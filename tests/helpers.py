@@ -152,9 +152,11 @@ def raw(unzipped, role, name=None, **kw):
 
 # A plausible controller input (the slope start, 2 s in) and two others.
 GOOD_Y = {"x": 0.6, "z": 39.0, "theta": 0.9, "u": 0.5, "w": 0.02, "q": -0.3, "X_applied": 20.0, "M_applied": -5.0,
-          "altitude": 7.0, "altitude_valid": 1.0, "range_forward": 8.5, "range_forward_valid": 1.0}
+          "altitude": 7.0, "altitude_valid": 1.0, "range_forward": 8.5, "range_forward_valid": 1.0,
+          "altitude_count": 3.0, "range_forward_count": 3.0}
 GOOD_Y2 = {"x": 0.65, "z": 38.9, "theta": 0.88, "u": 0.52, "w": 0.025, "q": -0.31, "X_applied": 21.0,
-           "M_applied": -4.5, "altitude": 7.1, "altitude_valid": 1.0, "range_forward": 8.4, "range_forward_valid": 0.0}
+           "M_applied": -4.5, "altitude": 7.1, "altitude_valid": 1.0, "range_forward": 8.4, "range_forward_valid": 0.0,
+           "altitude_count": 4.0, "range_forward_count": 4.0}
 GOOD_U = {"X": 20.0, "M": -5.0, "T1": 5.0, "T2": 15.0}
 GOOD_U2 = {"X": 25.0, "M": -4.0, "T1": 4.5, "T2": 20.5}
 

@@ -193,7 +193,8 @@ def test_baseline_declared_output_dependencies_match_perturbation(baseline_fmu, 
     """Perturb each input of an initialised baseline controller; see which outputs move."""
     from fmu_baseline import ports
     base_in = dict(x=39.0, z=26.5, theta=-0.3, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
-                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0,
+                   altitude_count=3.0, range_forward_count=3.0)
     from auvcore.ports import dependencies
     deps = dependencies(ports.PORTS)
     # force actuators: the fin commands are 0; fins: the thrust commands are (EQUATIONS 19.3)

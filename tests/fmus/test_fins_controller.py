@@ -7,7 +7,8 @@ from fmpy import extract
 from tests.helpers import Raw, check_feedthrough_by_perturbation
 
 BASE_IN = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
-               altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
+               altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0,
+               altitude_count=3.0, range_forward_count=3.0)
 
 
 def test_fin_commands_depend_on_the_measured_state_and_the_thrusts_vanish(controller_fmu, tmp_path):

@@ -67,7 +67,8 @@ def test_controller_declared_output_dependencies_match_perturbation(controller_f
     """Perturb each input of an initialised controller and see which outputs move (direct feedthrough)."""
     from fmu_controller import ports
     base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
-                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0,
+                   altitude_count=3.0, range_forward_count=3.0)
     check_feedthrough_by_perturbation(controller_fmu, ports, base_in, tmp_path / "c",
                                       expected=ports.PAPER_FEEDTHROUGH)
 
@@ -78,7 +79,8 @@ def test_sampled_design_moves_only_declared_outputs_and_predicts_with_every_inpu
     measured inputs (the prediction over the hold mixes them, EQUATIONS 14.2)."""
     from fmu_controller import ports
     base_in = dict(x=3.0, z=36.0, theta=0.4, u=0.8, w=0.05, q=-0.2, X_applied=5.0, M_applied=-2.0,
-                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0)
+                   altitude=7.0, altitude_valid=1.0, range_forward=8.5, range_forward_valid=1.0,
+                   altitude_count=3.0, range_forward_count=3.0)
     _, moved = check_feedthrough_by_perturbation(
         controller_fmu, ports, base_in, tmp_path / "c", subset=True,
         parameters={"design": "sampled", "measurement_delay": 0.05, "actuators": "thrusters"})
