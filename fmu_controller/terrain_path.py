@@ -244,7 +244,8 @@ class TerrainPath(Path):
 
     def _estimate(self, k):
         """Estimated bottom depth at knot k: the cell's value, linear between known cells, level before the first,
-        the trend of the last TREND knots past the last (within the climb and dive slopes, 16.10)."""
+        the trend of the last TREND knots past the last (within +-climb_slope_max whatever the dive limit, 16.10),
+        or with early_climb the slope up to the newest forward hit (16.11)."""
         known = self._known
         i = bisect.bisect_left(known, k)
         if i < len(known) and known[i] == k:
