@@ -213,8 +213,11 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
     from harness.engines.cosim import run_cosim
     from harness.outputs.metrics import summarize
     from harness.outputs.results import write_json
+    from harness.outputs.survey_metrics import survey_metrics
+    from harness.survey import scenario_survey
     grid = _is_grid(getattr(scenario.plant, "bottom", ""))
     known = None if grid else known_bottom(scenario)
+    survey = scenario_survey(scenario)
     if grid and scenario.controller.path != "measured":
         raise ValueError(f"--against known needs a scenario whose controller path is 'measured' "
                          f"(path = {scenario.controller.path!r})")
@@ -242,6 +245,8 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
         runs[key] = r.columns
         report[key] = {"status": r.status, "reason": r.reason, "steps": r.steps, "interrupted": r.interrupted,
                        "wall_s": time.perf_counter() - t0, **{k: m.get(k) for k in METRIC_KEYS + ALTITUDE_KEYS}}
+        if survey is not None and len(r.columns["time"]) > 1:   # per line, as summary.json (EQUATIONS 22.4)
+            report[key]["survey"] = survey_metrics(r.columns, survey, scenario.controller.altitude_d)["survey"]
         if r.interrupted:                          # Ctrl-C: what ran is written, the other run is not started
             break
     result = {"scenario": scenario.name, "step_s": h, "master": master, "against": "known",
@@ -285,12 +290,16 @@ def _cmd_compare(args):
         print(f"auvbf: error: {exc}", file=sys.stderr)
         return 2
     if against == "known":
-        rows = [("", "min alt m", "rms alt err m", "max alt err m", "settle s", "max |M|")]
+        rows = [("", "min alt m", "rms alt err m", "max alt err m", "settle s", "max |M|", "wall s")]
         for key, c in res["controllers"].items():
             rows.append((key, _fmt(c["min_altitude_m"], ".2f"), _fmt(c["rms_altitude_error_m"], ".3f"),
                          _fmt(c["max_abs_altitude_error_m"], ".2f"), _fmt(c["settle_time_s"], ".2f"),
-                         _fmt(c["max_abs_M"], ".1f")))
+                         _fmt(c["max_abs_M"], ".1f"), _fmt(c["wall_s"], ".1f")))
+        extra = [f"  {key}: line {line['line']}: cross-track rms {line['rms_cross_track_m']:.4f} m, largest "
+                 f"{line['max_abs_cross_track_m']:.4f} m, coverage {line['coverage']:.3f}"
+                 for key, c in res["controllers"].items() for line in c.get("survey", {}).get("lines", [])]
     else:
+        extra = []
         rows = [("", "settle s", "rms z_F", "max z_F", "max |M|", "int |M|", "int |X|")]
         for key, c in res["controllers"].items():
             rows.append((key, _fmt(c["settle_time_s"], ".2f"), _fmt(c["rms_z_F_settled"], ".4f"),
@@ -301,6 +310,8 @@ def _cmd_compare(args):
     print(f"{sc.name}: {what}, h = {res['step_s']:g} s; results in {out}/")
     for r in rows:
         print("  " + "  ".join(x.rjust(w) for x, w in zip(r, widths)))
+    for line in extra:                                 # a survey: the cross-track error per line (EQUATIONS 22.4)
+        print(line)
     if res.get("plot_error"):
         print(f"auvbf: warning: figure not drawn: {res['plot_error']}", file=sys.stderr)
     failed = [k for k, c in res["controllers"].items() if c["status"] != "ok"]
