@@ -54,8 +54,17 @@ def vehicle_outline(x, z, theta, length=LENGTH_M, diameter=DIAMETER_M, n=24):
     return np.array(xs), np.array(zs)
 
 
-def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
-    """Write the GIF of the run in ``run_dir``; return its path."""
+#: Frames of a survey's map animation at most when no frame step is given: a 1900 s survey at 2 s a frame
+#: would be 950 frames of the relief (over 10 minutes to render here); 240 frames are a 24 s GIF at 10 fps.
+SURVEY_FRAMES = 240
+
+
+def animate_run(run_dir, out=None, fps=10, frame_dt=None, dpi=80):
+    """Write the GIF of the run in ``run_dir``; return its path.
+
+    ``frame_dt``: simulated seconds per frame; default 2 s, and for a survey at least its duration over
+    :data:`SURVEY_FRAMES`.
+    """
     run_dir = pathlib.Path(run_dir)
     cols = read_csv(run_dir / "results.csv")
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -63,9 +72,13 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=2.0, dpi=80):
         from harness.outputs.survey_plots import animate_survey, bottom_grid
         from harness.survey import read_survey
         out = pathlib.Path(out) if out else run_dir / "animation.gif"
+        if frame_dt is None:
+            t = cols["time"]
+            frame_dt = max(2.0, (float(t[-1]) - float(t[0])) / SURVEY_FRAMES) if len(t) > 1 else 2.0
         return animate_survey(out, cols, read_survey(summary["survey_waypoints"]),
                               bottom_grid(summary.get("bottom_file")), summary.get("scenario", ""), fps,
                               frame_dt, dpi)
+    frame_dt = 2.0 if frame_dt is None else frame_dt
     spec = summary.get("path_spec") or {"path": summary.get("scenario", "slope")}
     if spec.get("path") == "measured":                # the path the run built (its recorded x_p, z_p)
         from harness.outputs.plots import RecordedPath
@@ -123,7 +136,8 @@ def add_cli(subparsers):
     p.add_argument("run_dir", help="folder written by 'auvbf simulate'")
     p.add_argument("--out", default=None, help="GIF file (default: RUN_DIR/animation.gif)")
     p.add_argument("--fps", type=int, default=10)
-    p.add_argument("--frame-dt", type=float, default=2.0, help="simulated seconds per frame")
+    p.add_argument("--frame-dt", type=float, default=None,
+                   help="simulated seconds per frame (default 2; a survey: at least its duration / 240)")
 
     def run(args):
         out = animate_run(args.run_dir, args.out, args.fps, args.frame_dt)
