@@ -1,7 +1,7 @@
 """The measured path made to fly what the vehicle can fly (issue 21, EQUATIONS 16.8-16.12): the numbers of
 docs/survey_path_results.md.
 
-    python docs/survey_path_results.py        # writes docs/survey_path_results.md and .json (about 6 minutes)
+    python docs/survey_path_results.py        # writes docs/survey_path_results.md and .json (12 minutes here)
 
 Every run is the plain-Python sampled-data loop (harness.engines.sampled.run_sampled: the computation of the
 FMUs bit for bit).  3-DOF: scenario ``bottom-measured`` (real thrusters, sampled design, 20 Hz, 8 m) with
@@ -146,20 +146,24 @@ def main():
           "|altitude - 8 m| from the first entry into the 1 m band (m).", "",
           f"- new, 3-DOF: `{json.dumps(NEW_3DOF)}`",
           f"- new, REMUS 100: `{json.dumps(NEW_REMUS)}`", "",
+          "'sensing': fresh samples, median 7 and early climb with the shipped limits (climb = dive = 0.364, "
+          "curvature 0.05).", "",
           "## Bottoms with descents steeper than 20 deg, and the shipped ones (3-DOF)", "",
-          "| bottom | shipped: min alt | rms | max | new: min alt | rms | max |", "|---|---|---|---|---|---|---|"]
+          "| bottom | shipped: min alt | rms | max | sensing: min alt | rms | max | new: min alt | rms | max |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     res["3dof"] = {}
     for b in STEEP + OTHERS:
-        a, n = run3(b), run3(b, NEW_3DOF)
-        res["3dof"][b] = {"shipped": a, "new": n}
-        md.append(f"| {b} | {_cells(a)} | {_cells(n)} |")
+        a, f, n = run3(b), run3(b, SENSING), run3(b, NEW_3DOF)
+        res["3dof"][b] = {"shipped": a, "sensing": f, "new": n}
+        md.append(f"| {b} | {_cells(a)} | {_cells(f)} | {_cells(n)} |")
     md += ["", "## The same on the 6-DOF REMUS 100 (fins, 1.5 m/s)", "",
-           "| bottom | shipped: min alt | rms | max | new: min alt | rms | max |", "|---|---|---|---|---|---|---|"]
+           "| bottom | shipped: min alt | rms | max | sensing: min alt | rms | max | new: min alt | rms | max |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     res["remus"] = {}
-    for b in STEEP + ("jacksboro", "step"):
-        a, n = run6(b), run6(b, NEW_REMUS)
-        res["remus"][b] = {"shipped": a, "new": n}
-        md.append(f"| {b} | {_cells(a)} | {_cells(n)} |")
+    for b in STEEP + ("jacksboro", "step", "rough", "sine"):
+        a, f, n = run6(b), run6(b, SENSING), run6(b, NEW_REMUS)
+        res["remus"][b] = {"shipped": a, "sensing": f, "new": n}
+        md.append(f"| {b} | {_cells(a)} | {_cells(f)} | {_cells(n)} |")
     md += ["", "## Sounder noise 0.5 m (altimeter 0.25 m), jacksboro, 3-DOF: the per-cell filter (16.9)", "",
            "| filter | window | samples | min alt | rms | max |", "|---|---|---|---|---|---|"]
     res["noise"] = {}
