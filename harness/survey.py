@@ -207,10 +207,8 @@ def write_waypoints(survey, filename, digits=4):
     path = pathlib.Path(filename)
     rows = ["north_m,east_m,line"]
     rows += [f"{_num(nn, digits)},{_num(ee, digits)},{k}" for (nn, ee), k in zip(survey.points, survey.lines)]
-    tmp = path.with_name("." + path.name + ".tmp")
-    tmp.write_text("\n".join(r for r in rows if r is not None) + "\n", encoding="utf-8")
-    tmp.replace(path)
-    return path
+    from harness.outputs.results import atomic_write_bytes
+    return atomic_write_bytes(path, ("\n".join(rows) + "\n").encode("utf-8"))
 
 
 def read_survey(filename):
