@@ -20,8 +20,8 @@
  * Two or more FMUs in one process share one interpreter (step 1).  Unloading: the pythonfmu
  * library that starts the interpreter is loaded with RTLD_NODELETE, so the interpreter lives until
  * the process exits (pythonfmu finalizes it then) instead of being finalized and started again at
- * every dlclose/dlopen of a host such as the Compliance Checker; no handle is closed when this
- * library is unloaded (see the note where a destructor would be).  Every failure is reported through the host's logger where one
+ * every dlclose/dlopen of a host such as the Compliance Checker; every other handle is closed
+ * when this library is unloaded.  Every failure is reported through the host's logger where one
  * was given (stderr otherwise), naming the library and the system's error; fmi*Instantiate* then
  * returns NULL.
  *
@@ -128,6 +128,7 @@ static const char *lib_error(void) {
 static lib_t lib_open(const char *path, int global, int pinned) {
     return dlopen(path, RTLD_NOW | (global ? RTLD_GLOBAL : RTLD_LOCAL) | (pinned ? RTLD_NODELETE : 0));
 }
+static void lib_close(lib_t h) { dlclose(h); }
 static void *lib_sym(lib_t h, const char *name) { return dlsym(h, name); }
 /* The global scope (RTLD_DEFAULT, a null handle), where a Python host's interpreter or one loaded below lives. */
 static int process_python(lib_t *scope) {
@@ -308,11 +309,15 @@ static void missing(const char *name) {
     fprintf(stderr, "auvbf loader: %s is not provided by pythonfmu's library %s\n", name, AUVBF_INNER_NAME);
 }
 
-/* No destructor closes the handles.  Both stay loaded whatever is done: libpython is loaded with RTLD_NODELETE,
-   and pythonfmu's library defines STB_GNU_UNIQUE symbols (readelf --dyn-syms: 13, the libstdc++ template statics),
-   which the dynamic linker never unloads; a dlclose would only lower a count.  And this library's destructor
-   also runs when the process exits, inside the dynamic linker's _dl_fini, where a dlclose is not safe.  The
-   handle counts a host's load-unload cycles leave are bounded by the cycles (tests/fmus/test_loader.py). */
+#if !defined(_WIN32)
+__attribute__((destructor)) static void unload(void) {
+    /* The pinned handles stay loaded (RTLD_NODELETE); the others are released with this library. */
+    if (inner) lib_close(inner);
+    if (python) lib_close(python);
+    inner = python = NULL;
+    ready = 0;
+}
+#endif
 
 /* ---------------------------------------------------------------- the forwarded functions */
 #define DECLARE(ret, name, params, args) static name##TYPE *p_##name = NULL;
