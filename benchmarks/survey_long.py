@@ -25,6 +25,10 @@ import numpy as np
 from _common import base_parser, machine, pin_one_core, table, write_json
 
 
+#: The fraction of u_d the run is planned at (see main); the distance flown is measured (x_along).
+ALONG_SPEED_FRACTION = 0.95
+
+
 def _rss_mb():
     with open("/proc/self/status") as fh:
         for line in fh:
@@ -86,7 +90,9 @@ def main(argv=None):
     pts = circuit(survey, repeats)
     u = sc.controller.u_d
     h = sc.step_s
-    t_end = round(args.km * 1000.0 / u / h) * h                     # the vehicle flies at u_d through the water
+    # time for --km of track at 0.95 u_d: along the track the vehicle makes less than u_d through the water
+    # (survey-measured: 97.0 km in the 66,667 s of 100 km at u_d, 0.970 u_d); the record says what was flown
+    t_end = round(args.km * 1000.0 / (ALONG_SPEED_FRACTION * u) / h) * h
     every = max(1, int(round(args.probe_km * 1000.0 / u / h)))
     with tempfile.TemporaryDirectory() as tmp:
         wp = pathlib.Path(tmp) / "circuit.csv"
@@ -95,22 +101,27 @@ def main(argv=None):
         probes = []
 
         def probe(done):
-            probes.append((done, time.perf_counter(), _rss_mb()))
+            probes.append((done, time.perf_counter(), _rss_mb(), time.process_time()))
 
         t0, rss0 = time.perf_counter(), _rss_mb()
-        probes.append((0, t0, rss0))
+        probes.append((0, t0, rss0, time.process_time()))
         r = run_sampled(run, h, record_every=every, probe=probe)
     wall = time.perf_counter() - t0
     along = r.columns.get("x_along", r.columns.get("heading.x_along"))
     steps = np.array([p[0] for p in probes])
     clock = np.array([p[1] for p in probes])
     rss = np.array([p[2] for p in probes])
+    cpu_clock = np.array([p[3] for p in probes])
     dist_km = np.asarray(along, dtype=float)[:len(probes)] / 1000.0
-    us = np.diff(clock) / np.maximum(np.diff(steps), 1) * 1e6           # per step over each chunk
+    # per step over each chunk: the process's CPU time (what the step costs; on a shared machine the wall clock
+    # also counts the time other processes had the core) and the wall clock
+    us = np.diff(cpu_clock) / np.maximum(np.diff(steps), 1) * 1e6
+    us_wall = np.diff(clock) / np.maximum(np.diff(steps), 1) * 1e6
     result = {"scenario": args.scenario, "status": r.status, "reason": r.reason, "km_planned": args.km,
               "km_flown": float(dist_km[-1]), "t_end_s": float(r.t_end), "steps": int(r.steps), "step_s": h,
               "wall_s": wall, "laps": repeats + 1, "waypoints": len(pts), "probe_every_steps": every,
-              "distance_km": dist_km.tolist(), "rss_mb": rss.tolist(), "us_per_step": us.tolist(),
+              "distance_km": dist_km.tolist(), "rss_mb": rss.tolist(), "us_per_step_cpu": us.tolist(),
+              "us_per_step_wall": us_wall.tolist(),
               "min_altitude_m": float(np.nanmin(r.columns.get("altitude_true"))),
               "machine": machine(cpu)}
     n = len(us)
@@ -118,11 +129,11 @@ def main(argv=None):
     first, last = float(np.median(us[:k])), float(np.median(us[-k:]))
     result["step_cost_ratio_last_to_first"] = last / first
     result["rss_growth_mb_after_first_chunk"] = float(rss[-1] - rss[1]) if len(rss) > 1 else 0.0
-    rows = [(f"{dist_km[i + 1]:.1f}", f"{us[i]:.0f}", f"{rss[i + 1]:.1f}")
+    rows = [(f"{dist_km[i + 1]:.1f}", f"{us[i]:.0f}", f"{us_wall[i]:.0f}", f"{rss[i + 1]:.1f}")
             for i in range(0, n, max(1, n // 20))]
-    print(table(f"{args.scenario}: {result['km_flown']:.1f} km in {wall:.0f} s wall ({r.status})",
-                ("km flown", "us per step (chunk)", "RSS MB"), rows))
-    print(f"step cost, median of the last {k} chunks / the first {k}: {last:.0f} / {first:.0f} us = "
+    table(f"{args.scenario}: {result['km_flown']:.1f} km in {wall:.0f} s wall ({r.status})",
+          ("km flown", "CPU us per step (chunk)", "wall us per step", "RSS MB"), rows)
+    print(f"CPU time per step, median of the last {k} chunks / the first {k}: {last:.0f} / {first:.0f} us = "
           f"{last / first:.3f}")
     print(f"RSS: {rss[1]:.1f} MB after the first chunk, {rss[-1]:.1f} MB at the end "
           f"(+{result['rss_growth_mb_after_first_chunk']:.1f} MB)")
@@ -133,9 +144,11 @@ def main(argv=None):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
-        a1.plot(dist_km[1:], us, lw=1.0)
+        a1.plot(dist_km[1:], us_wall, lw=0.8, color="0.6", label="wall clock (shared machine)")
+        a1.plot(dist_km[1:], us, lw=1.2, label="CPU time of the process")
+        a1.legend(fontsize=8, loc="upper right")
         a1.set_ylabel("cost of a 0.05 s step (us)")
-        a1.set_ylim(0, 1.3 * float(np.max(us)))
+        a1.set_ylim(0, 1.3 * float(np.max(us_wall)))
         a1.grid(alpha=0.3)
         a2.plot(dist_km, rss, lw=1.0, color="C1")
         a2.set_ylabel("resident memory (MB)")
