@@ -26,7 +26,7 @@ import math
 import os
 import re
 
-from auvcore.paths import DEPTH_NAMES, ELEVATION_NAMES, POSITIVE, ProfileError, _header_cell
+from auvcore.paths import DEPTH_NAMES, ELEVATION_NAMES, POSITIVE, ProfileError, table_rows, text_lines
 from auvcore.spec import param
 
 __all__ = ["Grid", "GridError", "read_grid", "read_esri_ascii", "read_xyz", "is_grid_file", "GRID_EXTENSIONS",
@@ -251,13 +251,7 @@ class Grid:
 
 # --- readers -------------------------------------------------------------------------------------------
 def _lines(filename):
-    try:
-        with open(filename, "r", encoding="utf-8") as fh:
-            return fh.read().splitlines()
-    except OSError as exc:
-        raise GridError(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise GridError(filename, 0, "is not UTF-8 text") from None
+    return text_lines(filename, GridError)
 
 
 def _sign(positive, up_when_auto, filename):
@@ -399,19 +393,10 @@ def read_xyz(filename, positive="auto"):
     lines = _lines(filename)
     ie, inn, iv = 0, 1, 2
     up = False
-    header_done = False
     pts = []                                  # (easting, northing, value, line number)
-    for lineno, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        cells = _split(line)
-        if not header_done:
-            header_done = True
-            try:
-                float(cells[0])
-            except ValueError:
-                parsed = [_header_cell(c) for c in cells]
+    for lineno, cells, first, parsed in table_rows(lines, _split):
+        if first:
+            if parsed is not None:
                 names = [n for n, _ in parsed]
                 ie = next((i for i, n in enumerate(names) if n in EAST_NAMES), None)
                 inn = next((i for i, n in enumerate(names) if n in NORTH_NAMES), None)

@@ -386,6 +386,41 @@ def parse_columns(columns):
     return parts[0], parts[1]
 
 
+def text_lines(filename, error):
+    """The lines of a UTF-8 text file; ``error(filename, 0, reason)`` (a ProfileError class) when it cannot be read."""
+    try:
+        with open(filename, "r", encoding="utf-8") as fh:
+            return fh.read().splitlines()
+    except OSError as exc:
+        raise error(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise error(filename, 0, "is not UTF-8 text") from None
+
+
+def table_rows(lines, split=None):
+    """``(lineno, cells, first, header)`` for each line of a text table that is neither blank nor a ``#`` comment.
+
+    The table readers' one loop (profiles, waypoint files, XYZ grids).  ``cells``: the line split by ``split``
+    (default: at ``,`` or ``;``, each cell stripped); ``first``: True for the first such line; ``header``: for a
+    first line whose first cell is not a number, its cells as ``(name, unit)`` pairs (:func:`_header_cell`),
+    else None.
+    """
+    first = True
+    for lineno, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        cells = split(line) if split is not None else [c.strip() for c in line.replace(";", ",").split(",")]
+        header = None
+        if first:
+            try:
+                float(cells[0])
+            except ValueError:
+                header = [_header_cell(c) for c in cells]
+        yield lineno, cells, first, header
+        first = False
+
+
 def read_profile(filename, columns="", positive="auto"):
     """Read a bottom profile CSV of (x, depth) pairs, depth positive down, in m.
 
@@ -405,28 +440,13 @@ def read_profile(filename, columns="", positive="auto"):
     if positive not in POSITIVE:
         raise ValueError(f"profile positive = {positive!r} is not one of {POSITIVE}")
     chosen = parse_columns(columns)
-    try:
-        with open(filename, "r", encoding="utf-8") as fh:
-            lines = fh.read().splitlines()
-    except OSError as exc:
-        raise ProfileError(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise ProfileError(filename, 0, "is not UTF-8 text") from None
+    lines = text_lines(filename, ProfileError)
     ix, iz = 0, 1
     up = positive == "up"
-    header_done = False
     pts = []
-    for lineno, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        cells = [c.strip() for c in line.replace(";", ",").split(",")]
-        if not header_done:
-            header_done = True
-            try:
-                float(cells[0])
-            except ValueError:
-                parsed = [_header_cell(c) for c in cells]
+    for lineno, cells, first, parsed in table_rows(lines):
+        if first:
+            if parsed is not None:
                 names = [n for n, _ in parsed]
                 if chosen is not None:
                     ix = _pick(names, cells, chosen[0], "x", filename, lineno)

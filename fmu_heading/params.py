@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from auvcore.model import LAMBDA, scaled
-from auvcore.paths import ProfileError, _header_cell, _pick
+from auvcore.paths import ProfileError, _pick, table_rows, text_lines
 from auvcore.propulsion import FIN_U_MIN, REMUS100_DELTA_MAX, REMUS100_N_UUDR
 from auvcore.spec import ParameterError, param
 
@@ -64,25 +64,11 @@ def read_waypoints(filename):
     column.  At least two points, consecutive points distinct.  Raises :class:`WaypointFileError` (a
     ProfileError) naming the file and the line.
     """
-    try:
-        with open(filename, "r", encoding="utf-8") as fh:
-            text = fh.read().splitlines()
-    except OSError as exc:
-        raise WaypointFileError(filename, 0, f"cannot be read ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise WaypointFileError(filename, 0, "is not UTF-8 text") from None
-    cols, header_done, points, lines = (0, 1, None), False, [], []
-    for lineno, raw in enumerate(text, start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        cells = [c.strip() for c in line.replace(";", ",").split(",")]
-        if not header_done:
-            header_done = True
-            try:
-                float(cells[0])
-            except ValueError:
-                parsed = [_header_cell(c) for c in cells]
+    text = text_lines(filename, WaypointFileError)
+    cols, points, lines = (0, 1, None), [], []
+    for lineno, cells, first, parsed in table_rows(text):
+        if first:
+            if parsed is not None:
                 names = [n for n, _ in parsed]
                 found = []
                 for what, wanted in (("north", NORTH_NAMES), ("east", EAST_NAMES), ("line", LINE_NAMES)):
