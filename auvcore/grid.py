@@ -39,8 +39,10 @@ EAST_NAMES = ("x", "easting", "east", "e")
 NORTH_NAMES = ("y", "northing", "north", "n")
 #: max_t sum|derivative weights on differences| (3/2, at t = 1/2) times max_u sum|value weights| (5/4).
 SLOPE_CONSTANT = 1.5 * 1.25
-#: Relative tolerance on a node coordinate's distance from the regular spacing (XYZ).
-SPACING_RTOL = 1e-6
+#: Relative tolerance on a node coordinate's distance from the regular spacing (XYZ): real exports round their
+#: coordinates (to 1 mm, 1 um, ...), so a coordinate within this fraction of the spacing from a node of the regular
+#: grid is that node, snapped onto it; farther off it is refused as irregular (EQUATIONS 21.1).
+SPACING_RTOL = 0.01
 
 
 class GridError(ProfileError):
@@ -377,6 +379,28 @@ def _split(line):
     return line.split()
 
 
+def _xyz_spacing(cs):
+    """The node spacing of sorted distinct coordinates ``cs`` that may be rounded (EQUATIONS 21.1).
+
+    First estimate: the most common difference of neighbouring coordinates, differences within
+    :data:`SPACING_RTOL` of each other counted as one (the smallest of a tie), so that a gap a whole number
+    of spacings wide is missing nodes, not the spacing.  Then the spacing over the whole axis: the span
+    divided by the whole number of estimated spacings it holds, so that the rounding of one difference is not
+    multiplied along the axis.
+    """
+    diffs = sorted(b - a for a, b in zip(cs, cs[1:]))
+    best, best_n, k = diffs[0], 0, 0
+    while k < len(diffs):
+        j = k
+        while j + 1 < len(diffs) and diffs[j + 1] - diffs[k] <= SPACING_RTOL * diffs[k]:
+            j += 1
+        if j - k + 1 > best_n:
+            best, best_n = sum(diffs[k:j + 1]) / (j - k + 1), j - k + 1
+        k = j + 1
+    steps = round((cs[-1] - cs[0]) / best)
+    return (cs[-1] - cs[0]) / steps
+
+
 def read_xyz(filename, positive="auto"):
     """Read XYZ text (``.xyz``) of a complete regular grid as a :class:`Grid` (EQUATIONS 21.1).
 
@@ -388,7 +412,9 @@ def read_xyz(filename, positive="auto"):
     columns are ignored.  Without a header the first three columns.  ``positive``: ``"auto"`` is up for
     a column named as an elevation, else down.  The nodes must fill a regular grid (even spacing in
     each direction, every node once): an off-spacing coordinate, a repeated node or a missing one is
-    refused, naming the line or the missing node.
+    refused, naming the line or the missing node.  Rounded coordinates are accepted: a coordinate within
+    :data:`SPACING_RTOL` (1 %) of the spacing from a node of the regular grid is that node (snapped onto it),
+    the spacing being the span of the axis over the whole number of spacings it holds (:func:`_xyz_spacing`).
     """
     lines = _lines(filename)
     ie, inn, iv = 0, 1, 2
@@ -437,20 +463,15 @@ def read_xyz(filename, positive="auto"):
         cs = sorted(first_line)
         if len(cs) < 2:
             raise GridError(filename, 0, f"all nodes have the same {what} {cs[0]!r}; a grid needs 2 or more")
-        # the spacing: the most common difference of neighbouring coordinates (the smallest of a tie), so
-        # that a coordinate off it is irregular and a gap a whole number of spacings wide is missing nodes
-        diffs = {}
-        for a, b in zip(cs, cs[1:]):
-            key = float(f"{b - a:.9g}")
-            diffs[key] = diffs.get(key, 0) + 1
-        d = min(diffs, key=lambda v: (-diffs[v], v))
+        d = _xyz_spacing(cs)
         index = {}
         for c in cs:
             m = (c - cs[0]) / d
-            if abs(m - round(m)) * d > SPACING_RTOL * d + 1e-9 * abs(c):
-                raise GridError(filename, first_line[c], f"{what} {c!r} is not on the regular spacing {d!r} m "
-                                f"from {cs[0]!r} (an irregular grid: resample it to a regular one)")
-            index[c] = int(round(m))
+            if abs(m - round(m)) > SPACING_RTOL:
+                raise GridError(filename, first_line[c], f"{what} {c!r} is not on the regular spacing {d:.9g} m "
+                                f"from {cs[0]!r}: {abs(m - round(m)) * d:.3g} m off a node, more than "
+                                f"{SPACING_RTOL:.0%} of the spacing (an irregular grid: resample it to a regular one)")
+            index[c] = int(round(m))           # snapped onto the node (a rounded coordinate)
         count = index[cs[-1]] + 1
         axes.append((cs[0], d, count, index))
     (e0, de, ne, ei), (n0, dn, nn, ni) = axes

@@ -97,7 +97,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     (the summary then carries ``plot_error``).
     """
     from harness.outputs.metrics import summarize
-    from harness.outputs.results import write_csv, write_json
+    from harness.outputs.results import write_json
     if controller not in CONTROLLERS:
         raise ValueError(f"controller = {controller!r} is not one of {CONTROLLERS}")
     if controller == "baseline" and engine != "fmu":
@@ -116,7 +116,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                               f"closed_loop.toml; this scenario runs {pathlib.Path(scenario.system).name} "
                               f"({', '.join(scenario.roles)}): use --engine fmu")
         check_continuous(scenario.plant, scenario.controller)   # EngineError before anything is written
-    out = pathlib.Path(out_dir)
+    output = check_output(scenario, h, engine, controller)     # [output]: interval and columns, before the run
+    from harness.outputs.results import check_output_dir
+    out = check_output_dir(out_dir)       # a file, a read-only folder: refused now, not after the run
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     bp = scenario.baseline_params() if controller == "baseline" else None
@@ -125,7 +127,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     r = _run(scenario, engine, master, h, fmu_dir, progress, bp, fmi)
     wall = time.perf_counter() - t0
     columns = r.columns
-    write_csv(out / "results.csv", columns)              # the engine's columns, in its order
+    from harness.outputs.results import write_results
+    written = write_results(out, columns, output)        # the engine's columns, in its order, or [output]'s
     summary = {"status": r.status, "reason": r.reason, "scenario": scenario.name, "controller": controller,
                "fmi": fmi if r.engine == "fmu" else None,
                "engine": r.engine, "master": r.master, "step_s": r.step_s, "steps": r.steps, "wall_s": wall,
@@ -144,6 +147,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         summary.update(survey_metrics(columns, survey, target))
         summary["survey_waypoints"] = survey.source                 # for 'auvbf animate'
         summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
+    summary.update(written)                # results_file, rows_written, output_interval_s, columns_written
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
@@ -180,6 +184,58 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
                 summary["survey_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         write_json(out / "summary.json", summary)
     return summary
+
+
+def check_output(scenario, h, engine="fmu", controller="adaptive"):
+    """The scenario's ``[output]`` table (:class:`harness.scenario.OutputSpec`) checked before the run.
+
+    ``interval_s`` must be 0 or a whole multiple of the recorded step (the communication step ``h``; the
+    monolithic engine's 0.05 s samples); every name in ``columns`` must be a column the run records (known
+    from the port tables of the FMUs of the scenario's system; a user's FMU of no kind this project builds
+    leaves its columns unchecked).  Raises ScenarioError naming the key, the value and the closest valid one.
+    """
+    from harness.scenario import OutputSpec, ScenarioError, did_you_mean
+    output = getattr(scenario, "output", None) or OutputSpec()
+    src = getattr(scenario, "source", "") or scenario.name
+    step = h
+    if engine == "monolithic":
+        import inspect
+        from harness.engines.monolithic import simulate_monolithic
+        step = inspect.signature(simulate_monolithic).parameters["dt_out"].default
+    if output.interval_s:
+        k = round(output.interval_s / step)
+        if k < 1 or abs(k * step - output.interval_s) > 1e-9 * output.interval_s:
+            raise ScenarioError(f"{src}: [output] interval_s = {output.interval_s!r} is not a whole multiple of the "
+                                f"recorded step {step!r} s" + (f" (e.g. {max(1, k) * step:.6g})" if step else ""))
+    if output.columns:
+        known = _expected_columns(scenario, engine, controller)
+        for name in output.columns if known is not None else ():
+            if name not in known:
+                raise ScenarioError(f"{src}: [output] columns has {name!r}, which this run does not record"
+                                    f"{did_you_mean(name, known)} (columns: the ports of results.csv, "
+                                    "docs/EQUATIONS.md section 7)")
+    return output
+
+
+def _expected_columns(scenario, engine, controller):
+    """The columns a run of ``scenario`` records, from the FMUs' port tables (None when a user's FMU is in it)."""
+    if engine == "monolithic":
+        from harness.engines.run import RESULT_COLUMNS
+        return RESULT_COLUMNS + ("V3",)
+    from auvcore import ports as _ports
+    from harness.engines.cosim import column_names, scenario_system
+    from harness.engines.system import fmu_kind, slave_class
+    from harness.fmubuild import BASELINE_FMU
+    desc = scenario_system(scenario)
+    if controller == "baseline":
+        desc = desc.with_fmu("controller", BASELINE_FMU)
+    members = []
+    for role, f in desc.fmus.items():
+        kind = fmu_kind(f)
+        if kind is None:
+            return None
+        members.append((role, _ports.names(slave_class(kind).PORTS, "output")))
+    return column_names(members)[0]
 
 
 #: The x axis of a survey's vertical-plane figures (EQUATIONS 22.3).
@@ -323,30 +379,61 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
 
 def apply_sets(scenario, sets):
     """``scenario`` with ``--set SECTION.KEY=VALUE`` overrides (SECTION: a role of the scenario's system, e.g.
-    plant, controller, heading, or baseline).
+    plant, controller, heading, or baseline; ``scenario`` for name, description, t_end, step_s; ``output`` for
+    interval_s, columns, format: :class:`harness.scenario.OutputSpec`).
 
     A real parameter's value is read as a number, a boolean's as true/false, a string's as written; the
-    result is checked like a scenario file (a bad key or value names it).
+    result is checked like a scenario file.  An unknown section or key is refused naming it and the closest
+    valid one ("did you mean ...?").
     """
     import dataclasses
     from fmu_baseline.params import BaselineParams
     from fmu_controller.params import ControllerParams
     from fmu_plant.params import PlantParams
-    from harness.scenario import ScenarioError
+    from harness.scenario import (_RENAMED, OUTPUT_KEYS, SCENARIO_SET_KEYS, ScenarioError, did_you_mean,
+                                  output_spec, scenario_value)
     classes = {"plant": PlantParams, "controller": ControllerParams, "baseline": BaselineParams}
     if hasattr(scenario, "params"):        # the classes of the scenario's own roles (e.g. a 6-DOF plant, heading)
         classes = {**{r: type(scenario.params(r)) for r in scenario.roles if scenario.params(r) is not None},
                    "baseline": BaselineParams}
-    tables = {}
+    sections = [*classes, "scenario", "output"]
+    tables, head, output = {}, {}, {}
     for item in sets or ():
         key, sep, value = item.partition("=")
         section, dot, name = key.strip().partition(".")
-        if not sep or not dot or section not in classes:
+        name = name.strip()
+        if not sep or not dot or not name:
             raise ScenarioError(f"--set {item!r}: expected SECTION.KEY=VALUE with SECTION one of "
-                                f"{', '.join(classes)}")
-        fields = {f.name: f for f in dataclasses.fields(classes[section])}
-        kind = fields[name].metadata.get("kind", "real") if name in fields else "string"
+                                f"{', '.join(sections)}")
+        if section not in sections:
+            raise ScenarioError(f"--set {item!r}: unknown section {section!r}{did_you_mean(section, sections)} "
+                                f"(expected SECTION.KEY=VALUE with SECTION one of {', '.join(sections)})")
         v = value.strip()
+        if section in ("scenario", "output"):
+            keys = SCENARIO_SET_KEYS if section == "scenario" else OUTPUT_KEYS
+            if name in ("system", "changes"):
+                raise ScenarioError(f"--set {item!r}: scenario.{name} cannot be set from the command line (it "
+                                    + ("changes the tables" if name == "system" else "is a list")
+                                    + "): edit the scenario file")
+            if name not in keys:
+                raise ScenarioError(f"--set {item!r}: [{section}] has unknown key {name!r}{did_you_mean(name, keys)} "
+                                    f"(keys: {', '.join(keys)})")
+            if section == "scenario" and name in ("t_end", "step_s"):
+                try:
+                    v = float(v)
+                except ValueError:
+                    raise ScenarioError(f"--set {item!r}: scenario.{name} is a number, got {v!r}") from None
+            (head if section == "scenario" else output)[name] = v
+            continue
+        fields = {f.name: f for f in dataclasses.fields(classes[section])}
+        if name not in fields and _RENAMED.get(name) in fields:
+            name = _RENAMED[name]
+        if name not in fields:
+            cls = classes[section]
+            raise ScenarioError(f"--set {item!r}: [{section}] has unknown key {name!r}{did_you_mean(name, fields)} "
+                                f"(the keys of [{section}] are the fields of {cls.__name__} in "
+                                f"{cls.__module__.replace('.', '/')}.py)")
+        kind = fields[name].metadata.get("kind", "real")
         if kind == "real":
             try:
                 v = float(v)
@@ -356,12 +443,28 @@ def apply_sets(scenario, sets):
             if v.lower() not in ("true", "false", "1", "0"):
                 raise ScenarioError(f"--set {item!r}: {section}.{name} is true or false, got {v!r}")
             v = v.lower() in ("true", "1")
+        elif kind == "string" and name in ("bottom", "path", "waypoints"):
+            v = _cwd_file(v)                  # a file named on the command line: from the working directory
         tables.setdefault(section, {})[name] = v
-    if not tables:
+    if not (tables or head or output):
         return scenario
+    src = f"--set ({getattr(scenario, 'source', scenario.name)})"
+    kw = {k: scenario_value(k, v, src) for k, v in head.items()}
+    if output:
+        kw["output"] = output_spec(output, src, getattr(scenario, "output", None) or output_spec({}, src))
     others = {r: t for r, t in tables.items() if r not in ("plant", "controller", "baseline")}
     return scenario.replace(plant=tables.get("plant"), controller=tables.get("controller"),
-                            baseline=tables.get("baseline"), **({"tables": others} if others else {}))
+                            baseline=tables.get("baseline"), **({"tables": others} if others else {}), **kw)
+
+
+def _cwd_file(value):
+    """A file name given with --set, made absolute against the working directory when it names a file there
+    (so the FMU, which resolves a relative name against its resources folder first, gets the user's file);
+    anything else (a built-in path, an inline waypoint list, a file that is not there) as written."""
+    p = pathlib.Path(value)
+    if value and not p.is_absolute() and p.is_file():
+        return str(p.resolve())
+    return value
 
 
 def _cmd_simulate(args):
@@ -426,6 +529,8 @@ def _cmd_stability(args):
                             f"(the 3-DOF plant and the adaptive law); this scenario runs "
                             f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
     out = args.out or f"out/stability-{scenario.name}"
+    from harness.outputs.results import check_output_dir
+    check_output_dir(out)                     # refused before the linearisation and the runs
     if getattr(args, "engine", "fmu") == "sampled":
         from harness.engines.sampled import run_sampled
         runner = run_sampled

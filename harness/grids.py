@@ -310,6 +310,13 @@ def convert(src, dst, variable="", band=1, positive="auto", h_scale=1.0, v_scale
     depth = (-vals if raw.up else vals) * v_scale + depth_offset
     text = esri_text(depth.tolist(), de, dn, decimals)
     out = pathlib.Path(dst)
+    if out.is_dir():
+        raise GridConversionError(dst, 0, "is a folder; give the grid file to write (DST.asc)")
+    from harness.outputs.results import OutputFolderError, check_output_dir
+    try:
+        check_output_dir(out.parent)              # says what is wrong: a file in the path, a read-only folder
+    except OutputFolderError as exc:
+        raise GridConversionError(dst, 0, str(exc)) from None
     if not out.parent.is_dir():
         raise GridConversionError(dst, 0, f"folder {str(out.parent)!r} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=".asc", dir=str(out.parent))

@@ -17,10 +17,16 @@ of :class:`fmu_plant.params.PlantParams`) and ``[controller]`` (overrides of
 the controller's role, whose path, path_smoothing, sine_end, altitude_d, s0
 and u_d otherwise come from the ``[controller]`` table
 (:meth:`Scenario.baseline_params`).
+An optional ``[output]`` table says what results.csv holds (:class:`OutputSpec`:
+``interval_s``, ``columns``, ``format``); the summary's figures are always computed
+from every step.
 Unknown tables and keys and out-of-bounds values are refused with an error
-naming the file, the table, the key, the value and the bound.
+naming the file, the table, the key, the value and the bound; an unknown table
+or key names the closest valid one ("did you mean 't_end'?", difflib) instead of
+listing them all.
 """
 import dataclasses
+import difflib
 import math
 import pathlib
 import tomllib
@@ -32,7 +38,8 @@ from auvcore.spec import ParameterError, check
 from harness.engines.system import DEFAULT_SYSTEM, ROLES, SystemError_, fmu_kind, kind_params, read_system, system_file
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "same_system", "SCENARIO_DIR",
-           "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER"]
+           "DEFAULT_STEP_S", "BASELINE_FROM_CONTROLLER", "OutputSpec", "SCENARIO_KEYS", "SCENARIO_SET_KEYS",
+           "OUTPUT_KEYS", "OUTPUT_FORMATS", "did_you_mean", "scenario_value", "output_spec"]
 
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 
@@ -45,6 +52,38 @@ BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude_d", 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be used; the message names the file and the key."""
+
+
+#: Keys of the ``[scenario]`` table (anything else is refused, naming the closest of these).
+SCENARIO_KEYS = ("name", "description", "t_end", "step_s", "changes", "system")
+#: The ``[scenario]`` keys ``--set scenario.KEY=VALUE`` can change (``system`` changes the tables, ``changes`` is a list).
+SCENARIO_SET_KEYS = ("name", "description", "t_end", "step_s")
+#: Keys of the ``[output]`` table (:class:`OutputSpec`).
+OUTPUT_KEYS = ("interval_s", "columns", "format")
+#: Formats of the results table: plain CSV, or the same CSV compressed with gzip (``results.csv.gz``).
+OUTPUT_FORMATS = ("csv", "csv.gz")
+
+
+def did_you_mean(word, choices):
+    """``"; did you mean 'X'?"`` with X the closest of ``choices`` to ``word`` (difflib), or ``""`` when none is close."""
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+@dataclasses.dataclass(frozen=True)
+class OutputSpec:
+    """What results.csv holds: the ``[output]`` table of a scenario (``--set output.KEY=VALUE``).
+
+    ``interval_s``: keep the row of every multiple of this time (s; a whole multiple of the communication
+    step), and the last row; 0 keeps every step.  ``columns``: the columns to keep (``time`` always comes
+    first); () keeps every column.  ``format``: ``"csv"`` (results.csv) or ``"csv.gz"`` (results.csv.gz,
+    the same text compressed with gzip).  The summary's figures are computed from every step whatever
+    this says; only the file is thinned.
+    """
+
+    interval_s: float = 0.0
+    columns: tuple = ()
+    format: str = "csv"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,6 +107,8 @@ class Scenario:
     #: Parameters of the roles other than plant and controller: ``((role, dataclass instance or None), ...)``
     #: (None: an FMU of no kind this project builds, run with its own start values).
     others: tuple = ()
+    #: The ``[output]`` table: what results.csv holds (:class:`OutputSpec`).
+    output: OutputSpec = OutputSpec()
 
     def params(self, role):
         """The parameters of ``role`` (``plant``, ``controller`` or another role of the scenario's system)."""
@@ -149,11 +190,15 @@ _NOT_FILES = ("", "slope", "sine", "straight", "measured")
 
 
 def _resolve_file(value, source):
-    """A profile file name as given, or beside the scenario file ``source`` when it is there."""
+    """A file name of a scenario as an absolute path: beside the scenario file ``source`` when it is there, else in
+    the working directory when it is there; else as written (the reader then names it as missing)."""
     if not isinstance(value, str) or value in _NOT_FILES or pathlib.Path(value).is_absolute():
         return value
     beside = pathlib.Path(source).resolve().parent / value
-    return str(beside.resolve()) if beside.exists() else value
+    if beside.exists():
+        return str(beside.resolve())
+    here = pathlib.Path(value)             # else the working directory's, made absolute for the FMU (EQUATIONS 21.1)
+    return str(here.resolve()) if here.exists() else value
 
 
 def _apply(cls, base, table, source, section):
@@ -168,7 +213,8 @@ def _apply(cls, base, table, source, section):
         if key in _FILE_KEYS and section != "baseline":
             value = _resolve_file(value, source)
         if key not in names:
-            raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}; known: {', '.join(sorted(names))}")
+            raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}{did_you_mean(key, names)} (the keys of "
+                                f"[{section}] are the fields of {cls.__name__} in {cls.__module__.replace('.', '/')}.py)")
         kind = names[key].metadata.get("kind", "real")
         if kind == "real" and isinstance(value, (int, float)) and not isinstance(value, bool):
             value = float(value)
@@ -196,12 +242,20 @@ def load_scenario(name_or_file):
         raise ScenarioError(f"scenario file {p}: not valid TOML ({exc})") from None
     src = str(p)
     head = data.get("scenario", {})
+    if not isinstance(head, dict):
+        raise ScenarioError(f"{src}: [scenario] must be a table")
+    for key in head:                       # first: a misspelled 'system' must not be blamed on the tables
+        if key not in SCENARIO_KEYS:
+            raise ScenarioError(f"{src}: [scenario] has unknown key {key!r}{did_you_mean(key, SCENARIO_KEYS)} "
+                                f"(keys: {', '.join(SCENARIO_KEYS)})")
     system, roles, kinds = _scenario_system(head, p, src)
-    unknown = set(data) - {"scenario", "baseline", *roles}
+    unknown = set(data) - {"scenario", "baseline", "output", *roles}
     if unknown:
+        first = sorted(unknown)[0]
         raise ScenarioError(f"{src}: unknown table(s) {sorted(unknown)}; expected [scenario], "
-                            + ", ".join(f"[{r}]" for r in roles) + " and optionally [baseline]"
-                            + ("" if system is None else f" (the roles of {system})"))
+                            + ", ".join(f"[{r}]" for r in roles) + " and optionally [baseline], [output]"
+                            + ("" if system is None else f" (the roles of {system})")
+                            + did_you_mean(first, ["scenario", "baseline", "output", *roles]))
     params = {}
     for role in roles:
         cls = kinds[role]
@@ -213,19 +267,70 @@ def load_scenario(name_or_file):
             params[role] = None
             continue
         params[role] = _apply(cls, cls(), table, src, role)
-    t_end = head.get("t_end", 200.0)
-    step = head.get("step_s", DEFAULT_STEP_S)
-    for key, val in (("t_end", t_end), ("step_s", step)):
-        if not isinstance(val, (int, float)) or isinstance(val, bool) or not math.isfinite(val) or val <= 0:
-            raise ParameterError(key, val, "> 0", f"{src} [scenario]")
-    sc = Scenario(name=head.get("name", p.stem), description=head.get("description", ""), plant=params["plant"],
-                  controller=params["controller"], t_end=float(t_end), step_s=float(step),
+    t_end = scenario_value("t_end", head.get("t_end", 200.0), src)
+    step = scenario_value("step_s", head.get("step_s", DEFAULT_STEP_S), src)
+    name = scenario_value("name", head.get("name", p.stem), src)
+    description = scenario_value("description", head.get("description", ""), src)
+    output = data.get("output", {})
+    if not isinstance(output, dict):
+        raise ScenarioError(f"{src}: [output] must be a table")
+    sc = Scenario(name=name, description=description, plant=params["plant"],
+                  controller=params["controller"], t_end=t_end, step_s=step, output=output_spec(output, src),
                   changes=tuple(head.get("changes", ())), source=src,
                   baseline=tuple(data.get("baseline", {}).items()),
                   system=str(DEFAULT_SYSTEM if system is None else system), roles=roles,
                   others=tuple((r, params[r]) for r in roles if r not in ROLES))
     sc.baseline_params()                   # a bad [baseline] table is refused at load, naming file and key
     return sc
+
+
+def scenario_value(key, value, src):
+    """A ``[scenario]`` value checked: ``t_end`` and ``step_s`` finite numbers > 0 (as floats), ``name`` and
+    ``description`` strings.  Raises ParameterError or ScenarioError naming ``src``, the key and the value."""
+    if key in ("t_end", "step_s"):
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value <= 0:
+            raise ParameterError(key, value, "> 0", f"{src} [scenario]")
+        return float(value)
+    if key in ("name", "description"):
+        if not isinstance(value, str):
+            raise ScenarioError(f"{src}: [scenario] {key} = {value!r} must be a string")
+        return value
+    raise ScenarioError(f"{src}: [scenario] has unknown key {key!r}{did_you_mean(key, SCENARIO_KEYS)}")
+
+
+def output_spec(table, src, base=OutputSpec()):
+    """The :class:`OutputSpec` of an ``[output]`` table (``{key: value}``; values as TOML gives them, or text from
+    ``--set``) over ``base``.  Raises ScenarioError or ParameterError naming ``src``, the key and the value."""
+    where = f"{src} [output]"
+    changes = {}
+    for key, value in table.items():
+        if key not in OUTPUT_KEYS:
+            raise ScenarioError(f"{src}: [output] has unknown key {key!r}{did_you_mean(key, OUTPUT_KEYS)} "
+                                f"(keys: {', '.join(OUTPUT_KEYS)})")
+        if key == "interval_s":
+            if isinstance(value, str):
+                try:
+                    value = float(value)
+                except ValueError:
+                    raise ScenarioError(f"{src}: [output] interval_s = {value!r} is not a number") from None
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
+                    or value < 0:
+                raise ParameterError("interval_s", value, ">= 0 and finite (0: every step)", where)
+            changes[key] = float(value)
+        elif key == "columns":
+            names = value.split(",") if isinstance(value, str) else value
+            if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
+                raise ScenarioError(f"{src}: [output] columns = {value!r} must be a list of column names")
+            names = [n.strip() for n in names]
+            if any(not n for n in names):
+                raise ScenarioError(f"{src}: [output] columns = {value!r} has an empty name")
+            changes[key] = tuple(dict.fromkeys(names))
+        else:
+            if value not in OUTPUT_FORMATS:
+                raise ScenarioError(f"{src}: [output] format = {value!r} is not one of "
+                                    f"{', '.join(OUTPUT_FORMATS)}{did_you_mean(value, OUTPUT_FORMATS)}")
+            changes[key] = value
+    return dataclasses.replace(base, **changes)
 
 
 def _fmu_of(system, role):

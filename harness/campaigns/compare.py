@@ -170,7 +170,8 @@ def compare(scenario, out_dir, step_s=None, fmu_dir="dist", master="gauss-seidel
     h = check_inputs(scenario, step_s, "baseline")
     bp = scenario.baseline_params()
     adaptive, baseline = controller_systems(scenario)
-    out = pathlib.Path(out_dir)
+    from harness.outputs.results import check_output_dir
+    out = check_output_dir(out_dir)           # refused before any run (a file, a read-only folder)
     out.mkdir(parents=True, exist_ok=True)
     for system in (adaptive, baseline):
         _ensure_fmus(fmu_dir, system=system)
@@ -224,6 +225,8 @@ def _compare_known(scenario, out, step_s, fmu_dir, master, t_end, progress):
     h = check_inputs(scenario, step_s)
     if known is not None:
         check_inputs(known, step_s)
+    from harness.outputs.results import check_output_dir
+    check_output_dir(out)                     # refused before any run (a file, a read-only folder)
     out.mkdir(parents=True, exist_ok=True)
     from harness.engines.cosim import scenario_system
     desc = scenario_system(scenario)

@@ -368,6 +368,8 @@ def run_roa(scenario, controllers=CONTROLLERS, grid=None, workers=None, schedule
     out = pathlib.Path(out_dir if out_dir is not None else f"out/roa-{scenario.name}")
     if fmu_dir is not None:
         _needed_fmus(fmu_dir, controllers, scenario)
+    from harness.outputs.results import check_output_dir
+    check_output_dir(out)                     # refused before any run (a file, a read-only folder)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     fmu_dir = campaign_fmu_dir(out, fmu_dir)

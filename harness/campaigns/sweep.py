@@ -397,7 +397,8 @@ def run_sweep(scenario, runs, seed, workers=None, scheduler=None, out_dir="out/s
     if runs < 1:
         raise ValueError(f"runs = {runs!r} must be >= 1")
     check_drawable(scenario)
-    out = pathlib.Path(out_dir)
+    from harness.outputs.results import check_output_dir
+    out = check_output_dir(out_dir)           # refused before any run (a file, a read-only folder)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     fmu_dir = campaign_fmu_dir(out, fmu_dir)

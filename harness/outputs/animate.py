@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from auvcore.paths import make_path  # noqa: E402
-from harness.outputs.results import read_csv  # noqa: E402
+from harness.outputs.results import read_csv, results_path  # noqa: E402
 
 __all__ = ["animate_run", "vehicle_outline", "add_cli", "LENGTH_M", "DIAMETER_M", "DRAW_SCALE"]
 
@@ -66,7 +66,7 @@ def animate_run(run_dir, out=None, fps=10, frame_dt=None, dpi=80):
     :data:`SURVEY_FRAMES`.
     """
     run_dir = pathlib.Path(run_dir)
-    cols = read_csv(run_dir / "results.csv")
+    cols = read_csv(results_path(run_dir))          # results.csv, or results.csv.gz ([output] format)
     summary = json.loads((run_dir / "summary.json").read_text())
     if summary.get("survey_waypoints"):        # a survey: the map view over the relief (EQUATIONS 22.5)
         from harness.outputs.survey_plots import animate_survey, bottom_grid

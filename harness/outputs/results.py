@@ -7,6 +7,7 @@ reader sees the old file or the new one, never a part; a write that fails
 gets the permissions an ordinary ``open(path, "w")`` would give it (the
 temporary file of ``mkstemp`` is private, 0600).
 """
+import gzip
 import io
 import json
 import math
@@ -16,7 +17,54 @@ import tempfile
 
 import numpy as np
 
-__all__ = ["write_csv", "write_json", "read_csv", "atomic_write_bytes", "write_rows_csv", "read_rows_csv"]
+__all__ = ["write_csv", "write_json", "read_csv", "atomic_write_bytes", "write_rows_csv", "read_rows_csv",
+           "OutputFolderError", "check_output_dir", "results_path", "thin_rows", "write_results", "RESULTS_FILES"]
+
+
+class OutputFolderError(OSError):
+    """An output folder that cannot be used: the message names the folder and what is wrong with it."""
+
+
+def check_output_dir(path, what="output folder"):
+    """Check before anything is computed that ``path`` is a folder this process can write, or can create.
+
+    Creates nothing.  Raises :class:`OutputFolderError` naming the folder and what is wrong: it is a file;
+    a part of its path is a file; it (or the existing folder it would be created in) cannot be written
+    (``os.access``, which sees a read-only file system, EROFS, and permissions as they apply to this user).
+    """
+    p = pathlib.Path(path)
+    base = p
+    while base.parent != base:
+        try:
+            os.lstat(base)
+            break
+        except FileNotFoundError:
+            base = base.parent
+        except NotADirectoryError:
+            base = base.parent
+        except PermissionError:
+            raise OutputFolderError(f"{what} {p}: cannot be reached (no permission to look into "
+                                    f"{base.parent})") from None
+    if base.exists() and not base.is_dir():
+        if base == p:
+            raise OutputFolderError(f"{what} {p}: is a file, not a folder")
+        raise OutputFolderError(f"{what} {p}: cannot be created: {base} is a file, not a folder")
+    if not base.exists():                    # a dangling symbolic link
+        raise OutputFolderError(f"{what} {p}: cannot be created: {base} is a broken link")
+    if not os.access(base, os.W_OK | os.X_OK):
+        ro = _read_only_fs(base)
+        why = "a read-only file system" if ro else "no write permission"
+        if base == p:
+            raise OutputFolderError(f"{what} {p}: cannot be written ({why})")
+        raise OutputFolderError(f"{what} {p}: cannot be created in {base} ({why})")
+    return p
+
+
+def _read_only_fs(path):
+    try:
+        return bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):
+        return False
 
 
 def _umask():
@@ -50,22 +98,92 @@ def atomic_write_bytes(path, data):
     return path
 
 
-def write_csv(path, columns, names=None):
-    """Write a table of equal-length columns as CSV with a header (17 significant digits)."""
+def write_csv(path, columns, names=None, rows=None):
+    """Write a table of equal-length columns as CSV with a header (17 significant digits).
+
+    ``names``: the columns to write, in that order (default: all); ``rows``: the row indices to write
+    (default: all).  A path ending in ``.gz`` gets the same text compressed with gzip (level 6, no time
+    stamp in the header, so equal tables give equal files).
+    """
     names = list(names or columns)
     n = len(columns[names[0]]) if names else 0
     arr = np.column_stack([np.asarray(columns[k], dtype=float) for k in names]) if n else np.zeros((0, len(names)))
+    if rows is not None and n:
+        arr = arr[rows]
     buf = io.StringIO()
     buf.write(",".join(names) + "\n")
-    if n:
+    if len(arr):
         np.savetxt(buf, arr, delimiter=",", fmt="%.17g")
-    return atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    data = buf.getvalue().encode("utf-8")
+    if str(path).endswith(".gz"):
+        data = gzip.compress(data, compresslevel=6, mtime=0)
+    return atomic_write_bytes(path, data)
+
+
+#: The results table of a run folder, by format (``[output] format``: csv, csv.gz).
+RESULTS_FILES = {"csv": "results.csv", "csv.gz": "results.csv.gz"}
+
+
+def results_path(run_dir):
+    """The results table of a run folder: results.csv, or results.csv.gz when only that one is there."""
+    run_dir = pathlib.Path(run_dir)
+    plain, packed = run_dir / RESULTS_FILES["csv"], run_dir / RESULTS_FILES["csv.gz"]
+    return packed if packed.exists() and not plain.exists() else plain
+
+
+def thin_rows(time, interval_s):
+    """Indices of the rows to keep at ``interval_s``: the first row at or after each multiple of it (from the
+    first time), and the last row; every row when ``interval_s`` is 0."""
+    t = np.asarray(time, dtype=float)
+    if not interval_s or len(t) < 2:
+        return np.arange(len(t))
+    m = np.floor((t - t[0]) / interval_s + 1e-6)
+    keep = np.concatenate(([True], m[1:] != m[:-1]))
+    keep[-1] = True
+    return np.flatnonzero(keep)
+
+
+def write_results(run_dir, columns, output=None):
+    """Write a run's columns to ``run_dir``'s results table as the ``[output]`` table says
+    (:class:`harness.scenario.OutputSpec`: interval, columns, format); return what the summary records of it.
+
+    ``time`` always comes first; names a run did not record are left out and listed in
+    ``columns_missing``.  A results table of the other format left by an earlier run in the folder is
+    removed (the folder holds one, this run's).
+    """
+    run_dir = pathlib.Path(run_dir)
+    fmt = getattr(output, "format", "csv") or "csv"
+    interval = float(getattr(output, "interval_s", 0.0) or 0.0)
+    wanted = tuple(getattr(output, "columns", ()) or ())
+    names = list(columns)
+    missing = []
+    if wanted:
+        names = ["time"] + [k for k in wanted if k != "time" and k in columns]
+        missing = [k for k in wanted if k not in columns]
+    rows = thin_rows(columns["time"], interval) if interval else None
+    path = write_csv(run_dir / RESULTS_FILES[fmt], columns, names, rows)
+    for other in RESULTS_FILES.values():
+        if other != path.name:
+            try:
+                (run_dir / other).unlink()
+            except FileNotFoundError:
+                pass
+    info = {"results_file": path.name,
+            "rows_written": int(len(columns["time"]) if rows is None else len(rows))}
+    if interval:
+        info["output_interval_s"] = interval
+    if wanted:
+        info["columns_written"] = names
+    if missing:
+        info["columns_missing"] = missing
+    return info
 
 
 def read_csv(path):
-    """Read a CSV written by :func:`write_csv` into ``{name: array}``."""
+    """Read a CSV written by :func:`write_csv` (plain or ``.gz``) into ``{name: array}``."""
     path = pathlib.Path(path)
-    with open(path, encoding="utf-8") as fh:
+    opener = gzip.open if path.name.endswith(".gz") else open
+    with opener(path, "rt", encoding="utf-8") as fh:
         names = fh.readline().strip().split(",")
         body = fh.read()
     if not body.strip():                      # header only: a run that kept no rows
