@@ -29,7 +29,9 @@ one concrete subclass, so that the script's namespace holds one Fmi2Slave class.
 Imports pythonfmu (which every FMU bundles), the standard library and the
 core; no numpy.  The build bundles it with each FMU under that FMU's names.
 """
+import logging
 import math
+import os
 from abc import abstractmethod
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
@@ -39,7 +41,16 @@ from auvcore import ports as _ports
 from auvcore import spec
 from auvcore.paths import ProfileError
 
-__all__ = ["PortSlave", "PlantSlave", "ControllerSlave", "InitializationRefused"]
+__all__ = ["PortSlave", "PlantSlave", "ControllerSlave", "InitializationRefused", "FILE_PARAMETERS", "LOGGER_NAME"]
+
+#: Parameters that may name a file (a profile or grid ``bottom``, a profile ``path``, a ``waypoints`` file): a relative
+#: name is looked up in the FMU's resources folder first, then in the host's working directory
+#: (docs/RELIABILITY.md "Files named by a scenario").
+FILE_PARAMETERS = ("bottom", "path", "waypoints")
+#: The Python logger a refused initialization is also reported to, at error level: a host that does not turn the
+#: FMU's logging on (fmpy's default, loggingOn = False) gets nothing through the FMI logger from pythonfmu 0.7.0,
+#: while a Python host (fmpy) shares its interpreter, so logging's default handler prints it on stderr.
+LOGGER_NAME = "auvbf.fmu"
 
 _MAKERS = {"real": Real, "string": String, "boolean": Boolean}
 
@@ -113,7 +124,33 @@ class PortSlave(Fmi2Slave):
         for name, _, meta in spec.describe(self.PARAMS):
             v = getattr(self, name)
             values[name] = bool(v) if meta["kind"] == "boolean" else v
+            if name in FILE_PARAMETERS:
+                values[name] = self._resource_file(values[name])
         return spec.check(self.PARAMS(**values), owner=self.instance_name)
+
+    def _resource_file(self, value):
+        """A relative file name as the path of that file in the FMU's resources folder when it is there, else as
+        written (then opened from the host's working directory)."""
+        if not isinstance(value, str) or not value or os.path.isabs(value):
+            return value
+        res = getattr(self, "resources", None)
+        if res:
+            here = os.path.join(str(res), value)
+            if os.path.isfile(here):
+                return here
+        return value
+
+    def _missing_files(self):
+        """Where each relative file parameter naming no file was looked up (for the refusal's message)."""
+        res = getattr(self, "resources", None)
+        out = []
+        for name in FILE_PARAMETERS:
+            v = getattr(self, name, None)
+            if (isinstance(v, str) and os.path.splitext(v)[1] and not os.path.isabs(v) and ";" not in v
+                    and "," not in v and not os.path.isfile(v) and self._resource_file(v) == v):
+                out.append(f"a relative {name} is looked up in the FMU's resources folder ({res}), then in the "
+                           f"host's working directory ({os.getcwd()}): {v!r} is in neither")
+        return out
 
     def _inputs(self):
         return tuple(getattr(self, name) for name in self._input_names)
@@ -142,7 +179,9 @@ class PortSlave(Fmi2Slave):
         except InitializationRefused:
             raise
         except (spec.ParameterError, ProfileError, ValueError) as exc:
-            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
+            msg = "; ".join([f"{self.instance_name}: {exc}"] + self._missing_files())
+            self.log(msg, Fmi2Status.error)
+            logging.getLogger(LOGGER_NAME).error("%s", msg)     # a host without FMU logging sees it too
             raise
 
     def do_step(self, current_time, step_size):
@@ -305,6 +344,7 @@ class ControllerSlave(PortSlave):
         if problem is not None:
             self._ctrl = None
             self.log(problem + "; initialization refused", Fmi2Status.error)
+            logging.getLogger(LOGGER_NAME).error("%s; initialization refused", problem)
             raise InitializationRefused(problem)
         return self._evaluated(meas)
 

@@ -9,9 +9,15 @@ around fmpy's public API, and says why.
 """
 import ctypes
 import functools
+import logging
 import pathlib
 
 __all__ = ["FMUError", "SystemError_"]
+
+# The slaves report a refused initialization to Python's logging too (auvcore.fmi.LOGGER_NAME), for hosts that
+# leave the FMU's logging off; this master turns it on and puts the message in FMUError itself, so the record is
+# not printed a second time by logging's last-resort handler (a host that configures logging still gets it).
+logging.getLogger("auvbf.fmu").addHandler(logging.NullHandler())
 
 #: Prefix of the message pythonfmu logs for an exception raised inside a slave.
 _PYTHONFMU_FATAL = "Fatal py exception encountered:"

@@ -8,6 +8,8 @@ import gzip
 import json
 import os
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -252,3 +254,57 @@ def test_rounding_within_one_percent_is_snapped_and_beyond_it_refused(tmp_path):
     with pytest.raises(GridError, match=r"off\.xyz:6: easting .* is not on the regular spacing 5\.39 m .* 0\.108 m "
                                         r"off a node, more than 1% of the spacing"):
         read_grid(str(bad))
+
+
+# ------------------------------------------------------------------------------------------------ item 4
+def test_a_relative_bottom_is_the_fmus_resource_before_the_working_directorys(tmp_path, monkeypatch, plant_fmu):
+    """A grid packed into the FMU's resources folder is found by its relative name from any working directory,
+    and wins over a file of the same name there (docs/RELIABILITY.md: files named by a scenario)."""
+    import shutil
+    import zipfile
+
+    import fmpy
+
+    from auvcore.grid import read_grid
+    grids = pathlib.Path(__file__).resolve().parents[2] / "harness" / "grids"
+    fmu = tmp_path / "AUVPlant.fmu"
+    shutil.copy(plant_fmu, fmu)
+    with zipfile.ZipFile(fmu, "a") as z:
+        z.write(grids / "jacksboro.asc", "resources/seabed.asc")
+    work = tmp_path / "work"
+    work.mkdir()
+    shutil.copy(grids / "topobathy.asc", work / "seabed.asc")     # another grid under the same name
+    monkeypatch.chdir(work)
+    r = fmpy.simulate_fmu(str(fmu), stop_time=0.01, output_interval=0.01, start_values={"bottom": "seabed.asc"},
+                          output=["x", "z", "altitude"])
+    g = read_grid(str(grids / "jacksboro.asc"))
+    assert r["altitude"][0] == pytest.approx(g.z(r["x"][0], 0.0) - r["z"][0], abs=1e-9)
+    other = read_grid(str(work / "seabed.asc"))
+    assert abs(other.z(r["x"][0], 0.0) - g.z(r["x"][0], 0.0)) > 1.0                 # the two grids differ there
+
+
+def test_a_missing_bottom_reaches_a_host_that_leaves_the_fmu_logging_off(tmp_path, plant_fmu):
+    """fmpy.simulate_fmu with its defaults (loggingOn = False): pythonfmu passes no FMU log message, so the slave
+    reports the refusal to Python's logging too; the reason is printed with the places looked in, then fmpy's
+    exception.  In a child process: pythonfmu 0.7.0 cannot be trusted after freeing a fatal instance."""
+    code = ("import fmpy, sys\n"
+            f"fmpy.simulate_fmu({str(plant_fmu)!r}, stop_time=0.01, start_values={{'bottom': 'nothere.xyz'}})\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
+    assert p.returncode == 1
+    lines = p.stderr.splitlines()
+    reason = [ln for ln in lines if ln.startswith("AUVPlant: grid nothere.xyz")]
+    assert reason == ["AUVPlant: grid nothere.xyz: cannot be read (No such file or directory); a relative bottom is "
+                      "looked up in the FMU's resources folder (" + reason[0].split("folder (")[1].split(")")[0]
+                      + f"), then in the host's working directory ({tmp_path}): 'nothere.xyz' is in neither"], p.stderr
+    assert "/resources" in reason[0] and "fmi2ExitInitializationMode failed with status 4 (fatal)" in lines[-1]
+
+
+def test_the_harness_reports_a_missing_bottom_once_with_where_it_was_looked_for(tmp_path, fmu_dir, capfd):
+    from harness.engines.cosim import run_cosim
+    sc = load_scenario("slope").replace(plant={"bottom": "nothere.xyz"})
+    r = run_cosim(sc, 0.0025, fmu_dir=fmu_dir, t_end=0.01)
+    assert r.status == "failed" and r.phase == "initialization"
+    assert ("plant: fmi2ExitInitializationMode returned fatal at t = 0 s: grid nothere.xyz: cannot be read (No such "
+            "file or directory); a relative bottom is looked up in the FMU's resources folder (") in r.reason
+    out, err = capfd.readouterr()
+    assert "nothere.xyz" not in out + err                  # the master reports it; logging does not print it again
