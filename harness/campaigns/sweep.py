@@ -190,6 +190,16 @@ def run_one(task):
 # --------------------------------------------------------------------------- campaign
 #: Runs a worker does before it is restarted (memory stays flat; docs/RELIABILITY.md, benchmarks/worker_rss.py).
 RECYCLE_EVERY = 200
+#: How long (s) a restart of the workers between two waves may take: the old processes to stop, then at least one new
+#: one to join.  Dask's own default (4 x the 30 s connect timeout, every worker back) failed on a loaded machine
+#: (issue 29 item 7); the next wave needs one worker, the others join it as they come back.
+RESTART_TIMEOUT_S = 900
+
+
+def _restart_workers(client):
+    """Fresh worker processes between two waves (:func:`map_on_dask`), waiting generously and for one of them only."""
+    client.restart(timeout=RESTART_TIMEOUT_S, wait_for_workers=False)
+    client.wait_for_workers(1, timeout=RESTART_TIMEOUT_S)
 
 
 def _source_digest(scenario):
@@ -246,7 +256,7 @@ def map_on_dask(fn, tasks, key, failed_row, workers, scheduler, errors, desc=Non
         wave = len(pending) if not recycle_every else max(1, int(recycle_every) * max(1, n_workers))
         for w0 in range(0, len(pending), wave):
             if w0 > 0:
-                client.restart()                         # fresh worker processes: their memory starts over
+                _restart_workers(client)                 # fresh worker processes: their memory starts over
             batch = pending[w0:w0 + wave]
             futures = {client.submit(fn, tasks[i], key=key(tasks[i]), pure=False, retries=0): i for i in batch}
             for fut in as_completed(futures):

@@ -102,8 +102,9 @@ def write_csv(path, columns, names=None, rows=None):
     """Write a table of equal-length columns as CSV with a header (17 significant digits).
 
     ``names``: the columns to write, in that order (default: all); ``rows``: the row indices to write
-    (default: all).  A path ending in ``.gz`` gets the same text compressed with gzip (level 6, no time
-    stamp in the header, so equal tables give equal files).
+    (default: all).  A path ending in ``.gz`` gets the same text compressed with gzip at level 1 (the demo's
+    85.8 MB become 33.0 MB; gzip's default level 6 gives 29.8 MB for more CPU time: benchmarks/output_size.py),
+    with no time stamp in its header, so equal tables give equal files.
     """
     names = list(names or columns)
     n = len(columns[names[0]]) if names else 0
@@ -116,7 +117,7 @@ def write_csv(path, columns, names=None, rows=None):
         np.savetxt(buf, arr, delimiter=",", fmt="%.17g")
     data = buf.getvalue().encode("utf-8")
     if str(path).endswith(".gz"):
-        data = gzip.compress(data, compresslevel=6, mtime=0)
+        data = gzip.compress(data, compresslevel=1, mtime=0)
     return atomic_write_bytes(path, data)
 
 

@@ -201,7 +201,11 @@ def _comparable(rows):
 
 def test_a_killed_campaign_resumes_to_the_uninterrupted_result(fmu_dir, tmp_path):
     """40 runs, the client killed (SIGKILL) after about 15 rows: --resume runs only the rest, and the
-    40 rows equal those of a campaign never stopped (recycled every 5 runs per worker on the way)."""
+    40 rows equal those of a campaign never stopped (recycled every 5 runs per worker on the way).
+
+    Nothing here waits on a fixed time a loaded machine could exceed: the restarts between waves wait up
+    to RESTART_TIMEOUT_S for one worker (:func:`harness.campaigns.sweep._restart_workers`), the journal
+    wait 1800 s, and the rows compared do not depend on which worker ran them or when."""
     import signal
     import subprocess
     import sys
@@ -216,12 +220,17 @@ def test_a_killed_campaign_resumes_to_the_uninterrupted_result(fmu_dir, tmp_path
     child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     journal = out / "sweep.journal"
     try:
-        deadline = _time.monotonic() + 300
+        # no test may depend on an idle machine (issue 29 item 7): the child gets as long as it needs to journal
+        # 15 rows (seconds on an idle machine); only a child that has ended fails the wait early
+        deadline = _time.monotonic() + 1800
         while _time.monotonic() < deadline:
             if journal.exists() and len(journal.read_text().splitlines()) - 1 >= 15:
                 break
             assert child.poll() is None, child.communicate()
             _time.sleep(0.05)
+        else:
+            pytest.fail(f"the campaign journaled fewer than 15 rows in 1800 s: {journal.read_text()[-500:]!r}"
+                        if journal.exists() else "the campaign wrote no journal in 1800 s")
         os.killpg(child.pid, signal.SIGKILL)         # the client and its local cluster, at once
         child.wait(timeout=60)
     finally:
