@@ -521,7 +521,6 @@ def _cmd_stability(args):
     """
     import functools
     from harness.scenario import load_scenario
-    from harness.stability import STEP_FACTORS, Z_OFFSET_M, run_stability
     scenario = load_scenario(args.scenario)
     if not scenario.default_system:
         from harness.scenario import ScenarioError
@@ -531,6 +530,7 @@ def _cmd_stability(args):
     out = args.out or f"out/stability-{scenario.name}"
     from harness.outputs.results import check_output_dir
     check_output_dir(out)                     # refused before the linearisation and the runs
+    from harness.stability import STEP_FACTORS, Z_OFFSET_M, run_stability
     if getattr(args, "engine", "fmu") == "sampled":
         from harness.engines.sampled import run_sampled
         runner = run_sampled

@@ -117,6 +117,17 @@ def test_an_output_folder_that_is_a_file_is_refused_before_the_run(tmp_path, cap
     assert rc == 2 and f"output folder {f}: is a file, not a folder" in err, err
 
 
+@pytest.mark.parametrize("argv", [["stability", "slope"], ["compare", "slope"], ["sweep", "slope", "--runs", "2"],
+                                  ["roa", "slope", "--grid", "dz0=-1:1:2,dtheta0=0:0:1"]])
+def test_every_command_that_writes_a_folder_checks_it_first(tmp_path, capsys, argv):
+    f = tmp_path / "afile"
+    f.write_text("mine\n")
+    rc = main(argv + ["--out", str(f / "run")])
+    err = one_line(capsys.readouterr().err)
+    assert rc == 2 and f"output folder {f / 'run'}: cannot be created: {f} is a file, not a folder" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
 def test_a_read_only_output_folder_is_refused_before_the_run():
     """A 0555 folder is read-only to an ordinary user; root writes into it anyway, so under root the refused
     runs are made in a forked child that has become nobody (uid 65534), after the same command has run once
