@@ -2,7 +2,8 @@
 
 Runs the demo (``auvbf simulate slope``: 200 s through the FMUs at h = 0.0025 s, 80 001 rows) once and writes
 its columns as ``[output]`` would: every step and at ``interval_s`` = 0.05 s, as CSV and as CSV compressed
-with gzip at level 1 (``format = "csv.gz"``) and, for the comparison, at gzip's default level 6; beside them, for the comparison only, NumPy's compressed columnar
+with gzip at level 1 (``format = "csv.gz"``) and, for the comparison, at gzip's default level 6; beside them,
+for the comparison only, NumPy's compressed columnar
 ``.npz`` of the same float64 columns.  Prints a markdown table and writes ``benchmarks/output_size.json``.
 
     .venv/bin/python benchmarks/output_size.py [--fmu-dir dist]

@@ -56,7 +56,8 @@ class ScenarioError(ValueError):
 
 #: Keys of the ``[scenario]`` table (anything else is refused, naming the closest of these).
 SCENARIO_KEYS = ("name", "description", "t_end", "step_s", "changes", "system")
-#: The ``[scenario]`` keys ``--set scenario.KEY=VALUE`` can change (``system`` changes the tables, ``changes`` is a list).
+#: The ``[scenario]`` keys ``--set scenario.KEY=VALUE`` can change (``system`` changes the tables, ``changes`` is a
+#: list: both only in the file).
 SCENARIO_SET_KEYS = ("name", "description", "t_end", "step_s")
 #: Keys of the ``[output]`` table (:class:`OutputSpec`).
 OUTPUT_KEYS = ("interval_s", "columns", "format")
@@ -65,7 +66,7 @@ OUTPUT_FORMATS = ("csv", "csv.gz")
 
 
 def did_you_mean(word, choices):
-    """``"; did you mean 'X'?"`` with X the closest of ``choices`` to ``word`` (difflib), or ``""`` when none is close."""
+    """``"; did you mean 'X'?"``, X the closest of ``choices`` to ``word`` (difflib), or ``""`` when none is close."""
     close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
     return f"; did you mean {close[0]!r}?" if close else ""
 
@@ -197,7 +198,7 @@ def _resolve_file(value, source):
     beside = pathlib.Path(source).resolve().parent / value
     if beside.exists():
         return str(beside.resolve())
-    here = pathlib.Path(value)             # else the working directory's, made absolute for the FMU (EQUATIONS 21.1)
+    here = pathlib.Path(value)             # else the working directory's, absolute for the FMU (docs/RELIABILITY.md)
     return str(here.resolve()) if here.exists() else value
 
 
@@ -213,8 +214,9 @@ def _apply(cls, base, table, source, section):
         if key in _FILE_KEYS and section != "baseline":
             value = _resolve_file(value, source)
         if key not in names:
-            raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}{did_you_mean(key, names)} (the keys of "
-                                f"[{section}] are the fields of {cls.__name__} in {cls.__module__.replace('.', '/')}.py)")
+            raise ScenarioError(f"{source}: [{section}] has unknown key {key!r}{did_you_mean(key, names)} (the keys "
+                                f"of [{section}] are the fields of {cls.__name__} in "
+                                f"{cls.__module__.replace('.', '/')}.py)")
         kind = names[key].metadata.get("kind", "real")
         if kind == "real" and isinstance(value, (int, float)) and not isinstance(value, bool):
             value = float(value)
