@@ -1,8 +1,8 @@
 """FMUs that every FMI host loads as they are: the project's loader and ``auvbf build --standalone`` (issue 20).
 
-The library a host loads (``binaries/<platform>/<modelIdentifier>``) is the project's loader
-(harness/loader/loader.c, built by harness/fmuloader.py); pythonfmu's library is kept beside it.  Shown
-here, with FMUs built by the project's build code:
+The library a host loads (``binaries/<platform>/<modelIdentifier>``) is the project's own
+(harness/loader/loader.c, built by harness/fmuloader.py: the whole native layer, issue 26); pythonfmu's
+library is not in the FMU.  Shown here, with FMUs built by the project's build code:
 
 * the C host (tests/fmus/c_host/host.c) under ``env -i``: plant and controller in one process, the
   ``slope-real`` closed loop bit for bit equal to the plain loop :func:`harness.engines.sampled.run_sampled`
@@ -12,7 +12,9 @@ here, with FMUs built by the project's build code:
   the library they could not load;
 * a missing libpython: ``fmi*Instantiate*`` returns NULL with the loader's message;
 * 100 load-instantiate-free-unload cycles in one process (tests/fmus/c_host/cycles.c): no crash, RSS
-  growth below :data:`CYCLE_GROWTH_BOUND_KIB`, and no more than pythonfmu's own library shows;
+  growth below :data:`CYCLE_GROWTH_BOUND_KIB`;
+* the FMI 3.0 FMU's sources/ (buildDescription.xml) and the FMI 2.0 FMU's (SourceFiles) compiled with cc
+  give the library's bits, and the rebuilt FMU runs slope-real bit for bit;
 * Python hosts (fmpy, libcosimpy, the fmu-manipulation-toolbox container, fmpy.ssp): one libpython in
   the process, the host's own, even with standalone FMUs;
 * ``fmpy validate`` clean for both kinds, sizes and build times in benchmarks/loader_sizes.py.
@@ -86,27 +88,32 @@ def _config(fmus, key, work, reference):
 
 # -- what the build puts into the FMU ---------------------------------------------------------------------
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_the_library_a_host_loads_is_the_loader_and_pythonfmus_is_kept(fmi, fmus):
-    """Linux: the loader as <id>.so, pythonfmu's library byte for byte as INNER; Windows: never dropped."""
+def test_the_library_a_host_loads_is_the_projects_and_pythonfmus_is_gone(fmi, fmus):
+    """Linux: loader.c compiled, no pythonfmu library or CMake sources left; Windows: the same library where
+    mingw-w64 is installed, else pythonfmu's DLL as it is (never dropped); the model description says which."""
     import pythonfmu
     import pythonfmu3
     pkg = pathlib.Path((pythonfmu if fmi == 2 else pythonfmu3).__file__).parent / "resources" / "binaries"
     linux, windows = fmuloader.PLATFORMS[fmi]
     with zipfile.ZipFile(fmus[fmi, "normal"] / PLANT_FMU) as z:
         names = set(z.namelist())
-        loader = z.read(f"binaries/{linux}/AUVPlant.so")
-        assert b"auvbf loader" in loader and b"Py_IsInitialized" in loader
-        assert z.read(f"binaries/{linux}/{fmuloader.INNER['linux']}") == \
-            (pkg / linux / "libpythonfmu-export.so").read_bytes()
+        lib = z.read(f"binaries/{linux}/AUVPlant.so")
+        assert fmuloader.binary_kind(lib) == "auvbf" and b"Py_IsInitialized" in lib
+        assert not any("pythonfmu-export" in n or n.endswith("CMakeLists.txt") for n in names), names
+        assert {"sources/loader.c", "sources/loader_config.h"} <= names
+        assert ("sources/buildDescription.xml" in names) is (fmi == 3)
         dll = z.read(f"binaries/{windows}/AUVPlant.dll")
-        if "windows" in fmuloader.compilers():                       # mingw-w64: the same loader for Windows
-            assert dll[:2] == b"MZ" and b"auvbf loader" in dll
-            assert z.read(f"binaries/{windows}/{fmuloader.INNER['windows']}") == \
-                (pkg / windows / "pythonfmu-export.dll").read_bytes()
+        md = z.read("modelDescription.xml").decode()
+        if "windows" in fmuloader.compilers():                       # mingw-w64: the same library for Windows
+            assert dll[:2] == b"MZ" and fmuloader.binary_kind(dll) == "auvbf"
+            assert "native layer: auvbf harness/loader/loader.c (the same for Windows)" in md
         else:                                                          # pythonfmu's DLL as it is
             assert dll == (pkg / windows / "pythonfmu-export.dll").read_bytes()
+            assert "(Windows binary: pythonfmu's own DLL)" in md
     assert not any("/python/" in n for n in names)                   # the normal build carries no interpreter
     assert is_current(fmus[fmi, "normal"] / PLANT_FMU, "plant", fmi)
+    if fmi == 2:
+        assert '<SourceFiles>' in md and '<File name="loader.c" />' in md
 
 
 def _pe_exports(objdump, data, tmp_path):
@@ -118,21 +125,27 @@ def _pe_exports(objdump, data, tmp_path):
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_the_windows_loader_exports_what_pythonfmus_dll_exports_and_imports_no_python(fmi, fmus, tmp_path):
-    """Static checks only: nothing runs a Windows binary here (no Windows, no Windows Python)."""
+def test_the_windows_library_exports_what_pythonfmus_dll_exports_and_imports_no_python(fmi, fmus, tmp_path):
+    """Static checks only (objdump -p): nothing runs a Windows binary here (no Windows, no Windows Python)."""
+    import pythonfmu
+    import pythonfmu3
     objdump = shutil.which("x86_64-w64-mingw32-objdump")
     if "windows" not in fmuloader.compilers() or objdump is None:
-        pytest.skip("mingw-w64 is not installed (apt-get install gcc-mingw-w64-x86-64): pythonfmu's DLL is kept")
+        pytest.skip("mingw-w64 is not installed (apt-get install gcc-mingw-w64-x86-64; .ci/run installs it as "
+                    "root): pythonfmu's DLL is kept and the build warns")
     windows = fmuloader.PLATFORMS[fmi][1]
+    pkg = pathlib.Path((pythonfmu if fmi == 2 else pythonfmu3).__file__).parent / "resources" / "binaries"
     with zipfile.ZipFile(fmus[fmi, "normal"] / PLANT_FMU) as z:
-        ours, theirs = (z.read(f"binaries/{windows}/{n}") for n in ("AUVPlant.dll", fmuloader.INNER["windows"]))
+        ours = z.read(f"binaries/{windows}/AUVPlant.dll")
+    theirs = (pkg / windows / "pythonfmu-export.dll").read_bytes()
     assert _pe_exports(objdump, ours, tmp_path) >= {n for n in _pe_exports(objdump, theirs, tmp_path)
                                                     if n.startswith("fmi")}
     f = tmp_path / "ours.dll"
     f.write_bytes(ours)
     imports = subprocess.run([objdump, "-p", str(f)], capture_output=True, text=True).stdout
-    assert sorted(line.split(":")[1].strip() for line in imports.splitlines() if "DLL Name" in line) == \
-        ["KERNEL32.dll", "msvcrt.dll"]                               # python3.dll is loaded at run time
+    dlls = sorted(line.split(":")[1].strip() for line in imports.splitlines() if "DLL Name" in line)
+    assert not any(d.lower().startswith("python") for d in dlls), dlls     # python3.dll is loaded at run time
+    assert dlls == ["KERNEL32.dll", "msvcrt.dll"]
 
 
 @pytest.mark.parametrize("compiler", ["linux", "windows"])
@@ -143,11 +156,51 @@ def test_the_loader_is_clean_c99(fmi, compiler, tmp_path):
     if compiler not in found:
         pytest.skip(f"no {compiler} C compiler here (Windows: apt-get install gcc-mingw-w64-x86-64)")
     cfg = tmp_path / "loader_config.h"
-    cfg.write_text(fmuloader._config(fmi, compiler))
+    cfg.write_text(fmuloader._config(fmi))
     p = subprocess.run([found[compiler], "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", "-c",
                         f"-I{fmuloader._headers()}", "-include", str(cfg), str(fmuloader.LOADER_C),
                         "-o", str(tmp_path / "loader.o")], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_fmus_sources_compile_into_the_same_library(fmi, fmus, reference, c_host, tmp_path):
+    """sources/ as a tool that builds from source uses it (FMI 3.0: buildDescription.xml; cc, no project code):
+    the same bits as the shipped binary, and the FMU rebuilt with them runs slope-real bit for bit."""
+    import xml.etree.ElementTree as ET
+    cc = fmuloader.compilers()["linux"]
+    for name in (PLANT_FMU, CONTROLLER_FMU):
+        work = tmp_path / name
+        with zipfile.ZipFile(fmus[fmi, "normal"] / name) as z:
+            z.extractall(work)
+        ident = read_model_description(str(fmus[fmi, "normal"] / name)).coSimulation.modelIdentifier
+        src = work / "sources"
+        if fmi == 3:
+            bc = ET.parse(src / "buildDescription.xml").getroot().find("BuildConfiguration")
+            assert bc.get("modelIdentifier") == ident
+            fs = bc.find("SourceFileSet")
+            files = [f.get("name") for f in fs.findall("SourceFile")]
+            options = fs.get("compilerOptions").split()
+            libs = [f"-l{lib.get('name')}" for lib in bc.findall("Library")]
+        else:
+            files, options, libs = ["loader.c"], list(fmuloader.CFLAGS) + ["-fPIC"], ["-ldl", "-lpthread"]
+        out = tmp_path / f"{ident}.so"
+        p = subprocess.run([cc, *options, "-shared", "-I.", "-include", "loader_config.h", *files, "-o", str(out),
+                            *libs], cwd=src, capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        shipped = work / "binaries" / _libdir(fmi) / f"{ident}.so"
+        assert out.read_bytes() == shipped.read_bytes(), name
+        shutil.copyfile(out, shipped)
+    rebuilt = tmp_path / "rebuilt"
+    rebuilt.mkdir()
+    for name in (PLANT_FMU, CONTROLLER_FMU):
+        shutil.make_archive(str(rebuilt / name), "zip", tmp_path / name)
+        (rebuilt / f"{name}.zip").rename(rebuilt / name)
+    sc, ref = reference
+    cfg = _host_config(rebuilt, tmp_path / "run", sc, len(ref["time"]) - 1, "gauss-seidel", step=sc.step_s, fmi=fmi)
+    p = _run_host(c_host, cfg, tmp_path / "out.csv", {})
+    assert p.returncode == 0, p.stderr
+    _assert_loop_equal(tmp_path / "out.csv", ref)
 
 
 def test_standalone_fmus_carry_an_interpreter_and_validate(fmus):
@@ -240,16 +293,12 @@ def cycles_exe(tmp_path_factory):
     return exe
 
 
-def run_cycles(exe, fmu, work, fmi, n, steps=10, env=None, inner=False):
-    """RSS (KiB) after each of ``n`` load-instantiate-step-free-unload cycles of ``fmu`` (``inner``: load
-    pythonfmu's own library instead of the loader, the way an FMU was before issue 20)."""
+def run_cycles(exe, fmu, work, fmi, n, steps=10, env=None):
+    """RSS (KiB) after each of ``n`` load-instantiate-step-free-unload cycles of ``fmu``."""
     with zipfile.ZipFile(fmu) as z:
         z.extractall(work)
     md = read_model_description(str(fmu))
     ident = md.coSimulation.modelIdentifier
-    if inner:
-        lib = work / "binaries" / _libdir(fmi)
-        shutil.copyfile(lib / fmuloader.INNER["linux"], lib / f"{ident}.so")
     p = subprocess.run(["env", "-i", *(f"{k}={v}" for k, v in (env or {}).items()), str(exe), str(work), ident,
                         md.guid, str(fmi), str(n), str(steps)], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
@@ -261,13 +310,9 @@ def run_cycles(exe, fmu, work, fmi, n, steps=10, env=None, inner=False):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_100_load_instantiate_free_cycles_stay_bounded(fmi, fmus, cycles_exe, tmp_path):
     """A host that dlcloses the library after each use: no crash, RSS growth below the bound, one interpreter
-    (pythonfmu's library that started it is pinned, so it is not finalized and started again each cycle)."""
+    (started by the first cycle, never finalized; each later load of the library finds it running)."""
     rss = run_cycles(cycles_exe, fmus[fmi, "normal"] / PLANT_FMU, tmp_path / "u", fmi, CYCLES)
     assert rss[-1] - rss[0] < CYCLE_GROWTH_BOUND_KIB, rss
-    if fmi == 2:   # the loader adds nothing to what pythonfmu's own library shows with libpython preloaded
-        old = run_cycles(cycles_exe, fmus[fmi, "normal"] / PLANT_FMU, tmp_path / "o", fmi, CYCLES,
-                         env={"LD_PRELOAD": fmuloader._built_python()[0]}, inner=True)
-        assert (rss[-1] - rss[0]) - (old[-1] - old[0]) < 1024, (rss, old)
 
 
 # -- Python hosts --------------------------------------------------------------------------------------------
@@ -304,6 +349,7 @@ def test_python_hosts_keep_their_one_interpreter(fmus, tmp_path):
 
 # -- the build without a compiler, and the command line -----------------------------------------------------
 def test_a_build_without_a_c_compiler_says_so_and_ships_pythonfmus_library(tmp_path, monkeypatch, capsys):
+    """The one case where pythonfmu's library stays (and the build says what it means for a host)."""
     import pythonfmu
     (tmp_path / "bin").mkdir()
     monkeypatch.setenv("PATH", str(tmp_path / "bin"))            # no cc, gcc or mingw-w64 on it
@@ -314,7 +360,7 @@ def test_a_build_without_a_c_compiler_says_so_and_ships_pythonfmus_library(tmp_p
     with zipfile.ZipFile(f) as z:
         assert z.read("binaries/linux64/AUVPlant.so") == (pkg / "linux64" / "libpythonfmu-export.so").read_bytes()
         assert z.read("binaries/win64/AUVPlant.dll") == (pkg / "win64" / "pythonfmu-export.dll").read_bytes()
-        assert not any(fmuloader.INNER["linux"] in n for n in z.namelist())
+        assert not any("sources/loader" in n for n in z.namelist())
     assert validate_fmu(str(f)) == [] and is_current(f, "plant")
     with fmuloader.standalone(), pytest.raises(fmuloader.LoaderError, match="--standalone needs a C compiler"):
         build("plant", tmp_path / "s")
