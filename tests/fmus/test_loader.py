@@ -355,7 +355,10 @@ def test_a_build_without_a_c_compiler_says_so_and_ships_pythonfmus_library(tmp_p
     monkeypatch.setenv("PATH", str(tmp_path / "bin"))            # no cc, gcc or mingw-w64 on it
     monkeypatch.delenv("CC", raising=False)
     f = build("plant", tmp_path / "d")
-    assert "no C compiler (cc or gcc) found: AUVPlant.fmu keeps pythonfmu's own library" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no C compiler (cc or gcc) found: AUVPlant.fmu keeps pythonfmu's own library" in err
+    assert ("warning: AUVPlant.fmu: the Windows binary binaries/win64/AUVPlant.dll is pythonfmu's own DLL, not the "
+            "project's library: it imports python3.dll") in err
     pkg = pathlib.Path(pythonfmu.__file__).parent / "resources" / "binaries"
     with zipfile.ZipFile(f) as z:
         assert z.read("binaries/linux64/AUVPlant.so") == (pkg / "linux64" / "libpythonfmu-export.so").read_bytes()
