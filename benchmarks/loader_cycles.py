@@ -5,8 +5,8 @@
 A host such as the FMI Compliance Checker dlcloses an FMU's library after use.  tests/fmus/c_host/cycles.c
 does that ``--cycles`` times in one process (dlopen, instantiate, initialize, ``--steps`` steps of 0.01 s,
 terminate, free, dlclose) and prints its resident memory after each cycle.  Rows: the plant FMU with the
-project's loader (FMI 2.0 and 3.0, normal; FMI 2.0 standalone), each under ``env -i``, and, for
-comparison, pythonfmu's own library (the FMU before issue 20) with libpython preloaded.  Printed: RSS
+project's library (harness/loader/loader.c; FMI 2.0 and 3.0, normal; FMI 2.0 standalone), each under
+``env -i``.  Printed: RSS
 after cycle 1 and the last, the growth and the growth per cycle.
 """
 import argparse
@@ -36,14 +36,12 @@ def main(argv=None):
     cases = []
     for fmi, kind in ((2, "normal"), (3, "normal"), (2, "standalone")):
         with fmuloader.standalone(kind == "standalone"):
-            cases.append((f"loader, FMI {fmi}.0, {kind}, env -i", build("plant", tmp / f"{fmi}{kind}", fmi), fmi,
-                          {}, False))
-    cases.append(("pythonfmu's library, FMI 2.0, LD_PRELOAD", tmp / "2normal" / "AUVPlant.fmu", 2,
-                  {"LD_PRELOAD": fmuloader._built_python()[0]}, True))
+            cases.append((f"loader.c, FMI {fmi}.0, {kind}, env -i", build("plant", tmp / f"{fmi}{kind}", fmi), fmi,
+                          {}))
     print(f"{args.cycles} cycles of {args.steps} steps, plant FMU; RSS in KiB")
     print(f"{'case':46s} {'cycle 1':>8s} {'last':>8s} {'growth':>8s} {'per cycle':>9s}")
-    for i, (name, fmu, fmi, env, inner) in enumerate(cases):
-        rss = run_cycles(exe, fmu, tmp / f"u{i}", fmi, args.cycles, args.steps, env=env, inner=inner)
+    for i, (name, fmu, fmi, env) in enumerate(cases):
+        rss = run_cycles(exe, fmu, tmp / f"u{i}", fmi, args.cycles, args.steps, env=env)
         g = rss[-1] - rss[0]
         print(f"{name:46s} {rss[0]:8d} {rss[-1]:8d} {g:8d} {g / (len(rss) - 1):9.1f}")
     return 0
