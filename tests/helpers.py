@@ -75,8 +75,8 @@ class Raw:
     """One FMU instance through fmpy with its log captured; ``step`` returns the raw fmi2Status.
 
     ``close`` follows the FMI 2.0 state machine as harness.engines.cosim does: nothing after
-    fmi2Fatal (pythonfmu 0.7.0 crashes the process later if such an instance is freed),
-    fmi2FreeInstance only after fmi2Error or before initialization.
+    fmi2Fatal (the standard allows no call; freeing is safe since issue 26,
+    tests/fmus/test_native_layer.py), fmi2FreeInstance only after fmi2Error or before initialization.
     """
 
     def __init__(self, fmu_file, unzip, name, params=None, inputs=None):

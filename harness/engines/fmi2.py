@@ -13,7 +13,8 @@ import pathlib
 
 __all__ = ["FMUError", "SystemError_"]
 
-#: Prefix of the message pythonfmu logs for an exception raised inside a slave.
+#: Prefix of the message the FMUs' library (harness/loader/loader.c, pythonfmu's form) logs for an exception
+#: raised inside a slave.
 _PYTHONFMU_FATAL = "Fatal py exception encountered:"
 
 
@@ -194,10 +195,11 @@ class _Instance:
         * OK/warning/discard: fmi2Terminate (once initialized), then fmi2FreeInstance.
         * fmi2Error: fmi2FreeInstance only (terminate is not allowed in the error state).
         * fmi2Fatal: no call at all; the instance is abandoned (its library handle and
-          slave object stay in memory).  The standard allows no call after fatal, and
-          with pythonfmu 0.7.0 freeing an instance whose slave raised corrupts the
-          interpreter: the process crashes (segmentation fault) a few instantiations
-          later (docs/RELIABILITY.md).
+          slave object stay in memory, reachable from the library's list of live
+          instances).  The standard allows no call after fatal.  (With pythonfmu's own
+          library freeing such an instance crashed the process a few instantiations
+          later; the FMUs' library since issue 26 frees it safely: docs/RELIABILITY.md
+          "The native layer".)
         """
         if not self.live:
             return
