@@ -493,7 +493,7 @@ static void escape_percent(char *out, size_t n, const char *msg) {
     out[k] = '\0';
 }
 static void emit(slave *s, int status, const char *category, const char *msg) {
-    static char escaped[2 * MSG_LEN];
+    char escaped[2 * MSG_LEN]; /* on the stack: instances may log from several threads */
     if (!s->cb.logger) {
         fprintf(stderr, "%s: %s\n", s->name, msg);
         return;
