@@ -147,7 +147,7 @@ def _compile_command(compiler, src_dir, out):
     """The command that compiles the library in ``src_dir`` (its sources/ folder) into ``out``."""
     windows = "mingw" in pathlib.Path(compiler).name
     return [compiler, *CFLAGS, *(_WINDOWS_FLAGS if windows else _LINUX_FLAGS), "-shared", f"-I{src_dir}",
-            "-include", "loader_config.h", "loader.c", "-o", str(out), *(() if windows else _LINUX_LIBS)]
+            "loader.c", "-o", str(out), *(() if windows else _LINUX_LIBS)]
 
 
 def build_from_sources(compiler, src_dir, out):
@@ -210,7 +210,7 @@ def _build_description(ident, fmi):
     for lib in ("dl", "pthread"):
         ET.SubElement(bc, "Library", name=lib, description="Linux only")
     ET.indent(root)
-    head = ("<!-- Compiled with: cc " + " ".join(CFLAGS + _LINUX_FLAGS) + " -shared -I. -include loader_config.h "
+    head = ("<!-- Compiled with: cc " + " ".join(CFLAGS + _LINUX_FLAGS) + " -shared -I. "
             f"loader.c -o {ident}.so -ldl -lpthread (in this folder); Windows: x86_64-w64-mingw32-gcc, "
             + " ".join(CFLAGS + _WINDOWS_FLAGS) + " instead of -fPIC and the libraries -->\n")
     return (b'<?xml version="1.0" encoding="UTF-8"?>\n' + head.encode("utf-8")

@@ -34,10 +34,10 @@
  * instance, the tuple of value references of the last get and of the last set is kept and reused
  * while the host asks for the same ones, and the log queue is only read when it is not empty.
  *
- * Build (harness/fmuloader.py, and the FMI 3.0 FMU's sources/buildDescription.xml): cc -std=c99 -O2
- * -Wall -Wextra -fPIC -shared -fvisibility=hidden -I<FMI headers> -include loader_config.h loader.c
- * -ldl -lpthread -o <id>.so, where loader_config.h defines AUVBF_FMI (2 or 3), AUVBF_LIBPYTHON_NAME,
- * AUVBF_BUILT_LIBPYTHON and AUVBF_BUILT_HOME.  Windows: x86_64-w64-mingw32-gcc, the same file (it
+ * Build (harness/fmuloader.py, and the FMI 3.0 FMU's sources/buildDescription.xml), in the FMU's
+ * sources/ folder: cc -std=c99 -O2 -Wall -Wextra -fvisibility=hidden -s -fPIC -shared -I. loader.c
+ * -o <id>.so -ldl -lpthread, where loader_config.h (included from here) defines AUVBF_FMI (2 or 3),
+ * AUVBF_LIBPYTHON_NAME, AUVBF_BUILT_LIBPYTHON and AUVBF_BUILT_HOME.  Windows: x86_64-w64-mingw32-gcc, the same file (it
  * imports no python DLL: it finds python3.dll / python3X.dll in the process or loads it).
  */
 #if !defined(_WIN32)
@@ -59,9 +59,12 @@
 #include <sys/stat.h>
 #endif
 
+#if !defined(AUVBF_FMI)
+#include "loader_config.h" /* beside this file in the FMU's sources/ (harness/fmuloader.py writes it) */
+#endif
 #if !defined(AUVBF_FMI) || !defined(AUVBF_LIBPYTHON_NAME) || !defined(AUVBF_BUILT_LIBPYTHON) || \
     !defined(AUVBF_BUILT_HOME)
-#error "build with -include loader_config.h (harness/fmuloader.py writes it)"
+#error "loader_config.h must define AUVBF_FMI, AUVBF_LIBPYTHON_NAME, AUVBF_BUILT_LIBPYTHON and AUVBF_BUILT_HOME"
 #endif
 
 #if AUVBF_FMI == 2

@@ -185,8 +185,9 @@ def test_the_fmus_sources_compile_into_the_same_library(fmi, fmus, reference, c_
         else:
             files, options, libs = ["loader.c"], list(fmuloader.CFLAGS) + ["-fPIC"], ["-ldl", "-lpthread"]
         out = tmp_path / f"{ident}.so"
-        p = subprocess.run([cc, *options, "-shared", "-I.", "-include", "loader_config.h", *files, "-o", str(out),
-                            *libs], cwd=src, capture_output=True, text=True)
+        include = [f"-I{d.get('name')}" for d in fs.findall("IncludeDirectory")] if fmi == 3 else ["-I."]
+        p = subprocess.run([cc, *options, "-shared", *include, *files, "-o", str(out), *libs], cwd=src,
+                           capture_output=True, text=True)
         assert p.returncode == 0, p.stderr
         shipped = work / "binaries" / _libdir(fmi) / f"{ident}.so"
         assert out.read_bytes() == shipped.read_bytes(), name
