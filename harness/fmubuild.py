@@ -369,13 +369,22 @@ def _expected_slave(kind, fmi=2):
 
 
 def is_current(fmu_path, kind, fmi=2):
-    """True when ``fmu_path`` exists and was built, for FMI ``fmi``, from the sources now in the tree."""
+    """True when ``fmu_path`` exists and was built, for FMI ``fmi``, from the sources now in the tree.
+
+    The sources are the slave's bundle and, where a C compiler is installed, the FMUs' library
+    (harness/loader/loader.c, carried as ``sources/loader.c``): an FMU built before issue 26, or without
+    a compiler, is not current once one is there."""
     fmu_path = pathlib.Path(fmu_path)
     if not fmu_path.exists():
         return False
     try:
         with zipfile.ZipFile(fmu_path) as z:
-            return _expected_slave(kind, fmi) in z.namelist()
+            names = z.namelist()
+            if _expected_slave(kind, fmi) not in names:
+                return False
+            if "linux" not in fmuloader.compilers():
+                return True
+            return "sources/loader.c" in names and z.read("sources/loader.c") == fmuloader.LOADER_C.read_bytes()
     except zipfile.BadZipFile:
         return False
 

@@ -116,6 +116,22 @@ def test_the_library_a_host_loads_is_the_projects_and_pythonfmus_is_gone(fmi, fm
         assert '<SourceFiles>' in md and '<File name="loader.c" />' in md
 
 
+def test_an_fmu_with_another_library_is_not_current(fmus, tmp_path):
+    """An FMU built before issue 26 (or from another loader.c) is rebuilt by ensure_built, and the CLI warns."""
+    src = fmus[2, "normal"] / PLANT_FMU
+    for case, edit in (("other", lambda n, d: d + b"\n/* edited */\n" if n == "sources/loader.c" else d),
+                       ("none", lambda n, d: None if n.startswith("sources/") else d)):
+        f = tmp_path / case / PLANT_FMU
+        f.parent.mkdir()
+        with zipfile.ZipFile(src) as z, zipfile.ZipFile(f, "w") as out:
+            for info in z.infolist():
+                data = edit(info.filename, z.read(info.filename))
+                if data is not None:
+                    out.writestr(info, data)
+        assert not is_current(f, "plant"), case
+    assert is_current(src, "plant")
+
+
 def _pe_exports(objdump, data, tmp_path):
     f = tmp_path / "x.dll"
     f.write_bytes(data)
