@@ -161,19 +161,26 @@ class _Instance:
         if function == "exitInitializationMode":
             self.initialized = True
 
+    # The stepping loop's three calls: the status is checked inline (no call of check() while it is OK).
     def get(self, batch):
         vrs, vals, n = batch
-        self.check(self.GET, self._get(vrs, n, vals))
+        status = self._get(vrs, n, vals)
+        if status > 1:
+            self.check(self.GET, status)
         return vals
 
     def set(self, batch):
         vrs, vals, n = batch
-        self.check(self.SET, self._set(vrs, n, vals))
+        status = self._set(vrs, n, vals)
+        if status > 1:
+            self.check(self.SET, status)
 
     def step(self, t, h):
         self.t = t
         self.mark = len(self.log)
-        self.check(self.STEP, self._step(t, h, 1))
+        status = self._step(t, h, 1)
+        if status > 1:
+            self.check(self.STEP, status)
 
     def set_parameters(self, values):
         reals, strings, bools = [], [], []
