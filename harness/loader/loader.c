@@ -337,15 +337,15 @@ static const char BRIDGE_PY[] =
     "    if not found:\n"
     "        raise TypeError(f'{name}: no slave class (a concrete subclass of Fmi2Slave or Fmi3Slave)')\n"
     "    return found[0]\n"
-    "def new(resources, instance_name, visible):\n"
+    "def new(resources, instance_name, visible, getter, setter):\n"
     "    if resources not in sys.path:\n"
     "        sys.path.insert(0, resources)\n"
     "    with open(os.path.join(resources, 'slavemodule.txt'), encoding='utf-8') as f:\n"
     "        name = f.readline().strip()\n"
     "    cls = _slave_class(importlib.import_module(name), name, resources)\n"
     "    slave = cls(instance_name=instance_name, resources=resources, visible=bool(visible))\n"
-    "    return (slave, slave._get_log_queue(), slave.get_real if hasattr(slave, 'get_real') else None,\n"
-    "            slave.set_real if hasattr(slave, 'set_real') else None, slave.do_step, cls)\n"
+    "    return (slave, slave._get_log_queue(), getattr(slave, getter, None), getattr(slave, setter, None),\n"
+    "            slave.do_step, cls)\n"
     "def drain(queue):\n"
     "    out = [(int(m.status), '' if m.category is None else str(m.category), str(m.msg),\n"
     "            bool(getattr(m, 'debug', False))) for m in queue]\n"
@@ -617,12 +617,22 @@ static void release_slave(slave *s) {
     release(&s->obj);
 }
 
-/* Make the slave object (GIL held): bridge.new(resources, name, visible). */
+#if AUVBF_FMI == 2
+#define GET_REALS "get_real"
+#define SET_REALS "set_real"
+#else
+#define GET_REALS "get_float64"
+#define SET_REALS "set_float64"
+#endif
+
+/* Make the slave object (GIL held): bridge.new(resources, name, visible, the getter and setter of reals). */
 static int make_slave(slave *s) {
-    PyObject *args = py_PyTuple_New(3), *r;
+    PyObject *args = py_PyTuple_New(5), *r;
     py_PyTuple_SetItem(args, 0, py_PyUnicode_FromString(s->resources));
     py_PyTuple_SetItem(args, 1, py_PyUnicode_FromString(s->name));
     py_PyTuple_SetItem(args, 2, py_PyBool_FromLong(s->visible));
+    py_PyTuple_SetItem(args, 3, py_PyUnicode_FromString(GET_REALS));
+    py_PyTuple_SetItem(args, 4, py_PyUnicode_FromString(SET_REALS));
     r = py_PyObject_CallObject(bridge_new, args);
     py_Py_DecRef(args);
     if (!r) return 0;
