@@ -243,7 +243,7 @@ def _child(case, fmu):
         signal.signal(signal.SIGALRM, signal.default_int_handler)
         signal.setitimer(signal.ITIMER_REAL, 0.002)
         t = 2 * STEP
-        while True:                                # mostly inside the slave's do_step when the alarm comes
+        for _ in range(100_000):                   # mostly inside the slave's do_step when the alarm comes
             try:
                 f.step(t)
             except FMIError as exc:                # the slave raised it: fatal status, the host goes on
@@ -252,6 +252,7 @@ def _child(case, fmu):
                     raise KeyboardInterrupt from None
                 raise
             t += STEP
+        raise AssertionError("no KeyboardInterrupt in 100000 steps")
     return CASES[case]
 
 
