@@ -420,12 +420,51 @@ def _cmd_stability(args):
     from harness.scenario import load_scenario
     from harness.stability import STEP_FACTORS, Z_OFFSET_M, run_stability
     scenario = load_scenario(args.scenario)
-    if not scenario.default_system:
-        from harness.scenario import ScenarioError
-        raise ScenarioError(f"{scenario.source}: 'auvbf stability' linearises the two-FMU loop of closed_loop.toml "
-                            f"(the 3-DOF plant and the adaptive law); this scenario runs "
-                            f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
     out = args.out or f"out/stability-{scenario.name}"
+    if not scenario.default_system:
+        from harness.stability.truth import is_truth_system
+        if not is_truth_system(scenario):
+            from harness.scenario import ScenarioError
+            raise ScenarioError(f"{scenario.source}: 'auvbf stability' linearises the two-FMU loop of closed_loop.toml "
+                                f"and the 6-DOF truth loop (a system with AUV6DOF.fmu); this scenario runs "
+                                f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
+        # --- the truth loop (docs/EQUATIONS.md 25): the system file's FMUs as python-control systems ---
+        from harness.stability.truth_report import run_truth_stability
+        rep = run_truth_stability(scenario, out, plots=not getattr(args, "no_plots", False))
+        print(f"{scenario.name}: truth loop ({pathlib.Path(scenario.system).name}: {', '.join(scenario.roles)}), "
+              f"level track, adaptation frozen, h = {scenario.step_s:g} s: "
+              f"{'stable' if rep['stable'] else 'NOT stable'} (spectral radius {rep['spectral_radius']:.6f})")
+        for pt in rep["operating_points"]:
+            print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): spectral radius "
+                  f"{pt['spectral_radius']:.6f}, {'stable' if pt['stable'] else 'NOT stable'}; slowest modes "
+                  "(decay 1/s, frequency rad/s):")
+            for m in [m for m in pt["modes"] if m["lambda"] is not None][:6]:
+                print(f"    {m['name']:<11} {m['lambda'][0]:+.4g} 1/s {m['lambda'][1]:+.4g} rad/s  "
+                      f"(damping {_fmt(m['damping'], 'n/a')}, time constant {_fmt(m['time_constant_s'], 'inf')} s)")
+        for pt in rep["failed_points"]:
+            print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): no trim ({pt['reason']})")
+        for ch, m in rep["margins"].items():
+            print(f"  loop broken at {ch} ({m['unit']}): gain margin {_fmt(m['gain_margin_db'], 'inf (no crossing)')} dB "
+                  f"at {_fmt(m['phase_crossover_rad_s'], 'n/a')} rad/s, phase margin "
+                  f"{_fmt(m['phase_margin_deg'], 'inf (no crossing)')} deg at {_fmt(m['gain_crossover_rad_s'], 'n/a')} "
+                  f"rad/s, stability margin min|1 + L| {_fmt(m['stability_margin'], 'n/a')}")
+        sl = rep.get("step_limit")
+        if sl:
+            print(f"  largest stable step (Gauss-Seidel, linearised at each step's own trim): "
+                  f"{_fmt(sl['limit_s'], 'none')} s ({sl['status']}; first unstable {_fmt(sl['first_unstable_s'], 'n/a')} s)")
+        for c in rep.get("decay_checks", []):
+            if "failed" in c:
+                print(f"  decay check {c['mode']}: failed ({c['failed']})")
+                continue
+            print(f"  decay {c['mode']:<11} predicted {c['predicted_sigma_1_s']:+.4g} 1/s {c['predicted_omega_rad_s']:.4g} "
+                  f"rad/s, simulated {c['simulated_sigma_1_s']:+.4g} 1/s {c['simulated_omega_rad_s']:.4g} rad/s "
+                  f"({c['signal']}, {c['amplitude']:g}; rel err {_fmt(c['sigma_rel_err'], 'n/a')}, "
+                  f"{_fmt(c['omega_rel_err'], 'n/a')})")
+        print("  wall: " + ", ".join(f"{k} {v:.1f} s" for k, v in rep["wall_s"].items()))
+        print(f"  wrote {pathlib.Path(out) / 'stability.json'}")
+        for f in rep["figures"]:
+            print(f"  wrote {f}")
+        return 0 if rep["stable"] else 1
     if getattr(args, "engine", "fmu") == "sampled":
         from harness.engines.sampled import run_sampled
         runner = run_sampled
@@ -438,7 +477,7 @@ def _cmd_stability(args):
         runner = functools.partial(run_cosim, fmu_dir=fmu_dir)
     rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False),
                         mission=not getattr(args, "no_mission", False))
-    ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"])
+    ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"]) + "  (1/s, rad/s)"
     # --- summary labels: with design = "sampled" the paper-law lines are labelled, the linear limit is the map's ---
     sdl = rep.get("sampled_design_linear")
     paper_tag = " [paper law with these gains, not this scenario's design]" if sdl else ""
@@ -446,9 +485,11 @@ def _cmd_stability(args):
     print(f"{scenario.name}: straight line, true parameters: {'stable' if stable else 'UNSTABLE'}{paper_tag}")
     print(f"  eigenvalues: {ev}")
     for ch, m in rep["margins"].items():
-        print(f"  loop at {ch}: gain margin lower {_fmt(m['gain_margin_lower_db'], 'none')} dB, upper "
+        lower = m['gain_margin_lower_db']
+        print(f"  loop at {ch}: gain margin lower "
+              f"{'none (no lower crossing)' if lower is None else f'{lower:.4g} dB'}, upper "
               f"{_fmt(m['gain_margin_upper_db'], 'inf')} dB; phase margin {_fmt(m['phase_margin_deg'], 'inf')} deg; "
-              f"disk alpha {_fmt(m['disk_alpha'], 'inf')}")
+              f"disk alpha {_fmt(m['disk_alpha'], 'inf')} (1)")
     def confirms(m):
         conf = rep["cosim_checks"]["step_limit"].get(m, {}).get("confirmed")
         return (f"co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: "
@@ -478,6 +519,8 @@ def _cmd_stability(args):
           f"{_fmt(rep['linear_vs_cosim_max_abs_diff_m'], 'n/a')} m")
     # --- end summary labels ---
     print(f"  wrote {pathlib.Path(out) / 'stability.json'}")
+    for f in rep.get("figures", []):
+        print(f"  wrote {pathlib.Path(out) / f}")
     ok = rep["stable"] and all(c.get("confirmed") is not False for c in rep["cosim_checks"]["step_limit"].values())
     return 0 if ok else 1
 

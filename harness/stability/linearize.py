@@ -1,7 +1,8 @@
 """Linearisation of the error loop at an operating point, cross-checked, and its modes.
 
-This module holds the difference quotients (:func:`central_jacobian`; the
-Richardson-extrapolated one-sided quotients ``_one_sided_linearize`` and the
+This module holds the difference quotients (:func:`central_jacobian`, from
+:mod:`harness.stability.numerics`; the Richardson-extrapolated one-sided quotients ``_one_sided_linearize`` and the
+
 kink detection ``_kink_columns``), the row-normalised comparison
 :func:`row_rel_diff`, :class:`LinearModel` and :func:`linearize_point`, which
 linearises the frame plant, the frame controller and their loop with
@@ -11,56 +12,23 @@ eigenvalue), with the steps and tolerances they use.
 """
 import dataclasses
 import itertools
-from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
 
+from harness.stability.numerics import CD_STEP, central_jacobian
 from harness.stability.systems import (ERROR_STATES, FRAME_INPUTS, _shift, error_closed_loop,
                                        frame_controller_system, frame_plant_system)
-
-if TYPE_CHECKING:                          # operating_points imports this module (central_jacobian)
-    from harness.stability.operating_points import TrimPoint
 
 __all__ = ["central_jacobian", "row_rel_diff", "LinearModel", "linearize_point", "modal_table",
            "LINEARIZE_EPS", "CD_STEP", "ABS_ZERO", "KINK_RTOL"]
 
 #: Step of control.linearize's one-sided differences (absolute, every state and input).
 LINEARIZE_EPS = 1e-7
-#: Step of the cross-checking difference quotients, relative to max(1, |value|).
-CD_STEP = 1e-5
 #: |u|, |w|, |q| below which a value counts as sitting on the |.| kink at 0 (SI units).
 ABS_ZERO = 1e-9
 #: Row-normalised jump between forward and backward quotients above which a column is a kink.
 KINK_RTOL = 1e-4
-
-
-def central_jacobian(f, x, step=CD_STEP):
-    """Central-difference Jacobian of ``f`` at ``x``.
-
-    Parameters
-    ----------
-    f : callable
-        ``f(x) -> array``.
-    x : array
-    step : float
-        The step of x_j is ``step * max(1, |x_j|)``.
-
-    Returns
-    -------
-    ndarray
-        ``J[i, j] = d f_i / d x_j``.
-    """
-    x = np.asarray(x, dtype=float)
-    f0 = np.asarray(f(x), dtype=float)
-    J = np.zeros((f0.size, x.size))
-    for j in range(x.size):
-        d = step * max(1.0, abs(x[j]))
-        xp, xm = x.copy(), x.copy()
-        xp[j] += d
-        xm[j] -= d
-        J[:, j] = (np.asarray(f(xp)) - np.asarray(f(xm))) / (2.0 * d)
-    return J
 
 
 def _one_sided_linearize(sysd, x0, u0, abs_args=(), step=CD_STEP):

@@ -16,7 +16,7 @@ import numpy as np
 from auvcore.paths import FrozenArcPath, make_path
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
-from harness.stability.linearize import central_jacobian
+from harness.stability.numerics import central_jacobian
 from harness.stability.systems import ERROR_STATES, StabilityError, _to_inertial, error_closed_loop
 
 __all__ = ["TrimPoint", "trim", "analysis_points", "RESIDUAL_TOL", "STRAIGHT_CURVATURE", "LEVEL_TOL"]

@@ -1,0 +1,279 @@
+"""python-control systems of the FMU kinds, built from the pure code each slave runs (docs/EQUATIONS.md 25.1).
+
+One adapter per FMU kind puts a flat state vector into the object the kind's slave steps
+(:class:`fmu_6dof.vehicle.Vehicle` and :func:`fmu_6dof.dynamics.step`,
+:class:`fmu_heading.discrete.DiscreteHeading`, :class:`fmu_controller.discrete.DiscreteController`),
+calls it, and reads the state back; :func:`kind_system` wraps it as a ``control.nlsys``:
+
+* **sampled** (``dt = h``): the update is one macro step of the slave (the plant: the state after
+  h with the inputs held; a controller: ``evaluate`` at its inputs, then ``advance(h)``), the
+  output the slave's outputs (a plant's from its state, no feedthrough; a controller's from its
+  state and inputs, direct feedthrough).  Connected by :func:`harness.stability.truth.loop_system`
+  with ``control.interconnect`` by signal name, the update of the whole loop is then the master's
+  Gauss-Seidel step in the system file's order (the plant first, the controllers on its newest
+  outputs: u_n = g(c_n, y_n), y_{n+1} = Phi_h(y_n, u_n), c_{n+1} = advance_h(c_n, y_n)).
+* **continuous** (the plant only): ``dynamics.derivatives`` of the 6-DOF plant with the actuator
+  lags in their differential form (:func:`plant6dof_rhs`), for the monolithic engine.
+
+The FMU packages import only auvcore and themselves; python-control is imported here, never by
+FMU code.  State conventions (:data:`PLANT6DOF_BODY`): the plant's position, its attitude as the
+Euler angles phi, theta, psi (theta and q nose-down, as the ports; the quaternion's norm is not a
+degree of freedom) and its body velocities relative to the water, then the actuator states the
+plant's mode uses.
+"""
+import math
+
+import control as ct
+import numpy as np
+
+from auvcore.actuators import clamp, thrust_target
+from fmu_6dof import dynamics as dyn6
+from fmu_6dof import ports as ports6
+
+__all__ = ["PLANT6DOF_BODY", "KindAdapter", "Plant6Adapter", "HeadingAdapter", "ControllerAdapter", "adapter",
+           "kind_system", "plant6dof_rhs", "SUPPORTED_KINDS"]
+
+#: The 6-DOF plant's body state in the analysis (ports' convention: theta, q nose-down).
+PLANT6DOF_BODY = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+#: Actuator states of each plant mode.
+_ACT = {"thrusters": ("T1", "T2", "delta_r"), "fins": ("n", "delta_s", "delta_r"), "force": ("delta_r",)}
+_ACT_INDEX = {"T1": 0, "T2": 1, "n": 2, "delta_s": 3, "delta_r": 4}
+_FILTER = ("q_c", "r_c", "xi_e", "xi_1", "xi_2", "X_held", "M_held", "s_rate")
+#: Kinds with an adapter.
+SUPPORTED_KINDS = ("plant6dof", "heading", "controller")
+
+
+class KindAdapter:
+    """Flat state <-> the slave's object; ``names``, ``inputs``, ``outputs``; ``output(x, u)``, ``update(x, u, h)``."""
+
+    kind = None
+    names = ()
+    inputs = ()
+    outputs = ()
+    feedthrough = True
+
+    def load(self, x):
+        raise NotImplementedError
+
+    def read(self):
+        raise NotImplementedError
+
+
+def _euler(e):
+    """zyx Euler angles (phi, theta, psi; NED) of a unit quaternion through its rotation matrix (Fossen 2021,
+    section 2.2.3): phi = atan2(R32, R33), theta = -asin(R31), psi = atan2(R21, R11); the exact inverse of
+    :func:`fmu_6dof.dynamics.quaternion` (the state coordinates of the analysis, whatever the plant outputs)."""
+    R = dyn6.rotation(*e)
+    return (math.atan2(R[7], R[8]), -math.asin(max(-1.0, min(1.0, R[6]))), math.atan2(R[3], R[0]))
+
+
+class Plant6Adapter(KindAdapter):
+    """The 6-DOF plant (kind ``plant6dof``): :class:`fmu_6dof.vehicle.Vehicle` and :func:`fmu_6dof.dynamics.step`."""
+
+    kind = "plant6dof"
+    feedthrough = False
+    inputs = ports6.INPUTS
+    outputs = ports6.OUTPUTS
+
+    def __init__(self, pp):
+        from fmu_6dof.vehicle import Vehicle
+        self.pp = pp
+        self.v = Vehicle(pp)
+        self.mode = self.v.mode
+        self.act_names = _ACT[self.mode]
+        self.names = PLANT6DOF_BODY + self.act_names
+
+    def _full(self, x):
+        x = [float(a) for a in x]
+        px, py, pz, phi, th, psi, u, v, w, p, q, r = x[:12]
+        s = (px, py, pz) + dyn6.quaternion(phi, -th, psi) + (u, v, w, p, -q, r)
+        act = [0.0, 0.0, 0.0, 0.0, 0.0]
+        for nm, val in zip(self.act_names, x[12:]):
+            act[_ACT_INDEX[nm]] = val
+        return s, tuple(act)
+
+    def _flat(self, s, act):
+        phi, th, psi = _euler(s[3:7])
+        u, v, w, p, q, r = s[7:13]
+        return [s[0], s[1], s[2], phi, -th, psi, u, v, w, p, -q, r] + [act[_ACT_INDEX[n]] for n in self.act_names]
+
+    def load(self, x):
+        s, act = self._full(x)
+        veh = self.v
+        veh.state, veh.act = s, act
+        T1, T2, n, ds, dr = act
+        if self.mode == "thrusters":              # applied X, M: the thrusts' (their last-substep means in the FMU)
+            veh.applied = (T1 + T2, -self.pp.thruster_d * (T1 - T2), 0.0, dr, 0.0)
+        else:
+            veh.applied = (0.0, 0.0, ds, dr, n)
+
+    def read(self):
+        return self._flat(self.v.state, self.v.act)
+
+    def output(self, x, u=None):
+        """The outputs at state x: the FMU's, its sensors' sample-and-hold kept as they were (a pure function)."""
+        self.load(x)
+        veh = self.v
+        alt, snd = veh.altimeter.state(), veh.sounder.state()
+        out = veh.measure()
+        veh.altimeter.restore(alt)
+        veh.sounder.restore(snd)
+        return out
+
+    def update(self, x, u, h):
+        self.load(x)
+        veh = self.v
+        s, act, _ = dyn6.step(veh.state, veh.act, tuple(float(a) for a in u), veh.md, self.pp, self.mode, h,
+                              tuple(veh.current.c))
+        return self._flat(s, act)
+
+
+def plant6dof_rhs(s, act, cmd, md, p, mode, current):
+    """Continuous right-hand side of the 6-DOF plant with its actuators (EQUATIONS 17.5, 25.4).
+
+    ``s`` the 13-state (quaternion), ``act`` (T1, T2, n, delta_s, delta_r), ``cmd`` the inputs
+    (X, M, T1, T2, delta_s, n_prop, delta_r) held.  The lags in their differential form, whose exact
+    solutions :func:`fmu_6dof.dynamics.step` uses: T_dot = (T_target - T)/tau (thrusters, EQUATIONS
+    14.1), n_dot = (n_target - n)/tau_n, and the fin servos' rate-limited lag
+    y_dot = clamp((target - y)/tau, +-rate) (:func:`auvcore.actuators.servo_step`'s equation).
+    Returns (s_dot, act_dot).
+    """
+    X, M, T1c, T2c, dsc, nc, drc = cmd
+    T1, T2, n, ds, dr = act
+    dmax = p.fin_delta_max
+
+    def servo(y, target):
+        return clamp((clamp(target, -dmax, dmax) - y) / p.fin_tau, -p.fin_rate_max, p.fin_rate_max)
+
+    cn, ce, cd = current
+    d_act = [0.0, 0.0, 0.0, 0.0, servo(dr, drc)]
+    if mode == "thrusters":
+        fwd, rev, d = p.T_fwd_max, p.T_rev_max, p.thruster_d
+        d_act[0] = (thrust_target(T1c, fwd, rev) - T1) / p.thruster_tau
+        d_act[1] = (thrust_target(T2c, fwd, rev) - T2) / p.thruster_tau
+        sd = dyn6.derivatives(s, md, T1 + T2, -d * (T1 - T2), 0.0, dr, 0.0, cn, ce, cd)
+    elif mode == "fins":
+        d_act[2] = (clamp(nc, -md.n_max, md.n_max) - n) / p.prop_tau
+        d_act[3] = servo(ds, dsc)
+        sd = dyn6.derivatives(s, md, 0.0, 0.0, ds, dr, n, cn, ce, cd)
+    else:
+        sd = dyn6.derivatives(s, md, X, -M, 0.0, dr, 0.0, cn, ce, cd)
+    return sd, d_act
+
+
+class HeadingAdapter(KindAdapter):
+    """The heading autopilot (kind ``heading``): :class:`fmu_heading.discrete.DiscreteHeading`; state y_int, psi_int."""
+
+    kind = "heading"
+    names = ("y_int", "psi_int")
+
+    def __init__(self, hp):
+        from fmu_heading import ports
+        from fmu_heading.discrete import DiscreteHeading
+        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        self.obj = DiscreteHeading(hp)
+
+    def load(self, x):
+        o = self.obj
+        o.integrals = [float(x[0]), float(x[1])]
+        o.segment = 0
+        o.anchor = None            # only x_along (an output no loop input reads) depends on it
+
+    def read(self):
+        return list(self.obj.integrals)
+
+    def output(self, x, u):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        return self.obj.outputs()
+
+    def update(self, x, u, h):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        self.obj.advance(h)
+        return self.read()
+
+
+class ControllerAdapter(KindAdapter):
+    """The bottom follower (kind ``controller``): :class:`fmu_controller.discrete.DiscreteController` on a fixed path.
+
+    State: s, the sampled design's q_c, r_c, xi_e, xi_1, xi_2, held X, M and s_rate (``design =
+    "sampled"``), and the 13 estimates when ``cp.adapt``.  ``path`` replaces the scenario's
+    (a measured path, EQUATIONS 16, is analysed on the straight line its estimate converges to).
+    """
+
+    kind = "controller"
+
+    def __init__(self, cp, path, h):
+        from fmu_controller import ports
+        from fmu_controller.discrete import DiscreteController
+        from fmu_controller.params import THETA_NAMES
+        if cp.estimate_current:
+            raise ValueError("the controller's current observer (estimate_current = true) is not in the analysis")
+        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        self.obj = DiscreteController(cp, path=path)
+        self.sampled = self.obj.design is not None
+        self.adapt = bool(cp.adapt)
+        self.h = float(h)
+        self.names = (("s",) + (_FILTER if self.sampled else ())
+                      + (tuple(n + "_hat" for n in THETA_NAMES) if self.adapt else ()))
+        self._theta0 = list(cp.theta_hat0())
+
+    def load(self, x):
+        o = self.obj
+        v = [float(a) for a in x]
+        o.s = v[0]
+        k = 1
+        if self.sampled:
+            d = o.design
+            d.f = v[1:6]
+            d.held = (v[6], v[7])
+            d.s_rate = v[8]
+            d.h = self.h
+            k = 9
+        o.theta_hat[:] = v[k:k + 13] if self.adapt else self._theta0
+
+    def read(self):
+        o = self.obj
+        out = [o.s]
+        if self.sampled:
+            d = o.design
+            out += list(d.f) + list(d.held) + [d.s_rate if d.s_rate is not None else 0.0]
+        if self.adapt:
+            out += list(o.theta_hat)
+        return out
+
+    def output(self, x, u):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        return self.obj.outputs()
+
+    def update(self, x, u, h):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        self.obj.advance(h)
+        return self.read()
+
+
+def adapter(kind, params, path=None, h=None):
+    """The adapter of FMU ``kind`` with its checked parameters (``path``, ``h``: the bottom follower's)."""
+    if kind == "plant6dof":
+        return Plant6Adapter(params)
+    if kind == "heading":
+        return HeadingAdapter(params)
+    if kind == "controller":
+        return ControllerAdapter(params, path, h)
+    raise ValueError(f"no python-control system of FMU kind {kind!r} (kinds with one: {', '.join(SUPPORTED_KINDS)}; "
+                     "the two-FMU paper loop has its own, harness.stability.systems)")
+
+
+def kind_system(ad, h, name):
+    """``control.nlsys`` (dt = h) of an adapter: the slave's macro step as the update, its outputs as the output."""
+    def upd(t, x, u, params):
+        return np.asarray(ad.update(x, u, h), dtype=float)
+
+    def out(t, x, u, params):
+        return np.asarray(ad.output(x, u), dtype=float)
+
+    return ct.nlsys(upd, out, inputs=list(ad.inputs), outputs=list(ad.outputs), states=list(ad.names), dt=float(h),
+                    name=name)

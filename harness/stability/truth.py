@@ -1,0 +1,597 @@
+"""Stability of the loop a system file flies: the 6-DOF truth loop (docs/EQUATIONS.md section 25).
+
+:func:`loop_system` reads a scenario's system file and builds one python-control system per
+FMU (:mod:`harness.stability.kinds`, from the same pure code each slave runs), connected by
+``control.interconnect`` by signal name, the file's connections as written: a discrete-time
+system (dt = the macro step h) whose update is the master's Gauss-Seidel step.  External
+inputs: an additive disturbance at each actuator channel of the plant (:data:`CHANNELS`: pitch
+moment or stern plane, surge force or propeller, rudder); outputs: the command each channel
+receives from the controllers.
+
+**Error coordinates (25.2).**  On a straight path of angle theta_F the loop is invariant to a
+translation along the path: the plant's (x, z) by ds (cos theta_F, -sin theta_F) together with
+the bottom follower's target abscissa s by ds.  The reduced state drops s (put back at
+S_REF = 0 before each step) and measures the plant's x, z from the target; that invariance is
+the only one of the closed loop (the heading autopilot's track is north-going, along x; its
+heading psi is held by the autopilot, so psi is a state of the loop, not an invariance: the
+plant alone is invariant to psi, which the open-loop analysis at the rudder shows as its
+integrator).  The attitude is the Euler angles (the quaternion's norm is no degree of freedom).
+
+**Trim (25.2).**  The loop is run from the vehicle on the path at u_d for :data:`TRIM_RUN_S`,
+then the fixed point of the reduced one-step map is polished by Newton steps on its
+central-difference Jacobian (:data:`DIFF_STEP`) to :data:`NEWTON_TOL`.  The adaptation is frozen
+at the controller's initial estimates (``adapt = false``): the truth plant has no "true" 3-DOF
+values.
+
+**Linearisation, modes, margins, step limit (25.3).**  A = dF/dx at the trim (central
+differences); discrete eigenvalues z, their continuous equivalents lambda = log(z) / h (1/s,
+rad/s); each named by its participation factors (:data:`MODE_GROUPS`: heave-pitch, surge,
+sway-yaw, roll, actuator).  Each channel's loop is broken at the plant input: with the
+disturbance d added at the plant (x+ = A x + B d, command c = C x), the open loop from the plant
+input u = c + d to c is (A - B C, B, C), L = -that, and ``control.stability_margins`` of L
+(discrete, dt = h) gives the margins.  The step limit: the spectral radius of A at each h (its
+own fixed point, by continuation), scanned and bisected.
+"""
+import dataclasses
+import math
+import time
+
+import control as ct
+import numpy as np
+
+from auvcore.paths import FrozenArcPath
+from harness.stability.kinds import adapter, kind_system
+from harness.stability.numerics import central_jacobian
+from harness.stability.systems import StabilityError
+
+__all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear", "name_modes", "channel_margins",
+           "loop_step_limit", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
+           "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
+
+#: Simulated time of the trim run (s).
+TRIM_RUN_S = 90.0
+#: Largest accepted max |F(x*) - x*| at the trim (SI units of each state).
+NEWTON_TOL = 1e-10
+#: Central-difference step, relative to max(1, |x_j|).
+DIFF_STEP = 1e-6
+#: Target abscissa the reduced state is put back at (m).
+S_REF = 0.0
+#: Depth of the analysed path through s = 0 (m): well below the surface, no seabed in the analysis.
+Z_REF_M = 50.0
+#: Actuator channels of each plant mode: name -> (unit, {plant input port: weight of the disturbance},
+#: {plant input port: weight of its source command in the channel's command}); ``d`` = thruster_d.
+CHANNELS = {
+    "thrusters": lambda d: {"M": ("N.m", {"T1": 0.5 / d, "T2": -0.5 / d}, {"T1": d, "T2": -d}),
+                            "X": ("N", {"T1": 0.5, "T2": 0.5}, {"T1": 1.0, "T2": 1.0}),
+                            "delta_r": ("rad", {"delta_r": 1.0}, {"delta_r": 1.0})},
+    "fins": lambda d: {"delta_s": ("rad", {"delta_s": 1.0}, {"delta_s": 1.0}),
+                       "n_prop": ("1/s", {"n_prop": 1.0}, {"n_prop": 1.0}),
+                       "delta_r": ("rad", {"delta_r": 1.0}, {"delta_r": 1.0})},
+    "force": lambda d: {"M": ("N.m", {"M": 1.0}, {"M": 1.0}), "X": ("N", {"X": 1.0}, {"X": 1.0}),
+                        "delta_r": ("rad", {"delta_r": 1.0}, {"delta_r": 1.0})},
+}
+#: Which states make up each named mode (participation factors summed over them).
+MODE_GROUPS = {
+    "heave-pitch": ("z", "theta", "w", "q", "q_c", "r_c", "xi_e", "xi_2", "M_held", "delta_s"),
+    "surge": ("x", "u", "xi_1", "X_held", "s_rate", "n"),
+    "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int"),
+    "roll": ("phi", "p"),
+    "actuator": ("T1", "T2"),
+}
+
+
+def is_truth_system(scenario):
+    """True when the scenario's system has the 6-DOF plant (the loop this module analyses)."""
+    from harness.engines.system import fmu_kind, read_system
+    desc = read_system(scenario.system)
+    return any(fmu_kind(f) == "plant6dof" for f in desc.fmus.values())
+
+
+class _OffsetLine(FrozenArcPath):
+    """The straight line of angle theta_F through (0, z_ref): :class:`FrozenArcPath` moved down by z_ref."""
+
+    def __init__(self, theta_F, z_ref, name):
+        super().__init__(theta_F, 0.0, name=name)
+        self.z_ref = float(z_ref)
+
+    def frame(self, s):
+        xp, zp, th, c, g = super().frame(s)
+        return xp, zp + self.z_ref, th, c, g
+
+
+def _quiet(params):
+    """Noise, current drift and the seabed off (a deterministic map)."""
+    fields = params.__dataclass_fields__
+    ch = {k: 0.0 for k in ("sigma_x", "sigma_z", "sigma_theta", "sigma_u", "sigma_w", "sigma_q", "sigma_altitude",
+                           "sigma_sounder", "current_sigma") if k in fields}
+    if "bottom" in fields:
+        ch["bottom"] = fields["bottom"].default
+    return dataclasses.replace(params, **ch)
+
+
+class TruthLoop:
+    """The interconnected python-control system of a scenario's system file at step h, and its reduced map.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    h : float
+        Macro step (s).
+    theta_F : float
+        Angle of the straight path analysed (rad, positive rising).
+    adapt : bool
+        Keep the bottom follower's adaptation running (its 13 estimates are states); default frozen.
+    """
+
+    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level"):
+        from harness.engines.cosim import role_parameters
+        from harness.engines.system import fmu_kind, read_system
+        self.scenario, self.h, self.theta_F, self.label = scenario, float(h), float(theta_F), label
+        desc = read_system(scenario.system)
+        self.desc = desc
+        params = role_parameters(scenario, desc)
+        self.path = _OffsetLine(theta_F, Z_REF_M, label)
+        self.adapters, self.kinds = {}, {}
+        for role, f in desc.fmus.items():
+            kind = fmu_kind(f)
+            p = params[role]
+            if kind == "plant6dof":
+                p = _quiet(p)
+            elif kind == "controller":
+                p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
+            elif kind == "heading" and p.track_chi != 0.0:
+                raise StabilityError(f"{desc.source}: the heading track must be north-going (track_chi = 0) for "
+                                     "the along-track invariance")
+            try:
+                self.adapters[role] = adapter(kind, p, path=self.path, h=h)
+            except ValueError as exc:
+                raise StabilityError(f"{desc.source}: {role} ({f}): {exc}") from None
+            self.kinds[role] = kind
+        plants = [r for r, k in self.kinds.items() if k == "plant6dof"]
+        ctrls = [r for r, k in self.kinds.items() if k == "controller"]
+        if len(plants) != 1 or len(ctrls) != 1:
+            raise StabilityError(f"{desc.source}: the truth-loop analysis needs one 6-DOF plant and one bottom "
+                                 f"follower (found plants {plants}, bottom followers {ctrls})")
+        self.plant_role, self.ctrl_role = plants[0], ctrls[0]
+        self.plant = self.adapters[self.plant_role]
+        self.roles = tuple(desc.fmus)
+        # --- python-control: one system per FMU, interconnected by signal name -----------------------------
+        self.subsystems = [kind_system(self.adapters[r], h, r) for r in self.roles]
+        self.sources = {(d, dp): (s, sp) for (s, sp), (d, dp) in desc.connections}
+        pp = self.plant.pp
+        chans = CHANNELS[self.plant.mode](pp.thruster_d)
+        self.channels, dist_rows, outlist, cnames = {}, {}, [], []
+        for ch, (unit, dist, cmd) in chans.items():
+            src = [self.sources.get((self.plant_role, port)) for port in cmd]
+            if any(s is None for s in src):
+                continue                      # the channel's plant input is not connected: no loop to break
+            self.channels[ch] = unit
+            for port, w in dist.items():
+                dist_rows.setdefault(port, {})[ch] = w
+            outlist.append([(s[0], s[1], w) for s, w in zip(src, cmd.values())])
+            cnames.append(ch)
+        self.channel_names = tuple(cnames)
+        # the disturbances enter through a static mixer (interconnect takes no gain on an input): d_<channel> -> the
+        # plant ports, each summed with the command the system file connects to that port
+        ports = tuple(dist_rows)
+        G = np.array([[dist_rows[p].get(c, 0.0) for c in cnames] for p in ports])
+        mixer = ct.nlsys(None, lambda t, x, u, params: G @ np.asarray(u), inputs=[f"d_{c}" for c in cnames],
+                         outputs=[f"to_{p}" for p in ports], dt=float(h), name="disturbance")
+        by_dst = {}
+        for (s, sp), (d, dp) in desc.connections:
+            by_dst.setdefault(f"{d}.{dp}", []).append(f"{s}.{sp}")
+        for p in ports:
+            by_dst.setdefault(f"{self.plant_role}.{p}", []).append(f"disturbance.to_{p}")
+        conns = [[dst] + srcs for dst, srcs in by_dst.items()]
+        self.sys = ct.interconnect(self.subsystems + [mixer], connections=conns,
+                                   inplist=[f"disturbance.d_{c}" for c in cnames], outlist=outlist,
+                                   inputs=[f"d_{c}" for c in cnames], outputs=[f"c_{c}" for c in cnames],
+                                   dt=float(h), name=f"{scenario.name}:{label}", check_unused=False)
+        # --- state layout ------------------------------------------------------------------------------------
+        self.full_names, self.owner = [], []
+        for r in self.roles:
+            for n in self.adapters[r].names:
+                self.full_names.append(n)
+                self.owner.append(r)
+        self.n_full = len(self.full_names)
+        self.index = {(r, n): i for i, (r, n) in enumerate(zip(self.owner, self.full_names))}
+        self.i_s = self.index[(self.ctrl_role, "s")]
+        T = np.zeros(self.n_full)
+        T[self.index[(self.plant_role, "x")]] = math.cos(self.theta_F)
+        T[self.index[(self.plant_role, "z")]] = -math.sin(self.theta_F)
+        T[self.i_s] = 1.0
+        self.T = T
+        keep = [i for i in range(self.n_full) if i != self.i_s]
+        self.keep = keep
+        self.names = tuple(f"{self.owner[i]}.{self.full_names[i]}" for i in keep)
+
+    # -- maps -----------------------------------------------------------------------------------------------
+    def step_full(self, full, d=None):
+        """One macro step of the interconnected system: (next full state, channel commands at this state)."""
+        u = np.zeros(len(self.channel_names)) if d is None else np.asarray(d, dtype=float)
+        full = np.asarray(full, dtype=float)
+        return np.asarray(self.sys.dynamics(0.0, full, u), dtype=float), np.asarray(self.sys.output(0.0, full, u))
+
+    def reduce(self, full):
+        full = np.asarray(full, dtype=float)
+        return (full - (full[self.i_s] - S_REF) * self.T)[self.keep]
+
+    def expand(self, red):
+        full = np.empty(self.n_full)
+        full[self.keep] = red
+        full[self.i_s] = S_REF
+        return full
+
+    def __call__(self, red, d=None):
+        nxt, _ = self.step_full(self.expand(red), d)
+        return self.reduce(nxt)
+
+    def commands(self, red):
+        return self.step_full(self.expand(red))[1]
+
+    def start_state(self):
+        """The vehicle on the path at u_d heading north, actuators at rest, controllers' states at rest."""
+        full = np.zeros(self.n_full)
+        cp = self.adapters[self.ctrl_role].obj.cp
+        P = self.plant_role
+        full[self.index[(P, "z")]] = Z_REF_M
+        full[self.index[(P, "theta")]] = -self.theta_F
+        full[self.index[(P, "u")]] = cp.u_d
+        if (self.ctrl_role, "s_rate") in self.index:
+            full[self.index[(self.ctrl_role, "s_rate")]] = cp.u_d
+        if self.adapters[self.ctrl_role].adapt:
+            for j, v in enumerate(cp.theta_hat0()):
+                full[self.index[(self.ctrl_role, "s")] + 1 + (8 if self.adapters[self.ctrl_role].sampled else 0)
+                     + j] = v
+        return full
+
+    def group_of(self, i_red):
+        name = self.full_names[self.keep[i_red]]
+        return next((g for g, members in MODE_GROUPS.items() if name in members), "other")
+
+
+def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
+    """:class:`TruthLoop` of ``scenario`` at step ``h`` (default the scenario's)."""
+    return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label)
+
+
+def _newton(loop, x, tol=NEWTON_TOL, max_iter=12):
+    x = np.asarray(x, dtype=float).copy()
+    r = loop(x) - x
+    res = float(np.max(np.abs(r)))
+    it = 0
+    while res >= tol and it < max_iter:
+        A = central_jacobian(loop, x, DIFF_STEP)
+        try:
+            dx = np.linalg.solve(A - np.eye(x.size), -r)
+        except np.linalg.LinAlgError:
+            break
+        xn = x + dx
+        rn = loop(xn) - xn
+        resn = float(np.max(np.abs(rn)))
+        it += 1
+        if not resn < res:
+            break
+        x, r, res = xn, rn, resn
+    return x, res, it
+
+
+def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
+    """The fixed point of the reduced map: a run of ``t_run`` from :meth:`TruthLoop.start_state` (or ``guess``),
+    then Newton.  Returns dict ``x``, ``residual``, ``run_residual``, ``newton_iterations``, ``t_run_s``."""
+    if guess is None:
+        full = loop.start_state()
+        try:
+            for _ in range(int(round(t_run / loop.h))):
+                full, _ = loop.step_full(full)
+            x0 = loop.reduce(full)
+            run_res = float(np.max(np.abs(loop(x0) - x0)))
+        except (ArithmeticError, ValueError) as exc:
+            raise StabilityError(f"{loop.label}: the trim run at h = {loop.h:g} s broke down: {exc}") from exc
+    else:
+        x0, run_res, t_run = np.asarray(guess, dtype=float), None, 0.0
+    if run_res is not None and not math.isfinite(run_res):
+        raise StabilityError(f"{loop.label}: the trim run at h = {loop.h:g} s did not stay finite")
+    x, res, it = _newton(loop, x0)
+    if not res < NEWTON_TOL:
+        raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})")
+    return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run}
+
+
+@dataclasses.dataclass
+class TruthLinear:
+    """The loop linearised at its trim: x+ = A x + B d, c = C x (d, c: the channel disturbances and commands)."""
+
+    loop: TruthLoop
+    x: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    z: np.ndarray
+    V: np.ndarray
+    W: np.ndarray
+
+    @property
+    def h(self):
+        return self.loop.h
+
+    @property
+    def rho(self):
+        return float(np.max(np.abs(self.z)))
+
+    @property
+    def lam(self):
+        """Continuous equivalents log(z)/h (complex; -inf real part for z = 0)."""
+        with np.errstate(divide="ignore"):
+            return np.log(self.z.astype(complex)) / self.h
+
+    def ss(self):
+        return ct.ss(self.A, self.B, self.C, self.D, dt=self.h, states=list(self.loop.names),
+                     inputs=[f"d_{c}" for c in self.loop.channel_names],
+                     outputs=[f"c_{c}" for c in self.loop.channel_names])
+
+
+def loop_linearize(loop, x):
+    """:class:`TruthLinear` of ``loop`` at the reduced state ``x`` (central differences)."""
+    x = np.asarray(x, dtype=float)
+    nd = len(loop.channel_names)
+
+    def f(v):
+        nxt, c = loop.step_full(loop.expand(v[:x.size]), v[x.size:])
+        return np.concatenate([loop.reduce(nxt), c])
+
+    J = central_jacobian(f, np.concatenate([x, np.zeros(nd)]), DIFF_STEP)
+    n = x.size
+    A, B, C, D = J[:n, :n], J[:n, n:], J[n:, :n], J[n:, n:]
+    z, V = np.linalg.eig(A)
+    W = np.linalg.inv(V)
+    return TruthLinear(loop, x, A, B, C, D, z, V, W)
+
+
+def name_modes(lin, zero_tol=1e-9):
+    """The modes: one row per eigenvalue (complex pairs once), its continuous equivalent, name and participation.
+
+    Rows: ``name``, ``z`` [re, im], ``lambda`` [re (1/s), im (rad/s)], ``wn_rad_s``, ``damping``,
+    ``time_constant_s``, ``period_s``, ``participation`` {group: fraction}.  A z below
+    ``zero_tol`` in modulus (a state the step overwrites: dead-beat) has no continuous equivalent.
+    """
+    rows = []
+    for k, zk in enumerate(lin.z):
+        if zk.imag < -1e-12:
+            continue
+        p = np.abs(lin.V[:, k] * lin.W[k, :])
+        p = p / p.sum() if p.sum() > 0 else p
+        groups = {}
+        for i, pi in enumerate(p):
+            g = lin.loop.group_of(i)
+            groups[g] = groups.get(g, 0.0) + float(pi)
+        name = max(groups, key=groups.get)
+        if abs(zk) < zero_tol:
+            lam = None
+        else:
+            lam = complex(np.log(complex(zk)) / lin.h)
+        row = {"name": name, "z": [float(zk.real), float(zk.imag)], "abs_z": float(abs(zk)),
+               "lambda": None if lam is None else [lam.real, lam.imag],
+               "wn_rad_s": None if lam is None else abs(lam),
+               "damping": None if lam is None or abs(lam) == 0 else -lam.real / abs(lam),
+               "time_constant_s": None if lam is None or lam.real >= 0 else -1.0 / lam.real,
+               "period_s": None if lam is None or abs(lam.imag) < 1e-12 else 2 * math.pi / abs(lam.imag),
+               "participation": {g: round(v, 4) for g, v in sorted(groups.items(), key=lambda kv: -kv[1])},
+               "index": k}
+        rows.append(row)
+    rows.sort(key=lambda r: -r["abs_z"])
+    return rows
+
+
+def channel_margins(lin):
+    """Margins of each channel's loop broken at the plant input (the others closed), dict per channel."""
+    out = {}
+    A, B, C = lin.A, lin.B, lin.C
+    for j, ch in enumerate(lin.loop.channel_names):
+        b, c = B[:, [j]], C[[j], :]
+        Aol = A - b @ c
+        L = ct.ss(Aol, b, -c, np.zeros((1, 1)), dt=lin.h)
+        gm, pm, sm, wpc, wgc, wms = ct.stability_margins(L)
+        ol_rho = float(np.max(np.abs(np.linalg.eigvals(Aol))))
+        out[ch] = {"unit": lin.loop.channels[ch],
+                   "gain_margin_db": _db(gm), "gain_margin": _fin(gm),
+                   "phase_margin_deg": _fin(pm), "stability_margin": _fin(sm),
+                   "phase_crossover_rad_s": _fin(wpc), "gain_crossover_rad_s": _fin(wgc),
+                   "open_loop_spectral_radius": ol_rho,
+                   "note": "L = -(plant input -> command), loop broken at the plant input, the other channels "
+                           "closed; None = no crossing (infinite margin)"}
+    return out
+
+
+def _fin(v):
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _db(gm):
+    gm = float(gm)
+    return 20.0 * math.log10(gm) if math.isfinite(gm) and gm > 0 else None
+
+
+def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3):
+    """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref)."""
+    t0 = time.perf_counter()
+    grid = np.geomspace(h_lo, h_hi, n_scan)
+    # continue up and down from h_ref
+    below = [h for h in grid if h <= h_ref][::-1]
+    above = [h for h in grid if h > h_ref]
+    scan = {}
+
+    def at(h, guess):
+        lp = TruthLoop(scenario, h, theta_F)
+        try:
+            x, res, _ = _newton(lp, guess)
+        except (ArithmeticError, ValueError):
+            return None, None
+        if not res < 1e-8:
+            return None, None
+        return loop_linearize(lp, x), x
+
+    for seq in (below, above):
+        g = x_ref
+        for h in seq:
+            lin, x = at(h, g)
+            if lin is None:
+                scan[float(h)] = None
+                break
+            scan[float(h)] = lin.rho
+            g = x
+    hs = sorted(scan)
+    rho = [scan[h] for h in hs]
+    status, lo, hi = "stable over the scan", None, None
+    for h, r in zip(hs, rho):
+        if r is None or r >= 1.0:
+            hi = h
+            break
+        lo = h
+    if hi is not None and lo is not None:
+        status = "found"
+        lin_lo, x_lo = at(lo, x_ref)
+        while hi - lo > rtol * hi and lin_lo is not None:
+            mid = math.sqrt(lo * hi)
+            lin, x = at(mid, x_lo)
+            if lin is not None and lin.rho < 1.0:
+                lo, x_lo = mid, x
+            else:
+                hi = mid
+    elif hi is not None:
+        status = "unstable at the smallest step"
+    return {"limit_s": lo, "first_unstable_s": hi, "status": status,
+            "scan": [{"h_s": h, "rho": r} for h, r in zip(hs, rho)],
+            "note": "rho = spectral radius of the Gauss-Seidel one-step map linearised at its own trim at each h; "
+                    "None: no fixed point found there (the loop is not a small perturbation of the trim)",
+            "wall_s": time.perf_counter() - t0}
+
+
+def truth_points(scenario):
+    """The straight operating points: the level track, and the steepest descent and climb of the scenario's path."""
+    cp = scenario.controller
+    pts = [("level", 0.0)]
+    if cp.path not in ("straight", "measured"):
+        from auvcore.paths import make_path
+        try:
+            path = make_path(cp.path, cp.altitude_d, cp.path_smoothing, cp.sine_end, cp.path_columns,
+                             cp.path_positive)
+            ss = np.linspace(0.0, path.length, 2001)
+            th = np.array([path.frame(s)[2] for s in ss])
+            if th.min() < -1e-3:
+                pts.append(("descent", float(th.min())))
+            if th.max() > 1e-3:
+                pts.append(("climb", float(th.max())))
+        except (ValueError, OSError):
+            pass
+    else:
+        a = math.atan(getattr(cp, "climb_slope_max", 0.0) or 0.0) / 2.0
+        if a > 1e-3:
+            pts += [("descent", -a), ("climb", a)]
+    return pts
+
+
+# -------------------------------------------------------------------------------------------------
+# Predicted against simulated: a perturbation along a mode, the nonlinear loop, a model-free fit.
+# -------------------------------------------------------------------------------------------------
+
+def fit_mode(t, y, complex_mode):
+    """Decay rate sigma (1/s) and frequency omega (rad/s) of the samples ``y(t)`` (uniform t) by least-squares
+    linear prediction: order 2 (a damped oscillation) or 1 (a real exponential)."""
+    y = np.asarray(y, dtype=float)
+    dt = float(t[1] - t[0])
+    if complex_mode:
+        Amat = np.column_stack([y[1:-1], y[:-2]])
+        a, *_ = np.linalg.lstsq(Amat, y[2:], rcond=None)
+        roots = np.roots([1.0, -a[0], -a[1]])
+        zr = roots[np.argmax(np.abs(roots.imag))]
+    else:
+        a = float(np.dot(y[:-1], y[1:]) / np.dot(y[:-1], y[:-1]))
+        zr = complex(a)
+    lam = np.log(complex(zr)) / dt
+    return float(lam.real), float(abs(lam.imag))
+
+
+def decay_check(lin, mode, amplitude=1e-3, periods=2.0, max_time_s=60.0, adapt_loop=None):
+    """Start the nonlinear loop at trim + a perturbation along ``mode``'s eigenvector and measure its decay.
+
+    The perturbation is the real part of the eigenvector (phase-aligned) scaled so that its largest
+    entry among the plant's body states (m, rad, m/s, rad/s) is ``amplitude``; the run lasts
+    ``periods`` periods (real modes: 3 time constants), at most ``max_time_s``; the signal fitted
+    is that plant state's deviation from the trim, by :func:`fit_mode` (model-free).
+    ``adapt_loop`` (a :class:`TruthLoop` with the adaptation on, its estimates starting at the frozen
+    values): the same perturbed run minus the unperturbed run of the adapting loop, fitted the same way.
+    """
+    loop = lin.loop
+    k = mode["index"]
+    vk = lin.V[:, k]
+    body = [i for i, nm in enumerate(loop.names) if nm.startswith(loop.plant_role + ".")
+            and nm.split(".", 1)[1] in ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")]
+    j = body[int(np.argmax(np.abs(vk[body])))]
+    if abs(vk[j]) < 1e-6 * np.max(np.abs(vk)):      # a controller-internal mode the plant does not see
+        j = int(np.argmax(np.abs(vk)))
+    v = np.real(vk * np.exp(-1j * np.angle(vk[j])))
+    v = v / abs(v[j]) * amplitude
+    lam = mode["lambda"]
+    cplx = abs(lam[1]) > 1e-9
+    span = periods * 2 * math.pi / abs(lam[1]) if cplx else 3.0 / max(1e-6, -lam[0])
+    span = min(span, max_time_s)
+    n = max(20, int(round(span / lin.h)))
+
+    def run(lp, x0):
+        x = np.array(x0, dtype=float)
+        xs = [x]
+        for _ in range(n):
+            x = lp(x)
+            xs.append(x)
+        return np.array(xs)
+
+    t = np.arange(n + 1) * lin.h
+    ys = run(loop, lin.x + v)[:, j] - lin.x[j]
+    sig, om = fit_mode(t, ys, cplx)
+    out = {"mode": mode["name"], "signal": loop.names[j], "amplitude": amplitude, "t_end_s": float(t[-1]),
+           "predicted_sigma_1_s": lam[0], "predicted_omega_rad_s": abs(lam[1]),
+           "simulated_sigma_1_s": sig, "simulated_omega_rad_s": om,
+           "sigma_rel_err": abs(sig - lam[0]) / abs(lam[0]) if lam[0] else None,
+           "omega_rel_err": abs(om - abs(lam[1])) / abs(lam[1]) if cplx else None}
+    if adapt_loop is not None:
+        xa = _with_estimates(adapt_loop, loop, lin.x)
+        ja = adapt_loop.names.index(loop.names[j])
+        ya = run(adapt_loop, _with_estimates(adapt_loop, loop, lin.x + v))[:, ja] - run(adapt_loop, xa)[:, ja]
+        sa, oa = fit_mode(t, ya, cplx)
+        out.update({"adapting_sigma_1_s": sa, "adapting_omega_rad_s": oa,
+                    "adapting_sigma_rel_diff": abs(sa - sig) / abs(sig) if sig else None,
+                    "adapting_omega_rel_diff": abs(oa - om) / om if cplx and om else None})
+    return out
+
+
+def check_modes(lin):
+    """The modes :func:`decay_check` checks: per named mode (heave-pitch, sway-yaw, surge, roll) the slowest,
+    and the slowest oscillatory one of heave-pitch and sway-yaw where that is another."""
+    rows = [m for m in name_modes(lin) if m["lambda"] is not None and m["name"] != "actuator"]
+    pick = []
+    for g in ("heave-pitch", "sway-yaw", "surge", "roll"):
+        mg = [m for m in rows if m["name"] == g]
+        if not mg:
+            continue
+        pick.append(mg[0])
+        if g == "surge" and len(mg) > 1:
+            pick.append(mg[1])
+        osc = [m for m in mg if abs(m["lambda"][1]) > 1e-3 and m["damping"] is not None and m["damping"] < 0.9]
+        if osc and osc[0] is not mg[0] and g in ("heave-pitch", "sway-yaw"):
+            pick.append(osc[0])
+    return pick
+
+
+def _with_estimates(adapt_loop, loop, x):
+    full = np.zeros(len(adapt_loop.names))
+    for i, nm in enumerate(adapt_loop.names):
+        if nm in loop.names:
+            full[i] = x[loop.names.index(nm)]
+    cp = adapt_loop.adapters[adapt_loop.ctrl_role].obj.cp
+    from fmu_controller.params import THETA_NAMES
+    for nm, v in zip(THETA_NAMES, cp.theta_hat0()):
+        full[adapt_loop.names.index(f"{adapt_loop.ctrl_role}.{nm}_hat")] = v
+    return full
