@@ -172,3 +172,124 @@ def lyapunov_V3_dot_formula(out, cp):
     """
     return (-cp.k2 * out.x_F ** 2 + out.z_F * out.U * math.sin(out.delta) - cp.k1 * cp.k3 * out.theta_err ** 2
             - cp.k4 * out.z1 ** 2 - cp.k5 * out.z2 ** 2)
+
+
+# =============================================================================================
+# Any system file: the plant's ODE integrated between the controllers' sample instants (EQUATIONS 25.4)
+# =============================================================================================
+
+def simulate_system(scenario, step_s=None, t_end=None, rtol=1e-10, atol=1e-12, method="DOP853"):
+    """The monolithic reference of a scenario whose system flies the 6-DOF plant (docs/EQUATIONS.md 25.4).
+
+    The controllers of the system file (heading autopilot, bottom follower, any controller kind) are
+    sampled-data systems: a zero-order hold at the macro step h, evaluated at t_n on the plant's
+    outputs, advanced over [t_n, t_n + h] exactly as their FMUs do (the slaves' own objects,
+    ``evaluate`` and ``advance``).  They are no continuous ODE, so the plant alone is integrated,
+    continuously, by ``solve_ivp`` between the sample instants with the held commands: the 13-state
+    and its actuators in differential form (:func:`harness.stability.kinds.plant6dof_rhs`: thruster
+    and propeller lags, rate-limited fin servos).  Gauss-Seidel order of the file (the plant on the
+    commands evaluated at t_n; each controller then advanced and evaluated at the plant's new outputs).
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    step_s : float, optional
+        Macro step (the controllers' sample period; default the scenario's).
+    t_end : float, optional
+    rtol, atol : float
+        solve_ivp tolerances between samples.
+
+    Returns
+    -------
+    RunResult
+        ``engine`` "monolithic-system"; ``columns``: ``time`` and ``<role>.<output>`` for every FMU
+        output at every sample.  Raises EngineError for a system without the 6-DOF plant or with an
+        FMU of no kind this project builds.
+    """
+    from harness.engines.cosim import role_parameters
+    from harness.engines.system import fmu_kind, read_system, slave_class
+    from harness.stability.kinds import plant6dof_rhs
+    from fmu_6dof.vehicle import Vehicle
+    h = float(scenario.step_s if step_s is None else step_s)
+    t_end = float(scenario.t_end if t_end is None else t_end)
+    desc = read_system(scenario.system)
+    params = role_parameters(scenario, desc)
+    kinds = {r: fmu_kind(f) for r, f in desc.fmus.items()}
+    plants = [r for r, k in kinds.items() if k == "plant6dof"]
+    if len(plants) != 1 or any(k is None for k in kinds.values()):
+        raise EngineError(f"{desc.source}: the monolithic engine of a system file needs one 6-DOF plant and FMUs of "
+                          f"the project's kinds (found {kinds}); the two-FMU paper loop: simulate_monolithic")
+    P = plants[0]
+    veh = Vehicle(params[P])
+    ctrls = {}
+    for r, k in kinds.items():
+        if r != P:
+            slave = slave_class(k)(instance_name=r)
+            ctrls[r] = slave._make_controller(params[r])
+    import importlib
+    ports = {r: importlib.import_module(f"{slave_class(k).__module__.rsplit('.', 1)[0]}.ports")
+             for r, k in kinds.items()}
+    outs = {P: list(veh.outputs)}
+    srcs = {r: [] for r in kinds}
+    for (s, sp), (d, dp) in desc.connections:
+        srcs[d].append((ports[d].INPUTS.index(dp), s, ports[s].OUTPUTS.index(sp)))
+
+    def inputs(role):
+        u = [0.0] * len(ports[role].INPUTS)
+        for i, s, j in srcs[role]:
+            u[i] = outs[s][j] if s in outs else 0.0
+        return u
+
+    for r, c in ctrls.items():                     # initialization in the file's order
+        c.evaluate(tuple(inputs(r)))
+        outs[r] = list(c.outputs())
+    pp, md, mode = veh.pp, veh.md, veh.mode
+    n = int(round(t_end / h))
+    names = ["time"] + [f"{r}.{o}" for r in kinds for o in ports[r].OUTPUTS]
+    rows = np.full((n + 1, len(names)), np.nan)
+
+    def record(k, t):
+        rows[k, 0] = t
+        c = 1
+        for r in kinds:
+            m = len(ports[r].OUTPUTS)
+            rows[k, c:c + m] = outs[r]
+            c += m
+
+    record(0, 0.0)
+    t0 = time.perf_counter()
+    status, reason, nfev = "ok", "", 0
+    y = list(veh.state) + list(veh.act)
+    for k in range(n):
+        cmd = tuple(inputs(P))
+        cur = tuple(veh.current.c)
+
+        def f(t, z):
+            sd, ad = plant6dof_rhs(z[:13], z[13:], cmd, md, pp, mode, cur)
+            return list(sd) + ad
+
+        sol = solve_ivp(f, (k * h, (k + 1) * h), y, method=method, rtol=rtol, atol=atol)
+        nfev += sol.nfev
+        if not sol.success:
+            status, reason = "failed", str(sol.message)
+            break
+        y = list(sol.y[:, -1])
+        e = y[3:7]
+        nrm = math.sqrt(sum(v * v for v in e))
+        y[3:7] = [v / nrm for v in e]
+        veh.state, veh.act = tuple(y[:13]), tuple(y[13:])
+        T1, T2, nn, ds, dr = veh.act
+        veh.applied = ((T1 + T2, -pp.thruster_d * (T1 - T2), ds, dr, nn) if mode == "thrusters" else
+                       (cmd[0], -cmd[1], ds, dr, nn) if mode == "force" else (0.0, 0.0, ds, dr, nn))
+        veh.current.advance(h)
+        veh.t += h
+        outs[P] = list(veh.measure())
+        for r, c in ctrls.items():
+            c.advance(h)
+            c.evaluate(tuple(inputs(r)))
+            outs[r] = list(c.outputs())
+        record(k + 1, (k + 1) * h)
+    wall = time.perf_counter() - t0
+    cols = {nm: rows[:, i] for i, nm in enumerate(names)}
+    return RunResult(cols, status, reason, "" if status == "ok" else "integration", k + 1 if n else 0, h,
+                     (k + 1) * h if n else 0.0, "gauss-seidel", "monolithic-system", wall, nfev=nfev)
