@@ -31,7 +31,7 @@ from fmu_6dof import dynamics as dyn6
 from fmu_6dof import ports as ports6
 
 __all__ = ["PLANT6DOF_BODY", "KindAdapter", "Plant6Adapter", "HeadingAdapter", "ControllerAdapter", "adapter",
-           "kind_system", "plant6dof_rhs", "SUPPORTED_KINDS"]
+           "kind_system", "plant6dof_rhs", "plant6dof_continuous", "SUPPORTED_KINDS"]
 
 #: The 6-DOF plant's body state in the analysis (ports' convention: theta, q nose-down).
 PLANT6DOF_BODY = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
@@ -159,6 +159,24 @@ def plant6dof_rhs(s, act, cmd, md, p, mode, current):
     else:
         sd = dyn6.derivatives(s, md, X, -M, 0.0, dr, 0.0, cn, ce, cd)
     return sd, d_act
+
+
+def plant6dof_continuous(pp, name="plant"):
+    """The 6-DOF plant as a continuous ``control.nlsys``: states the 13-state (quaternion) and the actuators
+    (T1, T2, n, delta_s, delta_r), inputs the plant's ports, outputs the states; :func:`plant6dof_rhs`."""
+    from fmu_6dof.model import resolve
+    md = resolve(pp)
+    mode = pp.active_actuators()
+    cur = (pp.V_c * math.cos(pp.theta_c), pp.V_c_east, pp.V_c * math.sin(pp.theta_c))
+    states = ("x", "y", "z", "e0", "e1", "e2", "e3", "u", "v", "w", "p", "q_ned", "r", "T1", "T2", "n", "delta_s",
+              "delta_r")
+
+    def upd(t, x, u, params):
+        sd, ad = plant6dof_rhs(tuple(x[:13]), tuple(x[13:]), tuple(u), md, pp, mode, cur)
+        return np.array(list(sd) + list(ad))
+
+    return ct.nlsys(upd, lambda t, x, u, params: x, inputs=list(ports6.INPUTS), outputs=list(states),
+                    states=list(states), name=name)
 
 
 class HeadingAdapter(KindAdapter):

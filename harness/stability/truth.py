@@ -45,7 +45,7 @@ from harness.stability.numerics import central_jacobian
 from harness.stability.systems import StabilityError
 
 __all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear", "name_modes", "channel_margins",
-           "loop_step_limit", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
+           "loop_step_limit", "step_limit_check", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
            "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
 
 #: Simulated time of the trim run (s).
@@ -294,8 +294,29 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
         raise StabilityError(f"{loop.label}: the trim run at h = {loop.h:g} s did not stay finite")
     x, res, it = _newton(loop, x0)
     if not res < NEWTON_TOL:
-        raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})")
+        raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})"
+                             + _saturation(loop, loop.expand(x0)))
     return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run}
+
+
+def _saturation(loop, full):
+    """What sits at its limit at the end of the trim run (why there is no trim), as a clause."""
+    pp, P = loop.plant.pp, loop.plant_role
+    at = []
+    for nm in ("T1", "T2"):
+        if (P, nm) in loop.index:
+            v = full[loop.index[(P, nm)]]
+            if v >= pp.T_fwd_max * (1 - 1e-6) or v <= -pp.T_rev_max * (1 - 1e-6):
+                at.append(f"{nm} = {v:.4g} N")
+    for nm in ("delta_s", "delta_r"):
+        if (P, nm) in loop.index:
+            v = full[loop.index[(P, nm)]]
+            if abs(v) >= pp.fin_delta_max * (1 - 1e-6):
+                at.append(f"{nm} = {v:.4g} rad")
+    if not at:
+        return ""
+    return (f"; at the end of the {TRIM_RUN_S:g} s run the actuators sit at their limits ({', '.join(at)}): "
+            "the vehicle cannot hold this path angle")
 
 
 @dataclasses.dataclass
@@ -311,6 +332,9 @@ class TruthLinear:
     z: np.ndarray
     V: np.ndarray
     W: np.ndarray
+    #: State columns without a derivative at the trim, and the one-sided branches' eigenvalues (see _kinks).
+    kinks: list = dataclasses.field(default_factory=list)
+    branch_eigenvalues: dict = dataclasses.field(default_factory=dict)
 
     @property
     def h(self):
@@ -341,12 +365,51 @@ def loop_linearize(loop, x):
         nxt, c = loop.step_full(loop.expand(v[:x.size]), v[x.size:])
         return np.concatenate([loop.reduce(nxt), c])
 
-    J = central_jacobian(f, np.concatenate([x, np.zeros(nd)]), DIFF_STEP)
+    x0 = np.concatenate([x, np.zeros(nd)])
+    J = central_jacobian(f, x0, DIFF_STEP)
     n = x.size
     A, B, C, D = J[:n, :n], J[:n, n:], J[n:, :n], J[n:, n:]
     z, V = np.linalg.eig(A)
     W = np.linalg.inv(V)
-    return TruthLinear(loop, x, A, B, C, D, z, V, W)
+    lin = TruthLinear(loop, x, A, B, C, D, z, V, W)
+    lin.kinks, lin.branch_eigenvalues = _kinks(f, x0, n, A, loop)
+    return lin
+
+
+#: Row-normalised jump between the forward and backward quotients above which a state column is a kink.
+KINK_RTOL = 1e-4
+
+
+def _kinks(f, x0, n, A, loop):
+    """State columns where the map has no derivative (one-sided quotients differ: a |w| term of the law with a
+    nonzero estimate at w = 0, ...), and the spectral radius and slowest eigenvalues of every one-sided branch."""
+    f0 = np.asarray(f(x0))
+    Jr, Jl = np.zeros((f0.size, n)), np.zeros((f0.size, n))
+    for j in range(n):
+        d = DIFF_STEP * max(1.0, abs(x0[j]))
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += d
+        xm[j] -= d
+        Jr[:, j] = (np.asarray(f(xp)) - f0) / d
+        Jl[:, j] = (f0 - np.asarray(f(xm))) / d
+    scale = np.maximum(np.max(np.abs(Jr[:n, :n]), axis=1), 1e-12)
+    jump = np.max(np.abs(Jr[:n, :n] - Jl[:n, :n]) / scale[:, None], axis=0)
+    cols = [j for j in range(n) if jump[j] > KINK_RTOL]
+    kinks = [{"state": loop.names[j], "jump_rel": float(jump[j]), "value": float(x0[j])} for j in cols]
+    branches = {}
+    if cols and len(cols) <= 4:
+        import itertools
+        for signs in itertools.product("+-", repeat=len(cols)):
+            Ab = A.copy()
+            for j, sg in zip(cols, signs):
+                Ab[:, j] = (Jr if sg == "+" else Jl)[:n, j]
+            zb = np.linalg.eigvals(Ab)
+            lam = np.log(zb[np.abs(zb) > 1e-9].astype(complex)) / loop.h
+            lam = lam[np.argsort(-lam.real)][:6]
+            branches[",".join(f"{loop.names[j]}{sg}" for j, sg in zip(cols, signs))] = {
+                "spectral_radius": float(np.max(np.abs(zb))),
+                "slowest_lambda": [[float(v.real), float(v.imag)] for v in lam]}
+    return kinks, branches
 
 
 def name_modes(lin, zero_tol=1e-9):
@@ -467,6 +530,36 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
             "note": "rho = spectral radius of the Gauss-Seidel one-step map linearised at its own trim at each h; "
                     "None: no fixed point found there (the loop is not a small perturbation of the trim)",
             "wall_s": time.perf_counter() - t0}
+
+
+def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200):
+    """The nonlinear loop at ``factors`` x the linear step limit, from its own trim + ``amplitude`` along the
+    dominant eigenvector: the largest deviation over the last fifth of ``n_steps`` against the start's."""
+    out = {}
+    for f in factors:
+        h = f * h_limit
+        lp = TruthLoop(scenario, h, theta_F)
+        x, res, _ = _newton(lp, x_ref)
+        lin = loop_linearize(lp, x)
+        k = int(np.argmax(np.abs(lin.z)))
+        v = np.real(lin.V[:, k])
+        v = v / np.max(np.abs(v)) * amplitude
+        xs, dev = x + v, []
+        status = "ok"
+        try:
+            for _ in range(n_steps):
+                xs = lp(xs)
+                dev.append(float(np.max(np.abs(xs - x))))
+                if not math.isfinite(dev[-1]) or dev[-1] > 1e3:
+                    status = "diverged"
+                    break
+        except (ArithmeticError, ValueError) as exc:
+            status = f"failed: {exc}"
+        tail = dev[-max(1, len(dev) // 5):]
+        out[f"{f:g}x"] = {"step_s": h, "trim_residual": res, "rho": lin.rho, "status": status,
+                          "initial_deviation": amplitude, "final_deviation": max(tail) if tail else None,
+                          "decays": bool(status == "ok" and tail and max(tail) < amplitude)}
+    return out
 
 
 def truth_points(scenario):

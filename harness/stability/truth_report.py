@@ -11,7 +11,7 @@ import time
 
 from harness.stability.systems import StabilityError
 from harness.stability.truth import (DIFF_STEP, NEWTON_TOL, TRIM_RUN_S, Z_REF_M, channel_margins, check_modes,
-                                     decay_check, loop_linearize, loop_step_limit, loop_system, loop_trim, name_modes,
+                                     decay_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
                                      truth_points)
 
 __all__ = ["run_truth_stability", "TRUTH_FIGURES", "UNITS"]
@@ -39,7 +39,10 @@ def _point(scenario, label, theta_F, guess=None):
            "newton_iterations": tr["newton_iterations"],
            "spectral_radius": lin.rho, "stable": bool(lin.rho < 1.0),
            "eigenvalues": [m["lambda"] for m in modes if m["lambda"] is not None],
-           "modes": modes, "margins": channel_margins(lin), "wall_s": time.perf_counter() - t0}
+           "modes": modes, "kinks": lin.kinks, "branch_eigenvalues": lin.branch_eigenvalues,
+           "stable_every_branch": bool(lin.rho < 1.0 and all(b["spectral_radius"] < 1.0
+                                                               for b in lin.branch_eigenvalues.values())),
+           "margins": channel_margins(lin), "wall_s": time.perf_counter() - t0}
     return lin, tr, rep
 
 
@@ -91,7 +94,16 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
     }
     if step_limit:
         t0 = time.perf_counter()
-        report["step_limit"] = loop_step_limit(scenario, 0.0, tr["x"], scenario.step_s)
+        sl = loop_step_limit(scenario, 0.0, tr["x"], scenario.step_s)
+        if sl["limit_s"]:
+            try:
+                sl["nonlinear_check"] = step_limit_check(scenario, 0.0, tr["x"], sl["limit_s"])
+                sl["nonlinear_check_note"] = ("the nonlinear loop (the same one-step map, not linearised) at 0.8 and "
+                                              "1.25 x the limit, from its trim + 1e-3 along the dominant mode, "
+                                              "200 steps: decays = the last fifth's deviation below the start's")
+            except (StabilityError, ArithmeticError, ValueError) as exc:
+                sl["nonlinear_check"] = {"failed": str(exc)}
+        report["step_limit"] = sl
         timing["step limit scan"] = time.perf_counter() - t0
     if decay:
         t0 = time.perf_counter()
