@@ -35,6 +35,7 @@ own fixed point, by continuation), scanned and bisected.
 import dataclasses
 import math
 import time
+import warnings
 
 import control as ct
 import numpy as np
@@ -455,7 +456,9 @@ def channel_margins(lin):
         b, c = B[:, [j]], C[[j], :]
         Aol = A - b @ c
         L = ct.ss(Aol, b, -c, np.zeros((1, 1)), dt=lin.h)
-        gm, pm, sm, wpc, wgc, wms = ct.stability_margins(L)
+        with warnings.catch_warnings():          # its 'poly' -> 'frd' fallback note: the frd method is what is used
+            warnings.simplefilter("ignore", UserWarning)
+            gm, pm, sm, wpc, wgc, wms = ct.stability_margins(L)
         ol_rho = float(np.max(np.abs(np.linalg.eigvals(Aol))))
         out[ch] = {"unit": lin.loop.channels[ch],
                    "gain_margin_db": _db(gm), "gain_margin": _fin(gm),
