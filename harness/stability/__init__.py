@@ -98,6 +98,12 @@ What the package builds (the ``auvbf stability`` command runs all of it):
    linear sampled model's prediction against the co-simulation's; (b) runs at
    :data:`STEP_FACTORS` times the predicted largest stable step of each master
    order, which must stay bounded below and grow above.
+
+The 6-DOF truth loop of a system file (docs/EQUATIONS.md 25) has its own modules:
+:mod:`~harness.stability.kinds` (one python-control system per FMU kind, from the slaves' code),
+:mod:`~harness.stability.truth` (their interconnection by signal name, trim, modes, margins, step
+limit, decay checks), :mod:`~harness.stability.truth_report` (:func:`run_truth_stability`) and
+:mod:`~harness.stability.fmu_route` (Jacobians through the FMUs' saved states).
 """
 from auvcore.paths import FrozenArcPath
 from harness.engines.cosim import MASTERS
@@ -110,6 +116,12 @@ from harness.stability.operating_points import (LEVEL_TOL, RESIDUAL_TOL, STRAIGH
 from harness.stability.report import JACOBIAN_RTOL, STEP_FACTORS, Z_OFFSET_M, offset_scenario, run_stability
 from harness.stability.sampled_data import (STEP_SEARCH_MAX_S, continuous_offset_response, discrete_loop,
                                             max_stable_step, predict_offset_response, spectral_radius)
+from harness.stability.fmu_route import fmu_jacobians
+from harness.stability.kinds import adapter, kind_system, plant6dof_continuous, plant6dof_rhs
+from harness.stability.truth import (TruthLinear, TruthLoop, channel_margins, check_modes, decay_check, fit_mode,
+                                     is_truth_system, loop_linearize, loop_step_limit, loop_system, loop_trim,
+                                     name_modes, step_limit_check, truth_points)
+from harness.stability.truth_report import run_truth_stability
 from harness.stability.systems import (ERROR_STATES, FRAME_INPUTS, StabilityError, closed_loop,
                                        controller_system, error_closed_loop, frame_controller_system,
                                        frame_plant_system, frozen_controller, plant_system, true_estimates)
@@ -122,4 +134,9 @@ __all__ = ["plant_system", "controller_system", "closed_loop", "frame_plant_syst
            "offset_scenario", "run_stability", "StabilityError", "gain_interval", "continuous_offset_response",
            "ERROR_STATES", "FRAME_INPUTS", "LINEARIZE_EPS", "CD_STEP", "JACOBIAN_RTOL", "RESIDUAL_TOL",
            "KINK_RTOL", "ABS_ZERO", "Z_OFFSET_M", "STEP_FACTORS", "MASTERS", "FIGURES",
-           "STEP_SEARCH_MAX_S", "OMEGA", "STRAIGHT_CURVATURE", "LEVEL_TOL"]
+           "STEP_SEARCH_MAX_S", "OMEGA", "STRAIGHT_CURVATURE", "LEVEL_TOL",
+           # the truth loop (docs/EQUATIONS.md 25)
+           "adapter", "kind_system", "plant6dof_continuous", "plant6dof_rhs", "TruthLoop", "TruthLinear",
+           "loop_system", "loop_trim", "loop_linearize", "name_modes", "channel_margins", "loop_step_limit",
+           "step_limit_check", "truth_points", "decay_check", "check_modes", "fit_mode", "is_truth_system",
+           "run_truth_stability", "fmu_jacobians"]

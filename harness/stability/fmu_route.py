@@ -81,7 +81,16 @@ def _rel(J1, J2, floor=1e-9):
 
 
 def fmu_jacobians(scenario, fmu_dir="dist", h=None):
-    """FMU-route and equation-route one-step Jacobians of every FMU of the scenario's system (dict per role)."""
+    """FMU-route and equation-route one-step Jacobians of every FMU of the scenario's system (dict per role).
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    fmu_dir : path
+        Folder of the built FMUs.
+    h : float, optional
+        Macro step (s; default the scenario's).
+    """
     import dataclasses
     import pathlib
 

@@ -137,6 +137,14 @@ def plant6dof_rhs(s, act, cmd, md, p, mode, current):
     14.1), n_dot = (n_target - n)/tau_n, and the fin servos' rate-limited lag
     y_dot = clamp((target - y)/tau, +-rate) (:func:`auvcore.actuators.servo_step`'s equation).
     Returns (s_dot, act_dot).
+
+    Parameters
+    ----------
+    s, act, cmd : sequence of float
+    md : fmu_6dof.model.Model
+    p : fmu_6dof.params.SixDofParams
+    mode : str
+    current : (cn, ce, cd)
     """
     X, M, T1c, T2c, dsc, nc, drc = cmd
     T1, T2, n, ds, dr = act
@@ -163,7 +171,13 @@ def plant6dof_rhs(s, act, cmd, md, p, mode, current):
 
 def plant6dof_continuous(pp, name="plant"):
     """The 6-DOF plant as a continuous ``control.nlsys``: states the 13-state (quaternion) and the actuators
-    (T1, T2, n, delta_s, delta_r), inputs the plant's ports, outputs the states; :func:`plant6dof_rhs`."""
+    (T1, T2, n, delta_s, delta_r), inputs the plant's ports, outputs the states; :func:`plant6dof_rhs`.
+
+    Parameters
+    ----------
+    pp : fmu_6dof.params.SixDofParams
+    name : str
+    """
     from fmu_6dof.model import resolve
     md = resolve(pp)
     mode = pp.active_actuators()
@@ -274,7 +288,19 @@ class ControllerAdapter(KindAdapter):
 
 
 def adapter(kind, params, path=None, h=None):
-    """The adapter of FMU ``kind`` with its checked parameters (``path``, ``h``: the bottom follower's)."""
+    """The adapter of FMU ``kind`` with its checked parameters.
+
+    Parameters
+    ----------
+    kind : str
+        ``plant6dof``, ``heading`` or ``controller``.
+    params : dataclass
+        The kind's checked parameters.
+    path : auvcore.paths.Path, optional
+        The bottom follower's path (default: its own).
+    h : float, optional
+        The bottom follower's hold length (s).
+    """
     if kind == "plant6dof":
         return Plant6Adapter(params)
     if kind == "heading":
@@ -286,7 +312,16 @@ def adapter(kind, params, path=None, h=None):
 
 
 def kind_system(ad, h, name):
-    """``control.nlsys`` (dt = h) of an adapter: the slave's macro step as the update, its outputs as the output."""
+    """``control.nlsys`` (dt = h) of an adapter: the slave's macro step as the update, its outputs as the output.
+
+    Parameters
+    ----------
+    ad : KindAdapter
+    h : float
+        Macro step (s).
+    name : str
+        System name (the role).
+    """
     def upd(t, x, u, params):
         return np.asarray(ad.update(x, u, h), dtype=float)
 

@@ -82,7 +82,12 @@ MODE_GROUPS = {
 
 
 def is_truth_system(scenario):
-    """True when the scenario's system has the 6-DOF plant (the loop this module analyses)."""
+    """True when the scenario's system has the 6-DOF plant (the loop this module analyses).
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    """
     from harness.engines.system import fmu_kind, read_system
     desc = read_system(scenario.system)
     return any(fmu_kind(f) == "plant6dof" for f in desc.fmus.values())
@@ -252,7 +257,20 @@ class TruthLoop:
 
 
 def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
-    """:class:`TruthLoop` of ``scenario`` at step ``h`` (default the scenario's)."""
+    """:class:`TruthLoop` of ``scenario`` at step ``h`` (default the scenario's).
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    h : float, optional
+        Macro step (s).
+    theta_F : float
+        Angle of the straight path (rad, positive rising).
+    adapt : bool
+        Keep the adaptation running (its estimates are states).
+    label : str
+        Name of the operating point.
+    """
     return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label)
 
 
@@ -278,8 +296,26 @@ def _newton(loop, x, tol=NEWTON_TOL, max_iter=12):
 
 
 def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
-    """The fixed point of the reduced map: a run of ``t_run`` from :meth:`TruthLoop.start_state` (or ``guess``),
-    then Newton.  Returns dict ``x``, ``residual``, ``run_residual``, ``newton_iterations``, ``t_run_s``."""
+    """The fixed point of the reduced map: a run from :meth:`TruthLoop.start_state` (or ``guess``), then Newton.
+
+    Parameters
+    ----------
+    loop : TruthLoop
+    t_run : float
+        Simulated time of the run (s).
+    guess : array, optional
+        Reduced state to start Newton from (no run).
+
+    Returns
+    -------
+    dict
+        ``x``, ``residual``, ``run_residual``, ``newton_iterations``, ``t_run_s``.
+
+    Raises
+    ------
+    StabilityError
+        No fixed point (naming the actuators at their limits, if any).
+    """
     if guess is None:
         full = loop.start_state()
         try:
@@ -358,7 +394,14 @@ class TruthLinear:
 
 
 def loop_linearize(loop, x):
-    """:class:`TruthLinear` of ``loop`` at the reduced state ``x`` (central differences)."""
+    """:class:`TruthLinear` of ``loop`` at the reduced state ``x`` (central differences), with its kinks.
+
+    Parameters
+    ----------
+    loop : TruthLoop
+    x : array
+        Reduced state (usually the trim).
+    """
     x = np.asarray(x, dtype=float)
     nd = len(loop.channel_names)
 
@@ -416,6 +459,12 @@ def _kinks(f, x0, n, A, loop):
 def name_modes(lin, zero_tol=1e-9):
     """The modes: one row per eigenvalue (complex pairs once), its continuous equivalent, name and participation.
 
+    Parameters
+    ----------
+    lin : TruthLinear
+    zero_tol : float
+        |z| below which an eigenvalue is dead-beat.
+
     Rows: ``name``, ``z`` [re, im], ``lambda`` [re (1/s), im (rad/s)], ``wn_rad_s``, ``damping``,
     ``time_constant_s``, ``period_s``, ``participation`` {group: fraction}.  A z below
     ``zero_tol`` in modulus (a state the step overwrites: dead-beat) has no continuous equivalent.
@@ -449,7 +498,12 @@ def name_modes(lin, zero_tol=1e-9):
 
 
 def channel_margins(lin):
-    """Margins of each channel's loop broken at the plant input (the others closed), dict per channel."""
+    """Margins of each channel's loop broken at the plant input (the others closed), dict per channel.
+
+    Parameters
+    ----------
+    lin : TruthLinear
+    """
     out = {}
     A, B, C = lin.A, lin.B, lin.C
     for j, ch in enumerate(lin.loop.channel_names):
@@ -481,7 +535,22 @@ def _db(gm):
 
 
 def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3):
-    """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref)."""
+    """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref).
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    theta_F : float
+        Path angle (rad).
+    x_ref, h_ref : array, float
+        A trim and its step (s), where the continuation starts.
+    h_lo, h_hi : float
+        Scanned range (s).
+    n_scan : int
+        Points of the log scan.
+    rtol : float
+        Relative width of the final bisection bracket.
+    """
     t0 = time.perf_counter()
     grid = np.geomspace(h_lo, h_hi, n_scan)
     # continue up and down from h_ref
@@ -537,7 +606,22 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
 
 def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200):
     """The nonlinear loop at ``factors`` x the linear step limit, from its own trim + ``amplitude`` along the
-    dominant eigenvector: the largest deviation over the last fifth of ``n_steps`` against the start's."""
+    dominant eigenvector: the largest deviation over the last fifth of ``n_steps`` against the start's.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    theta_F : float
+        Path angle (rad).
+    x_ref : array
+        A trim to start Newton from.
+    h_limit : float
+        The linear step limit (s).
+    factors : sequence of float
+    amplitude : float
+        Largest entry of the perturbation.
+    n_steps : int
+    """
     out = {}
     for f in factors:
         h = f * h_limit
@@ -566,7 +650,12 @@ def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amp
 
 
 def truth_points(scenario):
-    """The straight operating points: the level track, and the steepest descent and climb of the scenario's path."""
+    """The straight operating points: the level track, and the steepest descent and climb of the scenario's path.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    """
     cp = scenario.controller
     pts = [("level", 0.0)]
     if cp.path not in ("straight", "measured"):
@@ -595,7 +684,15 @@ def truth_points(scenario):
 
 def fit_mode(t, y, complex_mode):
     """Decay rate sigma (1/s) and frequency omega (rad/s) of the samples ``y(t)`` (uniform t) by least-squares
-    linear prediction: order 2 (a damped oscillation) or 1 (a real exponential)."""
+    linear prediction: order 2 (a damped oscillation) or 1 (a real exponential).
+
+    Parameters
+    ----------
+    t, y : array
+        Uniform sample times (s) and the samples.
+    complex_mode : bool
+        Fit a damped oscillation (order 2) rather than an exponential.
+    """
     y = np.asarray(y, dtype=float)
     dt = float(t[1] - t[0])
     if complex_mode:
@@ -612,6 +709,16 @@ def fit_mode(t, y, complex_mode):
 
 def decay_check(lin, mode, amplitude=1e-3, periods=2.0, max_time_s=60.0, adapt_loop=None):
     """Start the nonlinear loop at trim + a perturbation along ``mode``'s eigenvector and measure its decay.
+
+    Parameters
+    ----------
+    lin : TruthLinear
+    mode : dict
+        A row of :func:`name_modes`.
+    amplitude : float
+    periods : float
+    max_time_s : float
+    adapt_loop : TruthLoop, optional
 
     The perturbation is the real part of the eigenvector (phase-aligned) scaled so that its largest
     entry among the plant's body states (m, rad, m/s, rad/s) is ``amplitude``; the run lasts
@@ -664,8 +771,13 @@ def decay_check(lin, mode, amplitude=1e-3, periods=2.0, max_time_s=60.0, adapt_l
 
 
 def check_modes(lin):
-    """The modes :func:`decay_check` checks: per named mode (heave-pitch, sway-yaw, surge, roll) the slowest,
-    and the slowest oscillatory one of heave-pitch and sway-yaw where that is another."""
+    """The modes :func:`decay_check` checks: per named mode (heave-pitch, sway-yaw, surge, roll) the slowest
+    (surge: the two slowest), and the slowest oscillatory one of heave-pitch and sway-yaw where that is another.
+
+    Parameters
+    ----------
+    lin : TruthLinear
+    """
     rows = [m for m in name_modes(lin) if m["lambda"] is not None and m["name"] != "actuator"]
     pick = []
     for g in ("heave-pitch", "sway-yaw", "surge", "roll"):

@@ -47,7 +47,19 @@ def _point(scenario, label, theta_F, guess=None):
 
 
 def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=True):
-    """The truth-loop analysis of ``scenario``; writes ``out_dir/stability.json`` and the figures; returns the report."""
+    """The truth-loop analysis of ``scenario``; writes ``out_dir/stability.json`` and the figures; returns the report.
+
+    Parameters
+    ----------
+    scenario : harness.scenario.Scenario
+    out_dir : path
+    plots : bool
+        Write :data:`TRUTH_FIGURES`.
+    decay : bool
+        Run the predicted-against-simulated checks (``decay_checks``).
+    step_limit : bool
+        Search the step limit and check it on the nonlinear loop (``step_limit``).
+    """
     t_all = time.perf_counter()
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
