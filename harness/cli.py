@@ -447,7 +447,8 @@ def _cmd_stability(args):
             print(f"  loop broken at {ch} ({m['unit']}): gain margin {_fmt(m['gain_margin_db'], 'inf (no crossing)')} dB "
                   f"at {_fmt(m['phase_crossover_rad_s'], 'n/a')} rad/s, phase margin "
                   f"{_fmt(m['phase_margin_deg'], 'inf (no crossing)')} deg at {_fmt(m['gain_crossover_rad_s'], 'n/a')} "
-                  f"rad/s, stability margin min|1 + L| {_fmt(m['stability_margin'], 'n/a')}")
+                  f"rad/s, min |1 + L| {_fmt(m['stability_margin'], 'n/a')}; stable for command gains "
+                  f"{_fmt(m['gain_interval'][0], '< 0.001')} to {_fmt(m['gain_interval'][1], '> 1000')} (1)")
         sl = rep.get("step_limit")
         if sl:
             print(f"  largest stable step (Gauss-Seidel, linearised at each step's own trim): "

@@ -28,8 +28,10 @@ differences); discrete eigenvalues z, their continuous equivalents lambda = log(
 rad/s); each named by its participation factors (:data:`MODE_GROUPS`: heave-pitch, surge,
 sway-yaw, roll, actuator).  Each channel's loop is broken at the plant input: with the
 disturbance d added at the plant (x+ = A x + B d, command c = C x), the open loop from the plant
-input u = c + d to c is (A - B C, B, C), L = -that, and ``control.stability_margins`` of L
-(discrete, dt = h) gives the margins.  The step limit: the spectral radius of A at each h (its
+input u = c + d to c is (A - B C, B, C), L = -that (a discrete ``control.ss``, dt = h); its
+margins are found on a dense frequency grid from its modal sum, and the gain interval independently
+from the eigenvalues of A - B C + k B C (the two agree; ``control.stability_margins``' frd fallback
+misplaces the crossings at the near-undamped roll resonance).  The step limit: the spectral radius of A at each h (its
 own fixed point, by continuation), scanned and bisected.
 """
 import dataclasses
@@ -510,18 +512,76 @@ def channel_margins(lin):
         b, c = B[:, [j]], C[[j], :]
         Aol = A - b @ c
         L = ct.ss(Aol, b, -c, np.zeros((1, 1)), dt=lin.h)
-        with warnings.catch_warnings():          # its 'poly' -> 'frd' fallback note: the frd method is what is used
-            warnings.simplefilter("ignore", UserWarning)
-            gm, pm, sm, wpc, wgc, wms = ct.stability_margins(L)
+        gm, pm, sm, wpc, wgc = _dense_margins(L, lin.h)
         ol_rho = float(np.max(np.abs(np.linalg.eigvals(Aol))))
+        k_lo, k_hi = _gain_interval(Aol, b @ c)
         out[ch] = {"unit": lin.loop.channels[ch],
+                   "gain_interval": [k_lo, k_hi],
+                   "gain_interval_db": [_db(k_lo) if k_lo else None, _db(k_hi) if k_hi else None],
                    "gain_margin_db": _db(gm), "gain_margin": _fin(gm),
                    "phase_margin_deg": _fin(pm), "stability_margin": _fin(sm),
                    "phase_crossover_rad_s": _fin(wpc), "gain_crossover_rad_s": _fin(wgc),
                    "open_loop_spectral_radius": ol_rho,
                    "note": "L = -(plant input -> command), loop broken at the plant input, the other channels "
-                           "closed; None = no crossing (infinite margin)"}
+                           "closed; None = no crossing (infinite margin). gain_interval: the factors k on the "
+                           "channel's command between which the linearised loop stays stable (eigenvalues of "
+                           "A - B C + k B C; None: beyond 1e-3 or 1e3)"}
     return out
+
+
+#: Points of the frequency grid of the margins (log-spaced from 1e-5 rad/s to the Nyquist frequency pi/h).
+MARGIN_GRID = 40000
+
+
+def _dense_margins(L, h):
+    """(gain margin, phase margin deg, min |1 + L|, phase-crossover and gain-crossover frequency) of the discrete
+    loop L on a dense grid: crossings located between grid points by linear interpolation.  The gain margin is the
+    crossing of the negative real axis nearest |L| = 1 (in dB); the phase margin the smallest |180 + angle L| at
+    |L| = 1.  (control.stability_margins' frd fallback misplaces crossings at the near-undamped roll resonance.)"""
+    w = np.geomspace(1e-5, math.pi / h, MARGIN_GRID)
+    lam, V = np.linalg.eig(L.A)                 # L(z) = sum_i (C V)_i (V^-1 B)_i / (z - lam_i): the modal sum
+    cv, wb = (L.C @ V).reshape(-1), np.linalg.solve(V, L.B).reshape(-1)
+    zs = np.exp(1j * w * h)
+    Lw = (cv * wb / (zs[:, None] - lam[None, :])).sum(axis=1) + complex(L.D[0, 0])
+    re, im, mag = Lw.real, Lw.imag, np.abs(Lw)
+    gms, pms = [], []
+    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
+        f = im[i] / (im[i] - im[i + 1])
+        r = re[i] + f * (re[i + 1] - re[i])
+        if r < 0:
+            gms.append((1.0 / -r, w[i] + f * (w[i + 1] - w[i])))
+    for i in np.nonzero(np.sign(mag[:-1] - 1) != np.sign(mag[1:] - 1))[0]:
+        f = (mag[i] - 1) / (mag[i] - mag[i + 1])
+        z = Lw[i] + f * (Lw[i + 1] - Lw[i])
+        ph = math.degrees(math.atan2(z.imag, z.real))
+        pms.append(((ph + 180.0) % 360.0 if ph < 0 else ph - 180.0, w[i] + f * (w[i + 1] - w[i])))
+    gm, wpc = min(gms, key=lambda g: abs(math.log(g[0]))) if gms else (math.inf, math.nan)
+    pm, wgc = min(pms, key=lambda p: abs(p[0])) if pms else (math.inf, math.nan)
+    return gm, pm, float(np.min(np.abs(1.0 + Lw))), wpc, wgc
+
+
+def _gain_interval(Aol, BC, k_min=1e-3, k_max=1e3, n=61, rtol=1e-4):
+    """The gains k of the channel's command (x+ = Aol + k B C) around k = 1 with spectral radius < 1: (k_lo, k_hi);
+    k_lo None when stable down to k_min (or to 0), k_hi None when stable up to k_max.  Eigenvalues only: no
+    frequency response, so it holds where lightly damped modes make the margins' crossovers ill-conditioned."""
+    def stable(k):
+        return float(np.max(np.abs(np.linalg.eigvals(Aol + k * BC)))) < 1.0
+
+    if not stable(1.0):
+        return None, None
+    ks = np.geomspace(k_min, k_max, n)
+    lo = next((k for k in ks[ks < 1.0][::-1] if not stable(k)), None)
+    hi = next((k for k in ks[ks > 1.0] if not stable(k)), None)
+
+    def bisect(a, b):                      # a stable, b unstable
+        while abs(b - a) > rtol * max(a, b):
+            m = math.sqrt(a * b)
+            a, b = (m, b) if stable(m) else (a, m)
+        return a
+
+    k_lo = None if lo is None else bisect(min(1.0, min(k for k in ks if k > lo)), lo)
+    k_hi = None if hi is None else bisect(max(k for k in ks if k < hi), hi)
+    return k_lo, k_hi
 
 
 def _fin(v):

@@ -100,8 +100,9 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
             "linearisation": f"central differences, step {DIFF_STEP:g} x max(1, |x_j|)",
             "modes": "continuous equivalents lambda = log(z)/h; named by participation factors |v_i w_i| summed "
                      "over state groups (heave-pitch, surge, sway-yaw, roll, actuator)",
-            "margins": "each channel's loop broken at the plant input, the other channels closed; L = -(u -> c); "
-                       "control.stability_margins, discrete (dt = h)",
+            "margins": "each channel's loop broken at the plant input, the other channels closed; L = -(u -> c), "
+                       "discrete (dt = h); gain and phase margins and min |1 + L| on a 40000-point log grid "
+                       "(1e-5 rad/s to pi/h) of L's modal sum; gain_interval from the eigenvalues of A - B C + k B C",
         },
     }
     if step_limit:

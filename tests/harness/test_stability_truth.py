@@ -103,6 +103,14 @@ def test_trim_modes_margins(level):
             assert abs(np.exp(m["lambda"][0] * lp.h) - m["abs_z"]) < 1e-12
     mg = channel_margins(lin)
     assert set(mg) == {"M", "X", "delta_r"} and all(v["unit"] for v in mg.values())
+    # two routes to the gain margin: the frequency response's crossing and the eigenvalues of the scaled loop
+    for m in mg.values():
+        lo, hi = m["gain_interval"]
+        k = m["gain_margin"]
+        assert k is not None
+        ref = hi if k > 1 else lo
+        assert ref is not None and abs(k / ref - 1.0) < 1e-3, m
+        assert m["phase_margin_deg"] > 0 and m["stability_margin"] > 0
 
 
 def test_predicted_decay_is_simulated(level):
