@@ -441,6 +441,11 @@ def _cmd_stability(args):
             for m in [m for m in pt["modes"] if m["lambda"] is not None][:6]:
                 print(f"    {m['name']:<11} {m['lambda'][0]:+.4g} 1/s {m['lambda'][1]:+.4g} rad/s  "
                       f"(damping {_fmt(m['damping'], 'n/a')}, time constant {_fmt(m['time_constant_s'], 'inf')} s)")
+            jc = pt["jacobian_check"]
+            print(f"    Jacobian: control.linearize against central differences, max rel diff {jc['max_rel_diff']:.3g} "
+                  f"(kink columns {', '.join(k['state'] for k in pt['kinks']) or 'none'}: "
+                  f"{_fmt(jc['max_rel_diff_kink_columns'], 'n/a')}); every one-sided branch "
+                  f"{'stable' if pt['stable_every_branch'] else 'NOT stable'}")
         for pt in rep["failed_points"]:
             print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): no trim ({pt['reason']})")
         for ch, m in rep["margins"].items():

@@ -119,7 +119,7 @@ from harness.stability.sampled_data import (STEP_SEARCH_MAX_S, continuous_offset
 from harness.stability.fmu_route import fmu_jacobians
 from harness.stability.kinds import adapter, kind_system, plant6dof_continuous, plant6dof_rhs
 from harness.stability.truth import (TruthLinear, TruthLoop, channel_margins, check_modes, decay_check, fit_mode,
-                                     is_truth_system, loop_linearize, loop_step_limit, loop_system, loop_trim,
+                                     is_truth_system, linearize_check, loop_linearize, loop_step_limit, loop_system, loop_trim,
                                      name_modes, step_limit_check, truth_points)
 from harness.stability.truth_report import run_truth_stability
 from harness.stability.systems import (ERROR_STATES, FRAME_INPUTS, StabilityError, closed_loop,
@@ -138,5 +138,5 @@ __all__ = ["plant_system", "controller_system", "closed_loop", "frame_plant_syst
            # the truth loop (docs/EQUATIONS.md 25)
            "adapter", "kind_system", "plant6dof_continuous", "plant6dof_rhs", "TruthLoop", "TruthLinear",
            "loop_system", "loop_trim", "loop_linearize", "name_modes", "channel_margins", "loop_step_limit",
-           "step_limit_check", "truth_points", "decay_check", "check_modes", "fit_mode", "is_truth_system",
+           "step_limit_check", "linearize_check", "truth_points", "decay_check", "check_modes", "fit_mode", "is_truth_system",
            "run_truth_stability", "fmu_jacobians"]

@@ -48,7 +48,7 @@ from harness.stability.numerics import central_jacobian
 from harness.stability.systems import StabilityError
 
 __all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear", "name_modes", "channel_margins",
-           "loop_step_limit", "step_limit_check", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
+           "loop_step_limit", "step_limit_check", "linearize_check", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
            "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
 
 #: Simulated time of the trim run (s).
@@ -420,6 +420,33 @@ def loop_linearize(loop, x):
     lin = TruthLinear(loop, x, A, B, C, D, z, V, W)
     lin.kinks, lin.branch_eigenvalues = _kinks(f, x0, n, A, loop)
     return lin
+
+
+def linearize_check(lin, eps=1e-7):
+    """``control.linearize`` of the interconnected system (full state, one-sided differences with ``eps``) brought
+    to the reduced coordinates, against the central-difference A: the largest row-normalised difference outside
+    the kink columns (there the two differ by construction), and inside them.
+
+    Parameters
+    ----------
+    lin : TruthLinear
+    eps : float
+        Step of ``control.linearize``.
+    """
+    loop = lin.loop
+    full = loop.expand(lin.x)
+    P = ct.linearize(loop.sys, full, np.zeros(len(loop.channel_names)), eps=eps)
+    n = loop.n_full
+    R = np.eye(n) - np.outer(loop.T, np.eye(n)[loop.i_s])      # reduce: x - (s - s_ref) T, then drop s
+    R = R[loop.keep, :]
+    E = np.eye(n)[:, loop.keep]                                  # expand: s put back at s_ref
+    A = R @ np.asarray(P.A) @ E
+    scale = np.maximum(np.max(np.abs(lin.A), axis=1), 1e-12)
+    rel = np.abs(A - lin.A) / scale[:, None]
+    kinks = [loop.names.index(k["state"]) for k in lin.kinks]
+    smooth = [j for j in range(A.shape[1]) if j not in kinks]
+    return {"control_linearize_eps": eps, "max_rel_diff": float(np.max(rel[:, smooth])),
+            "max_rel_diff_kink_columns": float(np.max(rel[:, kinks])) if kinks else None}
 
 
 #: Row-normalised jump between the forward and backward quotients above which a state column is a kink.

@@ -11,7 +11,7 @@ import time
 
 from harness.stability.systems import StabilityError
 from harness.stability.truth import (DIFF_STEP, NEWTON_TOL, TRIM_RUN_S, Z_REF_M, channel_margins, check_modes,
-                                     decay_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
+                                     decay_check, linearize_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
                                      truth_points)
 
 __all__ = ["run_truth_stability", "TRUTH_FIGURES", "UNITS"]
@@ -42,7 +42,8 @@ def _point(scenario, label, theta_F, guess=None):
            "modes": modes, "kinks": lin.kinks, "branch_eigenvalues": lin.branch_eigenvalues,
            "stable_every_branch": bool(lin.rho < 1.0 and all(b["spectral_radius"] < 1.0
                                                                for b in lin.branch_eigenvalues.values())),
-           "margins": channel_margins(lin), "wall_s": time.perf_counter() - t0}
+           "margins": channel_margins(lin), "jacobian_check": linearize_check(lin),
+           "wall_s": time.perf_counter() - t0}
     return lin, tr, rep
 
 
@@ -97,7 +98,9 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
                     f"the path is the straight line of angle theta_F through (0, {Z_REF_M:g} m); no seabed, "
                     "noise and current drift off; the mean and cross currents kept",
             "adaptation": "frozen at the controller's initial estimates (adapt = false)",
-            "linearisation": f"central differences, step {DIFF_STEP:g} x max(1, |x_j|)",
+            "linearisation": f"central differences, step {DIFF_STEP:g} x max(1, |x_j|); cross-checked against "
+                             "control.linearize of the interconnection (one-sided, eps 1e-7) in the reduced "
+                             "coordinates (jacobian_check, row-normalised, outside the kink columns)",
             "modes": "continuous equivalents lambda = log(z)/h; named by participation factors |v_i w_i| summed "
                      "over state groups (heave-pitch, surge, sway-yaw, roll, actuator)",
             "margins": "each channel's loop broken at the plant input, the other channels closed; L = -(u -> c), "

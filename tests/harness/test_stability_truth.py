@@ -14,8 +14,8 @@ import pytest
 
 from harness.scenario import load_scenario
 from harness.stability.kinds import adapter
-from harness.stability.truth import (check_modes, decay_check, loop_linearize, loop_system, loop_trim, name_modes,
-                                     channel_margins)
+from harness.stability.truth import (channel_margins, check_modes, decay_check, linearize_check, loop_linearize,
+                                     loop_system, loop_trim, name_modes)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -101,6 +101,9 @@ def test_trim_modes_margins(level):
     for m in name_modes(lin):
         if m["lambda"] is not None:
             assert abs(np.exp(m["lambda"][0] * lp.h) - m["abs_z"]) < 1e-12
+    jc = linearize_check(lin)                        # control.linearize of the interconnection, reduced coordinates
+    assert jc["max_rel_diff"] < 1e-5
+    assert {k["state"] for k in lin.kinks} >= {"plant.w"}          # the law's u|w| at w = 0
     mg = channel_margins(lin)
     assert set(mg) == {"M", "X", "delta_r"} and all(v["unit"] for v in mg.values())
     # two routes to the gain margin: the frequency response's crossing and the eigenvalues of the scaled loop
