@@ -430,7 +430,12 @@ def _cmd_stability(args):
                                 f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
         # --- the truth loop (docs/EQUATIONS.md 25): the system file's FMUs as python-control systems ---
         from harness.stability.truth_report import run_truth_stability
-        rep = run_truth_stability(scenario, out, plots=not getattr(args, "no_plots", False))
+        from harness.stability.systems import StabilityError
+        try:
+            rep = run_truth_stability(scenario, out, plots=not getattr(args, "no_plots", False))
+        except StabilityError as exc:
+            from harness.scenario import ScenarioError
+            raise ScenarioError(f"{scenario.source}: 'auvbf stability': {exc}") from None
         print(f"{scenario.name}: truth loop ({pathlib.Path(scenario.system).name}: {', '.join(scenario.roles)}), "
               f"level track, adaptation frozen, h = {scenario.step_s:g} s: "
               f"{'stable' if rep['stable'] else 'NOT stable'} (spectral radius {rep['spectral_radius']:.6f})")

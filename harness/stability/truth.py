@@ -147,9 +147,10 @@ class TruthLoop:
                 p = _quiet(p)
             elif kind == "controller":
                 p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
-            elif kind == "heading" and p.track_chi != 0.0:
-                raise StabilityError(f"{desc.source}: the heading track must be north-going (track_chi = 0) for "
-                                     "the along-track invariance")
+            elif kind == "heading" and (p.track_chi != 0.0 or str(p.waypoints).strip()):
+                raise StabilityError(f"{desc.source}: {role}: the analysis needs the straight north-going track "
+                                     f"(track_chi = 0, no waypoints; here track_chi = {p.track_chi!r}, waypoints = "
+                                     f"{str(p.waypoints)[:40]!r}) for the along-track invariance")
             try:
                 self.adapters[role] = adapter(kind, p, path=self.path, h=h)
             except ValueError as exc:

@@ -64,6 +64,7 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
     t_all = time.perf_counter()
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    loop_system(scenario)                 # a system the analysis cannot take is refused here, once
     points, failed, lins = [], [], {}
     timing = {}
     for label, th in truth_points(scenario):

@@ -157,3 +157,11 @@ def test_fmu_route_against_equation_route(slope, fmu_dir):
 def test_unknown_kind_is_refused():
     with pytest.raises(ValueError, match="no python-control system of FMU kind 'baseline'"):
         adapter("baseline", None)
+
+
+def test_cli_refuses_a_waypoint_track(tmp_path, capsys):
+    """survey-measured flies a waypoint track: the along-track invariance does not hold; exit 2, saying why."""
+    from harness.cli import main
+    assert main(["stability", "survey-measured", "--out", str(tmp_path / "s"), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert "the analysis needs the straight north-going track" in err and "waypoints" in err
