@@ -463,6 +463,11 @@ def _cmd_stability(args):
         if sl:
             print(f"  largest stable step (Gauss-Seidel, linearised at each step's own trim): "
                   f"{_fmt(sl['limit_s'], 'none')} s ({sl['status']}; first unstable {_fmt(sl['first_unstable_s'], 'n/a')} s)")
+            nc = sl.get("nonlinear_check") or {}
+            if nc and "failed" not in nc:
+                print("    nonlinear loop from its trim + 1e-3 along the dominant mode, 200 steps: " + ", ".join(
+                    f"{k} the limit ({v['step_s']:.4g} s) {'decays' if v['decays'] else 'does NOT decay'}"
+                    for k, v in nc.items()))
         for c in rep.get("decay_checks", []):
             if "failed" in c:
                 print(f"  decay check {c['mode']}: failed ({c['failed']})")
