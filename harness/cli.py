@@ -454,10 +454,13 @@ def _cmd_stability(args):
         for pt in rep["failed_points"]:
             print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): no trim ({pt['reason']})")
         for ch, m in rep["margins"].items():
-            print(f"  loop broken at {ch} ({m['unit']}): gain margin {_fmt(m['gain_margin_db'], 'inf (no crossing)')} dB "
-                  f"at {_fmt(m['phase_crossover_rad_s'], 'n/a')} rad/s, phase margin "
-                  f"{_fmt(m['phase_margin_deg'], 'inf (no crossing)')} deg at {_fmt(m['gain_crossover_rad_s'], 'n/a')} "
-                  f"rad/s, min |1 + L| {_fmt(m['stability_margin'], 'n/a')}; stable for command gains "
+            gm_db, pm_deg = m["gain_margin_db"], m["phase_margin_deg"]
+            gm = ("inf (no phase crossover)" if gm_db is None else
+                  f"{gm_db:.4g} dB at {_fmt(m['phase_crossover_rad_s'], 'n/a')} rad/s")
+            pm = ("inf (no gain crossover)" if pm_deg is None else
+                  f"{pm_deg:.4g} deg at {_fmt(m['gain_crossover_rad_s'], 'n/a')} rad/s")
+            print(f"  loop broken at {ch} ({m['unit']}): gain margin {gm}, phase margin {pm}, "
+                  f"min |1 + L| {_fmt(m['stability_margin'], 'n/a')} (1); stable for command gains "
                   f"{_fmt(m['gain_interval'][0], '< 0.001')} to {_fmt(m['gain_interval'][1], '> 1000')} (1)")
         sl = rep.get("step_limit")
         if sl:

@@ -37,7 +37,6 @@ own fixed point, by continuation), scanned and bisected.
 import dataclasses
 import math
 import time
-import warnings
 
 import control as ct
 import numpy as np
@@ -578,6 +577,10 @@ def _dense_margins(L, h):
         r = re[i] + f * (re[i + 1] - re[i])
         if r < 0:
             gms.append((1.0 / -r, w[i] + f * (w[i + 1] - w[i])))
+    for z_end, w_end in ((1.0, 0.0), (-1.0, math.pi / h)):     # L is real at z = 1 and z = -1: crossings there
+        L_end = complex((cv * wb / (z_end - lam)).sum() + complex(L.D[0, 0]))
+        if L_end.real < 0 and math.isfinite(L_end.real):
+            gms.append((1.0 / -L_end.real, w_end))
     for i in np.nonzero(np.sign(mag[:-1] - 1) != np.sign(mag[1:] - 1))[0]:
         f = (mag[i] - 1) / (mag[i] - mag[i + 1])
         z = Lw[i] + f * (Lw[i + 1] - Lw[i])

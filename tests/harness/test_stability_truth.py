@@ -144,7 +144,6 @@ def test_monolithic_against_cosimulation_order(slope):
 
 
 def test_fmu_route_against_equation_route(slope, fmu_dir):
-    from harness.fmubuild import build_all  # noqa: F401  (fmu_dir holds every kind's FMU)
     from harness.stability.fmu_route import fmu_jacobians
     r = fmu_jacobians(slope, fmu_dir)
     assert r["plant"]["dy_dx0_rel_diff"] < 1e-6
