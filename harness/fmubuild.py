@@ -29,31 +29,21 @@ import pathlib
 import re
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 import zipfile
 
-from auvcore import ports as _ports
-from auvcore import spec
 from harness import fmuloader
+from harness.catalogue import (BASELINE_FMU, CONTROLLER_FMU, FMI_VERSIONS, FMU_KINDS, HEADING_FMU,  # noqa: F401
+                               PLANT6DOF_FMU, PLANT_FMU, UNIT_BASES, BuildError, complete_model_description,
+                               complete_model_description3)
+from harness.catalogue import KINDS as _KINDS
 
 __all__ = ["build", "build_all", "build_plant", "build_controller", "build_baseline", "ensure_built", "is_current",
            "UNIT_BASES", "PLANT_FMU", "CONTROLLER_FMU", "BASELINE_FMU", "FMU_KINDS", "BuildError",
            "build_heading", "HEADING_FMU", "build_plant6dof", "PLANT6DOF_FMU"]
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PLANT_FMU = "AUVPlant.fmu"
-CONTROLLER_FMU = "BottomFollowingController.fmu"
-BASELINE_FMU = "BaselineController.fmu"
-HEADING_FMU = "HeadingAutopilot.fmu"
-PLANT6DOF_FMU = "AUV6DOF.fmu"
-#: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
-FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU,
-             "plant6dof": PLANT6DOF_FMU}
-
 #: Modules only the FMI 3.0 build bundles (the glue's pythonfmu3 backend).
 FMI3_ONLY = ("fmi3.py",)
-#: FMI versions ``auvbf build --fmi`` builds.
-FMI_VERSIONS = (2, 3)
 
 
 def _modules(package, fmi=2):
@@ -67,24 +57,6 @@ def _check_fmi(fmi):
     if fmi not in FMI_VERSIONS:
         raise ValueError(f"fmi = {fmi!r} is not one of {FMI_VERSIONS}")
     return fmi
-
-
-#: SI base-unit exponents of every unit string the FMUs use (kg, m, s, rad).
-UNIT_BASES = {
-    "1": {}, "m": {"m": 1}, "m2": {"m": 2}, "s": {"s": 1}, "m/s": {"m": 1, "s": -1},
-    "m/s2": {"m": 1, "s": -2}, "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1},
-    "rad/s2": {"rad": 1, "s": -2}, "1/s": {"s": -1}, "1/m": {"m": -1}, "N": {"kg": 1, "m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1},
-    "kg.m2": {"kg": 1, "m": 2}, "kg/m": {"kg": 1, "m": -1}, "kg/s": {"kg": 1, "s": -1},
-    "kg.m2/s": {"kg": 1, "m": 2, "s": -1}, "N/s": {"kg": 1, "m": 1, "s": -3},
-    "N.m/s": {"kg": 1, "m": 2, "s": -3}, "kg/s2": {"kg": 1, "s": -2}, "1/s2": {"s": -2}, "N.m.s": {"kg": 1, "m": 2, "s": -1},
-    "m.s": {"m": 1, "s": 1}, "rad.s": {"rad": 1, "s": 1}, "Hz": {"s": -1},
-    "kg/m3": {"kg": 1, "m": -3},
-}
-
-
-class BuildError(RuntimeError):
-    """The FMU build failed; the message says which step and why."""
 
 
 def _source_hash(files):
@@ -189,112 +161,11 @@ def _build(script_src, packages, renames, tag_prefix, out_path, param_cls, port_
             while str(tmp) in sys.path:
                 sys.path.remove(str(tmp))
     if fmi == 3:
-        _complete_model_description3(pathlib.Path(built), param_cls, port_table, t_end, step_s)
+        complete_model_description3(pathlib.Path(built), param_cls, port_table, t_end, step_s)
     else:
-        _complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
+        complete_model_description(pathlib.Path(built), param_cls, port_table, t_end, step_s)
     fmuloader.install(pathlib.Path(built), fmi)   # the library a host loads becomes the project's loader (issue 20)
     return pathlib.Path(built), tag
-
-
-def _complete_model_description(fmu, param_cls, port_table, t_end, step_s):
-    entries, root, metas, port_units, output_dependencies, initial_dependencies = _opened(fmu, param_cls,
-                                                                                          port_table)
-    units_used = set()
-    svs = root.find("ModelVariables").findall("ScalarVariable")
-    index = {sv.get("name"): i + 1 for i, sv in enumerate(svs)}
-    for sv in svs:
-        _annotate(fmu, sv.get("name"), sv.get("description"), sv[0], sv[0].tag == "Real", metas, port_units,
-                  units_used)
-    # UnitDefinitions directly after CoSimulation (FMI 2.0 schema order).
-    cs_pos = list(root).index(root.find("CoSimulation"))
-    root.insert(cs_pos + 1, _unit_definitions(fmu, units_used))
-    # DefaultExperiment: the slope scenario at the default communication step.
-    de = root.find("DefaultExperiment")
-    if de is None:
-        de = ET.Element("DefaultExperiment")
-        root.insert(list(root).index(root.find("ModelVariables")), de)
-    de.attrib.clear()
-    de.set("startTime", "0.0")
-    de.set("stopTime", repr(float(t_end)))
-    de.set("stepSize", repr(float(step_s)))
-    # ModelStructure: Outputs with dependencies, InitialUnknowns.
-    ms = root.find("ModelStructure")
-    for child in list(ms):
-        ms.remove(child)
-    outs = ET.SubElement(ms, "Outputs")
-    init = ET.SubElement(ms, "InitialUnknowns")
-    for sv in svs:
-        if sv.get("causality") != "output":
-            continue
-        name = sv.get("name")
-        deps = " ".join(str(index[d]) for d in output_dependencies[name])
-        ET.SubElement(outs, "Unknown", index=str(index[name]), dependencies=deps)
-        iu = ET.SubElement(init, "Unknown", index=str(index[name]))
-        idep = initial_dependencies.get(name)
-        if idep is not None:
-            iu.set("dependencies", " ".join(str(index[d]) for d in idep))
-    _write_model_description(fmu, entries, root)
-
-
-def _opened(fmu, param_cls, port_table):
-    """The FMU's files, its parsed model description, and what the build adds to it from the tables."""
-    with zipfile.ZipFile(fmu) as z:
-        entries = {i.filename: z.read(i.filename) for i in z.infolist()}
-    return (entries, ET.fromstring(entries["modelDescription.xml"]),
-            {name: meta for name, _, meta in spec.describe(param_cls)}, _ports.units(port_table),
-            _ports.dependencies(port_table), _ports.initial_dependencies(port_table))
-
-
-def _annotate(fmu, name, description, el, is_float, metas, port_units, units_used):
-    """Unit, min and max of one variable's element ``el`` from its parameter field or port (both standards)."""
-    if name in metas:
-        meta = metas[name]
-        if is_float:
-            if meta["unit"]:
-                el.set("unit", meta["unit"])
-                units_used.add(meta["unit"])
-            if meta["min"] is not None:
-                el.set("min", repr(float(meta["min"])))
-            if meta["max"] is not None:
-                el.set("max", repr(float(meta["max"])))
-    elif name in port_units:
-        el.set("unit", port_units[name])
-        units_used.add(port_units[name])
-    if not description:
-        raise BuildError(f"{fmu.name}: variable {name} has no description")
-
-
-def _unit_definitions(fmu, units_used):
-    """The UnitDefinitions element of the units used (each must be in :data:`UNIT_BASES`)."""
-    unknown_units = units_used - set(UNIT_BASES)
-    if unknown_units:
-        raise BuildError(f"{fmu.name}: units without a definition: {sorted(unknown_units)}")
-    ud = ET.Element("UnitDefinitions")
-    for unit in sorted(units_used):
-        u = ET.SubElement(ud, "Unit", name=unit)
-        ET.SubElement(u, "BaseUnit", {k: str(v) for k, v in UNIT_BASES[unit].items()})
-    return ud
-
-
-def _write_model_description(fmu, entries, root):
-    """Write ``root`` as the FMU's modelDescription.xml (the archive replaced at once)."""
-    ET.indent(root)
-    entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
-    tmp = fmu.with_suffix(".fmu.tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, data in entries.items():
-            z.writestr(name, data)
-    tmp.replace(fmu)
-
-
-#: Each kind: its source package, its bundle prefix, its parameter dataclass and port table (module, name).
-_KINDS = {
-    "plant": ("fmu_plant", "auvplant", ("fmu_plant.params", "PlantParams"), "fmu_plant.ports"),
-    "controller": ("fmu_controller", "bfctrl", ("fmu_controller.params", "ControllerParams"), "fmu_controller.ports"),
-    "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
-    "heading": ("fmu_heading", "hdgctrl", ("fmu_heading.params", "HeadingParams"), "fmu_heading.ports"),
-    "plant6dof": ("fmu_6dof", "auv6dof", ("fmu_6dof.params", "SixDofParams"), "fmu_6dof.ports"),
-}
 
 
 def _layout(kind, fmi=2):
@@ -316,7 +187,7 @@ def _layout(kind, fmi=2):
 def _build_kind(kind, out_dir, fmi=2):
     import importlib
     _check_fmi(fmi)
-    from harness.scenario import DEFAULT_STEP_S
+    from harness.catalogue import DEFAULT_STEP_S
     _, _, (pmod, pname), ports_mod = _KINDS[kind]
     params = getattr(importlib.import_module(pmod), pname)
     table = importlib.import_module(ports_mod).PORTS
@@ -408,43 +279,3 @@ def build_all(out_dir="dist", fmi=2):
     """Build every FMU of ``FMU_KINDS`` (FMI ``fmi``: 2 or 3) into ``out_dir``; return their paths in that order
     (plant, controller, baseline first)."""
     return tuple(_BUILDERS[kind](out_dir, fmi) for kind in FMU_KINDS)
-
-
-def _complete_model_description3(fmu, param_cls, port_table, t_end, step_s):
-    """The FMI 3.0 model description completed as :func:`_complete_model_description` does for 2.0.
-
-    Units on the Float64 variables and their UnitDefinitions (first, in the 3.0 schema order), bounds
-    on the parameters, the DefaultExperiment (before ModelVariables), and the ModelStructure's Output and
-    InitialUnknown elements with their dependencies, by value reference as FMI 3.0 states them.
-    """
-    entries, root, metas, port_units, output_dependencies, initial_dependencies = _opened(fmu, param_cls,
-                                                                                          port_table)
-    units_used = set()
-    mv = root.find("ModelVariables")
-    variables = list(mv)
-    vr = {v.get("name"): v.get("valueReference") for v in variables}
-    for v in variables:
-        if v.get("name") != "time":
-            _annotate(fmu, v.get("name"), v.get("description"), v, v.tag == "Float64", metas, port_units,
-                      units_used)
-    for old in root.findall("UnitDefinitions") + root.findall("DefaultExperiment"):
-        root.remove(old)
-    root.insert(list(root).index(root.find("CoSimulation")) + 1, _unit_definitions(fmu, units_used))
-    de = ET.Element("DefaultExperiment", {"startTime": "0.0", "stopTime": repr(float(t_end)),
-                                          "stepSize": repr(float(step_s))})
-    root.insert(list(root).index(mv), de)
-    ms = root.find("ModelStructure")
-    for child in list(ms):
-        ms.remove(child)
-    outputs = [v for v in variables if v.get("causality") == "output"]
-    for v in outputs:
-        name = v.get("name")
-        ET.SubElement(ms, "Output", valueReference=vr[name],
-                      dependencies=" ".join(vr[d] for d in output_dependencies[name]))
-    for v in outputs:
-        name = v.get("name")
-        iu = ET.SubElement(ms, "InitialUnknown", valueReference=vr[name])
-        idep = initial_dependencies.get(name)
-        if idep is not None:
-            iu.set("dependencies", " ".join(vr[d] for d in idep))
-    _write_model_description(fmu, entries, root)

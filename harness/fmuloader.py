@@ -268,8 +268,8 @@ def install(fmu, fmi):
         _generation_tool(root, done, fmi)
     if _standalone.get():
         _add_interpreter(entries, root, PLATFORMS[fmi][0])
-    from harness.fmubuild import _write_model_description   # the one writer of a completed FMU
-    _write_model_description(fmu, entries, root)
+    from harness.catalogue import write_model_description   # the one writer of a completed FMU
+    write_model_description(fmu, entries, root)
     return done
 
 

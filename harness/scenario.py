@@ -35,6 +35,7 @@ from fmu_baseline.params import BaselineParams
 from fmu_controller.params import ControllerParams
 from fmu_plant.params import PlantParams
 from auvcore.spec import ParameterError, check
+from harness.catalogue import DEFAULT_STEP_S  # re-exported: the default communication step (EQUATIONS 10)
 from harness.engines.system import DEFAULT_SYSTEM, ROLES, SystemError_, fmu_kind, kind_params, read_system, system_file
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "same_system", "SCENARIO_DIR",
@@ -43,8 +44,6 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "scenario_names", "same
 
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 
-#: Default communication step of the co-simulation (s); docs/EQUATIONS.md section 10.
-DEFAULT_STEP_S = 0.0025
 #: Fields of the baseline's parameters taken from the scenario's controller (the task, not the gains).
 BASELINE_FROM_CONTROLLER = ("path", "path_smoothing", "sine_end", "altitude_d", "s0", "u_d", "actuators", "thruster_d",
                             "T_fwd_max", "T_rev_max", "path_columns", "path_positive")
@@ -370,7 +369,7 @@ def _scenario_system(head, path, src):
     for role, f in desc.fmus.items():
         kind = fmu_kind(f)
         if kind is None and role in ROLES:
-            from harness.fmubuild import FMU_KINDS
+            from harness.catalogue import FMU_KINDS
             raise ScenarioError(f"{src}: the system {desc.source} puts {f} in role {role!r}, which is of no FMU kind "
                                 f"this project builds ({', '.join(sorted(FMU_KINDS.values()))})")
         kinds[role] = kind_params(kind) if kind is not None else None

@@ -66,21 +66,21 @@ def system_file(name, beside=None):
 
 
 # =============================================================================================
-# FMU kinds: file name -> kind (harness/fmubuild.py FMU_KINDS) -> parameters, slave class
+# FMU kinds: file name -> kind (harness/catalogue.py FMU_KINDS) -> parameters, slave class
 # =============================================================================================
 
 def fmu_kind(fmu_file):
-    """The kind (a key of ``harness.fmubuild.FMU_KINDS``) whose FMU file is named ``fmu_file``; None if none."""
-    from harness.fmubuild import FMU_KINDS
+    """The kind (a key of ``harness.catalogue.FMU_KINDS``) whose FMU file is named ``fmu_file``; None if none."""
+    from harness.catalogue import FMU_KINDS
     name = pathlib.PurePath(fmu_file).name
     return next((kind for kind, f in FMU_KINDS.items() if f == name), None)
 
 
 def kind_params(kind):
-    """The parameter dataclass of FMU ``kind`` (``harness.fmubuild._KINDS``)."""
+    """The parameter dataclass of FMU ``kind`` (``harness.catalogue.KINDS``)."""
     import importlib
 
-    from harness.fmubuild import _KINDS
+    from harness.catalogue import KINDS as _KINDS
     _, _, (module, name), _ = _KINDS[kind]
     return getattr(importlib.import_module(module), name)
 
@@ -95,7 +95,7 @@ def slave_class(kind):
     import inspect
 
     from auvcore.fmi import PortSlave
-    from harness.fmubuild import _KINDS
+    from harness.catalogue import KINDS as _KINDS
     package = _KINDS[kind][0]
     module = importlib.import_module(f"{package}.slave")
     found = [c for _, c in inspect.getmembers(module, inspect.isclass)
@@ -383,6 +383,6 @@ def resolve_system(desc, sides):
 
 def fmu_paths(fmu_dir):
     """``(plant_fmu, controller_fmu)`` paths inside ``fmu_dir`` (default ``dist``)."""
-    from harness.fmubuild import CONTROLLER_FMU, PLANT_FMU
+    from harness.catalogue import CONTROLLER_FMU, PLANT_FMU
     d = pathlib.Path(fmu_dir or "dist")
     return d / PLANT_FMU, d / CONTROLLER_FMU
