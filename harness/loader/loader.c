@@ -606,8 +606,12 @@ static void release(PyObject **o) {
 
 /* Drop every reference of the instance's slave (GIL held); each one once, each pointer cleared. */
 static void release_slave(slave *s) {
+    /* The cached argument tuples go with the object, and so do the value references they were made for:
+     * a reset (fmi2Reset, fmi3Reset) makes a new object, whose first get/set must build its tuples anew. */
     release(&s->get_args);
     release(&s->set_vrs);
+    s->n_get = 0;
+    s->n_set = 0;
     release(&s->strings);
     release(&s->get_real);
     release(&s->set_real);

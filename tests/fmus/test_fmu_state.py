@@ -185,3 +185,42 @@ def test_state_saved_between_setting_inputs_and_stepping(loop):
     assert first.tobytes() == finish().tobytes()
     lp.set(lp.deserialize(blobs))
     assert first.tobytes() == finish().tobytes()
+
+
+@pytest.mark.parametrize("role", ["plant", "controller"])
+def test_reset_then_the_same_batched_calls_work_and_give_the_first_run(role, plant_fmu, controller_fmu, tmp_path):
+    """fmi2Reset makes a new slave object; the native layer's cached argument tuples of the batched get/set
+    must go with the old one (they did not: the first getReal after a reset called get_real() without its
+    value references and the instance went fatal).  After the reset the same calls give the first run's values."""
+    fmu = plant_fmu if role == "plant" else controller_fmu
+    md = read_model_description(str(fmu))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / role)),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"reset_{role}")
+    ins = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    inputs = [0.0] * len(ins)
+    if role == "controller":                      # a measurement the law is defined at: moving at u_d
+        names = [v.name for v in md.modelVariables if v.causality == "input"]
+        inputs[names.index("u")] = 1.0
+
+    def run():
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        got = []
+        for n in range(3):
+            s.setReal(ins, inputs)
+            got.append(s.getReal(outs))
+            s.doStep(currentCommunicationPoint=n * 0.01, communicationStepSize=0.01)
+        got.append(s.getReal(outs))
+        return got
+
+    s.instantiate()
+    try:
+        first = run()
+        s.reset()
+        again = run()
+    finally:
+        s.terminate()
+        s.freeInstance()
+    assert again == first                          # bit for bit: the same object state after the reset
