@@ -2,6 +2,7 @@
 
     auvbf grid SRC DST.asc [--variable NAME] [--band N] [--positive auto|up|down] [--h-scale F]
                            [--v-scale F] [--depth-offset M] [--crop X0,X1,Y0,Y1] [--decimals N]
+                           [--keep-origin]
 
 Sources, chosen by the extension of SRC:
 
@@ -28,7 +29,11 @@ a GeoTIFF or an ``.asc`` is an elevation; an ``.xyz`` by its header), ``--h-scal
 = source metres x F, e.g. 0.05 for 1:20), ``--v-scale F`` (depth x F) and ``--depth-offset M``
 (added to the scaled depth).  The written grid holds elevations (-depth; the plants read an
 ``.asc`` as up by default) with ``--decimals`` digits (3), its south-west node at plant (x, y) = (0, 0)
-(x north, y east).  It is written to a temporary file beside DST, read back by the plants' reader,
+(x north, y east); ``auvbf grid`` says where that node is in the source's coordinates and CRS.  With
+``--keep-origin`` a projected source in metres (a UTM GeoTIFF, say) keeps its coordinates: the header's
+``xllcenter``/``yllcenter`` are the source's easting and northing of that node and the GeoTIFF's CRS is
+written beside DST as ``DST.prj`` (ESRI WKT), so a GIS overlays the grid where it was; the plants then
+fly in those coordinates (x northing, y easting).  The files get the user's umask, as a plain open does.  It is written to a temporary file beside DST, read back by the plants' reader,
 and only then renamed onto DST (``os.replace``): a broken source leaves nothing, not even a
 partial file.  Every error names the file and what is wrong (:class:`GridConversionError`).
 """
@@ -89,9 +94,11 @@ def _crop_range(first, d, n, lo, hi):
 class _Raw:
     """A source grid before conversion: values[i][j] at (y0 + i dy, x0 + j dx), ascending; degrees or metres."""
 
-    def __init__(self, values, x0, dx, y0, dy, degrees, up, src):
+    def __init__(self, values, x0, dx, y0, dy, degrees, up, src, crs=None):
         self.values, self.x0, self.dx, self.y0, self.dy = values, x0, dx, y0, dy
         self.degrees, self.up, self.src = degrees, up, src
+        #: The source's coordinate reference system (a rasterio CRS) or None when it has none or it is unknown.
+        self.crs = crs
 
 
 def _need(src, *modules):
@@ -224,7 +231,7 @@ def _read_geotiff(src, band, positive):
     if fx:
         vals = vals[:, ::-1]
     up = positive != "down"
-    return _Raw(vals, x0, dx, y0, dy, degrees, up, src)
+    return _Raw(vals, x0, dx, y0, dy, degrees, up, src, crs=crs)
 
 
 def _read_plant_format(src, positive):
@@ -233,9 +240,11 @@ def _read_plant_format(src, positive):
     return _Raw(-np.asarray(g.rows, dtype=float), g.e0, g.de, g.n0, g.dn, False, True, src)
 
 
-def esri_text(depth_rows_south_first, de, dn, decimals=3):
-    """ESRI ASCII text of elevations (-depth), rows north first, the south-west node centre at (0, 0)."""
-    head = f"ncols {len(depth_rows_south_first[0])}\nnrows {len(depth_rows_south_first)}\nxllcenter 0\nyllcenter 0\n"
+def esri_text(depth_rows_south_first, de, dn, decimals=3, origin=(0.0, 0.0)):
+    """ESRI ASCII text of elevations (-depth), rows north first, the south-west node centre at ``origin``
+    (east, north in m; (0, 0) by default)."""
+    xo, yo = (0 if v == 0 else repr(float(v)) for v in origin)
+    head = f"ncols {len(depth_rows_south_first[0])}\nnrows {len(depth_rows_south_first)}\nxllcenter {xo}\nyllcenter {yo}\n"
     head += f"cellsize {de!r}\n" if de == dn else f"dx {de!r}\ndy {dn!r}\n"
     z = "0." + "0" * decimals if decimals > 0 else "0"
     lines = []
@@ -245,13 +254,42 @@ def esri_text(depth_rows_south_first, de, dn, decimals=3):
     return head + "\n".join(lines) + "\n"
 
 
+def _umask():
+    """The process's umask (read by setting it and setting it back)."""
+    m = os.umask(0o022)
+    os.umask(m)
+    return m
+
+
+def _write_atomic(path, text):
+    """Write ``text`` to ``path`` through a temporary file beside it and a rename, with the mode a plain open
+    would give (0666 less the user's umask; mkstemp's own is 0600)."""
+    out = pathlib.Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=out.suffix, dir=str(out.parent))
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
 def convert(src, dst, variable="", band=1, positive="auto", h_scale=1.0, v_scale=1.0, depth_offset=0.0,
-            crop=None, decimals=3):
+            crop=None, decimals=3, keep_origin=False):
     """Convert the grid file ``src`` to the ESRI ASCII grid ``dst`` (``.asc``); return a summary dict.
 
     See the module docstring for the rules.  ``crop``: (x0, x1, y0, y1) in the source's coordinates or
-    None.  Raises :class:`GridConversionError` naming the file and what is wrong; then ``dst`` is left as
-    it was (absent, or the previous file).
+    None.  ``keep_origin``: the written grid keeps the source's projected coordinates (its south-west node
+    at the source's easting, northing instead of (0, 0)), and a GeoTIFF's CRS goes to ``DST.prj`` beside
+    it (ESRI WKT); refused for degrees and with ``h_scale`` != 1 (the coordinates would not be the
+    source's).  The summary's ``source_origin`` is the source's south-west node either way.  Raises
+    :class:`GridConversionError` naming the file and what is wrong; then ``dst`` is left as it was
+    (absent, or the previous file).  The files get the user's umask (0666 less it), as a plain open does.
     """
     import numpy as np
     src, dst = str(src), str(dst)
@@ -307,13 +345,25 @@ def convert(src, dst, variable="", band=1, positive="auto", h_scale=1.0, v_scale
     else:
         dn, de = raw.dy, raw.dx
     dn, de = dn * h_scale, de * h_scale
+    x_sw = raw.x0 + ja * raw.dx                     # the source's south-west node (its own coordinates)
+    origin = (0.0, 0.0)
+    if keep_origin:
+        if raw.degrees:
+            raise GridConversionError(src, 0, "--keep-origin: the source is in degrees (longitude, latitude); the "
+                                      "plants' grid is in metres, projected about the centre, its south-west node "
+                                      "at (0, 0): reproject the source to a projected CRS (e.g. UTM) to keep it")
+        if h_scale != 1.0:
+            raise GridConversionError(src, 0, f"--keep-origin with h_scale = {h_scale!r}: scaled coordinates are not "
+                                      "the source's; keep the origin only at --h-scale 1")
+        origin = (x_sw, y0)
     depth = (-vals if raw.up else vals) * v_scale + depth_offset
-    text = esri_text(depth.tolist(), de, dn, decimals)
+    text = esri_text(depth.tolist(), de, dn, decimals, origin)
     out = pathlib.Path(dst)
     if not out.parent.is_dir():
         raise GridConversionError(dst, 0, f"folder {str(out.parent)!r} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=".asc", dir=str(out.parent))
     try:
+        os.fchmod(fd, 0o666 & ~_umask())            # the user's umask, as a plain open (mkstemp gives 0600)
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
         g = read_grid(tmp)                          # the plants' reader accepts it before it gets its name
@@ -324,9 +374,20 @@ def convert(src, dst, variable="", band=1, positive="auto", h_scale=1.0, v_scale
         except OSError:
             pass
         raise
+    crs = getattr(raw, "crs", None)
+    prj = None
+    if keep_origin and crs is not None:
+        prj = str(out.with_suffix(".prj"))
+        try:
+            wkt = crs.to_wkt(version="WKT1_ESRI")
+        except Exception:                           # noqa: BLE001 - a CRS with no ESRI form: the OGC WKT
+            wkt = crs.to_wkt()
+        _write_atomic(prj, wkt + "\n")
     return {"source": src, "variable": varname, "output": dst, "nodes": (len(g.east), len(g.north)),
-            "spacing_m": (g.de, g.dn), "extent_m": (g.east[-1], g.north[-1]), "depth_m": (g.depth_min, g.depth_max),
-            "slope_max": g.slope_max, "degrees": raw.degrees, "source_up": raw.up}
+            "spacing_m": (g.de, g.dn), "extent_m": (g.east[-1] - g.east[0], g.north[-1] - g.north[0]),
+            "depth_m": (g.depth_min, g.depth_max), "slope_max": g.slope_max, "degrees": raw.degrees,
+            "source_up": raw.up, "source_origin": (x_sw, y0), "origin": origin,
+            "crs": None if crs is None else crs.to_string(), "prj": prj}
 
 
 def _floats(text, n, what):
@@ -344,13 +405,31 @@ def _floats(text, n, what):
 def _cmd_grid(args):
     info = convert(args.src, args.dst, variable=args.variable or "", band=args.band, positive=args.positive,
                    h_scale=args.h_scale, v_scale=args.v_scale, depth_offset=args.depth_offset,
-                   crop=args.crop, decimals=args.decimals)
+                   crop=args.crop, decimals=args.decimals, keep_origin=args.keep_origin)
     ne, nn = info["nodes"]
     print(f"wrote {info['output']}: {ne} x {nn} nodes (east x north), cells {info['spacing_m'][0]:.4g} m x "
           f"{info['spacing_m'][1]:.4g} m, extent {info['extent_m'][0]:.1f} m east x {info['extent_m'][1]:.1f} m "
           f"north, depth {info['depth_m'][0]:.3f}-{info['depth_m'][1]:.3f} m, slope bound "
-          f"{info['slope_max']:.3f}" + (" (degrees projected about the centre)" if info["degrees"] else ""))
+          f"{info['slope_max']:.3f} m/m (|grad z_b| <= it in every cell, {math.degrees(math.atan(info['slope_max'])):.1f} deg)")
+    print(f"  origin: {_origin_note(info)}")
     return 0
+
+
+def _origin_note(info):
+    """Where the written grid's coordinates come from, in words (``auvbf grid``'s second line)."""
+    xs, ys = info["source_origin"]
+    crs = f" ({info['crs']})" if info.get("crs") else ""
+    if info["degrees"]:
+        return (f"the source is in degrees{crs}: degrees projected about the centre to metres (x north, y east), "
+                f"its south-west node (lon {xs:.6f}, lat {ys:.6f}) at (0, 0)")
+    if (xs, ys) == (0.0, 0.0):
+        return f"the source's own: its south-west node at (0, 0){crs}"
+    if info["origin"] != (0.0, 0.0):
+        kept = f"kept: the south-west node at east {xs:.2f}, north {ys:.2f} m{crs}"
+        return kept + (f"; the CRS in {info['prj']}" if info.get("prj") else "")
+    return (f"the source's south-west node, east {xs:.2f}, north {ys:.2f} m{crs}, is (0, 0) in the written grid "
+            "(plant x north, y east from it); --keep-origin keeps the source's coordinates"
+            + (" and writes the CRS to a .prj" if info.get("crs") else ""))
 
 
 def add_cli(sub):
@@ -371,5 +450,8 @@ def add_cli(sub):
                    help="keep the nodes inside, in source coordinates (degrees lon/lat or metres); a negative first "
                         "number needs the = form: --crop=-125,-124.9,48,48.05")
     g.add_argument("--decimals", type=int, default=3, help="decimals of the written values (default 3)")
+    g.add_argument("--keep-origin", action="store_true",
+                   help="keep the source's projected coordinates (e.g. UTM easting, northing) as the grid's origin "
+                        "instead of (0, 0), and write a GeoTIFF's CRS to DST.prj (metres, --h-scale 1 only)")
     g.set_defaults(func=_cmd_grid)
 

@@ -232,3 +232,60 @@ def test_the_figures_draw_the_grid_under_the_track():
         assert b.zfun(x)[0] == pytest.approx(g.z(x, 600.0 + 0.1 * (x - 100.0)), abs=1e-9)
     assert plant_bottom(SixDofParams(bottom=f), {"x": xs[::-1], "y": cols["y"]}) is None   # x not increasing
     assert plant_bottom(PlantParams(bottom=f)).zfun(250.0)[0] == g.z(250.0, 0.0)            # the 3-DOF plane y = 0
+
+
+def _utm_tif(tmp_path):
+    src = tmp_path / "utm.tif"
+    with rasterio.open(src, "w", driver="GTiff", height=11, width=21, count=1, dtype="float64", crs="EPSG:32610",
+                       transform=Affine(30.0, 0.0, 500000.0, 0.0, -30.0, 5330000.0)) as ds:
+        ds.write(ELEV[::-1, :], 1)
+    return src
+
+
+def test_a_utm_origin_is_said_or_kept_with_its_crs_beside_the_grid(tmp_path, capsys):
+    """Issue 29 item 9: a GeoTIFF's projected origin is not dropped without a word."""
+    src = _utm_tif(tmp_path)
+    sw = (500015.0, 5330000.0 - 10 * 30.0 - 15.0)                  # the south-west pixel centre
+    assert main(["grid", str(src), str(tmp_path / "zero.asc")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert "slope bound" in out[0] and " m/m (" in out[0] and " deg)" in out[0]
+    assert out[1] == (f"  origin: the source's south-west node, east {sw[0]:.2f}, north {sw[1]:.2f} m (EPSG:32610), "
+                      "is (0, 0) in the written grid (plant x north, y east from it); --keep-origin keeps the "
+                      "source's coordinates and writes the CRS to a .prj")
+    g0 = read_grid(str(tmp_path / "zero.asc"))
+    assert (g0.e0, g0.n0) == (0.0, 0.0) and not (tmp_path / "zero.prj").exists()
+    assert main(["grid", str(src), str(tmp_path / "kept.asc"), "--keep-origin"]) == 0
+    assert "kept: the south-west node at east 500015.00, north 5329685.00 m (EPSG:32610); the CRS in" in \
+        capsys.readouterr().out
+    g = read_grid(str(tmp_path / "kept.asc"))
+    assert (g.e0, g.n0) == sw and (g.de, g.dn) == (30.0, 30.0)
+    assert g.rows == g0.rows                                         # the same values, only the origin moved
+    assert g.z(sw[1] + 45.0, sw[0] + 75.0) == pytest.approx(g0.z(45.0, 75.0), abs=1e-9)
+    prj = (tmp_path / "kept.prj").read_text()
+    assert prj.startswith('PROJCS["WGS_1984_UTM_Zone_10N"')
+    assert rasterio.crs.CRS.from_wkt(prj).to_epsg() == 32610
+    # what cannot be kept is refused in one line, nothing written
+    for args, needle in ((["--h-scale", "0.1"], "--keep-origin with h_scale = 0.1"),):
+        assert main(["grid", str(src), str(tmp_path / "no.asc"), "--keep-origin"] + args) == 2
+        err = capsys.readouterr().err.strip()
+        assert "\n" not in err and needle in err
+    geo = tmp_path / "geo.tif"
+    with rasterio.open(geo, "w", driver="GTiff", height=11, width=21, count=1, dtype="float64", crs="EPSG:4326",
+                       transform=Affine(0.01, 0.0, -125.005, 0.0, -0.01, 48.105)) as ds:
+        ds.write(ELEV[::-1, :], 1)
+    assert main(["grid", str(geo), str(tmp_path / "no.asc"), "--keep-origin"]) == 2
+    assert "the source is in degrees" in capsys.readouterr().err
+    assert not (tmp_path / "no.asc").exists() and not (tmp_path / "no.prj").exists()
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])
+def test_the_written_grid_gets_the_users_umask(tmp_path, umask):
+    """Issue 29 item 9: not mkstemp's 0600."""
+    src = _utm_tif(tmp_path)
+    old = os.umask(umask)
+    try:
+        convert(src, tmp_path / "g.asc", keep_origin=True)
+    finally:
+        os.umask(old)
+    for name in ("g.asc", "g.prj"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~umask, name
