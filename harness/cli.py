@@ -1,17 +1,25 @@
 """The ``auvbf`` command line.
 
-    auvbf build [--out DIR]
+    auvbf --version
+    auvbf build [--out DIR] [--fmi 2|3] [--standalone]
     auvbf simulate SCENARIO [--controller adaptive|baseline] [--engine fmu|monolithic]
                             [--master gauss-seidel|jacobi] [--step H] [--out DIR] [--no-plots]
-                            [--fmu-dir DIR]
-    auvbf compare SCENARIO [--out DIR] [--step H] [--fmu-dir DIR]
+                            [--fmu-dir DIR] [--fmi 2|3] [--set SECTION.KEY=VALUE ...]
+    auvbf compare SCENARIO [--out DIR] [--step H] [--master ...] [--fmu-dir DIR] [--against baseline|known]
     auvbf stability SCENARIO [--out DIR] [--engine fmu|sampled] [--fmu-dir DIR] [--no-plots] [--no-mission]
-    auvbf export osp|ssp ...
+    auvbf export osp|ssp|container [SCENARIO] --out PATH ...
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
-    auvbf grid SRC DST.asc [--h-scale F] [--v-scale F] [--crop X0,X1,Y0,Y1] ...   (harness/grids.py)
-    auvbf survey --origin N,E --length L (--lines K | --width W) --spacing S [--heading DEG] [--out FILE.csv]
+    auvbf animate RUN_DIR [--out FILE.gif] [--fps N] [--frame-dt S]
+    auvbf grid SRC DST.asc [--variable NAME] [--band N] [--positive auto|up|down] [--h-scale F] [--v-scale F]
+                           [--depth-offset M] [--crop X0,X1,Y0,Y1] [--decimals N] [--keep-origin]   (harness/grids.py)
+    auvbf survey --origin N,E --length L (--lines K | --width W) --spacing S [--heading DEG] [--turn right|left]
+                 [--run-in R] [--turn-radius-min R | --scenario SCENARIO] [--out FILE.csv] [--inline]
+                 [--grid GRID.asc --out NAME.toml [--start altitude|surface] [--altitude A] [--dive-angle DEG]]
+    auvbf survey --from FILE.csv [--out FILE.csv] [--inline]
     auvbf scenarios
+
+Each subcommand's ``--help`` ends with examples (:data:`EXAMPLES`).
 
 Errors in the user's input (a parameter out of bounds, an unknown scenario, a
 broken profile file, a communication step that is not finite and > 0, an
@@ -389,9 +397,12 @@ def _cmd_simulate(args):
 
 
 def _cmd_scenarios(args):
+    """One line a shipped scenario: its name in a column as wide as the longest, then its description."""
     from harness.scenario import load_scenario, scenario_names
-    for n in scenario_names():
-        print(f"{n:14s} {load_scenario(n).description}")
+    names = scenario_names()
+    w = max(map(len, names))
+    for n in names:
+        print(f"{n:{w}s}  {load_scenario(n).description}")
     return 0
 
 
@@ -482,10 +493,90 @@ def _cmd_stability(args):
     return 0 if ok else 1
 
 
+#: One example (or a few) per subcommand, shown as the epilog of its --help (issue 29 item 13).
+EXAMPLES = {
+    "build": ["auvbf build                       # the FMUs into dist/",
+              "auvbf build --fmi 3               # FMI 3.0, into dist/fmi3",
+              "auvbf build --standalone          # FMUs that carry their Python, into dist/standalone"],
+    "simulate": ["auvbf simulate slope              # out/slope: results.csv, summary.json, figures",
+                 "auvbf simulate slope-real --controller baseline --step 0.05",
+                 "auvbf simulate slope --engine monolithic --out out/slope-oracle",
+                 "auvbf simulate bottom-measured --set plant.bottom=my_bottom.csv"],
+    "scenarios": ["auvbf scenarios                   # the shipped scenarios, one a line"],
+    "stability": ["auvbf stability slope             # out/stability-slope/stability.json and figures",
+                  "auvbf stability slope-real --engine sampled --no-mission"],
+    "compare": ["auvbf compare slope-real          # adaptive against the baseline controller",
+                "auvbf compare bottom-measured     # the bottom measured against the bottom known"],
+    "export": ["auvbf export osp --out out/osp slope",
+               "auvbf export ssp --out out/slope.ssp slope",
+               "auvbf export container --out out/slope-loop.fmu slope"],
+    "sweep": ["auvbf sweep slope-real --runs 20 --workers 2 --out out/sweep",
+              "auvbf sweep slope-real --runs 20 --workers 2 --out out/sweep --resume   # after a stop"],
+    "roa": ["auvbf roa slope-real --grid dz0=-10:10:5,dtheta0=-0.6:0.6:3 --workers 2",
+            "auvbf roa slope-real --controller adaptive --out out/roa"],
+    "animate": ["auvbf simulate survey-measured && auvbf animate out/survey-measured"],
+    "grid": ["auvbf grid my_bathy.tif my_bathy.asc                 # a GeoTIFF, its origin said",
+             "auvbf grid my_bathy.tif my_bathy.asc --keep-origin   # keep UTM coordinates, CRS in .prj",
+             "auvbf grid gebco.nc g.asc --h-scale 0.05 --crop=-125,-124.9,48,48.05"],
+    "survey": ["auvbf survey --origin 90,100 --length 600 --lines 4 --spacing 50 --out lines.csv",
+               "auvbf survey --grid my_bathy.asc --origin 90,100 --length 600 --lines 4 --spacing 50 "
+               "--out my-survey.toml",
+               "auvbf simulate my-survey.toml"],
+}
+#: Help of options that some subcommands register without one.
+OPTION_HELP = {
+    "master": "co-simulation order: gauss-seidel (each FMU sees the outputs its predecessors computed this step) "
+              "or jacobi (every FMU sees the previous step's); default %(default)s",
+    "fps": "frames per second of the GIF (default %(default)s)",
+}
+
+
+def _plain(text):
+    """A docstring paragraph for --help: no RST roles or double backticks, no indented synopsis (the usage
+    line already shows it)."""
+    import re
+    text = re.sub(r":(?:func|class|meth|mod|data|attr):`~?([^`]+)`", r"\1", text)
+    text = text.replace("``", "")
+    return "\n".join(ln for ln in text.splitlines() if not ln.lstrip().startswith("auvbf ")
+                     and not (ln.startswith("    ") and ln.strip().startswith("[")))
+
+
+def _finish(parser, name=None):
+    """Every subcommand's --help: examples as the epilog, descriptions in plain text, a help on every option."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub_name, p in action.choices.items():
+                full = sub_name if name is None else f"{name} {sub_name}"
+                p.formatter_class = argparse.RawDescriptionHelpFormatter
+                help_ = next((c.help for c in action._choices_actions if c.dest == sub_name), None)
+                p.description = _plain(p.description or "").strip("\n") or help_
+                ex = EXAMPLES.get(full) or [e for e in EXAMPLES.get(name or "", []) if f" {sub_name} " in e]
+                if ex and not p.epilog:
+                    p.epilog = "example" + ("s" if len(ex) > 1 else "") + ":\n" + "\n".join(f"  {e}" for e in ex)
+                _finish(p, full)
+        elif action.help is None and action.option_strings and action.dest in OPTION_HELP:
+            action.help = OPTION_HELP[action.dest]
+    return parser
+
+
+def _version():
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("auvbf")
+    except PackageNotFoundError:          # run from a tree that is not installed
+        return "unknown (not installed)"
+
+
 def build_parser():
-    ap = argparse.ArgumentParser(prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).")
-    sub = ap.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("build", help="build the FMUs (plant, adaptive controller, baseline controller)")
+    from harness.fmubuild import FMU_KINDS
+    ap = argparse.ArgumentParser(
+        prog="auvbf", description="AUV bottom-following co-simulation (Yang, made consistent).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="start with:\n  auvbf scenarios\n  auvbf simulate slope\n"
+               "each subcommand's --help has examples (auvbf simulate --help)")
+    ap.add_argument("--version", action="version", version=f"auvbf {_version()}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    b = sub.add_parser("build", help=f"build the {len(FMU_KINDS)} FMUs ({', '.join(FMU_KINDS.values())})")
     b.add_argument("--out", default=None, help="output folder (default: dist; with --fmi 3: dist/fmi3)")
     b.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                    help="FMI version: 2 (pythonfmu, default) or 3 (pythonfmu3; the same ports, parameters and "
@@ -499,8 +590,11 @@ def build_parser():
     s.add_argument("--controller", choices=CONTROLLERS, default="adaptive",
                    help="adaptive (default) or baseline: line-of-sight guidance with pitch PID, same ports "
                         "(parameters: the scenario's path and u_d, its optional [baseline] table)")
-    s.add_argument("--engine", choices=("fmu", "monolithic"), default="fmu")
-    s.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel")
+    s.add_argument("--engine", choices=("fmu", "monolithic"), default="fmu",
+                   help="fmu (the FMUs under the fmpy master, default) or monolithic (the same equations in one "
+                        "scipy solve_ivp, the accuracy oracle; the two-FMU loop only)")
+    s.add_argument("--master", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+                   help=OPTION_HELP["master"])
     s.add_argument("--step", type=float, default=None, help="communication step h in s (default: the scenario's)")
     s.add_argument("--out", default=None, help="output folder (default: out/SCENARIO, out/SCENARIO-baseline)")
     s.add_argument("--fmu-dir", default=None,
@@ -538,7 +632,7 @@ def build_parser():
         m.add_cli(sub)
     from harness import survey                 # auvbf survey: lawnmower waypoints (EQUATIONS 22)
     survey.add_cli(sub)
-    return ap
+    return _finish(ap)
 
 
 def main(argv=None):
