@@ -410,6 +410,31 @@ def _fmt(v, missing):
     return missing if v is None else f"{v:.4g}"
 
 
+def eigenvalue_text(eigenvalues):
+    """The eigenvalues [[re, im], ...] of the continuous-time linearisation as text: a real one as "-0.5", a complex
+    pair once as "-0.5 +- 1.2j" (1/s; the imaginary part in rad/s)."""
+    out, seen = [], set()
+    for re_, im in eigenvalues:
+        if im < 0 and (re_, -im) in seen:
+            continue
+        seen.add((re_, im))
+        out.append(f"{re_:.4g}" if im == 0 else f"{re_:.4g} +- {abs(im):.4g}j")
+    return ", ".join(out)
+
+
+def margin_text(channel, m):
+    """One loop's margins (harness.stability.margins) as a sentence: a missing lower gain margin is "none (stable
+    down to zero gain)", a missing upper one "infinite", a missing phase margin "infinite (no gain crossover)"."""
+    lo, up = m.get("gain_margin_lower_db"), m.get("gain_margin_upper_db")
+    lower = "none (stable down to zero gain)" if lo is None else f"{lo:.4g} dB (x{10 ** (lo / 20):.3g})"
+    upper = "infinite" if up is None else f"+{up:.4g} dB (x{10 ** (up / 20):.3g})"
+    pm = m.get("phase_margin_deg")
+    phase = "infinite (no gain crossover)" if pm is None else f"{pm:.4g} deg"
+    da = m.get("disk_alpha")
+    return (f"loop broken at {channel}: gain margin lower {lower}, upper {upper}; phase margin {phase}; "
+            f"disk margin alpha {'infinite' if da is None else f'{da:.4g}'}")
+
+
 def _cmd_stability(args):
     """Run ``auvbf stability`` (:func:`harness.stability.run_stability`); print a summary.
 
@@ -449,17 +474,15 @@ def _cmd_stability(args):
         runner = functools.partial(run_cosim, fmu_dir=fmu_dir)
     rep = run_stability(scenario, out, runner=runner, plots=not getattr(args, "no_plots", False),
                         mission=not getattr(args, "no_mission", False))
-    ev = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in rep["eigenvalues"])
+    ev = eigenvalue_text(rep["eigenvalues"])
     # --- summary labels: with design = "sampled" the paper-law lines are labelled, the linear limit is the map's ---
     sdl = rep.get("sampled_design_linear")
     paper_tag = " [paper law with these gains, not this scenario's design]" if sdl else ""
     stable = rep.get("paper_law_stable", rep["stable"])
     print(f"{scenario.name}: straight line, true parameters: {'stable' if stable else 'UNSTABLE'}{paper_tag}")
-    print(f"  eigenvalues: {ev}")
+    print(f"  eigenvalues of the linearised loop (1/s, real +- imaginary rad/s): {ev}")
     for ch, m in rep["margins"].items():
-        print(f"  loop at {ch}: gain margin lower {_fmt(m['gain_margin_lower_db'], 'none')} dB, upper "
-              f"{_fmt(m['gain_margin_upper_db'], 'inf')} dB; phase margin {_fmt(m['phase_margin_deg'], 'inf')} deg; "
-              f"disk alpha {_fmt(m['disk_alpha'], 'inf')}")
+        print("  " + margin_text(ch, m))
     def confirms(m):
         conf = rep["cosim_checks"]["step_limit"].get(m, {}).get("confirmed")
         return (f"co-simulation at {STEP_FACTORS[0]}x / {STEP_FACTORS[1]}x: "

@@ -76,3 +76,17 @@ def test_scenarios_are_listed_in_aligned_columns(capsys):
     assert len(max(names, key=len)) > 14                               # the case the old fixed width broke
     for ln, n in zip(lines, names):
         assert ln[:col].rstrip() == n and ln[col] != " "
+
+
+def test_the_stability_summary_says_units_and_what_a_missing_margin_means():
+    """Issue 29 item 11: no unit-less eigenvalues, no "gain margin lower none dB"."""
+    from harness.cli import eigenvalue_text, margin_text
+    assert eigenvalue_text([[-50.0, 0.0], [-0.5, 1.25], [-0.5, -1.25]]) == "-50, -0.5 +- 1.25j"
+    m = {"gain_margin_lower_db": None, "gain_margin_upper_db": 8.654, "phase_margin_deg": None, "disk_alpha": 0.9214}
+    text = margin_text("X", m)
+    assert text == ("loop broken at X: gain margin lower none (stable down to zero gain), upper +8.654 dB (x2.71); "
+                    "phase margin infinite (no gain crossover); disk margin alpha 0.9214")
+    assert "none dB" not in text
+    m = {"gain_margin_lower_db": -16.7, "gain_margin_upper_db": None, "phase_margin_deg": 72.82, "disk_alpha": None}
+    assert margin_text("M", m) == ("loop broken at M: gain margin lower -16.7 dB (x0.146), upper infinite; phase "
+                                   "margin 72.82 deg; disk margin alpha infinite")
