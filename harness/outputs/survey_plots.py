@@ -118,14 +118,38 @@ def _bounds(grid, survey, track, pad=10.0):
     return (min(e), max(e), min(n), max(n)) if n else None
 
 
+def _map_figsize(bounds, map_height=6.0, max_width=11.0, extra_width=1.9, extra_height=1.7):
+    """(width, height) in inches of a map figure whose axes hold ``bounds`` at equal aspect with no blank margin:
+    the map ``map_height`` tall (less when it would be wider than ``max_width``), plus room for the colour bar
+    and labels (``extra_width``) and for the title and the legend under the map (``extra_height``)."""
+    if bounds is None:
+        return 8.0, 7.0
+    w_m, h_m = max(bounds[1] - bounds[0], 1e-9), max(bounds[3] - bounds[2], 1e-9)
+    h = map_height
+    w = h * w_m / h_m
+    if w > max_width:
+        w, h = max_width, max_width * h_m / w_m
+    w = max(w, 3.0)                    # a narrow map still leaves the legend its width
+    return w + extra_width, h + extra_height
+
+
+def _map_legend(fig, ax):
+    """The legend under the map, outside it: it hides no line, label or track (issue 29 item 11)."""
+    handles, labels = ax.get_legend_handles_labels()
+    return fig.legend(handles, labels, loc="outside lower center", ncol=len(labels) if len(labels) <= 4 else math.ceil(len(labels) / 2), fontsize=8,
+                      frameon=False)
+
+
 @_closes_on_error
 def plot_survey_map(out_path, survey=None, track=None, grid=None, title=""):
     """Write the survey map (PNG) to ``out_path``; return its path.
 
     ``survey``: a :class:`harness.survey.Survey` (planned lines, run-in and turns); ``track``: (x, y) arrays of
-    the plant (north, east in m); ``grid``: (north, east, depth) or None (no relief).
+    the plant (north, east in m); ``grid``: (north, east, depth) or None (no relief).  The figure's size follows
+    the map's aspect (no blank margin), the legend sits under the map.
     """
-    fig, ax = plt.subplots(figsize=(8.0, 7.0))
+    bounds = _bounds(grid, survey, track)
+    fig, ax = plt.subplots(figsize=_map_figsize(bounds), layout="constrained")
     if grid is not None:
         _relief(ax, grid, fig)
     if survey is not None:
@@ -133,11 +157,10 @@ def plot_survey_map(out_path, survey=None, track=None, grid=None, title=""):
     if track is not None:
         x, y = (np.asarray(a, float) for a in track)
         ax.plot(y, x, color="C3", lw=1.2, label="track flown", zorder=5)
-    _map_axes(ax, _bounds(grid, survey, track))
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
+    _map_axes(ax, bounds)
+    _map_legend(fig, ax)
     ax.set_title((title + " -- " if title else "") + "survey map" + (" over the shaded seabed" if grid is not None
                                                                       else ""), fontsize=11)
-    fig.tight_layout()
     return _save(fig, out_path)
 
 
@@ -194,7 +217,8 @@ def animate_survey(out_path, columns, survey=None, grid=None, title="", fps=10, 
     psi = plant_column(columns, "psi") if ("psi" in columns or "plant.psi" in columns) else None
     step = max(1, int(round(frame_dt / (t[1] - t[0])))) if len(t) > 1 else 1
     idx = np.arange(0, len(t), step)
-    fig, ax = plt.subplots(figsize=(7.0, 6.0), dpi=dpi)
+    bounds = _bounds(grid, survey, (x, y))
+    fig, ax = plt.subplots(figsize=_map_figsize(bounds, map_height=5.0, max_width=9.0), dpi=dpi, layout="constrained")
     try:
         if grid is not None:
             _relief(ax, grid, fig)
@@ -205,10 +229,9 @@ def animate_survey(out_path, columns, survey=None, grid=None, title="", fps=10, 
                           zorder=7)
         label = ax.text(0.01, 0.01, "", transform=ax.transAxes, fontsize=8,
                         bbox=dict(fc="w", ec="none", alpha=0.8))
-        _map_axes(ax, _bounds(grid, survey, (x, y)))
-        ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
+        _map_axes(ax, bounds)
+        _map_legend(fig, ax)
         ax.set_title((title + ": " if title else "") + "survey, map view", fontsize=9)
-        fig.tight_layout()
 
         def frame(k):
             j = idx[k]
