@@ -13,7 +13,7 @@ $(PY):
 	$(PY) -m pip install --quiet --upgrade pip
 
 $(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[test,tools,grids]'
+	$(PY) -m pip install --quiet -e '.[test,tools,grids,notebooks]'
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -44,7 +44,7 @@ import tempfile
 
 from auvcore.grid import GridError, read_grid
 
-__all__ = ["convert", "GridConversionError", "VARIABLES", "M_PER_DEG", "add_cli", "esri_text"]
+__all__ = ["convert", "GridConversionError", "VARIABLES", "M_PER_DEG", "add_cli", "esri_text", "origin_note"]
 
 #: Metres per degree of latitude of the local equirectangular projection (as docs/make_profiles.py).
 M_PER_DEG = 111320.0
@@ -411,11 +411,11 @@ def _cmd_grid(args):
           f"{info['spacing_m'][1]:.4g} m, extent {info['extent_m'][0]:.1f} m east x {info['extent_m'][1]:.1f} m "
           f"north, depth {info['depth_m'][0]:.3f}-{info['depth_m'][1]:.3f} m, slope bound "
           f"{info['slope_max']:.3f} m/m (|grad z_b| <= it in every cell, {math.degrees(math.atan(info['slope_max'])):.1f} deg)")
-    print(f"  origin: {_origin_note(info)}")
+    print(f"  origin: {origin_note(info)}")
     return 0
 
 
-def _origin_note(info):
+def origin_note(info):
     """Where the written grid's coordinates come from, in words (``auvbf grid``'s second line)."""
     xs, ys = info["source_origin"]
     crs = f" ({info['crs']})" if info.get("crs") else ""

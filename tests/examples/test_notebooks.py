@@ -11,9 +11,10 @@ EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
 NOTEBOOKS = sorted(EXAMPLES.glob("*.ipynb"))
 
 
-def test_there_are_the_four_notebooks_and_none_carries_outputs():
+def test_there_are_the_six_notebooks_and_none_carries_outputs():
     assert [p.name for p in NOTEBOOKS] == ["01_fmus_with_fmpy.ipynb", "02_linearise_and_margins.ipynb",
-                                          "03_adaptive_vs_baseline.ipynb", "04_dask_campaign.ipynb"]
+                                          "03_adaptive_vs_baseline.ipynb", "04_dask_campaign.ipynb",
+                                          "05_grids_and_surveys.ipynb", "06_truth_plant_6dof.ipynb"]
     for p in NOTEBOOKS:
         nb = nbformat.read(p, as_version=4)
         nbformat.validate(nb)
@@ -34,3 +35,14 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
                if "image/png" in o.get("data", {})]
     assert figures, f"{path.name}: no figure drawn"
     print(f"{path.name}: executed in {wall:.1f} s")
+
+
+def test_the_notebook_front_end_is_installed():
+    """Issue 29 item 15: the README's 'jupyter lab examples/' and 'jupyter nbconvert' work after make install
+    (the [notebooks] extra: jupyterlab, nbconvert)."""
+    import subprocess
+    import sys
+    bin_dir = pathlib.Path(sys.executable).parent
+    for tool in ("jupyter-lab", "jupyter-nbconvert"):
+        r = subprocess.run([str(bin_dir / tool), "--version"], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0 and r.stdout.strip()[0].isdigit(), (tool, r.stdout, r.stderr)
