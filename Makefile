@@ -12,8 +12,11 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
+# setuptools prints an informational note on every editable install (its InformationOnly "Editable
+# installation ... folders with the same name as your package"), nothing this project can act on: filtered by
+# its text, so a real warning of the build still shows
 $(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[test,tools,grids,notebooks]'
+	PYTHONWARNINGS="ignore:Editable installation" $(PY) -m pip install --quiet -e '.[test,tools,grids,notebooks]'
 	touch $(STAMP)
 
 install: $(STAMP)
