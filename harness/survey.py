@@ -297,8 +297,8 @@ def _toml_str(v):
 
 def _check_inside(survey, grid, grid_name):
     """Refuse a survey with a waypoint outside the grid's node rectangle, naming the line and the extent."""
-    ext = (f"the grid {grid_name} spans north {grid.north[0]:g}..{grid.north[-1]:g} m, "
-           f"east {grid.east[0]:g}..{grid.east[-1]:g} m")
+    ext = (f"the grid {grid_name} spans north {grid.north[0]:.2f}..{grid.north[-1]:.2f} m, "
+           f"east {grid.east[0]:.2f}..{grid.east[-1]:.2f} m")
     ends = {}
     for ln in survey.survey_lines():
         ends[ln.first], ends[ln.last] = (ln.number, "start"), (ln.number, "end")
@@ -314,7 +314,7 @@ def _check_inside(survey, grid, grid_name):
             what = "the run-in start"
         else:
             what = f"the turn after line {last_line}"
-        raise SurveyError(f"{what} at north {n:.6g}, east {e:.6g} m is outside the grid: {ext}; move --origin or "
+        raise SurveyError(f"{what} at north {n:.2f}, east {e:.2f} m is outside the grid: {ext}; move --origin or "
                           "shorten --length/--width")
 
 
@@ -415,8 +415,8 @@ def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle
     head = [f"# Planned by 'auvbf survey --grid' from the shipped scenario {TEMPLATE} (harness/scenarios/{TEMPLATE}.toml:",
             "# every value below that this header does not name is that file's, with its reasons).",
             f"# Survey: {survey.source}.",
-            f"# Grid: {gpath} (north {g.north[0]:g}..{g.north[-1]:g} m, east {g.east[0]:g}..{g.east[-1]:g} m).",
-            f"# Start: north {n0:g}, east {e0:g} m, heading {math.degrees(psi0) % 360.0:g} deg, z0 = {z0:.3f} m."]
+            f"# Grid: {gpath} (north {g.north[0]:.2f}..{g.north[-1]:.2f} m, east {g.east[0]:.2f}..{g.east[-1]:.2f} m).",
+            f"# Start: north {n0:.2f}, east {e0:.2f} m, heading {math.degrees(psi0) % 360.0:g} deg, z0 = {z0:.3f} m."]
     if start == "surface":
         need = (depth - altitude_d) / math.tan(math.radians(dive_angle_deg))
         head += [f"# A START FROM THE SURFACE: the descent of {depth - altitude_d:.3f} m to {altitude_d:g} m above the grid "
@@ -544,7 +544,7 @@ def _plan(s, args):
         return 2
     n0, e0, psi0 = info["start"]
     print(f"wrote {toml} and {wp}: {len(s.survey_lines())} survey lines, {info['track_m']:.1f} m of track, "
-          f"t_end {info['t_end']:g} s; start at x0 = {n0:g}, y0 = {e0:g} m, z0 = {info['z0']:.3f} m "
+          f"t_end {info['t_end']:g} s; start at x0 = {n0:.2f}, y0 = {e0:.2f} m, z0 = {info['z0']:.3f} m "
           f"(the grid's depth there {info['depth']:.3f} m), psi0 = {psi0:.6g} rad")
     if args.start == "surface":
         print("auvbf survey: note: a start from the surface flies only with the bottom follower's mission phases "

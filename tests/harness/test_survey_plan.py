@@ -77,9 +77,9 @@ def test_a_start_from_the_surface_needs_the_run_in_to_descend_at_the_dive_angle(
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["--length", "800"], "survey line 1's end at north 890, east 100 m is outside the grid"),
+    (["--length", "800"], "survey line 1's end at north 890.00, east 100.00 m is outside the grid"),
     (["--origin", "90,400"], "the turn after line 2"),
-    (["--origin=-10,100"], "the run-in start at north -60"),
+    (["--origin=-10,100"], "the run-in start at north -60.00"),
     (["--length", "0.001"], f"below the shortest line, {LENGTH_MIN:g} m"),
     (["--lines", "0"], "lines = 0"),
 ])
@@ -88,7 +88,7 @@ def test_a_plan_that_does_not_fit_is_one_line_exit_2_and_nothing_written(tmp_pat
     assert rc == 2
     err = _one_error_line(capsys, needle)
     if "outside" in needle:
-        assert "spans north 0..783.878 m, east 0..480.125 m" in err
+        assert "spans north 0.00..783.88 m, east 0.00..480.12 m" in err
     assert list(tmp_path.iterdir()) == []
 
 
