@@ -33,7 +33,8 @@ a GeoTIFF or an ``.asc`` is an elevation; an ``.xyz`` by its header), ``--h-scal
 ``--keep-origin`` a projected source in metres (a UTM GeoTIFF, say) keeps its coordinates: the header's
 ``xllcenter``/``yllcenter`` are the source's easting and northing of that node and the GeoTIFF's CRS is
 written beside DST as ``DST.prj`` (ESRI WKT), so a GIS overlays the grid where it was; the plants then
-fly in those coordinates (x northing, y easting).  The files get the user's umask, as a plain open does.  It is written to a temporary file beside DST, read back by the plants' reader,
+fly in those coordinates (x northing, y easting), within the |x|, |y| <= 1e6 m their position inputs take
+(:data:`POSITION_LIMIT_M`): a UTM grid kept so is for a GIS, and ``auvbf grid`` says so.  The files get the user's umask, as a plain open does.  It is written to a temporary file beside DST, read back by the plants' reader,
 and only then renamed onto DST (``os.replace``): a broken source leaves nothing, not even a
 partial file.  Every error names the file and what is wrong (:class:`GridConversionError`).
 """
@@ -56,6 +57,9 @@ Y_NAMES = ("y", "northing", "north")
 X_NAMES = ("x", "easting", "east")
 NETCDF_EXT = (".nc", ".nc4", ".cdf", ".netcdf", ".grd")
 GEOTIFF_EXT = (".tif", ".tiff")
+#: The FMUs' position inputs take |x|, |y| up to this (m; auvcore.ports, fmu_heading.ports): a grid kept in UTM
+#: coordinates (northings of millions of metres) is beyond it, and ``auvbf grid --keep-origin`` says so.
+POSITION_LIMIT_M = 1.0e6
 #: Largest distance of a coordinate from its linear fit, in spacings.
 SPACING_TOL = 1e-3
 
@@ -426,7 +430,11 @@ def origin_note(info):
         return f"the source's own: its south-west node at (0, 0){crs}"
     if info["origin"] != (0.0, 0.0):
         kept = f"kept: the south-west node at east {xs:.2f}, north {ys:.2f} m{crs}"
-        return kept + (f"; the CRS in {info['prj']}" if info.get("prj") else "")
+        kept += f"; the CRS in {info['prj']}" if info.get("prj") else ""
+        if max(abs(xs), abs(ys)) > POSITION_LIMIT_M:
+            kept += (f" (for a GIS: the FMUs take positions within {POSITION_LIMIT_M:g} m of (0, 0); to fly a survey "
+                     "over it, convert without --keep-origin)")
+        return kept
     return (f"the source's south-west node, east {xs:.2f}, north {ys:.2f} m{crs}, is (0, 0) in the written grid "
             "(plant x north, y east from it); --keep-origin keeps the source's coordinates"
             + (" and writes the CRS to a .prj" if info.get("crs") else ""))

@@ -318,6 +318,19 @@ def _check_inside(survey, grid, grid_name):
                           "shorten --length/--width")
 
 
+def _check_position_limits(survey, grid_name):
+    """Refuse waypoints beyond the position inputs' range of the FMUs that read them (the heading autopilot's x, y:
+    fmu_heading.ports), e.g. a grid kept in UTM coordinates (``auvbf grid --keep-origin``)."""
+    from fmu_heading.ports import PORTS
+    lim = min(p.limit for p in PORTS if p.name in ("x", "y") and p.causality == "input" and p.limit)
+    worst = max(max(abs(n), abs(e)) for n, e in survey.points)
+    if worst > lim:
+        raise SurveyError(f"the survey's waypoints reach {worst:.2f} m from (0, 0) (grid {grid_name}), beyond the "
+                          f"|x|, |y| <= {lim:g} m the heading autopilot's position inputs take: a grid in UTM "
+                          "coordinates (auvbf grid --keep-origin) is for a GIS; convert it without --keep-origin "
+                          "(its south-west node at (0, 0)) and plan the survey in those metres")
+
+
 def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle_deg=DIVE_ANGLE_DEG, name=None):
     """Write a scenario that flies ``survey`` over the seabed grid ``grid``; return (scenario path, waypoint path, info).
 
@@ -354,6 +367,7 @@ def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle
         raise SurveyError(f"altitude = {altitude!r} m must be finite and > 0")
     g = read_grid(str(gpath), tmpl["plant"].get("bottom_positive", "auto"))
     _check_inside(survey, g, str(grid))
+    _check_position_limits(survey, str(grid))
     n0, e0, psi0 = survey.start
     depth = g.z(n0, e0)
     if start == "altitude":

@@ -105,3 +105,16 @@ def test_grid_needs_a_toml_out(tmp_path, capsys):
     assert main(PLAN + ["--out", str(tmp_path / "x.csv")]) == 2
     _one_error_line(capsys, "--out NAME.toml")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_grid_kept_in_utm_is_refused_naming_the_autopilots_position_range(tmp_path, capsys):
+    """auvbf grid --keep-origin keeps UTM northings (millions of metres), beyond the FMUs' |x| <= 1e6 m inputs:
+    the plan says so before anything is written, not the heading FMU at initialisation."""
+    rows = "\n".join(" ".join("-30" for _ in range(20)) for _ in range(20))
+    g = tmp_path / "utm.asc"
+    g.write_text(f"ncols 20\nnrows 20\nxllcenter 372000\nyllcenter 5361000\ncellsize 50\n{rows}\n")
+    before = sorted(tmp_path.iterdir())
+    assert main(["survey", "--grid", str(g), "--origin", "5361100,372300", "--length", "600", "--lines", "3",
+                 "--spacing", "50", "--out", str(tmp_path / "x.toml")]) == 2
+    _one_error_line(capsys, "beyond the |x|, |y| <= 1e+06 m the heading autopilot's position inputs take")
+    assert sorted(tmp_path.iterdir()) == before
