@@ -398,6 +398,11 @@ def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle
     u_d = float(tmpl["controller"]["u_d"])
     track = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(survey.points, survey.points[1:]))
     t_end = math.ceil((track / u_d * T_END_FACTOR + T_END_PAD_S) / 10.0) * 10.0
+    # past the last waypoint the autopilot holds the last line's course: where the run ends, at u_d
+    (pa, pb), past = survey.points[-2:], t_end * u_d - track
+    seg = math.hypot(pb[0] - pa[0], pb[1] - pa[1])
+    end = (pb[0] + past * (pb[0] - pa[0]) / seg, pb[1] + past * (pb[1] - pa[1]) / seg)
+    ends_outside = not g.contains(*end)
     stem = name or out.stem
     wp = out.with_name(f"{out.stem}-waypoints.csv")
     def rel(p):                     # relative to the scenario's folder when inside it, else absolute
@@ -454,7 +459,8 @@ def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle
         raise
     finally:
         tmp.unlink(missing_ok=True)
-    return out, wp, {"z0": z0, "depth": depth, "t_end": t_end, "track_m": track, "start": (n0, e0, psi0)}
+    return out, wp, {"z0": z0, "depth": depth, "t_end": t_end, "track_m": track, "start": (n0, e0, psi0),
+                     "end": end, "ends_outside": ends_outside, "past_m": past}
 
 
 def _pair(text, what):
@@ -560,6 +566,12 @@ def _plan(s, args):
     print(f"wrote {toml} and {wp}: {len(s.survey_lines())} survey lines, {info['track_m']:.1f} m of track, "
           f"t_end {info['t_end']:g} s; start at x0 = {n0:.2f}, y0 = {e0:.2f} m, z0 = {info['z0']:.3f} m "
           f"(the grid's depth there {info['depth']:.3f} m), psi0 = {psi0:.6g} rad")
+    if info["ends_outside"]:
+        print(f"auvbf survey: note: after the last line the vehicle flies on about {info['past_m']:.0f} m (t_end's "
+              f"margin) to north {info['end'][0]:.2f}, east {info['end'][1]:.2f} m, off the grid, where the bottom "
+              "is the grid's edge continued (EQUATIONS 21.5); the per-line figures (survey_* in summary.json) count "
+              "the lines only",
+              file=sys.stderr)
     if args.start == "surface":
         print("auvbf survey: note: a start from the surface flies only with the bottom follower's mission phases "
               "(descent before the survey); the scenario says so", file=sys.stderr)

@@ -23,7 +23,10 @@ def _one_error_line(capsys, needle):
 def test_the_planned_scenario_is_survey_measured_with_the_grid_the_start_and_t_end(tmp_path, capsys):
     out = tmp_path / "my-survey.toml"
     assert main(PLAN + ["--out", str(out)]) == 0
-    assert f"auvbf simulate {out}" in capsys.readouterr().out
+    cap = capsys.readouterr()
+    assert f"auvbf simulate {out}" in cap.out
+    # t_end's margin carries the vehicle 180 m past the last line's end (north 90), off the grid's south edge: said
+    assert "flies on about 180 m (t_end's margin) to north -89.68, east 250.00 m, off the grid" in cap.err
     sc, ref = load_scenario(out), load_scenario("survey-measured")
     g = read_grid(str(GRID))
     # the start: the run-in's first waypoint (north 40, east 100), 8 m (altitude_d) above the grid there
