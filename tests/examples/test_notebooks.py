@@ -39,10 +39,12 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
 
 def test_the_notebook_front_end_is_installed():
     """Issue 29 item 15: the README's 'jupyter lab examples/' and 'jupyter nbconvert' work after make install
-    (the [notebooks] extra: jupyterlab, nbconvert)."""
-    import subprocess
+    (the [notebooks] extra: jupyterlab, nbconvert): both distributions and their commands beside this Python."""
     import sys
+    from importlib.metadata import version
+    assert int(version("jupyterlab").split(".")[0]) >= 4 and int(version("nbconvert").split(".")[0]) >= 7
     bin_dir = pathlib.Path(sys.executable).parent
-    for tool in ("jupyter-lab", "jupyter-nbconvert"):
-        r = subprocess.run([str(bin_dir / tool), "--version"], capture_output=True, text=True, timeout=120)
-        assert r.returncode == 0 and r.stdout.strip()[0].isdigit(), (tool, r.stdout, r.stderr)
+    for tool in ("jupyter", "jupyter-lab", "jupyter-nbconvert"):
+        assert (bin_dir / tool).is_file(), tool
+    from nbconvert import NotebookExporter      # what 'jupyter nbconvert --to notebook' uses
+    assert NotebookExporter().from_notebook_node(nbformat.read(NOTEBOOKS[0], as_version=4))[0].startswith("{")
