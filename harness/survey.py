@@ -341,7 +341,8 @@ def plan_scenario(survey, grid, out, start="altitude", altitude=None, dive_angle
     controller's altitude_d) above the grid there (``start = "altitude"``), or 0 (``start = "surface"``: the run-in
     must then be at least (depth - altitude) / tan(``dive_angle_deg``) long, the descent at that angle);
     t_end the track's length / u_d x :data:`T_END_FACTOR` + :data:`T_END_PAD_S`, rounded up to 10 s.  Every waypoint
-    (run-in, lines, turns) must lie inside the grid.  Paths in the scenario are relative to its folder.  The file is
+    (run-in, lines, turns) must lie inside the grid and within the FMUs' position range.  Paths in the scenario are
+    relative to its folder when they lie inside it, else absolute.  The file is
     checked by :func:`harness.scenario.load_scenario` before it is renamed onto ``out`` (nothing is left on error).
 
     Raises :class:`SurveyError` (geometry, start) or the grid's GridError (a file that cannot be read).
