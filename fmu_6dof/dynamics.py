@@ -57,11 +57,28 @@ def rotation(e0, e1, e2, e3):
 
 
 def euler(e0, e1, e2, e3):
-    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021, section 2.2.3); pitch in [-pi/2, pi/2]."""
+    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021, section 2.2.3); pitch in [-pi/2, pi/2].
+
+    phi = atan2(R32, R33), theta = atan2(-R31, hypot(R32, R33)) (= -asin R31, without asin's loss of
+    half the digits near +-pi/2), psi = atan2(R21, R11) of R = R_b^n (zyx; docs/EQUATIONS.md 17.1).
+    Near theta = +-pi/2 roll and yaw become one angle (gimbal lock): R32, R33, R21, R11 are all of the
+    order c = cos(theta), so each of phi and psi is only good to eps / c, but the combination the
+    rotation depends on, phi - psi (theta > 0) or phi + psi (theta < 0), is atan2 of R12, R22, which
+    stay of order 1.  Within c < 1e-4 (0.0057 deg of the lock) phi is therefore taken from that
+    combination and psi: the three angles then rebuild R to rounding, and psi is the heading of the
+    body x axis as well as it is defined (tests/core/test_attitude.py).
+    """
     r31 = 2.0 * (e1 * e3 - e2 * e0)
-    r31 = 1.0 if r31 > 1.0 else -1.0 if r31 < -1.0 else r31
-    return (math.atan2(2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2)), -math.asin(r31),
-            math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e1 * e1 + e3 * e3)))
+    r32 = 2.0 * (e2 * e3 + e1 * e0)
+    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    c = math.hypot(r32, r33)
+    psi = math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e2 * e2 + e3 * e3))
+    if c >= 1e-4:
+        return math.atan2(r32, r33), math.atan2(-r31, c), psi
+    r12 = 2.0 * (e1 * e2 - e3 * e0)
+    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+    phi = psi + math.atan2(r12, r22) if r31 < 0.0 else math.atan2(-r12, r22) - psi
+    return math.atan2(math.sin(phi), math.cos(phi)), math.atan2(-r31, c), psi
 
 
 def fin_forces(u, v, w, q, r, ds, dr, md):
