@@ -67,14 +67,15 @@ _TABLE = (
     ("N_vdot", "kg.m", 4, 1.93, _PRESTERO, "yaw added mass from sway acceleration"),
     # --- axial and cross-flow drag ---------------------------------------------------------------
     ("X_uu", "kg/m", 2, -1.62, _PRESTERO, "axial drag coefficient of u|u|"),
-    ("Y_vv", "kg/m", 2, -131.0, "docs/EQUATIONS.md 3 (the 3-DOF plant's choice, strip theory); " + _SYM,
-     "sway cross-flow drag of v|v|"),
+    ("Y_vv", "kg/m", 2, -1310.0, "Prestero 2001's lateral value (-1.31e3, as in Hall and Anstee 2011's coefficient "
+     "file); not the vertical plane's -131 (docs/EQUATIONS.md 17.11)", "sway cross-flow drag of v|v|"),
     ("Z_ww", "kg/m", 2, -131.0, "docs/EQUATIONS.md 3 (Prestero's Z_w|w|, the -131 of the two public copies)",
      "heave cross-flow drag of w|w|"),
     ("K_pp", "kg.m2", 5, -0.130, _PRESTERO, "roll drag of p|p|"),
     ("M_qq", "kg.m2", 5, -9.40, "docs/EQUATIONS.md 3 (the 3-DOF plant's choice, the -9.40 of the public copies)",
      "pitch cross-flow drag of q|q|"),
-    ("N_rr", "kg.m2", 5, -9.40, "docs/EQUATIONS.md 3; " + _SYM, "yaw cross-flow drag of r|r|"),
+    ("N_rr", "kg.m2", 5, -94.0, "Prestero 2001's lateral value (-9.40e1, as in Hall and Anstee 2011's coefficient "
+     "file); not the vertical plane's -9.40 (docs/EQUATIONS.md 17.11)", "yaw cross-flow drag of r|r|"),
     ("Y_rr", "kg.m", 4, 0.632, _PRESTERO, "sway cross-flow drag of r|r|"),
     ("Z_qq", "kg.m", 4, -0.632, _PRESTERO, "heave cross-flow drag of q|q|"),
     ("M_ww", "kg", 3, 3.18, _PRESTERO, "pitch cross-flow drag of w|w|"),
@@ -102,7 +103,8 @@ _TABLE = (
     ("K_Q0", "1", 0, prop.REMUS100_KQ0, "Wageningen B3 (Fossen's remus100.py)", "bollard torque coefficient"),
     ("K_Q1", "1", 0, prop.REMUS100_KQ1, "calibrated to Prestero's K_prop = -0.543 N.m at cruise (EQUATIONS 19)",
      "slope dK_Q/dJ"),
-    ("n_max", "1/s", -1, prop.REMUS100_N_MAX, "1525 rpm (Fossen's remus100.py); scaled at equal J and speed",
+    ("n_max", "1/s", -1, prop.REMUS100_N_MAX, "2500 rpm: the rated 2.5 m/s on Prestero's calibrated curve "
+     "(EQUATIONS 17.12, 19.1); scaled at equal J and speed",
      "largest propeller rate"),
 )
 
