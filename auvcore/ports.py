@@ -14,7 +14,7 @@ from collections import namedtuple
 
 __all__ = ["Port", "port", "names", "inputs", "outputs", "units", "descriptions", "dependencies",
            "initial_dependencies", "limits", "CONTROLLER_INPUT_PORTS", "PLANT_PORTS",
-           "SAMPLE_COUNT_OUTPUTS", "SAMPLE_COUNT_INPUTS"]
+           "SAMPLE_COUNT_OUTPUTS", "SAMPLE_COUNT_INPUTS", "OFF_GRID_OUTPUT"]
 
 Port = namedtuple("Port", ["name", "causality", "unit", "description", "depends", "initial", "limit"])
 Port.__doc__ = """One FMU port.
@@ -160,6 +160,10 @@ SAMPLE_COUNT_OUTPUTS = (
     port("range_forward_count", "output", "1", "Samples the forward echo sounder has taken so far, valid or not "
          "(changes exactly when a fresh sample is output; EQUATIONS 16.8)."),
 )
+#: Appended after the sample counters in both plants' tables (issue 25): the vehicle has left the known seabed.
+OFF_GRID_OUTPUT = port("off_grid", "output", "1", "1 while the vehicle's (x, y) is outside the bottom grid (or x "
+                       "outside the bottom profile file's x range), else 0; the bottom there is the edge value "
+                       "continued, flagged, never a silent flat seabed (EQUATIONS 15.1, 21.5).")
 #: The same counters as inputs of both controllers (wired by name), APPENDED at the end of each controller's table;
 #: read only with fresh_samples = true (EQUATIONS 16.8), default 0.
 SAMPLE_COUNT_INPUTS = (

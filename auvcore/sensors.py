@@ -29,8 +29,25 @@ import random
 
 from auvcore.grid import GridError, is_grid_file, read_grid
 from auvcore.paths import make_path
+from auvcore.spec import ParameterError
 
-__all__ = ["ray_range", "grid_ray_range", "SampledSensor", "Bottom", "RAY_STEP_M", "RAY_TOL_M", "GRID_STEP_MIN_M"]
+__all__ = ["ray_range", "grid_ray_range", "SampledSensor", "Bottom", "RAY_STEP_M", "RAY_TOL_M", "GRID_STEP_MIN_M",
+           "ALTIMETER_BLANKING_M", "altimeter_blanking_param"]
+
+#: Default blanking distance of the altimeter (m): the shortest altitude the bottom-tracking DVL of REMUS 100's
+#: class reports, 0.5 m (Teledyne RD Instruments' 1200 kHz Workhorse Navigator DVL, the DVL REMUS 100 carries:
+#: minimum altitude 0.5 m in TRDI's specification; not confirmed here against a stored copy, EQUATIONS 15.1).
+ALTIMETER_BLANKING_M = 0.5
+
+
+def altimeter_blanking_param():
+    """The ``altimeter_blanking`` parameter field of both plants (docs/EQUATIONS.md 15.1)."""
+    from auvcore.spec import param
+    return param(ALTIMETER_BLANKING_M, "m", "Blanking distance of the altimeter: a range below it is no return "
+                 "(altitude_valid = 0, the last reading held; never a negative reading). 0.5 m: the minimum altitude "
+                 "of the 1200 kHz DVL class REMUS 100 carries (TRDI Workhorse Navigator).", "EQUATIONS 15.1",
+                 min=0.0, max=1.0e3)
+
 
 #: Step of the march along a ray before the bisection (m), and the bisection's tolerance (m).
 RAY_STEP_M = 0.5
@@ -119,6 +136,11 @@ def grid_ray_range(grid, x, y, z, dx, dy, dz, r_max):
 class SampledSensor:
     """Sample-and-hold of a range measurement with noise and dropouts.
 
+    A sample shorter than ``blanking`` (m), or negative (a vehicle at or under the bottom), is no return: an
+    acoustic range sensor cannot hear an echo that comes back while it is still ringing from its own ping
+    (its blanking distance, docs/EQUATIONS.md 15.1), and no sensor reads a negative range.  ``value`` is
+    never negative (noise included).
+
     ``value`` is the last valid sample (0.0 before the first: a port must carry a finite number, and FMI
     masters, ours included, refuse NaN on an input; the flag says it is no return), ``valid`` 1.0
     when the last sample found the bottom, 0.0 after a dropout; ``count`` the samples taken so far, valid or not
@@ -126,8 +148,9 @@ class SampledSensor:
     docs/EQUATIONS.md 16.8).
     """
 
-    def __init__(self, rate, sigma, seed):
+    def __init__(self, rate, sigma, seed, blanking=0.0):
         self.period = 1.0 / rate if rate > 0.0 else 0.0
+        self.blanking = blanking        # shortest range it reports (m); a shorter one, or a negative, is no return
         self.sigma = sigma
         self.rng = random.Random(seed)
         self.k = 0                      # index of the next sample instant k * period
@@ -140,10 +163,11 @@ class SampledSensor:
         if self.period == 0.0 or t >= self.k * self.period * (1.0 - 1e-12):
             r = measure()
             self.count += 1
-            if r is None:
-                self.valid = 0.0
+            if r is None or r < self.blanking or r < 0.0:
+                self.valid = 0.0        # no return, or inside the blanking distance: the last sample is held
             else:
-                self.value = r + (self.rng.gauss(0.0, self.sigma) if self.sigma > 0.0 else 0.0)
+                v = r + (self.rng.gauss(0.0, self.sigma) if self.sigma > 0.0 else 0.0)
+                self.value = v if v >= 0.0 else 0.0      # a range is never negative, noise or not
                 self.valid = 1.0
             if self.period > 0.0:
                 self.k = int(math.floor(t / self.period * (1.0 + 1e-12))) + 1
@@ -199,6 +223,33 @@ class Bottom:
         if self.grid is not None:
             return self.grid.z(x, y) - z
         return self.path.zfun(x)[0] + self.offset - z
+
+    def off_grid(self, x, y):
+        """1.0 when (x, y) is outside the grid (or x outside a profile file's x range), else 0.0 (EQUATIONS 15.1, 21.5).
+
+        The bottom there is the edge value continued (the physics goes on), but the plants output this flag
+        (``off_grid``) so that a vehicle that leaves the known seabed is an event, never a silent flat
+        seabed.  A built-in path is defined everywhere (0.0); without a bottom, 0.0.
+        """
+        if self.path is None:
+            return 0.0
+        if self.grid is not None:
+            return 0.0 if self.grid.contains(x, y) else 1.0
+        if self.path.name.startswith("profile:"):
+            return 0.0 if self.path.x_start <= x <= self.path.x_end else 1.0
+        return 0.0
+
+    def check_start(self, x, y, z, owner):
+        """Refuse a start at or below the bottom: a :class:`~auvcore.spec.ParameterError` naming z0 (EQUATIONS 15.1).
+
+        The message gives z0, the bottom's depth at (x0, y0) and the limit (z0 < that depth).
+        """
+        if self.path is None:
+            return
+        zb = self.z(x, y)
+        if not z < zb:
+            raise ParameterError("z0", z, f"< {zb!r}, the depth of the bottom at (x0, y0) = ({x!r}, {y!r}): "
+                                 f"the start is at or below the seabed (altitude {zb - z!r} m <= 0)", owner)
 
     def range(self, x, y, z, dx, dy, dz, r_max):
         """Range along the unit ray (dx, dy, dz) from (x, y, z) (None without a bottom or no return).

@@ -37,7 +37,7 @@ from auvcore.model import cross_flow_force, pitch_damping, restoring, surge_damp
 from auvcore.propulsion import fin_effective_angle, fin_lift, propeller_thrust, propeller_torque
 
 __all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "rotation", "fin_forces",
-           "propeller_forces"]
+           "propeller_forces", "emergence"]
 
 
 def quaternion(phi, theta, psi):
@@ -107,6 +107,21 @@ def propeller_forces(n, u, md):
             -propeller_torque(n, ua, md.rho, md.prop_D, md.K_Q0, md.K_Q1))
 
 
+def emergence(z, r31, half):
+    """``(f, x_c)``: the fraction f of the hull above the surface z = 0 and the body x of the submerged part's middle.
+
+    docs/EQUATIONS.md 17.13.  The hull is the segment xi in [-half, half] of the body x axis; its point xi is at
+    depth z + R31 xi (R31 = -sin theta).  f = 0, x_c = 0 when it is all under water; f = 1 when all out.
+    """
+    if r31 == 0.0 or (z + r31 * half >= 0.0 and z - r31 * half >= 0.0):
+        return (0.0, 0.0) if z >= 0.0 else (1.0, 0.0)
+    x0 = -z / r31                       # where the hull meets the surface
+    lo, hi = (max(-half, x0), half) if r31 > 0.0 else (-half, min(half, x0))
+    if hi <= lo:
+        return 1.0, 0.0
+    return 1.0 - (hi - lo) / (2.0 * half), 0.5 * (lo + hi)
+
+
 def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
     """Time derivative of the 13-state (section 17.1-17.5).
 
@@ -145,19 +160,29 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
     fk = K_pp * p * abs(p)
     fm = M_ext + pitch_damping(u, w, q, M_qq, M_uq, M_w2, M_uw, M_uabsw, M_wabsq, M_ww)
     fn = pitch_damping(u, v, r, N_rr, N_ur, N_v2, N_uv, N_uabsv, N_vabsr, N_vv)
-    if md.fins:
+    # the sea surface (17.13): only when some of the hull may be above z = 0, so deeper runs are unchanged
+    surfaced = md.surface and z < md.hull_half
+    B, x_B = md.B, md.x_B
+    fins_wet = prop_wet = True
+    if surfaced:
+        f_out, x_c = emergence(z, r31, md.hull_half)
+        if f_out > 0.0:
+            B, x_B = md.B * (1.0 - f_out), x_c
+            fins_wet = z + r31 * md.x_fin >= 0.0
+            prop_wet = z - r31 * md.hull_half >= 0.0
+    if md.fins and fins_wet:
         Yf, Zf, Mf, Nf = fin_forces(u, v, w, q, r, ds, dr, md)
         fy += Yf
         fz += Zf
         fm += Mf
         fn += Nf
-    if n != 0.0:
+    if n != 0.0 and prop_wet:
         Xp, Kp = propeller_forces(n, u, md)
         fx += Xp
         fk += Kp
     if md.restoring:
-        gx, gy, gz, gk, gm, gn = restoring(r31, r32, r33, md.W, md.B, md.x_G, md.y_G, md.z_G,
-                                           md.x_B, md.y_B, md.z_B)
+        gx, gy, gz, gk, gm, gn = restoring(r31, r32, r33, md.W, B, md.x_G, md.y_G, md.z_G,
+                                           x_B, md.y_B, md.z_B)
         fx += gx
         fy += gy
         fz += gz

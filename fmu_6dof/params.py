@@ -28,6 +28,7 @@ from auvcore import propulsion as prop
 from auvcore.allocation import T_fwd_param, T_rev_param, thruster_d_param
 from auvcore.model import GRAVITY, LAMBDA, scaled
 from auvcore.grid import bottom_positive_param
+from auvcore.sensors import altimeter_blanking_param
 from auvcore.paths import check_profile_options, columns_param
 from auvcore.spec import ParameterError, param
 
@@ -106,6 +107,9 @@ _TABLE = (
     ("n_max", "1/s", -1, prop.REMUS100_N_MAX, "2500 rpm: the rated 2.5 m/s on Prestero's calibrated curve "
      "(EQUATIONS 17.12, 19.1); scaled at equal J and speed",
      "largest propeller rate"),
+    # --- hull length, for the sea surface (issue 25, section 17.13) -------------------------------
+    ("L_hull", "m", 1, 1.3327, "Hall and Anstee 2011's coefficient file (L = 1.3327 m; Prestero's hull, 1.33 m)",
+     "hull length, taken from -L/2 (tail, propeller) to +L/2 (nose) about the body origin"),
 )
 
 #: auv160 values that are not the scaled REMUS value (docs/EQUATIONS.md 17.3).
@@ -285,9 +289,11 @@ _OWN = [
                                  "20 Hz step: the states within 2e-4 of a 0.001 s integration over 60 s, EQUATIONS "
                                  "17.7).", "EQUATIONS 17.7", min=1e-6, max=1.0)),
 ]
+#: Appended after the factors (issue 25).
+_APPENDED = [("altimeter_blanking", float, altimeter_blanking_param())]
 
 SixDofParams = dataclasses.make_dataclass(
-    "SixDofParams", _OWN + _scale_fields(), frozen=True,
+    "SixDofParams", _OWN + _scale_fields() + _APPENDED, frozen=True,
     namespace={"check_relations": _check_relations, "active_actuators": _active_actuators,
                "__doc__": "Parameters of the 6-DOF truth plant (docs/EQUATIONS.md 17): preset, factors, "
                           "actuators, current, initial state, sensors, integration."})

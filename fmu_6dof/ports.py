@@ -6,7 +6,7 @@ positive nose-down, u and w relative to the water in the body frame; docs/EQUATI
 then the inputs of the propeller and the fins and the outputs of the other degrees of freedom
 (NED: psi clockwise from north, phi, p, r as Fossen's).  No direct feedthrough.
 """
-from auvcore.ports import PLANT_PORTS, SAMPLE_COUNT_OUTPUTS, names, port
+from auvcore.ports import OFF_GRID_OUTPUT, PLANT_PORTS, SAMPLE_COUNT_OUTPUTS, names, port
 
 __all__ = ["PORTS", "INPUTS", "OUTPUTS", "STATES"]
 
@@ -30,6 +30,11 @@ PORTS = PLANT_PORTS + (
          "limit)."),
     port("delta_r_applied", "output", "rad", "Rudder angle after its servo (rate limit, lag, deflection limit)."),
     port("n_applied", "output", "1/s", "Propeller rate after its first-order lag (rev/s)."),
-) + SAMPLE_COUNT_OUTPUTS                 # appended last: the sample counters (EQUATIONS 16.8)
+) + SAMPLE_COUNT_OUTPUTS + (                # appended: the sample counters (EQUATIONS 16.8), then issue 25's
+    OFF_GRID_OUTPUT,
+    port("out_of_water", "output", "1", "Fraction 0..1 of the hull's length above the sea surface z = 0: its "
+         "buoyancy, and the lift of a fin or the thrust of the propeller out of the water, are gone (EQUATIONS "
+         "17.13)."),
+)
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")

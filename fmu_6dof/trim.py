@@ -30,7 +30,7 @@ def _residual(md, z, mode, u, n):
         ds, n, X, M = c1, c2, 0.0, 0.0
     else:
         ds, X, M, n = 0.0, c1, c2, 0.0
-    s = (0.0, 0.0, 0.0) + dynamics.quaternion(phi, theta, 0.0) + (u, v, w, 0.0, 0.0, 0.0)
+    s = (0.0, 0.0, 1.0e3) + dynamics.quaternion(phi, theta, 0.0) + (u, v, w, 0.0, 0.0, 0.0)   # deep: no surface
     d = dynamics.derivatives(s, md, X, M, ds, dr, n, 0.0, 0.0, 0.0)
     return (d[2],) + d[7:]
 

@@ -34,7 +34,9 @@ class Vehicle:
         self.current = GaussMarkov((p.V_c * math.cos(p.theta_c), p.V_c_east, p.V_c * math.sin(p.theta_c)),
                                    p.current_sigma, p.current_tau, int(p.current_seed))
         self.seabed = Bottom(p.bottom, p.bottom_columns, p.bottom_positive, p.bottom_offset)
-        self.altimeter = SampledSensor(p.altimeter_rate, p.sigma_altitude, int(p.noise_seed) + 101)
+        self.seabed.check_start(p.x0, p.y0, p.z0, type(p).__name__)     # not at or under the seabed (15.1)
+        self.altimeter = SampledSensor(p.altimeter_rate, p.sigma_altitude, int(p.noise_seed) + 101,
+                                       p.altimeter_blanking)
         self.sounder = SampledSensor(p.sounder_rate, p.sigma_sounder, int(p.noise_seed) + 202)
         # measurement noise on the six outputs the 3-DOF plant has it on (its stream, EQUATIONS 13.3)
         self.noise = Noise((p.sigma_x, p.sigma_z, p.sigma_theta, p.sigma_u, p.sigma_w, p.sigma_q), int(p.noise_seed))
@@ -109,6 +111,9 @@ class Vehicle:
                                T1, T2, alt_valid, rng, rng_valid, alt_true,
                                y, psi, phi, v, pr, r, ds, dr, n)
         self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
+        md = self.md
+        out = dynamics.emergence(z, R[6], md.hull_half)[0] if md.surface and z < md.hull_half else 0.0
+        self.outputs += (seabed.off_grid(x, y), out)          # issue 25: off_grid, out_of_water (15.1, 17.13)
         return self.outputs
 
     def save(self):

@@ -18,6 +18,7 @@ from auvcore.allocation import T_fwd_param, T_rev_param, check_actuators, thrust
 from auvcore.model import LAMBDA, scaled
 from auvcore.grid import bottom_positive_param
 from auvcore.paths import check_profile_options, columns_param
+from auvcore.sensors import altimeter_blanking_param
 from auvcore.spec import ParameterError, param
 
 __all__ = ["PlantParams", "LAMBDA", "ACTUATORS", "MASS"]
@@ -147,6 +148,8 @@ class PlantParams:
                        "EQUATIONS 3, 17; Fossen 2021 section 4.1", min=-1.0, max=1.0)
     B_minus_W: float = param(0.0, "N", "Buoyancy minus weight (0: neutral, as the paper; > 0: positively "
                              "buoyant).", "EQUATIONS 3, 17; Fossen 2021 section 4.1", min=-1.0e4, max=1.0e4)
+    # --- issue 25: the altimeter's blanking distance (docs/EQUATIONS.md 15.1) ---
+    altimeter_blanking: float = altimeter_blanking_param()
 
     def check_relations(self, owner=None):
         check_actuators(self.actuators, owner or type(self).__name__)

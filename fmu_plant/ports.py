@@ -7,7 +7,7 @@ outputs the measured state, then the applied force and torque, the altimeter
 and the true position and current (docs/EQUATIONS.md section 13).  The plant
 has no direct feedthrough: no output depends on an input at the same instant.
 """
-from auvcore.ports import PLANT_PORTS, SAMPLE_COUNT_OUTPUTS, names
+from auvcore.ports import OFF_GRID_OUTPUT, PLANT_PORTS, SAMPLE_COUNT_OUTPUTS, names
 
 __all__ = ["PORTS", "INPUTS", "OUTPUTS", "STATES"]
 
@@ -16,6 +16,6 @@ STATES = ("x", "z", "theta", "u", "w", "q")
 
 #: The table (and its input limits) lives in :mod:`auvcore.ports` (the 6-DOF plant has the same ports and more);
 #: the sample counters (EQUATIONS 16.8) are appended last.
-PORTS = PLANT_PORTS + SAMPLE_COUNT_OUTPUTS
+PORTS = PLANT_PORTS + SAMPLE_COUNT_OUTPUTS + (OFF_GRID_OUTPUT,)     # off_grid appended last (issue 25)
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")          # the states first (tests/core/test_ports.py)

@@ -36,9 +36,10 @@ class Vehicle:
                             0.0 if sampled_alt else pp.sigma_altitude), int(pp.noise_seed))
         # a profile file is the bottom itself; bottom_offset lowers a built-in path (EQUATIONS 15.1)
         self.seabed = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
+        self.seabed.check_start(pp.x0, 0.0, pp.z0, type(pp).__name__)   # not at or under the seabed (15.1)
         self.t = 0.0
         self.altimeter = SampledSensor(pp.altimeter_rate, pp.sigma_altitude if sampled_alt else 0.0,
-                                       int(pp.noise_seed) + 101)
+                                       int(pp.noise_seed) + 101, pp.altimeter_blanking)
         self.sounder = SampledSensor(pp.sounder_rate, pp.sigma_sounder, int(pp.noise_seed) + 202)
         self.limited = not (pp.X_max >= 1.0e6 and pp.M_max >= 1.0e7 and pp.X_rate_max >= 1.0e12
                             and pp.M_rate_max >= 1.0e12)
@@ -97,10 +98,12 @@ class Vehicle:
         alt, alt_valid = self.altimeter.update(self.t, lambda: self._altimeter_range(x, z, theta, alt_true))
         rng, rng_valid = self.sounder.update(self.t, lambda: self._sounder_range(x, z, theta))
         meas = self.noise.apply(self.state + (alt,))
+        alt_out = meas[6] if meas[6] >= 0.0 else 0.0          # a range is never negative, noise or not (15.1)
         vc, tc = self.current.polar() if self.pp.current_sigma > 0.0 else (self.pp.V_c, self.pp.theta_c)
-        self.outputs = meas[:6] + self.applied + (meas[6], x, z, vc, tc) + self.thrust + (alt_valid, rng, rng_valid,
+        self.outputs = meas[:6] + self.applied + (alt_out, x, z, vc, tc) + self.thrust + (alt_valid, rng, rng_valid,
                                                                                           alt_true)
         self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
+        self.outputs += (self.seabed.off_grid(x, 0.0),)       # issue 25: off the grid / the profile (15.1)
         return self.outputs
 
     def save(self):

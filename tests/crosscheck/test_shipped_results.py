@@ -29,7 +29,8 @@ SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sin
 ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
                  "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode",
                  "delta_s", "n_prop",           # issue 19: the controllers' stern-plane and propeller commands
-                 "altitude_count", "range_forward_count")   # issue 21: the plant's sample counters (EQUATIONS 16.8)
+                 "altitude_count", "range_forward_count",   # issue 21: the plant's sample counters (EQUATIONS 16.8)
+                 "off_grid")                                # issue 25: the plant's off-grid flag (EQUATIONS 15.1)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
