@@ -96,7 +96,7 @@ def test_paper_design_gates_the_pitch_adaptation_while_the_fins_fall_short():
 
 
 def test_baseline_outputs_the_fin_commands_and_holds_its_pitch_integral_while_short():
-    bp = BaselineParams(actuators="fins")
+    bp = BaselineParams(actuators="fins", n_max=1525.0 / 60.0)     # the rate limit before issue 25 (now 2500 rpm)
     c = DiscreteBaseline(bp)
     c.evaluate((1.0, 36.0, 0.3, 0.2, 0.0, 0.0))                      # slow: the fins are short
     o = c.last

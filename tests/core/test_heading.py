@@ -36,13 +36,14 @@ V_C = 0.2                     # cross current, towards east (m/s)
 # Prestero 2001 (REMUS 100, NED) scaled to 160 kg as the 6-DOF plant's auv160 preset: a coefficient in
 # kg.m^k by LAMBDA^(3+k).  The sway-yaw values are the vertical-plane ones of the 3-DOF plant through the
 # body's symmetry (Y_uv = Z_uw, Y_ur = -Z_uq, N_uv = -M_uw, N_ur = M_uq, Y_vv = Z_ww, N_rr = M_qq,
-# N_vv = -M_ww, Y_rr = -Z_qq), with the cross-flow drag the 3-DOF plant takes (Z_ww = -131, M_qq = -9.40), and
+# N_vv = -M_ww, Y_rr = -Z_qq), except the lateral cross-flow drag, Prestero's own lateral values as the plant has
+# them since issue 25 (Y_vv = -1310 kg/m, N_rr = -94 kg.m^2, EQUATIONS 17.11), and
 # the auv160 preset's sway added mass Y_vdot = Z_wdot = -(411.6 - 160) kg (the paper's Table 1 m_w, by symmetry).
 M_RB = 160.0
 Y_VDOT, Y_RDOT = -(411.6 - M_RB), 1.93 * LAMBDA ** 4
 N_VDOT, N_RDOT, I_Z = 1.93 * LAMBDA ** 4, -4.88 * LAMBDA ** 5, 3.45 * LAMBDA ** 5
 Y_UV, Y_UR, N_UV, N_UR = -28.6 * LAMBDA ** 2, 5.22 * LAMBDA ** 3, -24.0 * LAMBDA ** 3, -2.0 * LAMBDA ** 4
-Y_VV, Y_RR, N_VV, N_RR = -131.0 * LAMBDA ** 2, 0.632 * LAMBDA ** 4, -3.18 * LAMBDA ** 3, -9.40 * LAMBDA ** 5
+Y_VV, Y_RR, N_VV, N_RR = -1310.0 * LAMBDA ** 2, 0.632 * LAMBDA ** 4, -3.18 * LAMBDA ** 3, -94.0 * LAMBDA ** 5
 Y_UUDR, N_UUDR = 9.64 * LAMBDA ** 2, REMUS100_N_UUDR * LAMBDA ** 3
 # The rudder pair as the 6-DOF plant has it (EQUATIONS 17.5, 19): the lift of the shared fin functions at the
 # effective angle delta_r - atan2(v + x_fin r, u), with stall; its small-angle part, K = rho C_L_alpha S_fin
@@ -310,11 +311,12 @@ def test_open_loop_pole_and_closed_loop_poles_of_the_linear_model():
     assert min(abs(poles)) > 0.09
 
 
-def test_in_a_steady_turn_the_rudder_nears_its_stall():
-    """Why the yaw rate is limited (EQUATIONS 18.6): in a steady turn the rudder holds against the Munk moment
-    (counter-rudder, delta_r > 0 for r > 0) while the stern's own sway adds to its effective angle; at 0.04 rad/s
-    (the default limit at 1 m/s) 4.8 deg of rudder are 9.0 deg of effective angle, at 0.08 rad/s 8.6 deg are
-    16.9 deg, and near 0.1 rad/s the 20 deg stall is reached: a turn faster than that cannot be stopped."""
+def test_in_a_steady_turn_the_rudder_holds_it_far_from_stall():
+    """The steady turn (EQUATIONS 18.6) with Prestero's lateral cross-flow drag (issue 25): at 0.04 rad/s (the default
+    limit at 1 m/s) 0.43 deg of rudder hold it, 4.49 deg of effective angle; at 0.08 rad/s the drag alone more than
+    holds it and the rudder pulls into the turn (-8.00 deg, effective -0.05 deg).  With the vertical plane's drag
+    (before issue 25) the same turns needed a counter-rudder of 4.8 and 8.6 deg, 9.0 and 16.9 deg effective, and
+    near 0.1 rad/s the stall: the rate limit R_min = 25 m is kept, now with a wide margin."""
     from scipy.optimize import fsolve
 
     def steady(r):
@@ -322,8 +324,8 @@ def test_in_a_steady_turn_the_rudder_nears_its_stall():
                                    (-0.7 * r, 0.5 * r), xtol=1e-13, full_output=True)
         assert ier == 1 and np.allclose(sway_yaw_rates((0.0, 0.0, 0.0, v, r), d, U, 0.0)[3:], 0.0, atol=1e-10)
         return math.degrees(d), math.degrees(fin_effective_angle(d, U, v + X_FIN * r))
-    assert steady(0.04) == pytest.approx((4.82, 9.02), abs=0.01)
-    assert steady(0.08) == pytest.approx((8.63, 16.92), abs=0.01)
+    assert steady(0.04) == pytest.approx((0.43, 4.49), abs=0.01)
+    assert steady(0.08) == pytest.approx((-8.00, -0.05), abs=0.01)
     assert U / HP.turn_radius_min == 0.04
 
 
@@ -341,12 +343,15 @@ def test_cross_current_integral_removes_the_offset_and_proportional_los_keeps_it
     assert los["psi"][-1] == pytest.approx(-crab, abs=1e-6)
 
 
-@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.420, 71.75), (20.0, 0.786, 97.45), (60.0, 0.786, 149.9),
-                                                    (-60.0, 2.206, 102.1)])
+@pytest.mark.parametrize("y0, overshoot, settle", [(5.0, 0.382, 74.05), (20.0, 0.752, 102.45), (60.0, 0.752, 155.45),
+                                                    (-60.0, 7.060, 156.5)])
 def test_from_an_offset_the_turn_stays_short_of_stall_and_the_track_is_reached(y0, overshoot, settle):
     """Overshoot beyond the track and the time after which |y_e| stays within 0.1 m; the vehicle starts heading
     north, the current sets it east (towards the track from -60 m, where it must then turn 90 deg into it).
-    The yaw rate stays within 0.07 rad/s and the rudder's effective angle within 18 deg, short of its 20 deg stall."""
+    The yaw rate stays within 0.07 rad/s and the rudder's effective angle within 18 deg (13.5 deg measured), short of
+    its 20 deg stall.  Figures with Prestero's lateral cross-flow drag (issue 25; before: 0.42, 0.79, 0.79, 2.21 m
+    and 71.8, 97.5, 149.9, 102.1 s): from 60 m left the vehicle, set onto the track by the current, turns 90 deg
+    into it at the rate limit and overshoots 7.06 m."""
     run = closed_loop(HP, 300.0, y0=y0)
     assert run["rate_limited"].any() and np.max(np.abs(run["delta_r"])) <= HP.delta_max
     assert np.max(np.abs(run["r"])) < 0.07
@@ -360,15 +365,14 @@ def test_from_an_offset_the_turn_stays_short_of_stall_and_the_track_is_reached(y
 
 def test_anti_windup_shortens_the_recovery_from_saturation():
     """At the speed floor, 0.5 m/s in the 0.2 m/s current, 5 m right of the track, the rudder saturates: with
-    conditional integration it leaves its limit for good after 0.55 s and the track is held; without it the
-    integrators wind up while the rudder is hard over and the loop ends in a limit cycle, the rudder at its limits
-    to the end and the error swinging beyond 10 m."""
+    conditional integration it leaves its limit for good after 0.55 s and the track is held; without it the heading
+    integral winds up to its bound while the rudder is hard over and the rudder leaves its limit only after 1.95 s.
+    (With the vertical plane's cross-flow drag, before issue 25, the wound-up loop never recovered: a limit cycle.)"""
     runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 400.0, y0=5.0, u=0.5) for aw in (True, False)}
     last = {aw: r["t"][np.nonzero(r["saturated"])[0][-1]] for aw, r in runs.items()}
     assert last[True] == pytest.approx(0.55, abs=0.1)
-    assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 2e-3
-    assert last[False] > 390.0
-    assert np.max(np.abs(_last_quarter(runs[False]["y"]))) > 10.0
+    assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 3e-3
+    assert last[False] == pytest.approx(1.95, abs=0.1) and last[False] > last[True]
     assert np.max(np.abs(runs[False]["psi_int"])) == HP.psi_int_max > np.max(np.abs(runs[True]["psi_int"]))
 
 
@@ -383,12 +387,18 @@ def test_on_the_6dof_truth_plant_it_reaches_the_track_as_on_the_sway_yaw_model()
     from fmu_baseline.discrete import DiscreteBaseline
     from fmu_baseline.params import BaselineParams
     at = [OUTPUTS.index(n) for n in ("x", "y", "psi", "r", "u")]
-    plant = Vehicle(SixDofParams(V_c_east=V_C, z0=0.0, y0=20.0, bottom="straight"))
+    # 10 m down (the depth loop holds the straight path at z = 0 of its shifted measurement): clear of the sea
+    # surface, which the plant has since issue 25
+    plant = Vehicle(SixDofParams(V_c_east=V_C, z0=10.0, y0=20.0, bottom="straight", bottom_offset=18.0))
     depth = DiscreteBaseline(BaselineParams(path="straight", actuators="thrusters"))
     hdg = DiscreteHeading(HP)
     y = plant.outputs
     hdg.evaluate(tuple(y[i] for i in at))
-    o = depth.evaluate(y[:6])
+
+    def shifted(y):
+        return (y[0], y[1] - 10.0) + tuple(y[2:6])
+
+    o = depth.evaluate(shifted(y))
     rows = []
     for n in range(int(round(250.0 / H))):
         T1, T2 = depth.thrusts
@@ -396,8 +406,8 @@ def test_on_the_6dof_truth_plant_it_reaches_the_track_as_on_the_sway_yaw_model()
         hdg.advance(H)
         depth.advance(H)
         hdg.evaluate(tuple(y[i] for i in at))
-        o = depth.evaluate(y[:6])
-        rows.append(((n + 1) * H, y[at[1]], y[at[3]], y[OUTPUTS.index("z")]))
+        o = depth.evaluate(shifted(y))
+        rows.append(((n + 1) * H, y[at[1]], y[at[3]], y[OUTPUTS.index("z")] - 10.0))
     t, ye, r, z = np.array(rows).T
     model = closed_loop(HP, 250.0, y0=20.0)
     assert t[np.nonzero(np.abs(ye) > 0.1)[0][-1]] == pytest.approx(
