@@ -79,10 +79,10 @@ class DiscreteHeading:
         out, hp, it = self.last, self.cp, self.integrals
         self.anchor = (out.x_along, out.position[0], out.position[1])
         sat, far = out.saturated, abs(out.y_track) > hp.y_int_band
-        turn = hp.anti_windup and out.rate_limited
+        turn = (hp.anti_windup and out.rate_limited) or out.weight < 1.0    # 18.8: no integration while faded
         hold = (far or turn or (hp.anti_windup and sat != 0 and out.int_dot[0] * sat < 0.0),
                 far or turn or (hp.anti_windup and sat != 0 and out.int_dot[1] * sat > 0.0))
-        for i, bound in enumerate((hp.y_int_max, hp.psi_int_max)):
+        for i, bound in enumerate((out.y_int_bound, hp.psi_int_max)):
             if hold[i]:
                 continue
             v = it[i] + h * out.int_dot[i]

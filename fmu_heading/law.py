@@ -38,7 +38,11 @@ from auvcore.frame import wrap_angle
 from auvcore.propulsion import fin_angle
 
 __all__ = ["Segment", "HeadingOutput", "segments", "track_errors", "ilos", "heading_pid", "along_distance",
-           "evaluate"]
+           "evaluate", "attitude_weight", "y_int_bound", "CRAB_MAX", "Y_INT_MARGIN"]
+
+#: The crab angle the derived ILOS bound holds at most (rad), and its margin over the steady value (EQUATIONS 18.8).
+CRAB_MAX = math.radians(60.0)
+Y_INT_MARGIN = 1.25
 
 Segment = namedtuple("Segment", ["x0", "y0", "chi", "length", "s0"])
 Segment.__doc__ = """One straight segment of the track (docs/EQUATIONS.md 18.1).
@@ -56,7 +60,8 @@ s0 : float
 """
 
 HeadingOutput = namedtuple("HeadingOutput", ["delta_r", "N_d", "psi_d", "y_track", "x_track", "e_psi", "r_d",
-                                             "int_dot", "saturated", "rate_limited", "x_along", "position"])
+                                             "int_dot", "saturated", "rate_limited", "x_along", "position",
+                                             "weight", "y_int_bound"])
 HeadingOutput.__doc__ = """The law at one instant.
 
 Attributes
@@ -86,6 +91,10 @@ x_along : float
     positions of the evaluations, from the x_track of the first one (:func:`along_distance`).
 position : tuple of float
     The (x, y) the law was evaluated at (m): the next step's anchor of x_along.
+weight : float
+    The heading term's weight w(theta, phi) in [0, 1] (EQUATIONS 18.8): 1 in level flight, 0 beyond the fade ends.
+y_int_bound : float
+    The bound on the ILOS integral at this instant (s; EQUATIONS 18.8).
 """
 
 
@@ -191,14 +200,53 @@ def along_distance(x, y, anchor, x_track):
     return s + math.hypot(x - xa, y - ya)
 
 
+def _fade(a, start, end):
+    """1 for |a| <= start, 0 for |a| >= end, a cosine blend between (C1)."""
+    a = abs(a)
+    if a <= start:
+        return 1.0
+    if a >= end:
+        return 0.0
+    return 0.5 * (1.0 + math.cos(math.pi * (a - start) / (end - start)))
+
+
+def attitude_weight(theta, phi, hp):
+    """The heading term's weight w(theta, phi) in [0, 1] (EQUATIONS 18.8): it fades with |pitch| and |roll|.
+
+    The yaw angle's rate is psi_dot = (q sin phi + r cos phi) / cos theta: near +-90 deg of pitch the heading is
+    ill-conditioned (a small body rotation sweeps it through any angle) and the body yaw the rudder drives no
+    longer turns the heading; rolled beyond 90 deg the rudder turns it the wrong way.  So the term that drives
+    a turn towards psi_d is faded out between ``pitch_fade_start`` and ``pitch_fade_end`` (and the roll pair),
+    leaving the yaw-rate damping -Kd r, which only takes rotation out.
+    """
+    return _fade(theta, hp.pitch_fade_start, hp.pitch_fade_end) * _fade(phi, hp.roll_fade_start, hp.roll_fade_end)
+
+
+def y_int_bound(u, hp):
+    """The ILOS integral's bound (s), EQUATIONS 18.8: ``y_int_max`` if set, else from ``cross_current_max``.
+
+    In a steady cross current V the integral holds kappa y_int = Delta tan(beta), the crab angle
+    beta = asin(V / u) (18.2).  The bound is Y_INT_MARGIN times that for the greatest cross current it is told
+    to expect, at the measured speed (at least u_min), beta capped at CRAB_MAX.
+    """
+    if hp.y_int_max > 0.0:
+        return hp.y_int_max
+    if hp.kappa <= 0.0:
+        return 0.0
+    au = abs(u)
+    s = hp.cross_current_max / (au if au > hp.u_min else hp.u_min)
+    beta = math.asin(s) if s < math.sin(CRAB_MAX) else CRAB_MAX
+    return Y_INT_MARGIN * hp.lookahead / hp.kappa * math.tan(beta)
+
+
 def evaluate(meas, seg, integrals, hp, anchor=None):
     """Commands and the integrators' rates at one instant, eqs 18.1-18.5.
 
     Parameters
     ----------
     meas : sequence of float
-        (x, y, psi, r, u): north, east (m), heading (rad), yaw rate (rad/s), surge speed through the
-        water (m/s).
+        (x, y, psi, r, u[, theta, phi]): north, east (m), heading (rad), yaw rate (rad/s), surge speed through
+        the water (m/s), and (issue 25) the pitch (rad, nose-down) and roll (rad); without them, 0.
     seg : Segment
         The active segment.
     integrals : sequence of float
@@ -212,7 +260,8 @@ def evaluate(meas, seg, integrals, hp, anchor=None):
     -------
     HeadingOutput
     """
-    x, y, psi, r, u = meas
+    x, y, psi, r, u = meas[:5]
+    theta, phi = (meas[5], meas[6]) if len(meas) > 5 else (0.0, 0.0)
     y_int, psi_int = integrals
     x_e, y_e = track_errors(x, y, seg)
     psi_d, y_int_dot = ilos(y_e, y_int, seg.chi, hp.lookahead, hp.kappa)
@@ -220,9 +269,18 @@ def evaluate(meas, seg, integrals, hp, anchor=None):
     e_psi = wrap_angle(psi_d - psi)
     au = abs(u)
     r_max = (au if au > hp.u_min else hp.u_min) / hp.turn_radius_min
-    N_d, r_d, limited = heading_pid(e_psi, r, psi_int, hp.Kp_psi, hp.Ki_psi, hp.Kd_psi, r_max)
+    w = attitude_weight(theta, phi, hp)
+    if w == 1.0 and theta == 0.0:
+        N_d, r_d, limited = heading_pid(e_psi, r, psi_int, hp.Kp_psi, hp.Ki_psi, hp.Kd_psi, r_max)
+    else:
+        # EQUATIONS 18.8: the rate command is the heading rate's, psi_dot = r cos phi / cos theta, so the body rate
+        # for it is r_d cos theta (the loop's gain stays that of level flight), and the heading term and its
+        # integral fade with w; -Kd r always damps.
+        _, r_d, limited = heading_pid(e_psi, r, psi_int, hp.Kp_psi, hp.Ki_psi, hp.Kd_psi, r_max)
+        r_d *= w * math.cos(theta)
+        N_d = hp.Kd_psi * (r_d - r) + w * hp.Ki_psi * psi_int
     delta_r = fin_angle(N_d, hp.N_uudr, u, hp.delta_max, hp.u_min)
     saturated = 0 if abs(delta_r) < hp.delta_max else (1 if N_d > 0.0 else -1)
     x_track = seg.s0 + x_e
     return HeadingOutput(delta_r, N_d, psi_d, y_e, x_track, e_psi, r_d, (y_int_dot, e_psi), saturated,
-                         limited, along_distance(x, y, anchor, x_track), (x, y))
+                         limited, along_distance(x, y, anchor, x_track), (x, y), w, y_int_bound(u, hp))

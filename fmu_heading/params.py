@@ -167,9 +167,10 @@ class HeadingParams:
                              "vehicle).", "EQUATIONS 18.2, 18.6", min=0.0, min_exclusive=True)
     kappa: float = param(0.5, "m/s", "Integral gain of the ILOS law (0: proportional LOS, no integral action).",
                          "EQUATIONS 18.2, 18.6", min=0.0)
-    y_int_max: float = param(7.5, "s", "Anti-windup bound on the ILOS integral: kappa y_int_max / Delta = "
-                             "tan(25 deg) of crab angle at the defaults (a cross current of 0.42 m/s at 1 m/s).",
-                             "EQUATIONS 18.3, 18.6", min=0.0)
+    y_int_max: float = param(0.0, "s", "Anti-windup bound on the ILOS integral; 0 (default): derived at each step "
+                             "from cross_current_max, the crab angle asin(V / u) the integral must hold, "
+                             "1.25 (Delta / kappa) tan(asin(V / max(|u|, u_min))), the crab capped at 60 deg (EQUATIONS "
+                             "18.5, 18.8).", "EQUATIONS 18.3, 18.5, 18.8", min=0.0)
     y_int_band: float = param(8.0, "m", "The integrators run only while the cross-track error is within this band "
                               "(acquisition from farther away without integral windup); at least the offset "
                               "Delta tan(crab) the proportional LOS law would leave.", "EQUATIONS 18.5, 18.6",
@@ -203,5 +204,28 @@ class HeadingParams:
                          "for u_min (the command stays bounded; the rudder then gives less than demanded).",
                          "EQUATIONS 18.5, 19", min=0.0, min_exclusive=True)
 
+    # --- issue 25 (EQUATIONS 18.8), appended ---------------------------------------------------------------
+    cross_current_max: float = param(0.5, "m/s", "Greatest cross current the autopilot is told to expect: the ILOS "
+                                     "integral's bound holds the crab angle asin(cross_current_max / u) (with "
+                                     "y_int_max = 0).", "EQUATIONS 18.8", min=0.0, max=10.0)
+    pitch_fade_start: float = param(math.radians(30.0), "rad", "Pitch |theta| beyond which the heading term fades "
+                                    "(the yaw angle grows ill-conditioned as 1 / cos theta).", "EQUATIONS 18.8",
+                                    min=0.0, max=0.5 * math.pi)
+    pitch_fade_end: float = param(math.radians(50.0), "rad", "Pitch |theta| from which the heading term is gone: the "
+                                  "rudder only damps the yaw rate (never drives a turn).", "EQUATIONS 18.8",
+                                  min=0.0, max=0.5 * math.pi)
+    roll_fade_start: float = param(math.radians(45.0), "rad", "Roll |phi| beyond which the heading term fades (the "
+                                   "rudder's moment turns the heading by cos phi / cos theta).", "EQUATIONS 18.8",
+                                   min=0.0, max=math.pi)
+    roll_fade_end: float = param(math.radians(75.0), "rad", "Roll |phi| from which the heading term is gone.",
+                                 "EQUATIONS 18.8", min=0.0, max=math.pi)
+
     def check_relations(self, owner=None):
         waypoint_list(self.waypoints, owner or type(self).__name__)
+        owner = owner or type(self).__name__
+        if not self.pitch_fade_end > self.pitch_fade_start:
+            raise ParameterError("pitch_fade_end", self.pitch_fade_end, f"> pitch_fade_start = {self.pitch_fade_start!r}",
+                                 owner)
+        if not self.roll_fade_end > self.roll_fade_start:
+            raise ParameterError("roll_fade_end", self.roll_fade_end, f"> roll_fade_start = {self.roll_fade_start!r}",
+                                 owner)

@@ -14,7 +14,7 @@ __all__ = ["PORTS", "INPUTS", "OUTPUTS"]
 
 #: The inputs each output reads (EQUATIONS 18.1-18.5); N_d reads u through the yaw-rate limit.
 _TRACK = ("x", "y")
-_MOMENT = ("x", "y", "psi", "r", "u")
+_MOMENT = ("x", "y", "psi", "r", "u", "theta", "phi")
 
 PORTS = (
     port("x", "input", "m", "Measured north position (read from the plant output x).", limit=1.0e6),
@@ -37,6 +37,11 @@ PORTS = (
     port("x_along", "output", "m", "Along-track distance flown: the arc length of the horizontal path through the "
          "positions (x, y) of the steps, from the first evaluation's x_track; never decreases (EQUATIONS 22.3; the "
          "bottom follower's x on a survey).", _TRACK),
+    # appended (issue 25): the attitude the heading term fades with (EQUATIONS 18.8); unconnected 0: as before
+    port("theta", "input", "rad", "Measured pitch, positive nose-down (read from the plant output theta; 0 when "
+         "unconnected).", limit=10.0),
+    port("phi", "input", "rad", "Measured roll, NED (read from the plant output phi; 0 when unconnected).",
+         limit=10.0),
 )
 INPUTS = names(PORTS, "input")
 OUTPUTS = names(PORTS, "output")

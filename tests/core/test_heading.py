@@ -368,7 +368,9 @@ def test_anti_windup_shortens_the_recovery_from_saturation():
     conditional integration it leaves its limit for good after 0.55 s and the track is held; without it the heading
     integral winds up to its bound while the rudder is hard over and the rudder leaves its limit only after 1.95 s.
     (With the vertical plane's cross-flow drag, before issue 25, the wound-up loop never recovered: a limit cycle.)"""
-    runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw), 400.0, y0=5.0, u=0.5) for aw in (True, False)}
+    # the bound of before issue 25 (7.5 s; the default now derives it from cross_current_max, EQUATIONS 18.8)
+    runs = {aw: closed_loop(dataclasses.replace(HP, anti_windup=aw, y_int_max=7.5), 400.0, y0=5.0, u=0.5)
+            for aw in (True, False)}
     last = {aw: r["t"][np.nonzero(r["saturated"])[0][-1]] for aw, r in runs.items()}
     assert last[True] == pytest.approx(0.55, abs=0.1)
     assert np.max(np.abs(_last_quarter(runs[True]["y"]))) < 3e-3
