@@ -161,15 +161,16 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
     fm = M_ext + pitch_damping(u, w, q, M_qq, M_uq, M_w2, M_uw, M_uabsw, M_wabsq, M_ww)
     fn = pitch_damping(u, v, r, N_rr, N_ur, N_v2, N_uv, N_uabsv, N_vabsr, N_vv)
     # the sea surface (17.13): only when some of the hull may be above z = 0, so deeper runs are unchanged
-    surfaced = md.surface and z < md.hull_half
+    d = z - md.z_surface                      # depth below the sea surface
+    surfaced = md.surface and d < md.hull_half
     B, x_B = md.B, md.x_B
     fins_wet = prop_wet = True
     if surfaced:
-        f_out, x_c = emergence(z, r31, md.hull_half)
+        f_out, x_c = emergence(d, r31, md.hull_half)
         if f_out > 0.0:
             B, x_B = md.B * (1.0 - f_out), x_c
-            fins_wet = z + r31 * md.x_fin >= 0.0
-            prop_wet = z - r31 * md.hull_half >= 0.0
+            fins_wet = d + r31 * md.x_fin >= 0.0
+            prop_wet = d - r31 * md.hull_half >= 0.0
     if md.fins and fins_wet:
         Yf, Zf, Mf, Nf = fin_forces(u, v, w, q, r, ds, dr, md)
         fy += Yf

@@ -27,7 +27,7 @@ class Model:
         "M_qq", "M_uq_res", "M_w2", "M_uw_res", "M_uabsw", "M_wabsq", "M_ww",
         "N_rr", "N_ur_res", "N_v2", "N_uv_res", "N_uabsv", "N_vabsr", "N_vv",
         "rho", "fins", "C_L_alpha", "S_fin", "x_fin", "alpha_stall",
-        "prop_D", "K_T0", "K_T1", "K_Q0", "K_Q1", "wake", "t_ded", "n_max", "surface", "hull_half", "hot",
+        "prop_D", "K_T0", "K_T1", "K_Q0", "K_Q1", "wake", "t_ded", "n_max", "surface", "hull_half", "z_surface", "hot",
     )
 
     #: The fields the derivative reads on every call, unpacked at once (``hot``).
@@ -142,7 +142,7 @@ def resolve(p):
         rho=rho, fins=K != 0.0, C_L_alpha=CLa, S_fin=S, x_fin=xf, alpha_stall=p.fin_alpha_stall,
         prop_D=c("prop_D"), K_T0=c("K_T0"), K_T1=c("K_T1"), K_Q0=c("K_Q0"), K_Q1=c("K_Q1"),
         wake=p.wake_fraction, t_ded=p.thrust_deduction, n_max=c("n_max"),
-        surface=True, hull_half=0.5 * c("L_hull"))
+        surface=True, hull_half=0.5 * c("L_hull"), z_surface=p.z_surface)
 
 
 def model_from_plant(pp, mass=160.0):
@@ -175,5 +175,5 @@ def model_from_plant(pp, mass=160.0):
         N_rr=pp.M_qabsq, N_ur_res=pp.M_uq, N_v2=0.0, N_uv_res=0.0, N_uabsv=0.0, N_vabsr=0.0, N_vv=0.0,
         rho=1030.0, fins=False, C_L_alpha=0.0, S_fin=0.0, x_fin=0.0, alpha_stall=1.0,
         prop_D=0.14, K_T0=0.0, K_T1=0.0, K_Q0=0.0, K_Q1=0.0, wake=0.0, t_ded=0.0, n_max=0.0,
-        surface=False, hull_half=0.0)
+        surface=False, hull_half=0.0, z_surface=0.0)
 

@@ -290,7 +290,11 @@ _OWN = [
                                  "17.7).", "EQUATIONS 17.7", min=1e-6, max=1.0)),
 ]
 #: Appended after the factors (issue 25).
-_APPENDED = [("altimeter_blanking", float, altimeter_blanking_param())]
+_APPENDED = [("altimeter_blanking", float, altimeter_blanking_param()),
+             ("z_surface", float, param(0.0, "m", "Depth coordinate z of the sea surface (0: z is the depth below it). "
+                                        "A scenario whose world lies above z = 0 (the paper's sine path starts at "
+                                        "z = -15 m: the paper has no surface) puts the surface above it.",
+                                        "EQUATIONS 17.13", min=-1.0e5, max=1.0e5))]
 
 SixDofParams = dataclasses.make_dataclass(
     "SixDofParams", _OWN + _scale_fields() + _APPENDED, frozen=True,

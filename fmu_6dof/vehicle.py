@@ -112,7 +112,8 @@ class Vehicle:
                                y, psi, phi, v, pr, r, ds, dr, n)
         self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
         md = self.md
-        out = dynamics.emergence(z, R[6], md.hull_half)[0] if md.surface and z < md.hull_half else 0.0
+        d = z - md.z_surface
+        out = dynamics.emergence(d, R[6], md.hull_half)[0] if md.surface and d < md.hull_half else 0.0
         self.outputs += (seabed.off_grid(x, y), out)          # issue 25: off_grid, out_of_water (15.1, 17.13)
         return self.outputs
 

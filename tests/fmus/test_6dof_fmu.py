@@ -31,7 +31,7 @@ CASES = {
     "auv160-thrusters": dict(params={"V_c": 0.1, "theta_c": math.pi / 4, "V_c_east": 0.2, "theta0": 0.1},
                              inputs=lambda k: (0.0, 0.0, 20.0 + 10.0 * math.sin(0.05 * k), 15.0, 0.0, 0.0,
                                                0.1 * math.sin(0.02 * k))),
-    "remus100-fins": dict(params={"vehicle": "remus100", "u0": 1.5, "z0": 20.0, "V_c_east": 0.1,
+    "remus100-fins": dict(params={"vehicle": "remus100", "u0": 1.5, "z0": 5.0, "V_c_east": 0.1,
                                   "current_sigma": 0.05, "altimeter_axis": "body", "bottom": "sine",
                                   "sigma_z": 0.01, "sigma_theta": 0.002, "sigma_sounder": 0.1},
                           inputs=lambda k: (0.0, 0.0, 0.0, 0.0, 0.05 * math.sin(0.03 * k), 25.0,

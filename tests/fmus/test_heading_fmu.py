@@ -51,7 +51,8 @@ def recorded():
     saturates), 200 s at 20 Hz."""
     run = closed_loop(HP, 200.0, y0=5.0, u=0.5)
     assert run["saturated"].any() and run["rate_limited"].any() and run["x_track"][-1] > 80.0
-    return np.column_stack([run[k] for k in ports.INPUTS])
+    # the attitude inputs (issue 25) at 0: level flight, as the sway-yaw model flies
+    return np.column_stack([run[k] if k in run else np.zeros_like(run["x"]) for k in ports.INPUTS])
 
 
 def _python_outputs(inputs, hp=HP, h=H):
@@ -133,7 +134,7 @@ def test_variables_units_bounds_and_descriptions(heading_fmus, fmi):
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     byc = {c: [v.name for v in md.modelVariables if v.causality == c] for c in ("parameter", "input", "output")}
     assert byc["parameter"] == [n for n, _, _ in describe(HeadingParams)]
-    assert byc["input"] == list(ports.INPUTS) == ["x", "y", "psi", "r", "u"]
+    assert byc["input"] == list(ports.INPUTS) == ["x", "y", "psi", "r", "u", "theta", "phi"]
     assert byc["output"] == list(ports.OUTPUTS) == ["delta_r", "N_d", "psi_d", "y_track", "x_track", "x_along"]
     units = {u.name for u in md.unitDefinitions}
     byname = {v.name: v for v in md.modelVariables}
@@ -159,15 +160,19 @@ def test_declared_output_dependencies_match_perturbation(heading_fmus, tmp_path)
     c, s = math.cos(chi), math.sin(chi)
 
     def point(along, cross, dpsi, r):
-        return dict(x=along * c - cross * s, y=along * s + cross * c, psi=chi + dpsi, r=r, u=1.0)
+        # pitched 0.4 rad (the rate command scales with cos theta) and rolled 0.9 rad (inside the roll fade,
+        # EQUATIONS 18.8): the moment reads both
+        return dict(x=along * c - cross * s, y=along * s + cross * c, psi=chi + dpsi, r=r, u=1.0, theta=0.4,
+                    phi=0.9)
     track = {"psi_d": {"x", "y"}, "y_track": {"x", "y"}, "x_track": {"x", "y"}, "x_along": {"x", "y"}}
     check_feedthrough_by_perturbation(heading_fmus[2], ports, point(10.0, 0.2, -0.02, 0.003), tmp_path / "a",
                                       parameters={"track_chi": chi},
-                                      expected={"delta_r": {"x", "y", "psi", "r", "u"},
-                                                "N_d": {"x", "y", "psi", "r"}, **track})
+                                      expected={"delta_r": {"x", "y", "psi", "r", "u", "theta", "phi"},
+                                                "N_d": {"x", "y", "psi", "r", "theta", "phi"}, **track})
     check_feedthrough_by_perturbation(heading_fmus[2], ports, point(10.0, 7.0, 0.0, -0.03), tmp_path / "b",
                                       parameters={"track_chi": chi},
-                                      expected={"delta_r": {"r", "u"}, "N_d": {"r", "u"}, **track})
+                                      expected={"delta_r": {"r", "u", "theta", "phi"},
+                                                "N_d": {"r", "u", "theta", "phi"}, **track})
 
 
 # ----------------------------------------------------------------------------- the FMU equals the pure law
@@ -235,7 +240,7 @@ def test_slave_refuses_bad_inputs_and_keeps_its_state():
     sl = HeadingAutopilot(instance_name="hdg")
     vr = {v.name: k for k, v in sl.vars.items()}
     outs = [vr[n] for n in ports.OUTPUTS]
-    sl.set_real([vr[n] for n in ports.INPUTS], [1.0, 0.3, -0.02, 0.0, 1.0])
+    sl.set_real([vr[n] for n in ports.INPUTS], [1.0, 0.3, -0.02, 0.0, 1.0, 0.0, 0.0])
     sl.exit_initialization_mode()
     assert sl.do_step(0.0, H) and sl.do_step(H, H)
     before = (sl._ctrl.segment, list(sl._ctrl.integrals), sl.get_real(outs))
