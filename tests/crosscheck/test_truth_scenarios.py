@@ -109,7 +109,8 @@ def test_6dof_scenarios_load_and_run(name):
     assert np.max(np.abs(c["theta"])) < math.pi / 2               # from the paper's 60 deg nose-down start
 
 
-@pytest.mark.parametrize("name, settle_s", [("slope-6dof", 94.10), ("sine-6dof", 61.55)])   # issue 25: 94.50, 61.85 before
+# issue 25 (Prestero's lateral drag, the psi fix, the heading autopilot's attitude fade): 94.50, 61.85 s before
+@pytest.mark.parametrize("name, settle_s", [("slope-6dof", 94.10), ("sine-6dof", 61.55)])
 def test_the_6dof_scenarios_meet_the_issue_numbers_over_the_whole_mission(name, settle_s):
     """Issue 19's figures for the shipped 6-DOF scenarios, the whole mission at 20 Hz: converged
     (harness.campaigns.sweep.convergence), last-quarter |z_F| <= 0.05 m, last-quarter cross-track
