@@ -67,9 +67,15 @@ class Vehicle:
         if self.mode != "fins":
             return self.applied[0], -self.applied[1]
         md = self.md
-        _, _, _, _, _, _, _, u, v, w, _, q, r = self.state
+        _, _, z, e0, e1, e2, e3, u, v, w, _, q, r = self.state
         n, ds = self.act[2], self.act[3]
         X = dynamics.propeller_forces(n, u, md)[0] if n != 0.0 else 0.0
+        d, r31 = z - md.z_surface, 2.0 * (e1 * e3 - e2 * e0)
+        if md.surface and d < md.hull_half:          # out of the water nothing acts (17.13)
+            if d - r31 * md.hull_half < 0.0:
+                X = 0.0
+            if d + r31 * md.x_fin < 0.0:
+                return X, 0.0
         if not md.fins:
             return X, 0.0
         # the stern planes' moment from their deflection: the fin moment at delta_s less that at 0
