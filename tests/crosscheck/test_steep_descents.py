@@ -21,7 +21,8 @@ import survey_path_results as spr  # noqa: E402
 
 #: (least altitude, rms error) measured by docs/survey_path_results.py with the new settings.
 THREE_DOF = {"jacksboro_descent": (6.62, 0.457), "topobathy_slope": (7.54, 0.131), "descent30": (7.41, 0.187)}
-REMUS = {"jacksboro_descent": (6.59, 0.660)}
+#: issue 25 (Prestero's lateral drag, n_max 2500 rpm, the psi fix, the heading fade): was (6.59, 0.660)
+REMUS = {"jacksboro_descent": (6.47, 0.946)}
 
 
 @pytest.mark.parametrize("bottom", sorted(THREE_DOF))

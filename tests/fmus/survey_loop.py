@@ -27,12 +27,19 @@ _AT = [OUTPUTS.index(n) for n in ("x", "y", "psi", "r", "u")]
 
 def fly(hp, t_end, x0=0.0, y0=0.0, psi0=0.0, v_c_east=V_C, h=H):
     """Columns (dict of arrays: time, x, y, psi, r, u, the heading outputs, rate_limited) of the plain loop."""
-    plant = Vehicle(SixDofParams(V_c_east=v_c_east, z0=0.0, x0=x0, y0=y0, psi0=psi0, bottom="straight"))
+    # 10 m down, clear of the sea surface the plant has since issue 25; the depth loop holds the straight path at
+    # z = 0 of its measurement shifted by those 10 m
+    plant = Vehicle(SixDofParams(V_c_east=v_c_east, z0=10.0, x0=x0, y0=y0, psi0=psi0, bottom="straight",
+                                 bottom_offset=18.0))
     depth = DiscreteBaseline(BaselineParams(path="straight", actuators="thrusters"))
     hdg = DiscreteHeading(hp)
     y = plant.outputs
     hdg.evaluate(tuple(y[i] for i in _AT))
-    o = depth.evaluate(y[:6])
+
+    def shifted(y):
+        return (y[0], y[1] - 10.0) + tuple(y[2:6])
+
+    o = depth.evaluate(shifted(y))
     rows = [(0.0, *(y[i] for i in _AT), *hdg.outputs(), hdg.last.rate_limited)]
     for n in range(int(round(t_end / h))):
         T1, T2 = depth.thrusts
@@ -40,7 +47,7 @@ def fly(hp, t_end, x0=0.0, y0=0.0, psi0=0.0, v_c_east=V_C, h=H):
         hdg.advance(h)
         depth.advance(h)
         hdg.evaluate(tuple(y[i] for i in _AT))
-        o = depth.evaluate(y[:6])
+        o = depth.evaluate(shifted(y))
         rows.append(((n + 1) * h, *(y[i] for i in _AT), *hdg.outputs(), hdg.last.rate_limited))
     a = np.array(rows)
     names = ("time", "x", "y", "psi", "r", "u", "delta_r", "N_d", "psi_d", "y_track", "x_track", "x_along",

@@ -127,7 +127,7 @@ def _python(hp, inputs):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_fmu_reads_the_waypoint_file_and_equals_the_pure_law_bit_for_bit(heading_fmus, flights, tmp_path, fmi):
     s, f, c = flights["right"]
-    inputs = np.column_stack([c[k] for k in ports.INPUTS])[:N_FMU]
+    inputs = np.column_stack([c[k] if k in c else np.zeros_like(c["x"]) for k in ports.INPUTS])[:N_FMU]   # theta, phi: 0
     hp = HeadingParams(waypoints=str(f))
     expected, ctrl = _python(hp, inputs)
     assert ctrl.segment == 20                                   # line 2: past the run-in, line 1 and the 18 turn segments
@@ -142,7 +142,7 @@ def test_fmu_reads_the_waypoint_file_and_equals_the_pure_law_bit_for_bit(heading
 
 def test_a_state_saved_in_the_turn_restores_x_along_bit_for_bit(heading_fmus, flights, tmp_path):
     s, f, c = flights["right"]
-    inputs = np.column_stack([c[k] for k in ports.INPUTS])[:N_FMU]
+    inputs = np.column_stack([c[k] if k in c else np.zeros_like(c["x"]) for k in ports.INPUTS])[:N_FMU]   # theta, phi: 0
     k = 4600                                                    # in the first turn
     inst = _Instance(heading_fmus[2], tmp_path / "u", 2, {"waypoints": str(f)})
     try:
