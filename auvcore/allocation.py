@@ -125,7 +125,8 @@ _FIN = {
                   "that the commanded angle stays bounded (it saturates instead of growing as 1/u^2)",
                   dict(min=0.0, min_exclusive=True)),
     "n_max": (propulsion.REMUS100_N_MAX, "1/s", "Largest propeller rate, rev/s (REMUS 100: 2500 rpm, "
-              "its rated 2.5 m/s on the plant's propeller curve, EQUATIONS 17.12); the command is clipped to +-n_max", dict(min=0.0, min_exclusive=True)),
+              "its rated 2.5 m/s on the plant's propeller curve, EQUATIONS 17.12); the command is clipped to +-n_max",
+              dict(min=0.0, min_exclusive=True)),
     "rho": (propulsion.REMUS100_RHO, "kg/m3", "Water density (Prestero 2001: 1030 kg/m^3)",
             dict(min=0.0, min_exclusive=True)),
     "prop_D": (propulsion.REMUS100_PROP_D, "m", "Propeller diameter (REMUS 100: 5.5 in, Allen et al. 2000)",

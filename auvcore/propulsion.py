@@ -73,9 +73,9 @@ REMUS100_X_PROP_CRUISE = 3.86               # N
 REMUS100_K_PROP_CRUISE = -0.543             # N.m
 #: Largest propeller rate (rev/s): 2500 rpm, the rate at which the curve below (through Prestero's cruise
 #: point) drives the remus100 hull at its rated top speed, 2.5 m/s (about 5 kt: WHOI's REMUS, "speeds up
-#: to 2.5 meters per second", WHOI Oceanus magazine, "Robo-Sailors"; Fossen's remus100.py: 2.5 m/s at its 1525 rpm, with its own
-#: hull and propeller).  At fixed advance ratio the thrust and the drag both go as u^2, so the steady
-#: speed is proportional to the rate: 1500 rpm -> 1.502 m/s, 2500 rpm -> 2.505 m/s (trim, EQUATIONS 17.12).
+#: to 2.5 meters per second", WHOI Oceanus magazine, "Robo-Sailors"; Fossen's remus100.py: 2.5 m/s at its
+#: 1525 rpm, with its own hull and propeller).  At fixed advance ratio the thrust and the drag both go as
+#: u^2, so the steady speed is proportional to the rate: 1500 rpm -> 1.502 m/s, 2500 rpm -> 2.505 m/s (trim, EQUATIONS 17.12).
 #: It was 1525 rpm (Fossen's nMax), which capped the preset at 1.53-1.59 m/s (issue 25).
 REMUS100_N_MAX = 2500.0 / 60.0
 # The slopes K_T1, K_Q1.  Fossen's Wageningen line, K_T = 0.4566 + (0.1798 - 0.4566)/0.6632 J,

@@ -169,8 +169,8 @@ class HeadingParams:
                          "EQUATIONS 18.2, 18.6", min=0.0)
     y_int_max: float = param(0.0, "s", "Anti-windup bound on the ILOS integral; 0 (default): derived at each step "
                              "from cross_current_max, the crab angle asin(V / u) the integral must hold, "
-                             "1.25 (Delta / kappa) tan(asin(V / max(|u|, u_min))), the crab capped at 60 deg (EQUATIONS "
-                             "18.5, 18.8).", "EQUATIONS 18.3, 18.5, 18.8", min=0.0)
+                             "1.25 (Delta / kappa) tan(asin(V / max(|u|, u_min))), the crab capped at 60 deg "
+                             "(EQUATIONS 18.5, 18.8).", "EQUATIONS 18.3, 18.5, 18.8", min=0.0)
     y_int_band: float = param(8.0, "m", "The integrators run only while the cross-track error is within this band "
                               "(acquisition from farther away without integral windup); at least the offset "
                               "Delta tan(crab) the proportional LOS law would leave.", "EQUATIONS 18.5, 18.6",
@@ -224,8 +224,8 @@ class HeadingParams:
         waypoint_list(self.waypoints, owner or type(self).__name__)
         owner = owner or type(self).__name__
         if not self.pitch_fade_end > self.pitch_fade_start:
-            raise ParameterError("pitch_fade_end", self.pitch_fade_end, f"> pitch_fade_start = {self.pitch_fade_start!r}",
-                                 owner)
+            raise ParameterError("pitch_fade_end", self.pitch_fade_end,
+                                 f"> pitch_fade_start = {self.pitch_fade_start!r}", owner)
         if not self.roll_fade_end > self.roll_fade_start:
             raise ParameterError("roll_fade_end", self.roll_fade_end, f"> roll_fade_start = {self.roll_fade_start!r}",
                                  owner)

@@ -22,7 +22,8 @@ def _matmax(a, b):
 
 def _rotation_of_euler(phi, theta, psi):
     """R = Rz(psi) Ry(theta) Rx(phi) written out (Fossen 2021 eq 2.18), independent of the quaternion path."""
-    cf, sf, ct, st, cp, sp = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
     return (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,
             sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,
             -st, ct * sf, ct * cf)

@@ -50,7 +50,8 @@ def flights(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("turn, rms_max, max_max", [("right", 0.01, 0.02), ("left", 0.02, 0.05)])
+# issue 25 (Prestero's lateral drag): the right-turn rms was within 0.01 m, now 0.0102 m
+@pytest.mark.parametrize("turn, rms_max, max_max", [("right", 0.012, 0.02), ("left", 0.02, 0.05)])
 def test_the_autopilot_flies_a_four_line_lawnmower_on_the_6dof_plant(flights, turn, rms_max, max_max):
     s, _, c = flights[turn]
     m = survey_metrics(c, s)
@@ -84,20 +85,22 @@ def test_on_a_straight_track_x_along_is_x_up_to_the_wiggle():
     c = fly(HeadingParams(), 200.0)
     d = c["x_along"] - c["x"]
     assert c["x_along"][0] == c["x"][0] == 0.0
-    assert np.min(d) >= -1e-12 and np.max(d) <= 0.12            # measured 0.114 m; the drift reaches 1.18 m
+    assert np.min(d) >= -1e-12 and np.max(d) <= 0.125           # measured 0.120 m (0.114 before issue 25)
     assert np.max(np.abs(c["y"])) > 1.0
 
 
-def test_the_plant_turns_tighter_than_turn_radius_min_at_the_rate_limit():
+def test_the_plant_turns_at_about_turn_radius_min_at_the_rate_limit():
+    """With Prestero's lateral cross-flow drag (issue 25) the plant flies the commanded rate r_max = u / R_min:
+    24.40 m for R_min = 25 m (before, on the vertical plane's drag, it overshot the rate and turned on 16.57 m)."""
     r, rmax, _ = turn_radius_flown()
-    assert 15.0 <= r <= 18.0                                      # measured 16.57 m (u / |r|), still water
-    assert rmax == pytest.approx(0.0604, abs=0.001)
+    assert 23.0 <= r <= 25.0                                      # measured 24.40 m (u / |r|), still water
+    assert rmax == pytest.approx(0.0410, abs=0.001)
     r_c, _, _ = turn_radius_flown(v_c_east=V_C)
     assert r_c == pytest.approx(r, abs=0.1)                     # in the water the current changes nothing
-    # bottom-measured-6dof's REMUS 100, its autopilot made dynamically similar: 9.33 m for 14.4 m (0.65, auv160 0.66)
+    # bottom-measured-6dof's REMUS 100, its autopilot made dynamically similar: 13.96 m for 14.4 m (0.97; auv160 0.98)
     r_remus, rmax_remus = remus_turn_radius_flown(V_C)
-    assert 8.5 <= r_remus <= 10.5 and r_remus / 14.4 == pytest.approx(r / 25.0, abs=0.05)
-    assert rmax_remus <= 0.18                                   # measured 0.169 rad/s against r_max 0.104
+    assert 13.0 <= r_remus <= 14.4 and r_remus / 14.4 == pytest.approx(r / 25.0, abs=0.05)
+    assert rmax_remus <= 0.14                                   # measured 0.131 rad/s against r_max 0.104
 
 
 # ----------------------------------------------------------------------------- the FMU, from the waypoint file
@@ -127,7 +130,8 @@ def _python(hp, inputs):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_fmu_reads_the_waypoint_file_and_equals_the_pure_law_bit_for_bit(heading_fmus, flights, tmp_path, fmi):
     s, f, c = flights["right"]
-    inputs = np.column_stack([c[k] if k in c else np.zeros_like(c["x"]) for k in ports.INPUTS])[:N_FMU]   # theta, phi: 0
+    zero = np.zeros_like(c["x"])                             # the attitude inputs (theta, phi): level, 0
+    inputs = np.column_stack([c[k] if k in c else zero for k in ports.INPUTS])[:N_FMU]
     hp = HeadingParams(waypoints=str(f))
     expected, ctrl = _python(hp, inputs)
     assert ctrl.segment == 20                                   # line 2: past the run-in, line 1 and the 18 turn segments
@@ -142,7 +146,8 @@ def test_fmu_reads_the_waypoint_file_and_equals_the_pure_law_bit_for_bit(heading
 
 def test_a_state_saved_in_the_turn_restores_x_along_bit_for_bit(heading_fmus, flights, tmp_path):
     s, f, c = flights["right"]
-    inputs = np.column_stack([c[k] if k in c else np.zeros_like(c["x"]) for k in ports.INPUTS])[:N_FMU]   # theta, phi: 0
+    zero = np.zeros_like(c["x"])                             # the attitude inputs (theta, phi): level, 0
+    inputs = np.column_stack([c[k] if k in c else zero for k in ports.INPUTS])[:N_FMU]
     k = 4600                                                    # in the first turn
     inst = _Instance(heading_fmus[2], tmp_path / "u", 2, {"waypoints": str(f)})
     try:
