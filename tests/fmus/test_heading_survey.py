@@ -50,8 +50,8 @@ def flights(tmp_path_factory):
     return out
 
 
-# issue 25 (Prestero's lateral drag): the right-turn rms was within 0.01 m, now 0.0102 m
-@pytest.mark.parametrize("turn, rms_max, max_max", [("right", 0.012, 0.02), ("left", 0.02, 0.05)])
+# issue 25 (Prestero's lateral drag): the right turns' worst line was within 0.01 m rms, 0.02 m max; now 0.0102, 0.024 m
+@pytest.mark.parametrize("turn, rms_max, max_max", [("right", 0.012, 0.03), ("left", 0.02, 0.05)])
 def test_the_autopilot_flies_a_four_line_lawnmower_on_the_6dof_plant(flights, turn, rms_max, max_max):
     s, _, c = flights[turn]
     m = survey_metrics(c, s)
