@@ -225,7 +225,7 @@ def test_the_6dof_system_file_is_the_port_contract():
     assert d.fmus == {"plant": "AUV6DOF.fmu", "heading": "HeadingAutopilot.fmu",
                       "controller": "BottomFollowingController.fmu"}
     got = {(f"{s}.{sp}", f"{t}.{tp}") for (s, sp), (t, tp) in d.connections}
-    want = {(f"plant.{p}", f"heading.{p}") for p in ("x", "y", "psi", "r", "u")}
+    want = {(f"plant.{p}", f"heading.{p}") for p in ("x", "y", "psi", "r", "u", "theta", "phi")}   # + issue 25
     want |= {("heading.delta_r", "plant.delta_r")}
     want |= {(f"plant.{p}", f"controller.{p}") for p in controller_ports.INPUTS}
     want |= {(f"controller.{p}", f"plant.{p}") for p in ("X", "M", "T1", "T2", "delta_s", "n_prop")}
