@@ -51,8 +51,8 @@ def test_the_altitude_is_held_over_a_bottom_it_measures(mission):
     # measured (plain loop, the scenario file's table): least true altitude 4.92 m, rms error 1.09 m, largest 8.1 m;
     # the issue's bar for real bottoms: least altitude at least half the target, rms within 2 m.
     # Issue 25 (the truth plant's lateral drag, psi, the heading fade; EQUATIONS 17.14): 3.99 m, rms 1.21 m, largest
-    # 8.8 m: 7 mm under the bar.  The figure is chaotic (3.1-4.4 m for changes of 1e-15 in a clamp or a fade that is
-    # never reached); the measured path's settings (section 16) are to be retuned with the mission phases (issue 25
+    # 8.8 m: 7 mm under the bar.  The figure is chaotic (3.1-4.4 m for a change of 1e-15 in the propeller's clamp, or
+    # of the heading fade's thresholds); the measured path's settings (section 16) are to be retuned with the mission phases (issue 25
     # item 2).  Pinned at the measured figure less 0.1 m until then.
     assert m["min_altitude_m"] >= 3.89
     assert m["rms_altitude_error_m"] <= 2.0
