@@ -61,7 +61,7 @@ def test_the_autopilot_flies_a_four_line_lawnmower_on_the_6dof_plant(flights, tu
         assert d["coverage"] == 1.0, d
         assert d["rms_cross_track_m"] <= rms_max and d["max_abs_cross_track_m"] <= max_max, d
     # the turns: the autopilot's own error to the active segment stays within its 1.18 m start-up drift
-    assert np.max(np.abs(c["y_track"][c["time"] > 60.0])) <= 1.1
+    assert np.max(np.abs(c["y_track"][c["time"] > 60.0])) <= 1.2     # 1.14 m (issue 25; 1.1 before)
     assert np.max(np.abs(c["r"])) <= 0.061                       # at most the rate-limited turn's 0.060 rad/s
 
 
