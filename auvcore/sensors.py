@@ -240,11 +240,15 @@ class Bottom:
         return 0.0
 
     def check_start(self, x, y, z, owner):
-        """Refuse a start at or below the bottom: a :class:`~auvcore.spec.ParameterError` naming z0 (EQUATIONS 15.1).
+        """Refuse a start at or below a real seabed: a :class:`~auvcore.spec.ParameterError` naming z0 (EQUATIONS 15.3).
 
-        The message gives z0, the bottom's depth at (x0, y0) and the limit (z0 < that depth).
+        The message gives z0, the bottom's depth at (x0, y0) and the limit (z0 < that depth).  A real seabed is a
+        grid or a profile file.  A built-in path lowered by ``bottom_offset`` is the paper scenarios' synthetic
+        sensor bottom (their laws follow a fixed path and never read it): the shipped campaigns draw starts up
+        to 7 m under it (the slope's region of attraction, dz0 up to +10 m, 3 m above it), which must run as
+        they always did, so it is not checked.
         """
-        if self.path is None:
+        if self.path is None or not (self.grid is not None or self.path.name.startswith("profile:")):
             return
         zb = self.z(x, y)
         if not z < zb:

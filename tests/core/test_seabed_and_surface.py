@@ -65,12 +65,17 @@ def test_altitude_below_blanking_is_invalid_in_both_plants(plant):
 
 
 @pytest.mark.parametrize("plant", ["3dof", "6dof"])
-def test_a_start_at_or_under_the_seabed_is_refused_by_name(plant):
+def test_a_start_at_or_under_the_seabed_is_refused_by_name(plant, tmp_path):
+    """A real seabed (a profile file here, 8 m deep at x = 0; a grid alike) refuses a start at or under it; the
+    paper scenarios' synthetic bottom (a built-in path lowered by bottom_offset) does not (EQUATIONS 15.3)."""
     cls, P = (Vehicle3, PlantParams) if plant == "3dof" else (Vehicle6, SixDofParams)
-    for z0 in (8.0, 20.0):
-        with pytest.raises(ParameterError, match=r"z0 = (8|20)\.0 violates bound < 8\.0.*at or below the seabed"):
-            cls(P(bottom="straight", z0=z0))
-    cls(P(bottom="straight", z0=7.99))                        # just above: accepted
+    prof = tmp_path / "p.csv"
+    prof.write_text("x,depth\n-50,8\n50,8\n100,12\n", encoding="utf-8")
+    for z0 in (8.01, 20.0):
+        with pytest.raises(ParameterError, match=r"z0 = (8\.01|20\.0) violates bound < 8\.0.*at or below the seabed"):
+            cls(P(bottom=str(prof), z0=z0))
+    cls(P(bottom=str(prof), z0=7.99))                         # just above: accepted
+    cls(P(bottom="straight", z0=20.0))                        # the synthetic bottom: the campaigns' starts run
 
 
 def test_off_grid_over_a_grid_and_a_profile(tmp_path):

@@ -71,7 +71,9 @@ def test_the_fmi3_pair_gives_the_fmi2_results_column_for_column(fmi3_dir, fmu_di
 
 
 def test_a_bad_input_is_refused_by_the_fmi3_fmu_as_by_the_fmi2_one(fmi3_dir):
-    sc = load_scenario("slope").replace(plant={"x0": 2.0e6})      # |x| beyond the controller's input limit
+    # |x| beyond the controller's input limit (z0 above the slope's bottom there, 38 m: a start under the seabed is
+    # refused at initialisation since issue 25)
+    sc = load_scenario("slope").replace(plant={"x0": 2.0e6, "z0": 30.0})
     r = run_cosim(sc, sc.step_s, "gauss-seidel", fmu_dir=fmi3_dir, t_end=1.0)
     assert r.status == "failed" and "input x = 2000000.0 exceeds the limit |x| <= 1e+06" in r.reason
 

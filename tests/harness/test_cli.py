@@ -153,7 +153,8 @@ def test_set_overrides_name_the_profile_columns_from_the_command_line(tmp_path):
                                              "plant.bottom_positive=up", "controller.k0=40"])
     assert sc.plant.bottom == str(f) and sc.plant.bottom_positive == "up" and sc.controller.k0 == 40.0
     from fmu_plant.vehicle import Vehicle
-    assert Vehicle(sc.plant).bottom_z(0.0) == pytest.approx(40.0, abs=1e-9)
+    import dataclasses                  # z0 = 40 m would be on this bottom: refused since issue 25 (EQUATIONS 15.3)
+    assert Vehicle(dataclasses.replace(sc.plant, z0=30.0)).bottom_z(0.0) == pytest.approx(40.0, abs=1e-9)
     with pytest.raises(ScenarioError, match="controller.k0 is a number"):
         apply_sets(sc, ["controller.k0=fast"])
     with pytest.raises(ScenarioError, match="expected SECTION.KEY=VALUE"):
