@@ -28,6 +28,7 @@ from auvcore import propulsion as prop
 from auvcore.allocation import T_fwd_param, T_rev_param, thruster_d_param
 from auvcore.model import GRAVITY, LAMBDA, scaled
 from auvcore.grid import bottom_positive_param
+from auvcore.sensors import altimeter_blanking_param
 from auvcore.paths import check_profile_options, columns_param
 from auvcore.spec import ParameterError, param
 
@@ -67,14 +68,15 @@ _TABLE = (
     ("N_vdot", "kg.m", 4, 1.93, _PRESTERO, "yaw added mass from sway acceleration"),
     # --- axial and cross-flow drag ---------------------------------------------------------------
     ("X_uu", "kg/m", 2, -1.62, _PRESTERO, "axial drag coefficient of u|u|"),
-    ("Y_vv", "kg/m", 2, -131.0, "docs/EQUATIONS.md 3 (the 3-DOF plant's choice, strip theory); " + _SYM,
-     "sway cross-flow drag of v|v|"),
+    ("Y_vv", "kg/m", 2, -1310.0, "Prestero 2001's lateral value (-1.31e3, as in Hall and Anstee 2011's coefficient "
+     "file); not the vertical plane's -131 (docs/EQUATIONS.md 17.11)", "sway cross-flow drag of v|v|"),
     ("Z_ww", "kg/m", 2, -131.0, "docs/EQUATIONS.md 3 (Prestero's Z_w|w|, the -131 of the two public copies)",
      "heave cross-flow drag of w|w|"),
     ("K_pp", "kg.m2", 5, -0.130, _PRESTERO, "roll drag of p|p|"),
     ("M_qq", "kg.m2", 5, -9.40, "docs/EQUATIONS.md 3 (the 3-DOF plant's choice, the -9.40 of the public copies)",
      "pitch cross-flow drag of q|q|"),
-    ("N_rr", "kg.m2", 5, -9.40, "docs/EQUATIONS.md 3; " + _SYM, "yaw cross-flow drag of r|r|"),
+    ("N_rr", "kg.m2", 5, -94.0, "Prestero 2001's lateral value (-9.40e1, as in Hall and Anstee 2011's coefficient "
+     "file); not the vertical plane's -9.40 (docs/EQUATIONS.md 17.11)", "yaw cross-flow drag of r|r|"),
     ("Y_rr", "kg.m", 4, 0.632, _PRESTERO, "sway cross-flow drag of r|r|"),
     ("Z_qq", "kg.m", 4, -0.632, _PRESTERO, "heave cross-flow drag of q|q|"),
     ("M_ww", "kg", 3, 3.18, _PRESTERO, "pitch cross-flow drag of w|w|"),
@@ -102,8 +104,12 @@ _TABLE = (
     ("K_Q0", "1", 0, prop.REMUS100_KQ0, "Wageningen B3 (Fossen's remus100.py)", "bollard torque coefficient"),
     ("K_Q1", "1", 0, prop.REMUS100_KQ1, "calibrated to Prestero's K_prop = -0.543 N.m at cruise (EQUATIONS 19)",
      "slope dK_Q/dJ"),
-    ("n_max", "1/s", -1, prop.REMUS100_N_MAX, "1525 rpm (Fossen's remus100.py); scaled at equal J and speed",
+    ("n_max", "1/s", -1, prop.REMUS100_N_MAX, "2500 rpm: the rated 2.5 m/s on Prestero's calibrated curve "
+     "(EQUATIONS 17.12, 19.1); scaled at equal J and speed",
      "largest propeller rate"),
+    # --- hull length, for the sea surface (issue 25, section 17.13) -------------------------------
+    ("L_hull", "m", 1, 1.3327, "Hall and Anstee 2011's coefficient file (L = 1.3327 m; Prestero's hull, 1.33 m)",
+     "hull length, taken from -L/2 (tail, propeller) to +L/2 (nose) about the body origin"),
 )
 
 #: auv160 values that are not the scaled REMUS value (docs/EQUATIONS.md 17.3).
@@ -283,9 +289,15 @@ _OWN = [
                                  "20 Hz step: the states within 2e-4 of a 0.001 s integration over 60 s, EQUATIONS "
                                  "17.7).", "EQUATIONS 17.7", min=1e-6, max=1.0)),
 ]
+#: Appended after the factors (issue 25).
+_APPENDED = [("altimeter_blanking", float, altimeter_blanking_param()),
+             ("z_surface", float, param(0.0, "m", "Depth coordinate z of the sea surface (0: z is the depth below it). "
+                                        "A scenario whose world lies above z = 0 (the paper's sine path starts at "
+                                        "z = -15 m: the paper has no surface) puts the surface above it.",
+                                        "EQUATIONS 17.13", min=-1.0e5, max=1.0e5))]
 
 SixDofParams = dataclasses.make_dataclass(
-    "SixDofParams", _OWN + _scale_fields(), frozen=True,
+    "SixDofParams", _OWN + _scale_fields() + _APPENDED, frozen=True,
     namespace={"check_relations": _check_relations, "active_actuators": _active_actuators,
                "__doc__": "Parameters of the 6-DOF truth plant (docs/EQUATIONS.md 17): preset, factors, "
                           "actuators, current, initial state, sensors, integration."})
