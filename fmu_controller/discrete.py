@@ -36,6 +36,7 @@ from auvcore.allocation import allocate, allocate_fins, split
 from auvcore.paths import make_path
 from fmu_controller import law
 from fmu_controller.current_observer import CurrentObserver
+from fmu_controller.mission import FOLLOW, SURFACE, Mission
 from fmu_controller.sampled_design import SampledDesign
 from fmu_controller.params import THETA_NAMES
 from fmu_controller.terrain_path import TerrainPath
@@ -70,6 +71,10 @@ class DiscreteController:
         self.gated = (False, False)
         #: The sampled design's filter, compensators and hold (docs/EQUATIONS.md 14); None: the paper's design.
         self.design = SampledDesign(cp, self.path) if cp.design == "sampled" else None
+        #: The mission's phases (docs/EQUATIONS.md 23); None: mission = false (no phase, bit for bit as before).
+        self.mission = Mission(cp) if cp.mission and self.terrain is not None else None
+        if self.mission is not None:
+            self._apply_phase()
 
     def evaluate(self, meas):
         """Evaluate the law at the measurement ``meas`` (x, z, theta, u, w, q[, X_applied, M_applied])."""
@@ -79,6 +84,9 @@ class DiscreteController:
         terrain = self.terrain
         if terrain is not None and not terrain.updated:   # the initial path, from the inputs at the start
             terrain.start(meas)
+        mission = self.mission
+        if mission is not None:
+            mission.start(meas)
         if cp.estimate_current:
             if self.observer is None:                  # starts at the first measured position
                 self.observer = CurrentObserver(cp.L1, cp.L2, meas[0], meas[1])
@@ -86,6 +94,8 @@ class DiscreteController:
             current = self.observer.polar()
         if self.design is not None:
             out = self.design.evaluate(meas[:6], self.s, self.theta_hat, current)
+            if mission is not None:                        # the phase's commands and adaptation (23.5)
+                out = mission.shape(out, True)
             self.last = out
             return out
         out = law.evaluate(meas[:6], self.s, self.theta_hat, cp, self.path, current)
@@ -103,6 +113,8 @@ class DiscreteController:
                 r[i] = 0.0
             out = out._replace(theta_hat_dot=tuple(r))
         self.gated = (gx, gm)
+        if mission is not None:                            # the phase's commands and adaptation (23.5)
+            out = mission.shape(out, False)
         self.last = out
         return out
 
@@ -111,10 +123,17 @@ class DiscreteController:
         evaluation's rates; the sampled design integrates s exactly and its filter and compensators by
         RK4 substeps (docs/EQUATIONS.md 14.5), the estimates with the midpoint rates."""
         out = self.last
+        if self.mission is not None:           # the phase over this step, from the last evaluation (23.1)
+            phase = self.mission.update(self.meas, out.x_p, h)
+            self._apply_phase()
+            if phase == SURFACE:               # done: the law's state is frozen (23.5)
+                return
         if self.terrain is not None:           # the samples of the last evaluation; the path ahead of the lock
             self.terrain.update(self.meas, self.s, h)
         if self.design is not None:
             self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])
+            if self.mission is not None and self.mission.phase != FOLLOW:
+                self.design.f[2:] = [0.0, 0.0, 0.0]          # no compensator windup outside following (23.5)
         else:
             self.s += h * out.s_dot
         th = self.theta_hat
@@ -126,6 +145,13 @@ class DiscreteController:
             th[1] = m_min
         if self.observer is not None:
             self.observer.advance(h)
+
+    def _apply_phase(self):
+        """Tell the path and the sampled design the mission's phase (docs/EQUATIONS.md 23.2, 23.5)."""
+        phase = self.mission.phase
+        self.terrain.phase = phase
+        if self.design is not None:
+            self.design.e_limit = None if phase == FOLLOW else self.cp.mission_angle_error_max
 
     @property
     def thrusts(self):
@@ -156,16 +182,25 @@ class DiscreteController:
         thrusts, the target's point, the bottom below it, the path's mode and the fin commands."""
         o = self.last
         return ((o.X, o.M, self.s) + _PICK(o) + tuple(self.theta_hat) + self.thrusts + self.path_outputs()
-                + (o.delta_s, o.n_prop))
+                + (o.delta_s, o.n_prop, self.phase))
+
+    @property
+    def phase(self):
+        """The mission's phase as the output holds it (docs/EQUATIONS.md 23.1); 0.0 with mission = false."""
+        return 0.0 if self.mission is None else float(self.mission.phase)
 
     def snapshot(self):
         """The internal state, for :meth:`rollback` after a refused step."""
-        obs, des, ter = self.observer, self.design, self.terrain
+        obs, des, ter, mis = self.observer, self.design, self.terrain, self.mission
         return (self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates),
-                None if des is None else des.state(), None if ter is None else ter.state())
+                None if des is None else des.state(), None if ter is None else ter.state(),
+                None if mis is None else mis.state())
 
     def rollback(self, snap):
-        self.s, theta_hat, obs, des, ter = snap
+        self.s, theta_hat, obs, des, ter, mis = snap
+        if mis is not None:
+            self.mission.restore(mis)
+            self._apply_phase()
         if ter is not None:
             self.terrain.restore(ter)
         self.theta_hat[:] = theta_hat

@@ -215,6 +215,39 @@ class ControllerParams:
                               "the last 5 cells within the climb slope, so a face seen rising starts the climb at "
                               "once (false: as before).", "EQUATIONS 16.11", kind="boolean")
 
+    # --- the phases of a mission (docs/EQUATIONS.md 23; all off by default: mission = false) ---------------
+    mission: bool = param(False, "", "Fly the phases of a mission (path = 'measured'): descend from the start at "
+                          "the dive limit until the bottom is found, acquire the altitude, follow, and at the end "
+                          "(mission_length, mission_time) or on the abort input climb to the surface; output "
+                          "phase (false: the path starts at the altitude above the bottom seen, as before).",
+                          "EQUATIONS 23", kind="boolean")
+    dive_angle: float = param(0.2618, "rad", "Mission: largest flight-path angle of the descent to the bottom and "
+                              "of the ascent to the surface (15 deg; DUNE's safe pitch is 20 deg, REALISM.md).",
+                              "EQUATIONS 23.2", min=0.0, min_exclusive=True, max=1.0)
+    depth_rate_max: float = param(0.5, "m/s", "Mission: largest depth rate of the descent and the ascent at u_d "
+                                  "(DUNE OperationalLimits' vertical-rate bound, REALISM.md); the path's slope is "
+                                  "the lesser of tan(dive_angle) and this rate's.", "EQUATIONS 23.2", min=0.0,
+                                  min_exclusive=True, max=10.0)
+    descent_depth_max: float = param(1000.0, "m", "Mission: depth at which a descent that has found no bottom "
+                                     "levels off (MBARI LRAUV AltitudeServo's initial depth for bottom lock).",
+                                     "EQUATIONS 23.2", min=0.0, min_exclusive=True)
+    acquire_band: float = param(1.0, "m", "Mission: the bottom is acquired (phase 1 -> 2) when the valid altimeter "
+                                "reading is within this of altitude_d.", "EQUATIONS 23.3", min=0.0,
+                                min_exclusive=True)
+    mission_length: float = param(0.0, "m", "Mission: along-track distance of the virtual target from the start "
+                                  "(x_p - x at the start) at which the ascent begins (0: no end by distance).",
+                                  "EQUATIONS 23.4", min=0.0)
+    mission_time: float = param(0.0, "s", "Mission: time from the start at which the ascent begins (0: no end by "
+                                "time).", "EQUATIONS 23.4", min=0.0)
+    surface_depth: float = param(1.0, "m", "Mission: depth at or above which the ascent is done (phase 4: "
+                                 "propeller stopped, fins and thrusters at zero); the ascent path levels off at "
+                                 "half of it.", "EQUATIONS 23.4", min=0.0, min_exclusive=True)
+    mission_angle_error_max: float = param(0.15, "rad", "Mission, sampled design: outside following (phases 0, 1, "
+                                           "3) the angle error in M's cross term -k1 sigma e is bounded by this, so "
+                                           "that a large error (a start pitched, turning, from rest) asks no more "
+                                           "moment than the fins give (k1 x 0.15 = 3 N.m at k1 = 20).",
+                                           "EQUATIONS 23.5", min=0.0, min_exclusive=True, max=3.2)
+
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
         if self.design not in DESIGNS:
@@ -239,6 +272,9 @@ class ControllerParams:
                 raise ParameterError("path_curvature_max", self.path_curvature_max,
                                      f"<= q_max / u_d = {self.q_max / self.u_d!r} 1/m (the pitch rate the "
                                      "command filter allows at u_d)", owner)
+        if self.mission and self.path != "measured":
+            raise ParameterError("mission", self.mission, "path = 'measured' (the phases build the path from the "
+                                 f"sensors; path = {self.path!r})", owner)
         if not self.u_d > self.u_min:
             raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:

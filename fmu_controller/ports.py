@@ -5,14 +5,15 @@ outputs of the same names.  Outputs: the commands X, M (read by the plant
 inputs of the same names), the diagnostics of docs/EQUATIONS.md section 9,
 one estimate per adapted parameter, then the thrust commands T1, T2 (section 14.1), then
 the virtual target's point, the bottom below it and the measured path's mode (section 16), then
-the stern-plane and propeller commands delta_s, n_prop (section 19.3).
+the stern-plane and propeller commands delta_s, n_prop (section 19.3), then the mission's phase (section 23).
+Inputs appended last: the mission's abort (section 23).
 """
 from auvcore.ports import CONTROLLER_INPUT_PORTS, SAMPLE_COUNT_INPUTS, names, port
 
 from .params import ESTIMATE_UNITS, THETA_NAMES
 
 __all__ = ["PORTS", "INPUTS", "MEASURED", "OUTPUTS", "COMMANDS", "DIAGNOSTICS", "ESTIMATES", "THRUSTS", "PATH_OUTPUTS",
-           "FIN_COMMANDS", "PAPER_FEEDTHROUGH"]
+           "FIN_COMMANDS", "MISSION_OUTPUTS", "MISSION_INPUTS", "ALL_INPUTS", "PAPER_FEEDTHROUGH"]
 
 _M = ("x", "z", "theta", "u", "w", "q")          # the measured state (the law's direct feedthrough)
 
@@ -59,28 +60,41 @@ _PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
     port("n_prop", "output", "1/s", "Propeller rate command, rev/s (rpm = 60 n), from X through the propeller's "
          "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0; read by the 6-DOF plant input "
          "n_prop).", _M),
-) + SAMPLE_COUNT_INPUTS                  # appended last: the plant's sample counters (EQUATIONS 16.8)
+) + SAMPLE_COUNT_INPUTS + (           # then the plant's sample counters (EQUATIONS 16.8)
+    # appended last: the mission's phase and the abort that ends it (EQUATIONS 23; INTERFACES of issue 25)
+    port("phase", "output", "1", "Mission phase (mission = true, EQUATIONS 23): 0 descend (no bottom lock yet), "
+         "1 acquire (lock, converging to the altitude), 2 follow, 3 ascend (end of mission or abort), 4 at the "
+         "surface, done (propeller stopped); 0 with mission = false."),
+    port("abort", "input", "1", "1 aborts the mission: latched once seen, the vehicle climbs to the surface "
+         "(phase 3; mission = true; from a safety envelope or an operator, unconnected 0).", limit=1.0),
+)
 
 #: The paper design's exact direct feedthrough (output -> inputs), as the table above states it
 #: (a test perturbs every input of the FMU with design = "paper" and checks it).
 #: delta_s and n_prop are 0 with the default actuators ('force'), so there they depend on nothing.
-FIN_COMMANDS = ("delta_s", "n_prop")               # the last two outputs
-PAPER_FEEDTHROUGH = {p.name: () if p.name in FIN_COMMANDS else p.depends for p in _PAPER_PORTS
+FIN_COMMANDS = ("delta_s", "n_prop")               # after the path outputs
+MISSION_OUTPUTS = ("phase",)                       # the last output (EQUATIONS 23)
+MISSION_INPUTS = ("abort",)                        # the last input: not a plant output (EQUATIONS 23)
+PAPER_FEEDTHROUGH = {p.name: () if p.name in FIN_COMMANDS + MISSION_OUTPUTS else p.depends for p in _PAPER_PORTS
                      if p.causality == "output"}
 #: What the model description declares: the union over both designs.  The sampled design
 #: evaluates the law at the state predicted over the hold (docs/EQUATIONS.md 14.2), in which
 #: every measured input moves every quantity derived from the vehicle's state or the target's
 #: position; the arc length s, path_complete and the estimates stay free of direct feedthrough.
-_NO_FEEDTHROUGH = ("s", "path_complete", "x_p", "z_p", "bottom_hat", "path_mode") + tuple(
+_NO_FEEDTHROUGH = ("s", "path_complete", "x_p", "z_p", "bottom_hat", "path_mode", "phase") + tuple(
     n + "_hat" for n in THETA_NAMES)
 PORTS = tuple(p if p.causality == "input" or p.name in _NO_FEEDTHROUGH else p._replace(depends=_M)
               for p in _PAPER_PORTS)
 
-INPUTS = names(PORTS, "input")
+#: Every input, in table order (what the slave reads); INPUTS: those read from the plant outputs of the same names
+#: (every input but the mission's abort, which comes from a safety envelope or an operator).
+ALL_INPUTS = names(PORTS, "input")
+INPUTS = tuple(n for n in ALL_INPUTS if n not in MISSION_INPUTS)
 MEASURED = _M
 OUTPUTS = names(PORTS, "output")
 COMMANDS = OUTPUTS[:2]
 ESTIMATES = tuple(n + "_hat" for n in THETA_NAMES)
 THRUSTS = ("T1", "T2")                   # after the estimates
 PATH_OUTPUTS = ("x_p", "z_p", "bottom_hat", "path_mode")     # before the fin commands
-DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS) - len(PATH_OUTPUTS) - len(FIN_COMMANDS)]
+DIAGNOSTICS = OUTPUTS[2:len(OUTPUTS) - len(ESTIMATES) - len(THRUSTS) - len(PATH_OUTPUTS) - len(FIN_COMMANDS)
+                      - len(MISSION_OUTPUTS)]

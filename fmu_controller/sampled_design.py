@@ -124,6 +124,9 @@ class SampledDesign:
         self.held = (0.0, 0.0)
         self.h = 0.0
         self.s_rate = None          # s_dot at the end of the last step (None before the first)
+        #: Bound on the compensated angle error e_bar of M's cross term (None: none; a mission outside following
+        #: sets it, docs/EQUATIONS.md 23.5).
+        self.e_limit = None
 
     def evaluate(self, meas, s, theta_hat, current):
         """The commands, diagnostics and rates at the measurement ``meas`` (x, z, theta, u, w, q)."""
@@ -150,6 +153,9 @@ class SampledDesign:
         u, w, q = y[3], y[4], y[5]
         q_d0, ev, sig = qd.v, e.v, sigma.v
         e_bar = ev - xi_e
+        lim = self.e_limit
+        if lim is not None:                                    # a mission's transient (23.5)
+            e_bar = lim if e_bar > lim else -lim if e_bar < -lim else e_bar
         z2 = q - q_c_p
         (m_u, m_q, m_wq, M_uw, M_uabsw, M_ww, M_wabsw, M_uq, M_wabsq, M_qabsq, X_uu, X_ww,
          X_qq) = theta_hat

@@ -33,16 +33,17 @@ class BottomFollowingController(fmi.ControllerSlave):
 
     PARAMS = ControllerParams
     PORTS = PORTS
-    EXTRA_STATE_KEYS = ("_observer", "_design", "_terrain")
+    EXTRA_STATE_KEYS = ("_observer", "_design", "_terrain", "_mission")
 
     def _make_controller(self, params):
         return DiscreteController(params)
 
     def _extra_state(self):
-        obs, des, ter = self._ctrl.observer, self._ctrl.design, self._ctrl.terrain
+        obs, des, ter, mis = self._ctrl.observer, self._ctrl.design, self._ctrl.terrain, self._ctrl.mission
         return {"_observer": obs.state() if obs is not None else None,
                 "_design": des.state() if des is not None else None,
-                "_terrain": ter.state() if ter is not None else None}
+                "_terrain": ter.state() if ter is not None else None,
+                "_mission": mis.state() if mis is not None else None}
 
     def _restore_internal(self, extra):
         ctrl = self._ctrl
@@ -51,6 +52,10 @@ class BottomFollowingController(fmi.ControllerSlave):
         terrain = extra.get("_terrain")
         if terrain is not None and ctrl.terrain is not None:           # the terrain estimate and the path built
             ctrl.terrain.restore(terrain)
+        mission = extra.get("_mission")
+        if mission is not None and ctrl.mission is not None:           # the phase, its clock and the abort latch
+            ctrl.mission.restore(mission)
+            ctrl._apply_phase()
         design = extra.get("_design")
         if design is not None and ctrl.design is not None:             # filter, compensators, hold
             ctrl.design.restore(design)

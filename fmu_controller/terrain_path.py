@@ -68,6 +68,7 @@ import bisect
 import math
 
 from auvcore.paths import Path, graph_frame
+from fmu_controller.mission import ASCEND, mission_slope, surface_target
 
 __all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN", "KEEP_BEHIND"]
 
@@ -148,6 +149,12 @@ class TerrainPath(Path):
         self.lim_climb = cp.climb_slope_max * self.dx     # largest rise of the estimate / path per knot (16.10)
         self.lim_dive = dive * self.dx                    # largest descent per knot (16.10)
         self.early = bool(cp.early_climb)                 # the trend past the data from the newest hit (16.11)
+        self.mission = bool(cp.mission)                   # the phases of a mission (docs/EQUATIONS.md 23)
+        #: The mission's phase (set by the controller before each update; 23.1).
+        self.phase = 0
+        if self.mission:                                  # descend and ascend within the dive limit (23.2)
+            self.lim_mission = mission_slope(cp) * self.dx
+            self.lim_dive = min(self.lim_dive, self.lim_mission)
 
     # ------------------------------------------------------------------ start
     def start(self, meas):
@@ -165,7 +172,8 @@ class TerrainPath(Path):
         self.t_valid = 0.0                                # time of the last valid sample of either sensor
         self.fwd_ok = False
         self._ingest(meas)
-        level = self._estimate(self.k_start) - cp.altitude_d if self.cells else z
+        # a mission starts its path at the vehicle (23.2): the descent begins from where the vehicle is
+        level = self._estimate(self.k_start) - cp.altitude_d if self.cells and not self.mission else z
         n = self.k_start + int(math.ceil(AHEAD / dx)) + 5
         self.P = [level] * n
         self.flags = [0] * n
@@ -310,7 +318,18 @@ class TerrainPath(Path):
         timed_out = self.t - self.t_valid > cp.sensor_timeout
         b = i0 - 1                                        # T[i - b], U[i - b], ... for knots i >= i0 - 1
         m = n - b
-        if not self.cells:                                 # never a return: hold the depth
+        mission = self.mission
+        ascend = mission and self.phase >= ASCEND
+        Vc, Vd = self.lim_climb, self.lim_dive             # largest rise and descent of P per knot (16.2, 16.10)
+        if ascend:                                         # the climb to the surface within the dive limit (23.4)
+            Vc = min(Vc, self.lim_mission)
+            timed_out = False
+        if mission and not self.cells:                     # no return yet: descend to descent_depth_max (23.2)
+            T = [surface_target(cp) if ascend else cp.descent_depth_max] * m
+            U = [math.inf] * m
+            H = T
+            timed_out = False                              # no bottom yet is the descent, not a dropout
+        elif not self.cells:                               # never a return: hold the depth
             T = [P[i0 - 1 - off]] * m
             U = [math.inf] * m
             H = T
@@ -334,7 +353,10 @@ class TerrainPath(Path):
                 z_safe = min(seen) - cp.safe_altitude
                 for i in range(m):
                     T[i] = min(T[i], z_safe)
-        Vc, Vd = self.lim_climb, self.lim_dive             # largest rise and descent of P per knot (16.2, 16.10)
+            if mission:                                    # the ascent's target; the descent's depth limit (23.2)
+                z_m = surface_target(cp) if ascend else cp.descent_depth_max
+                T = [min(t, z_m) for t in T]
+                H = [min(hh, z_m) for hh in H]
         A = cp.path_curvature_max * dx * dx                # largest second difference (curvature bound, 16.2)
         E = [0.0] * m                                      # climb envelope: the least of T_j + Vc (j - i), j >= i
         run = math.inf
@@ -353,7 +375,10 @@ class TerrainPath(Path):
             p = p_prev + v_new
             if p > U[i]:                                  # the minimum altitude first, the curvature bound second
                 p = U[i]
-            flags[i + b - off] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
+            if mission:                                   # lifted: by the caps or the climb envelope, not the dive limit
+                flags[i + b - off] = 3 if timed_out else (1 if p >= U[i] or E[i] < H[i] - LIFT_TOL else 0)
+            else:
+                flags[i + b - off] = 3 if timed_out else (1 if p < H[i] - LIFT_TOL else 0)
             v = p - p_prev
             P[i + b - off] = p
             p_prev = p

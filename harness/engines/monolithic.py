@@ -79,6 +79,7 @@ def _diagnostics(t, y, pp, cp, path):
         v3[j] = lyapunov_V3(out, yj[N_PLANT + 1:], pp, cp)
     cols["bottom_hat"] = cols["z_p"] + cp.altitude_d                      # a fixed path: the bottom it implies (16.6)
     cols["path_mode"] = np.zeros(len(t))
+    cols["phase"] = np.zeros(len(t))                                      # no mission on a fixed path (23.1)
     return cols
 
 
