@@ -133,7 +133,7 @@ class DiscreteController:
         if self.design is not None:
             self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])
             if self.mission is not None and self.mission.phase != FOLLOW:
-                self.design.f[2:] = [0.0, 0.0, 0.0]          # no compensator windup outside following (23.5)
+                self.design.f[2] = 0.0                     # no filter-compensator windup outside following (23.5)
         else:
             self.s += h * out.s_dot
         th = self.theta_hat

@@ -91,7 +91,7 @@ class Mission:
         or at the surface (the regressors there are not the following's, and a start from rest or a turn would
         drive them); at the surface every command zero."""
         ph = self.phase
-        if ph == FOLLOW:
+        if ph in (ACQUIRE, FOLLOW):
             return out
         out = out._replace(theta_hat_dot=(0.0,) * len(out.theta_hat_dot))
         if ph == SURFACE:

@@ -25,15 +25,19 @@ def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
     assert set(controller_ports.OUTPUTS) == ({n for n in controller_ports.OUTPUTS if n in law.LawOutput._fields}
                                              | {"s"} | set(controller_ports.ESTIMATES)
                                              | set(controller_ports.THRUSTS)
-                                             | set(controller_ports.PATH_OUTPUTS))
+                                             | set(controller_ports.PATH_OUTPUTS)
+                                             | set(controller_ports.MISSION_OUTPUTS))
     assert set(controller_ports.FIN_COMMANDS) <= set(law.LawOutput._fields)
     assert controller_ports.ESTIMATES == tuple(n + "_hat" for n in THETA_NAMES)
     # appended outputs (the recorded columns keep their order): the thrust commands, then (adaptive controller)
     # the target's point, the bottom below it and the measured path's mode, then (both) the fin commands
     assert baseline_ports.OUTPUTS[-4:] == baseline_ports.THRUSTS + baseline_ports.FIN_COMMANDS
     assert baseline_ports.THRUSTS == ("T1", "T2")
-    assert controller_ports.OUTPUTS[-8:] == (controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
-                                             + controller_ports.FIN_COMMANDS)
+    assert controller_ports.OUTPUTS[-9:] == (controller_ports.THRUSTS + controller_ports.PATH_OUTPUTS
+                                             + controller_ports.FIN_COMMANDS + controller_ports.MISSION_OUTPUTS)
+    # then (adaptive controller) the mission's phase, and its abort the last input (EQUATIONS 23)
+    assert controller_ports.MISSION_OUTPUTS == ("phase",) and controller_ports.MISSION_INPUTS == ("abort",)
+    assert controller_ports.ALL_INPUTS == controller_ports.INPUTS + controller_ports.MISSION_INPUTS
     assert controller_ports.FIN_COMMANDS == baseline_ports.FIN_COMMANDS == ("delta_s", "n_prop")
     assert controller_ports.PATH_OUTPUTS == ("x_p", "z_p", "bottom_hat", "path_mode")
     # the sampled design's output carries every law field under the same name, first
@@ -42,7 +46,7 @@ def test_controller_outputs_are_law_fields_s_the_estimates_and_the_thrusts():
 
 def test_dependencies_name_only_inputs_and_limits_cover_every_input():
     for table in (plant_ports, controller_ports, baseline_ports):
-        inputs = set(table.INPUTS)
+        inputs = set(ports.names(table.PORTS, "input"))          # the controller's abort too (EQUATIONS 23)
         assert all(set(d) <= inputs for d in ports.dependencies(table.PORTS).values())
         lim = ports.limits(table.PORTS)
         assert set(lim) == inputs and all(v > 0.0 for v in lim.values())

@@ -29,7 +29,8 @@ SCENARIOS = ("slope", "sine", "slope-paper", "sine-paper", "slope-limited", "sin
 ADDED_COLUMNS = ("T1_applied", "T2_applied", "T1", "T2", "altitude_valid", "range_forward", "range_forward_valid",
                  "altitude_true", "x_p", "z_p", "bottom_hat", "path_mode",
                  "delta_s", "n_prop",           # issue 19: the controllers' stern-plane and propeller commands
-                 "altitude_count", "range_forward_count")   # issue 21: the plant's sample counters (EQUATIONS 16.8)
+                 "altitude_count", "range_forward_count",   # issue 21: the plant's sample counters (EQUATIONS 16.8)
+                 "phase")                                  # issue 25: the mission's phase (EQUATIONS 23; 0 here)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -61,3 +62,4 @@ def test_shipped_scenario_results_are_unchanged_to_the_last_digit(name, tmp_path
         assert (r.columns["x_p"][k], r.columns["z_p"][k]) == path.point(r.columns["s"][k])
     np.testing.assert_array_equal(r.columns["bottom_hat"], r.columns["z_p"] + cp.altitude_d)
     assert not np.any(r.columns["path_mode"])
+    assert not np.any(r.columns["phase"])               # no mission (mission = false): phase 0 throughout
