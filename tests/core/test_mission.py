@@ -1,0 +1,134 @@
+"""The phases of a mission (docs/EQUATIONS.md 23): the phase machine, the descent path and its run-in, the ascent.
+
+The phase machine is fed measurement tuples directly; the path is flown by a perfect follower (the vehicle
+at the virtual target, moving along the path at u_d) over a flat bottom, the altimeter reading it exactly, so the
+figures are the path's own (the closed loop is tests/crosscheck/test_mission_phases.py).
+"""
+import dataclasses
+import math
+
+import pytest
+
+from fmu_controller.discrete import DiscreteController
+from fmu_controller.mission import ACQUIRE, ASCEND, DESCEND, FOLLOW, SURFACE, Mission, mission_slope
+from fmu_controller.params import ControllerParams
+from fmu_controller.terrain_path import TerrainPath
+from auvcore.spec import ParameterError, check
+
+CP = ControllerParams(path="measured", altitude_d=8.0, design="sampled", mission=True, u_d=1.5)
+H = 0.05
+
+
+def meas(x=0.0, z=1.0, alt=39.0, valid=1.0, abort=0.0):
+    return (x, z, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, alt, valid, 0.0, 0.0, 0.0, 0.0, abort)
+
+
+def test_phases_go_forward_only_and_abort_is_latched():
+    m = Mission(dataclasses.replace(CP, acquire_band=1.0))
+    m.start(meas())
+    assert m.update(meas(valid=0.0), 0.0, H) == DESCEND           # no lock: descend
+    assert m.update(meas(alt=30.0), 1.0, H) == ACQUIRE            # a valid reading: acquire
+    assert m.update(meas(alt=9.5), 2.0, H) == ACQUIRE             # 1.5 m off the 8 m altitude: not yet
+    assert m.update(meas(alt=8.9), 3.0, H) == FOLLOW              # within the 1 m band
+    assert m.update(meas(alt=30.0, valid=0.0), 4.0, H) == FOLLOW  # a dropout does not go back
+    assert m.update(meas(z=30.0, abort=1.0), 5.0, H) == ASCEND    # abort
+    assert m.update(meas(z=20.0, abort=0.0), 6.0, H) == ASCEND    # latched
+    assert m.aborted
+    assert m.update(meas(z=1.0), 7.0, H) == SURFACE               # at surface_depth = 1 m
+    assert m.update(meas(z=5.0), 8.0, H) == SURFACE
+    saved = m.state()
+    n = Mission(CP)
+    n.restore(saved)
+    assert n.state() == saved
+
+
+@pytest.mark.parametrize("key, value, x_p, t_steps", [("mission_length", 100.0, 100.0, 1),
+                                                      ("mission_time", 1.0, 0.0, 20)])
+def test_the_mission_ends_at_its_length_or_its_time(key, value, x_p, t_steps):
+    m = Mission(dataclasses.replace(CP, **{key: value}))
+    m.start(meas(x=5.0))
+    for _ in range(t_steps - 1):
+        assert m.update(meas(x=5.0, z=30.0), 5.0 + x_p - 1.0, H) == ACQUIRE
+    assert m.update(meas(x=5.0, z=30.0), 5.0 + x_p, H) == ASCEND         # x_p - x_start = mission_length, or t = mission_time
+
+
+def test_mission_needs_the_measured_path_and_its_bounds_are_checked():
+    with pytest.raises(ParameterError, match="mission"):
+        check(ControllerParams(mission=True, path="slope"))
+    with pytest.raises(ParameterError, match="dive_angle"):
+        check(dataclasses.replace(CP, dive_angle=0.0))
+    assert ControllerParams().mission is False                     # off by default: every shipped result as before
+
+
+def test_the_slope_is_the_dive_angle_or_the_depth_rate():
+    assert mission_slope(CP) == pytest.approx(math.tan(0.2618), rel=1e-12)            # 15 deg binds at 1.5 m/s
+    slow = dataclasses.replace(CP, depth_rate_max=0.2)                                 # 0.2 m/s at 1.5 m/s: 7.66 deg
+    assert mission_slope(slow) == pytest.approx(math.tan(math.asin(0.2 / 1.5)), rel=1e-12)
+
+
+def follow_path(cp, z0, bottom=40.0, t_end=200.0, abort_at=None, valid_from=0.0):
+    """A perfect follower: the vehicle is at the virtual target, which moves along the path at u_d."""
+    tp = TerrainPath(cp)
+    m = Mission(cp)
+    tp.start(meas(0.0, z0, bottom - z0, 1.0 if valid_from <= 0.0 else 0.0))
+    s, t, rows = 0.0, 0.0, []
+    while t < t_end:
+        x, z = tp.point(s)
+        valid = 1.0 if t >= valid_from else 0.0
+        y = meas(x, z, bottom - z, valid, 1.0 if abort_at is not None and t >= abort_at else 0.0)
+        phase = m.update(y, x, H)
+        tp.phase = phase
+        tp.update(y, s, H)
+        rows.append((t, x, z, phase, tp.frame(s)))
+        s += cp.u_d * H
+        t += H
+    return rows
+
+
+@pytest.mark.parametrize("z0", [1.0, 20.0])
+def test_the_descent_is_flyable_and_reaches_the_altitude_after_the_run_in(z0):
+    """The path from the start: level at the vehicle, then at most the dive slope, curvature within the bound,
+    into the altitude without undershoot; it is at the altitude within 0.5 m at the run-in of EQUATIONS 23.3."""
+    rows = follow_path(CP, z0, t_end=(40.0 - CP.altitude_d - z0) / mission_slope(CP) / CP.u_d + 20.0)
+    S = mission_slope(CP)
+    slopes = [math.tan(f[2]) for *_, f in rows]                    # theta_F = the path angle, positive rising
+    assert max(-sl for sl in slopes) <= S * (1.0 + 1e-9)           # never steeper than the dive limit
+    assert max(abs(f[3]) for *_, f in rows) <= CP.path_curvature_max * (1.0 + 1e-6)
+    assert rows[0][2] == z0                                        # starts at the vehicle
+    z_alt = 40.0 - CP.altitude_d
+    assert max(z for _, _, z, _, _ in rows) <= z_alt + 0.05        # no undershoot below the altitude
+    x_in = next(x for _, x, z, _, _ in rows if z >= z_alt - 0.5)
+    predicted = (z_alt - z0) / S + 12.0                            # EQUATIONS 23.3: L0 = 12.0 m at these settings
+    assert x_in == pytest.approx(predicted, abs=0.5)
+    assert rows[-1][3] == FOLLOW
+
+
+def test_no_lock_descends_to_descent_depth_max_and_the_ascent_climbs_to_the_surface():
+    cp = dataclasses.replace(CP, descent_depth_max=15.0)
+    rows = follow_path(cp, 1.0, t_end=70.0, valid_from=1.0e9)      # the altimeter never finds the bottom
+    assert {p for *_, p, _ in rows} == {DESCEND}
+    assert rows[-1][2] == pytest.approx(15.0, abs=0.05)            # levelled off at descent_depth_max
+    rows = follow_path(CP, 20.0, t_end=110.0, abort_at=20.0)
+    asc = [r for r in rows if r[3] >= ASCEND]
+    assert asc and asc[0][0] == pytest.approx(20.0, abs=1.5 * H)
+    assert max(math.tan(f[2]) for *_, f in asc) <= mission_slope(CP) * (1.0 + 1e-9)
+    assert asc[-1][3] == SURFACE and asc[-1][2] <= CP.surface_depth
+
+
+def test_at_the_surface_the_commands_are_zero_and_the_law_frozen():
+    c = DiscreteController(dataclasses.replace(CP, actuators="fins"))
+    y = meas(0.0, 20.0, 20.0)
+    c.evaluate(y)
+    c.advance(H)
+    c.evaluate(y)
+    th = list(c.theta_hat)
+    c.mission.phase = SURFACE
+    c.evaluate(meas(0.0, 0.5, 39.5))
+    s = c.s
+    c.advance(H)
+    out = dict(zip(("X", "M"), c.outputs()[:2]))
+    c.evaluate(meas(0.0, 0.5, 39.5))
+    o = c.last
+    assert (o.X, o.M, o.delta_s, o.n_prop, o.T1, o.T2) == (0.0,) * 6
+    assert c.s == s and c.theta_hat == th and out == {"X": 0.0, "M": 0.0}
+    assert c.outputs()[-1] == float(SURFACE)
