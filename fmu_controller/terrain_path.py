@@ -68,7 +68,7 @@ import bisect
 import math
 
 from auvcore.paths import Path, graph_frame
-from fmu_controller.mission import ASCEND, mission_slope, surface_target
+from fmu_controller.mission import ASCEND, FOLLOW, mission_slope, surface_target
 
 __all__ = ["TerrainPath", "MODES", "TERRAIN_AVERAGE", "LOCK_MARGIN", "KEEP_BEHIND"]
 
@@ -154,7 +154,6 @@ class TerrainPath(Path):
         self.phase = 0
         if self.mission:                                  # descend and ascend within the dive limit (23.2)
             self.lim_mission = mission_slope(cp) * self.dx
-            self.lim_dive = min(self.lim_dive, self.lim_mission)
 
     # ------------------------------------------------------------------ start
     def start(self, meas):
@@ -321,6 +320,8 @@ class TerrainPath(Path):
         mission = self.mission
         ascend = mission and self.phase >= ASCEND
         Vc, Vd = self.lim_climb, self.lim_dive             # largest rise and descent of P per knot (16.2, 16.10)
+        if mission and self.phase != FOLLOW:               # descend to the altitude within the dive limit (23.2)
+            Vd = min(Vd, self.lim_mission)
         if ascend:                                         # the climb to the surface within the dive limit (23.4)
             Vc = min(Vc, self.lim_mission)
             timed_out = False
