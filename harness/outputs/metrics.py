@@ -61,7 +61,32 @@ def summarize(columns, u_d, target_altitude=None):
         **_thrust_metrics(columns, dt),
         **_altitude_metrics(columns, target_altitude),
         **_track_metrics(columns, q),
+        **_mission_metrics(columns, target_altitude),
     }
+
+
+#: The mission's phase codes (fmu_controller.mission.PHASES, docs/EQUATIONS.md 23.1).
+PHASE_NAMES = ("descend", "acquire", "follow", "ascend", "surface")
+
+
+def _mission_metrics(columns, target=None):
+    """With a mission (a ``phase`` column that leaves 0, docs/EQUATIONS.md 23): ``mission``, the time each phase
+    began (``t_<name>_s``, None if never reached), the last phase, and over the following (phase 2) the least
+    true altitude and the rms altitude error; the largest |pitch| over the run.  Empty without one."""
+    ph = columns.get("phase")
+    if ph is None or not np.any(np.nan_to_num(np.asarray(ph, dtype=float)) > 0):
+        return {}
+    ph, t = np.asarray(ph, dtype=float), columns["time"]
+    out = {f"t_{n}_s": (_f(t[np.argmax(ph == i)]) if (ph == i).any() else None) for i, n in enumerate(PHASE_NAMES)}
+    out["last_phase"] = PHASE_NAMES[int(np.nan_to_num(ph[-1]))]
+    a, fol = columns.get("altitude_true"), ph == 2
+    if a is not None and fol.any():
+        out["min_altitude_following_m"] = _f(np.nanmin(a[fol]))
+        if target is not None:
+            out["rms_altitude_error_following_m"] = _f(np.sqrt(np.nanmean((a[fol] - float(target)) ** 2)))
+    if "theta" in columns:
+        out["max_abs_pitch_deg"] = _f(np.degrees(np.nanmax(np.abs(columns["theta"]))))
+    return {"mission": out}
 
 
 def _track_metrics(columns, last_quarter):

@@ -666,6 +666,14 @@ def plot_measured(columns, bottom, out_path, title="", altitude=None, min_altitu
         if on.any():
             ax_a.fill_between(t, 0, 1, where=on, transform=ax_a.get_xaxis_transform(), color=f"C{m + 3}",
                               alpha=0.15, lw=0, label=f"path_mode {m}: {_MODE_TEXT[m]}")
+    phase = _col(columns, "phase") if "phase" in columns else None
+    if phase is not None and np.nanmax(np.nan_to_num(phase)) > 0:     # a mission (EQUATIONS 23): where each phase begins
+        for p, name in enumerate(("descend", "acquire", "follow", "ascend", "surface")):
+            on = np.nonzero(phase == p)[0]
+            if len(on):
+                ax_a.axvline(t[on[0]], color="0.2", lw=0.8, ls=":")
+                ax_a.text(t[on[0]], 0.98, f" {p} {name}", transform=ax_a.get_xaxis_transform(), fontsize=7,
+                          va="top", rotation=90)
     ax_a.set_ylim(bottom=0.0)
     ax_a.set_xlabel("t (s)")
     ax_a.set_ylabel("altitude (m)")
