@@ -13,7 +13,8 @@ co-simulation) of the two shipped mission scenarios:
 each from the surface (z0 = 1 m, 39 m above the transect) and from 20 m above the seabed (z0 = 20 m), at
 start speeds 0, 0.75 and 1.5 m/s (the 3-DOF at 0, 0.5, 1 m/s: its cruise is 1 m/s).  Per run: the status, the
 time the bottom is acquired (first phase 2), over the following (phase 2) the least true altitude and the rms
-altitude error, the largest |pitch| over the whole run and over the descent after the vehicle reached 1 m/s,
+altitude error, the largest |pitch| over the run up to the surface (phase 4: nothing commanded) and over the descent after the
+vehicle reached 1 m/s,
 the least true altitude over the run, the time of the ascent (phase 3) and of the surface (phase 4).  Writes
 ``OUT.json`` and ``OUT.md``.
 """
@@ -45,8 +46,9 @@ def metrics(r, altitude_d):
     """The figures of one run (see the module docstring)."""
     c = r.columns
     t, a, th, ph, u = (_col(c, n) for n in ("time", "altitude_true", "theta", "phase", "u"))
+    flown = ph < 4                                   # at the surface (phase 4) nothing is commanded
     out = {"status": r.status, "reason": r.reason, "min_altitude_m": float(np.nanmin(a)),
-           "max_abs_pitch_deg": float(np.degrees(np.nanmax(np.abs(th))))}
+           "max_abs_pitch_deg": float(np.degrees(np.nanmax(np.abs(th[flown]))))}
     fol = ph == 2
     if fol.any():
         i = int(np.argmax(fol))
@@ -102,7 +104,7 @@ def main(argv=None):
     lines = ["# Mission phases from starts they were not tuned on (docs/EQUATIONS.md 23)", "",
              "Written by `python docs/mission_phases.py` (plain-Python loop of the FMUs' slave classes, 20 Hz). "
              "Altitude figures are the true altitude over the following (phase 2), target 8 m; the pitch over "
-             "the whole run and over the descent once the vehicle has reached 1 m/s.", "",
+             "the run up to the surface (phases 0-3) and over the descent once the vehicle has reached 1 m/s.", "",
              "| scenario | plant | z0 (m) | start altitude (m) | psi0 (deg) | u0 (m/s) | status | acquired at (s) "
              "| least altitude following (m) | rms altitude error following (m) | max pitch (deg) "
              "| max pitch at speed, descent (deg) | max pitch ascent (deg) | ascent at (s) | surface at (s) "

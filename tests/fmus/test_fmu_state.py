@@ -16,6 +16,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from fmu_controller.ports import ALL_INPUTS as CONTROLLER_ALL_INPUTS
 from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
 from fmu_controller.ports import ESTIMATES as ESTIMATE_OUTPUTS
 from fmu_plant.ports import STATES as PLANT_OUTPUTS
@@ -149,7 +150,7 @@ def test_serialized_state_holds_every_internal_state(loop):
     assert {k: ctrl[k] for k in ("s", *ESTIMATE_OUTPUTS)} == {k: last[k] for k in ("s", *ESTIMATE_OUTPUTS)}
     # the controller last evaluated its law at the plant state it was given (the X_applied and
     # M_applied inputs are left at 0 by this loop), and it is not waiting to re-evaluate
-    assert len(ctrl["_meas_eval"]) == len(CONTROLLER_INPUTS)
+    assert len(ctrl["_meas_eval"]) == len(CONTROLLER_ALL_INPUTS)      # the plant's and the mission's abort (23)
     assert ctrl["_meas_eval"][:6] == [last[k] for k in PLANT_OUTPUTS] and ctrl["_dirty"] is False
 
 
