@@ -10,7 +10,8 @@ co-simulation) of the two shipped mission scenarios:
   emulation of the truth plant's fix) at start headings -90, 0, +90 deg off the track, and without it at 0 deg;
 * ``bottom-measured-surface`` (the 160 kg vehicle on its stern thrusters, the 3-DOF plant);
 
-each from the surface (z0 = 1 m, 39 m above the transect) and from 20 m above the seabed (z0 = 20 m), at
+each from the surface (z0 = 1 m, 39 m above the transect), from 20 m above the seabed (z0 = 20 m) and (heading 0)
+from 2 m above it (z0 = 38 m), at
 start speeds 0, 0.75 and 1.5 m/s (the 3-DOF at 0, 0.5, 1 m/s: its cruise is 1 m/s).  Per run: the status, the
 time the bottom is acquired (first phase 2), over the following (phase 2) the least true altitude and the rms
 altitude error, the largest |pitch| over the run up to the surface (phase 4: nothing commanded) and over the descent after the
@@ -81,6 +82,11 @@ def cases(quick):
                    {"plant": {"z0": z0, "u0": u0}})
         for u0 in (0.0, 0.5, 1.0):
             yield ("bottom-measured-surface", "3-DOF, thrusters", z0, None, u0, {"plant": {"z0": z0, "u0": u0}})
+    for u0 in (0.0, 0.75, 1.5):                      # near the seabed: 2 m above it, below the 8 m altitude
+        yield ("bottom-measured-6dof-surface", "lateral drag x10", 38.0, 0.0, u0,
+               {"plant": {**DRAG["plant"], "z0": 38.0, "u0": u0}})
+    for u0 in (0.0, 0.5, 1.0):
+        yield ("bottom-measured-surface", "3-DOF, thrusters", 38.0, None, u0, {"plant": {"z0": 38.0, "u0": u0}})
 
 
 def main(argv=None):

@@ -151,7 +151,10 @@ class DiscreteController:
         phase = self.mission.phase
         self.terrain.phase = phase
         if self.design is not None:
-            self.design.e_limit = None if phase == FOLLOW else self.cp.mission_angle_error_max
+            cp, follow = self.cp, phase == FOLLOW
+            self.design.e_limit = None if follow else cp.mission_angle_error_max
+            # z_F in q_d's cross term: the course at most mission_angle_error_max beyond the approach angle (23.5)
+            self.design.z_clip = None if follow else cp.mission_angle_error_max * cp.k1 * cp.k3 / cp.u_d
 
     @property
     def thrusts(self):

@@ -52,12 +52,15 @@ def approach_angle(z_F, k0, eps):
     return atan(r), (-k0 * (eps - z_F * z_F) / (zz * zz)) / (1.0 + r * r)
 
 
-def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None):
+def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_clip=None):
     """The kinematic design of section 5 (E6, E8), on floats or Duals.
 
     Returns (q_d, e, sigma, U, chi, delta, s_dot).  phi = theta + theta_F is the
     pitch relative to the path; the nominal ground velocity in {F} is
     G = (u_d cos phi - w sin phi + V_c cos theta_CF, u_d sin phi + w cos phi + V_c sin theta_CF).
+    ``z_clip`` (None: none; a mission outside following, docs/EQUATIONS.md 23.5): z_F in the cross term
+    -(1/k1) z_F U dd of q_d is bounded by it, so a large depth error turns the course at most
+    z_clip U / (k1 k3) beyond the approach angle.
     """
     u_d = cp.u_d
     cph, sph = cos(phi), sin(phi)
@@ -86,7 +89,14 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None):
     chi_phi = (gx * wx + gz * wz) / u2                         # d chi / d phi
     sigma = chi_phi + chi_w * b                                # gain of q in chi_dot (E8)
     dd = cos(delta + 0.5 * e) * sinc(0.5 * e)                  # (sin chi - sin delta)/(chi - delta) (E6)
-    num = -(1.0 / cp.k1) * z_F * U * dd - cp.k3 * e - c_c * s_dot - chi_w * a + ddelta * zf_dot
+    z_x = z_F
+    if z_clip is not None:                                     # a mission's transient (23.5): a constant beyond it
+        zv = z_F.v if isinstance(z_F, Dual) else z_F
+        if zv > z_clip:
+            z_x = z_clip
+        elif zv < -z_clip:
+            z_x = -z_clip
+    num = -(1.0 / cp.k1) * z_x * U * dd - cp.k3 * e - c_c * s_dot - chi_w * a + ddelta * zf_dot
     sv = sigma.v if isinstance(sigma, Dual) else sigma
     q_d = num / (sigma if sv >= cp.sigma_min else cp.sigma_min)   # eq 12 corrected, explicit
     return q_d, e, sigma, U, chi, delta, s_dot
@@ -181,7 +191,7 @@ def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, th
     return M
 
 
-def kinematic_duals(meas, s, cp, path, current=None):
+def kinematic_duals(meas, s, cp, path, current=None, z_clip=None):
     """The kinematic design (section 5) at one instant, on dual numbers seeded with the closed loop.
 
     The two tangent directions (docs/EQUATIONS.md section 5.4): ``a`` is the
@@ -223,7 +233,7 @@ def kinematic_duals(meas, s, cp, path, current=None):
     d_w = Dual(w, a_u + b_u * q, a_1 + b_1 * q)
     d_thf = Dual(th_f, c_c * s_dot, 0.0)
     d_cc = Dual(c_c, g_c * s_dot, 0.0)
-    qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c)
+    qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c, z_clip)
     return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp
 
 

@@ -127,6 +127,8 @@ class SampledDesign:
         #: Bound on the compensated angle error e_bar of M's cross term (None: none; a mission outside following
         #: sets it, docs/EQUATIONS.md 23.5).
         self.e_limit = None
+        #: Bound on z_F in q_d's cross term (None: none; a mission outside following, 23.5).
+        self.z_clip = None
 
     def evaluate(self, meas, s, theta_hat, current):
         """The commands, diagnostics and rates at the measurement ``meas`` (x, z, theta, u, w, q)."""
@@ -149,7 +151,7 @@ class SampledDesign:
         else:
             y, s_p, q_c_p, s_rate = tuple(meas), s, q_c, 0.0
         (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp) = kinematic_duals(
-            y, s_p, cp, path, current)
+            y, s_p, cp, path, current, self.z_clip)
         u, w, q = y[3], y[4], y[5]
         q_d0, ev, sig = qd.v, e.v, sigma.v
         e_bar = ev - xi_e

@@ -65,6 +65,17 @@ def test_thrusters_fly_every_phase_to_the_surface():
     assert np.ptp(c["s"][surf]) == 0.0 and np.ptp(c["m_u_hat"][surf]) == 0.0            # the law frozen
 
 
+def test_thrusters_from_rest_near_the_seabed_climb_to_the_altitude():
+    """bottom-measured-surface from rest 2 m above the seabed (below min_altitude's 1.5 m margin of the 8 m path)."""
+    sc = load_scenario("bottom-measured-surface").replace(plant={"z0": 38.0, "u0": 0.0})
+    r = run_sampled(sc, sc.step_s, t_end=45.0)
+    c = r.columns
+    assert r.status == "ok" and _forward_only(c["phase"]) and c["phase"][-1] == FOLLOW     # measured at 34.8 s
+    assert c["altitude_true"].min() > 1.5                          # measured 1.93 m (the start's 1.98 m)
+    assert c["altitude_true"][c["phase"] == FOLLOW].min() > 6.5    # measured 7.0 m
+    assert np.degrees(np.abs(c["theta"]).max()) < 35.0             # measured 30.0 deg (the climb from rest)
+
+
 def test_the_slave_latches_abort_and_saves_the_phase_with_its_state():
     sl = BottomFollowingController(instance_name="controller")
     for k, v in dict(path="measured", altitude_d=8.0, design="sampled", mission=True).items():
