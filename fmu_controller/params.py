@@ -243,9 +243,11 @@ class ControllerParams:
                                  "propeller stopped, fins and thrusters at zero); the ascent path levels off at "
                                  "half of it.", "EQUATIONS 23.4", min=0.0, min_exclusive=True)
     mission_angle_error_max: float = param(0.15, "rad", "Mission, sampled design: outside following (phases 0, 1, "
-                                           "3) the angle error in M's cross term -k1 sigma e is bounded by this, so "
-                                           "that a large error (a start pitched, turning, from rest) asks no more "
-                                           "moment than the fins give (k1 x 0.15 = 3 N.m at k1 = 20).",
+                                           "3) the angle error in M's cross term -k1 sigma e is bounded by this (k1 x "
+                                           "0.15 = 3 N.m at k1 = 20, about REMUS 100's fins at 1.5 m/s), and z_F in "
+                                           "q_d's cross term by this x k1 k3 / u_d (the course at most this beyond "
+                                           "the approach angle), so that a start pitched, turning or from rest asks "
+                                           "no more than the fins give.",
                                            "EQUATIONS 23.5", min=0.0, min_exclusive=True, max=3.2)
 
     def check_relations(self, owner=None):
