@@ -65,7 +65,7 @@ def metrics(r, altitude_d):
         out.update(t_acquire_s=None, min_altitude_following_m=None, rms_altitude_error_following_m=None)
     for p, key in ((3, "t_ascend_s"), (4, "t_surface_s")):
         out[key] = float(t[int(np.argmax(ph == p))]) if (ph == p).any() else None
-    asc = ph >= 3
+    asc = ph == 3
     out["max_abs_pitch_ascent_deg"] = float(np.degrees(np.nanmax(np.abs(th[asc])))) if asc.any() else None
     return out
 

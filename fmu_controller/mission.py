@@ -87,11 +87,12 @@ class Mission:
         return ph
 
     def shape(self, out, sampled):
-        """The law's output as the phase makes it (23.5): no adaptation while descending without a lock, climbing
-        or at the surface (the regressors there are not the following's, and a start from rest or a turn would
-        drive them); at the surface every command zero."""
+        """The law's output as the phase makes it (23.5): the adaptation only while following (phase 2: the
+        descent, the acquisition, the climb and a start from rest or a turn are not the following's regressors,
+        and adapting over them was measured to leave the 3-DOF loop oscillating once it follows); at the surface
+        every command zero."""
         ph = self.phase
-        if ph in (ACQUIRE, FOLLOW):
+        if ph == FOLLOW:
             return out
         out = out._replace(theta_hat_dot=(0.0,) * len(out.theta_hat_dot))
         if ph == SURFACE:

@@ -46,7 +46,7 @@ def test_thrusters_fly_every_phase_to_the_surface():
     follow, the end at mission_time, the ascent within the dive limit, the surface with every command zero."""
     sc = load_scenario("bottom-measured-surface").replace(controller={"altitude_d": 33.0, "mission_time": 45.0,
                                                                       "mission_length": 0.0})
-    r = run_sampled(sc, sc.step_s, t_end=85.0)
+    r = run_sampled(sc, sc.step_s, t_end=110.0)
     c = r.columns
     assert r.status == "ok"
     ph, t = c["phase"], c["time"]
