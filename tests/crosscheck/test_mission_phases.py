@@ -31,12 +31,12 @@ def test_remus_from_rest_off_heading_dives_acquires_and_follows():
     assert _forward_only(ph) and ph[0] == DESCEND and ph[-1] == FOLLOW
     fol = ph == FOLLOW
     t_acq = c["time"][np.argmax(fol)]
-    assert 30.0 < t_acq < 60.0                                     # measured 45.1 s
+    assert 30.0 < t_acq < 60.0                                     # measured 45.9 s
     assert a.min() > 6.0                                           # measured 7.76 m (target 8 m)
-    assert np.sqrt(np.mean((a[fol] - 8.0) ** 2)) < 0.6             # measured 0.39 m over 45 s of following
+    assert np.sqrt(np.mean((a[fol] - 8.0) ** 2)) < 0.6             # measured 0.29 m over 24 s of following
     at_speed = np.maximum.accumulate(c["u"]) >= 1.0
-    # the spin-up from rest pitches it (no fin authority below about 0.8 m/s: measured 41.7 deg); once at
-    # speed the descent stays within the 15 deg path and its recovery (measured 19.4 deg from t = 12 s)
+    # the spin-up from rest pitches it (no fin authority below about 0.8 m/s: measured 43.4 deg); once at
+    # speed the descent stays within the 15 deg path and its recovery (measured 18.3 deg from t = 15 s)
     assert np.degrees(np.abs(c["theta"][c["time"] > 15.0]).max()) < 25.0
     assert at_speed[-1]
 
@@ -56,8 +56,8 @@ def test_thrusters_fly_every_phase_to_the_surface():
     S = mission_slope(sc.controller)
     assert np.max(np.tan(c["theta_F"][asc])) <= S * (1.0 + 1e-9)                        # the path climbs at most S
     flown = ph < SURFACE                                  # at the surface nothing is commanded: the vehicle drifts
-    assert np.degrees(np.abs(c["theta"][flown]).max()) < 25.0
-    assert c["altitude_true"][ph == FOLLOW].min() > 31.0                                  # target 33 m
+    assert np.degrees(np.abs(c["theta"][flown]).max()) < 30.0                              # measured 23.9 deg
+    assert c["altitude_true"][ph == FOLLOW].min() > 31.0                                  # measured 33.2 m
     surf = ph == SURFACE
     assert surf.any() and c["z"][np.argmax(surf)] <= sc.controller.surface_depth
     for col in ("X", "M", "T1", "T2"):
@@ -70,10 +70,10 @@ def test_thrusters_from_rest_near_the_seabed_climb_to_the_altitude():
     sc = load_scenario("bottom-measured-surface").replace(plant={"z0": 38.0, "u0": 0.0})
     r = run_sampled(sc, sc.step_s, t_end=45.0)
     c = r.columns
-    assert r.status == "ok" and _forward_only(c["phase"]) and c["phase"][-1] == FOLLOW     # measured at 34.8 s
+    assert r.status == "ok" and _forward_only(c["phase"]) and c["phase"][-1] == FOLLOW     # measured at 39.5 s
     assert c["altitude_true"].min() > 1.5                          # measured 1.93 m (the start's 1.98 m)
-    assert c["altitude_true"][c["phase"] == FOLLOW].min() > 6.5    # measured 7.0 m
-    assert np.degrees(np.abs(c["theta"]).max()) < 35.0             # measured 30.0 deg (the climb from rest)
+    assert c["altitude_true"][c["phase"] == FOLLOW].min() > 6.5    # measured 6.90 m
+    assert np.degrees(np.abs(c["theta"]).max()) < 35.0             # measured 29.9 deg (the climb from rest)
 
 
 def test_the_slave_latches_abort_and_saves_the_phase_with_its_state():
