@@ -72,7 +72,8 @@ PHASE_NAMES = ("descend", "acquire", "follow", "ascend", "surface")
 def _mission_metrics(columns, target=None):
     """With a mission (a ``phase`` column that leaves 0, docs/EQUATIONS.md 23): ``mission``, the time each phase
     began (``t_<name>_s``, None if never reached), the last phase, and over the following (phase 2) the least
-    true altitude and the rms altitude error; the largest |pitch| over the run.  Empty without one."""
+    true altitude and the rms altitude error; the largest |pitch| before the surface (phases 0-3).  Empty without
+    one."""
     ph = columns.get("phase")
     if ph is None or not np.any(np.nan_to_num(np.asarray(ph, dtype=float)) > 0):
         return {}
@@ -84,8 +85,8 @@ def _mission_metrics(columns, target=None):
         out["min_altitude_following_m"] = _f(np.nanmin(a[fol]))
         if target is not None:
             out["rms_altitude_error_following_m"] = _f(np.sqrt(np.nanmean((a[fol] - float(target)) ** 2)))
-    if "theta" in columns:
-        out["max_abs_pitch_deg"] = _f(np.degrees(np.nanmax(np.abs(columns["theta"]))))
+    if "theta" in columns:                         # up to the surface: in phase 4 nothing is commanded
+        out["max_abs_pitch_before_surface_deg"] = _f(np.degrees(np.nanmax(np.abs(np.asarray(columns["theta"])[ph < 4]))))
     return {"mission": out}
 
 
