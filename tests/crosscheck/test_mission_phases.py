@@ -11,6 +11,7 @@ from fmu_controller.mission import ACQUIRE, ASCEND, DESCEND, FOLLOW, SURFACE, mi
 from fmu_controller.slave import BottomFollowingController
 from harness.engines.cosim import run_cosim
 from harness.engines.sampled import run_sampled
+from harness.outputs.metrics import summarize
 from harness.scenario import load_scenario
 
 
@@ -63,6 +64,11 @@ def test_thrusters_fly_every_phase_to_the_surface():
     for col in ("X", "M", "T1", "T2"):
         assert not np.any(c[col][surf]), col
     assert np.ptp(c["s"][surf]) == 0.0 and np.ptp(c["m_u_hat"][surf]) == 0.0            # the law frozen
+    m = summarize(c, sc.controller.u_d, sc.controller.altitude_d)["mission"]           # summary.json's record
+    assert m["last_phase"] == "surface" and m["t_descend_s"] == 0.0
+    assert m["t_ascend_s"] == t[np.argmax(ph == ASCEND)] and m["t_surface_s"] == t[np.argmax(surf)]
+    assert m["min_altitude_following_m"] == c["altitude_true"][ph == FOLLOW].min()
+    assert m["max_abs_pitch_before_surface_deg"] == np.degrees(np.abs(c["theta"][flown]).max())
 
 
 def test_thrusters_from_rest_near_the_seabed_climb_to_the_altitude():
