@@ -144,6 +144,8 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         summary.update(survey_metrics(columns, survey, target))
         summary["survey_waypoints"] = survey.source                 # for 'auvbf animate'
         summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
+    from harness.engines.status import mission_status    # the status that tells the truth (EQUATIONS 24.5)
+    summary.update(mission_status(r.status, r.reason, columns, summary, cp.path != "measured" and survey is None))
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
@@ -302,6 +304,8 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
         if p is not None:
             check(p, owner=f"{src} [{role}]")
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
+    from harness.engines.status import check_survey_on_grid
+    check_survey_on_grid(scenario)                 # survey lines that leave the grid: refused now (EQUATIONS 24.6)
     cp = scenario.controller
     paths = [(cp.path, cp.path_columns, cp.path_positive)]
     if controller == "baseline":
@@ -374,13 +378,15 @@ def _cmd_simulate(args):
     out = args.out or (f"out/{sc.name}" if args.controller == "adaptive" else f"out/{sc.name}-{args.controller}")
     s = simulate(sc, args.engine, args.master, args.step, out, not args.no_plots,
                  args.fmu_dir, progress=sys.stderr.isatty(), controller=args.controller, fmi=args.fmi)
-    if s["status"] == "ok":
-        print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
-              f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
+    if s["status"] != "failed":                          # what happened, in one line (EQUATIONS 24.7)
+        from harness.outputs.summary import summary_line
+        print(summary_line(sc.name, s, out))
     if s.get("plot_error"):
         print(f"auvbf: warning: figures not drawn: {s['plot_error']}", file=sys.stderr)
     if s["status"] == "ok":
         return 0
+    if s["status"] != "failed":
+        return 1
     reason = " ".join(str(s["reason"]).split())
     kept = (f"results up to t = {s['failed_at_s']:.6g} s in {out}/" if s.get("rows_kept")
             else f"no results; summary in {out}/")

@@ -48,7 +48,7 @@ HEADING_FMU = "HeadingAutopilot.fmu"
 PLANT6DOF_FMU = "AUV6DOF.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
 FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU,
-             "plant6dof": PLANT6DOF_FMU}
+             "plant6dof": PLANT6DOF_FMU, "envelope": "SafetyEnvelope.fmu"}
 
 #: Modules only the FMI 3.0 build bundles (the glue's pythonfmu3 backend).
 FMI3_ONLY = ("fmi3.py",)
@@ -294,6 +294,7 @@ _KINDS = {
     "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
     "heading": ("fmu_heading", "hdgctrl", ("fmu_heading.params", "HeadingParams"), "fmu_heading.ports"),
     "plant6dof": ("fmu_6dof", "auv6dof", ("fmu_6dof.params", "SixDofParams"), "fmu_6dof.ports"),
+    "envelope": ("fmu_envelope", "envelope", ("fmu_envelope.params", "EnvelopeParams"), "fmu_envelope.ports"),
 }
 
 
@@ -351,7 +352,7 @@ def build_plant6dof(out_dir, fmi=2):
 
 
 _BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline, "heading": build_heading,
-             "plant6dof": build_plant6dof}
+             "plant6dof": build_plant6dof, "envelope": lambda out_dir, fmi=2: _build_kind("envelope", out_dir, fmi)}
 
 
 def build(kind, out_dir="dist", fmi=2):

@@ -320,8 +320,8 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
                     raise _Stopped(stop if isinstance(stop, str) else f"stopped by a step hook at t = {t_next:.6g} s")
             if sigint.hit:
                 raise KeyboardInterrupt
-    except _Stopped as exc:
-        status, reason = "failed", str(exc)
+    except _Stopped as exc:                     # a hook's harness.engines.status.Stop names its status (collision)
+        status, reason = getattr(exc.args[0], "status", "failed"), str(exc)
     except FMUError as exc:
         status, reason = "failed", (_interrupted(done * h) + f" ({exc})" if exc.interrupted else str(exc))
         interrupted = exc.interrupted
@@ -456,6 +456,10 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
     parameters = {role: _param_values(p) for role, p in params.items() if p is not None}
     columns = result_columns(sysd)
     hooks = [divergence_guard(divergence_limit_m, columns.index("z_F"))] if "z_F" in columns else []
+    if "altitude_true" in columns:             # a true altitude <= 0 ends the run: status "collision" (EQUATIONS 24.6)
+        from harness.engines.status import collision_guard
+        pick = [columns.index(c) if c in columns else None for c in ("altitude_true", "x_true", "y", "z_true")]
+        hooks.insert(0, collision_guard(*pick))
     bar = ProgressBar(_step_count(h, t_end)) if progress else None
     if bar is not None:
         hooks.append(bar)

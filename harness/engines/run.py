@@ -41,7 +41,7 @@ class RunResult:
     """
 
     columns: dict
-    #: "ok" or "failed".
+    #: "ok", "failed" or "collision" (the FMU engine stops at the first step at or below the seabed: EQUATIONS 24.6).
     status: str = "ok"
     #: "" when ok, else one line: what stopped the run and when.
     reason: str = ""

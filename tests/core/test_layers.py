@@ -17,7 +17,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 STDLIB = set(sys.stdlib_module_names)
-PACKAGES = ("auvcore", "fmu_plant", "fmu_controller", "fmu_baseline", "fmu_heading", "fmu_6dof")
+PACKAGES = ("auvcore", "fmu_plant", "fmu_controller", "fmu_baseline", "fmu_heading", "fmu_6dof", "fmu_envelope")
 
 
 def _imports(path, package):
