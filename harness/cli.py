@@ -383,9 +383,9 @@ def _cmd_simulate(args):
         print(summary_line(sc.name, s, out))
     if s.get("plot_error"):
         print(f"auvbf: warning: figures not drawn: {s['plot_error']}", file=sys.stderr)
-    if s["status"] == "ok":
+    if s["status"] in ("ok", "incomplete"):             # the run completed (the status says whether the mission did)
         return 0
-    if s["status"] != "failed":
+    if s["status"] != "failed":                          # collision, aborted
         return 1
     reason = " ".join(str(s["reason"]).split())
     kept = (f"results up to t = {s['failed_at_s']:.6g} s in {out}/" if s.get("rows_kept")

@@ -33,5 +33,5 @@ def test_animate_cli_writes_a_gif_of_the_run(tmp_path, fmu_dir):
         im.seek(k)
         frames.append(np.asarray(im.convert("L"), dtype=float))
     assert np.abs(frames[0] - frames[1]).mean() > 0.1                         # the vehicle moved
-    assert json.loads((run / "summary.json").read_text())["status"] == "ok"
+    assert json.loads((run / "summary.json").read_text())["mission"]["reached_t_end"]   # a short run: incomplete
     assert not list(run.glob(".*.tmp*"))

@@ -44,7 +44,9 @@ def test_simulate_writes_results_summary_and_figures(tmp_path, fmu_dir):
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(s)
-    assert s["status"] == "ok" and s["engine"] == "fmu" and s["steps"] == 3000 and s["t_end"] == 30.0
+    # 30 s of the slope mission: completed, not converged (EQUATIONS 24.5: the status says so; exit code 0)
+    assert s["status"] == "incomplete" and s["mission"]["reached_t_end"] and s["mission"]["converged"] is False
+    assert s["engine"] == "fmu" and s["steps"] == 3000 and s["t_end"] == 30.0
     assert set(s["final"]) == {"x_F", "z_F", "theta_err", "u_err"}
     cols = read_csv(out / "results.csv")
     assert list(cols) == list(RESULT_COLUMNS) and len(cols["time"]) == 3001
@@ -86,7 +88,7 @@ def test_monolithic_engine_from_the_cli(tmp_path):
     out = tmp_path / "m"
     assert main(["simulate", str(sc), "--engine", "monolithic", "--no-plots", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["engine"] == "monolithic" and s["status"] == "ok"
+    assert s["engine"] == "monolithic" and s["status"] == "incomplete" and s["mission"]["reached_t_end"]  # 5 s
     # results.csv is the monolithic engine's run of the scenario file, to the last bit (17 digits)
     scenario = load_scenario(sc)
     ref = simulate_monolithic(scenario.plant, scenario.controller, 5.0).columns

@@ -375,7 +375,7 @@ def test_simulate_runs_a_three_fmu_scenario(fmu_dir, tmp_path):
     assert main(["simulate", str(p), "--out", str(out), "--fmu-dir", str(fmu_dir), "--no-plots",
                  "--set", "pilot.Kp_theta=120"]) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "ok" and s["steps"] == N and s["roles"] == ["plant", "controller", "pilot"]
+    assert s["mission"]["reached_t_end"] and s["steps"] == N and s["roles"] == ["plant", "controller", "pilot"]
     assert s["system"] == str(tmp_path / "pilot.toml")
     cols = read_csv(out / "results.csv")
     sc = load_scenario(p).replace(tables={"pilot": {"Kp_theta": 120.0}})
