@@ -1,0 +1,57 @@
+"""The campaign of starts (harness/campaigns/starts.py, issue 25): its draws, the starts they make, its counts, and
+two short runs through the real FMUs end to end (the full 100-run campaign is measured by the command in
+docs/EQUATIONS.md 24.8, not here)."""
+import json
+import math
+
+import pytest
+
+from auvcore.sensors import Bottom
+from harness.campaigns.starts import CRITERIA, RANGES, campaign_counts, draw_start, run_starts, start_scenario
+from harness.scenario import load_scenario
+
+
+def test_the_draws_are_reproducible_independent_and_within_their_ranges():
+    a = [draw_start(7, i) for i in range(200)]
+    assert a == [draw_start(7, i) for i in range(200)] and a[3] != draw_start(8, 3)
+    for name, (lo, hi) in RANGES.items():
+        v = [d[name] for d in a]
+        assert lo <= min(v) and max(v) <= hi and max(v) - min(v) > 0.9 * (hi - lo)
+
+
+def test_a_start_is_the_drawn_altitude_above_the_seabed_heading_off_the_first_line():
+    sc = load_scenario("survey-measured")
+    d = {"altitude0": 2.5, "dpsi0": -0.5, "u0": 0.4, "current_speed": 0.3, "current_azimuth": 2.0}
+    s = start_scenario(sc, d)
+    pp = sc.plant
+    seabed = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset).z(pp.x0, pp.y0)
+    assert s.plant.z0 == seabed - 2.5 and s.plant.u0 == 0.4
+    assert s.plant.psi0 == pytest.approx(0.0 - 0.5, abs=1e-12)          # the run-in goes north: chi = 0
+    assert s.plant.V_c == pytest.approx(0.3 * abs(math.cos(2.0)), rel=1e-12) and s.plant.theta_c == math.pi
+    assert s.plant.V_c_east == pytest.approx(0.3 * math.sin(2.0), rel=1e-12)
+    assert (s.controller.V_c, s.controller.theta_c) == (s.plant.V_c, s.plant.theta_c)
+
+
+def test_the_counts_against_the_criteria():
+    ok = {"status": "ok", "held": 1, "rms_altitude_error_m": 0.4}
+    rows = [ok] * 98 + [{"status": "ok", "held": 0, "rms_altitude_error_m": 0.3},
+                        {"status": "ok", "held": 1, "rms_altitude_error_m": 1.2}]
+    c = campaign_counts(rows)
+    assert (c["runs"], c["collisions"], c["complete"], c["held"], c["rms_ok"]) == (100, 0, 100, 99, 99)
+    assert c["held_and_rms_ok_fraction"] == 0.98 == CRITERIA["held_fraction"] and c["meets_criteria"]
+    c = campaign_counts(rows[:-1] + [{"status": "collision", "held": 0, "rms_altitude_error_m": None}])
+    assert c["collisions"] == 1 and not c["meets_criteria"] and c["statuses"] == {"collision": 1, "ok": 99}
+
+
+def test_two_short_starts_through_the_fmus(fmu_dir, tmp_path):
+    rows, c = run_starts("survey-measured", 2, seed=3, out_dir=tmp_path, t_end=8.0, fmu_dir=fmu_dir)
+    assert [r["run"] for r in rows] == [0, 1] and c["runs"] == 2
+    for r, i in zip(rows, range(2)):
+        assert r["altitude0"] == draw_start(3, i)["altitude0"] and r["z0"] < 43.35
+        if r["status"] == "collision":        # measured on this tree: run 1, 0.95 m above the seabed, at t = 3.75 s
+            assert r["collision_t_s"] == r["t_reached_s"] < 8.0 and "collision with the seabed" in r["reason"]
+        else:                                 # 8 s of a 1900 s survey: completed, not the mission
+            assert (r["status"], r["t_reached_s"], r["collision_t_s"]) == ("incomplete", 8.0, None)
+    assert c["collisions"] == sum(r["status"] == "collision" for r in rows)
+    meta = json.loads((tmp_path / "starts.json").read_text())
+    assert meta["counts"] == c and (tmp_path / "starts.csv").read_text().count("\n") == 3
