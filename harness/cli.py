@@ -173,6 +173,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+        if summary.get("events") or "phase" in columns:     # altitude, depth, phase and events (EQUATIONS 24.6)
+            try:
+                from harness.outputs.events_plot import plot_mission
+                plot_mission(columns, summary["events"], out / "mission.png", scenario.name, target)
+                summary.setdefault("figures", []).append("mission.png")
+            except Exception as exc:
+                summary["mission_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         if survey is not None:    # the survey's map and profile (harness/outputs/survey_plots.py, EQUATIONS 22.5)
             try:
                 from harness.outputs.survey_plots import survey_figures

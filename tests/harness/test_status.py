@@ -96,3 +96,14 @@ def test_the_one_line_summary_rounds_and_never_prints_none():
     line = summary_line("survey-measured", sv)
     assert "None" not in line and "rms altitude error n/a" in line and "least true altitude 4.92 m (target 8 m)" in line
     assert line.startswith("survey-measured: incomplete in 54.00 s wall; survey coverage 0.5 is below")
+
+
+def test_the_mission_figure_draws_altitude_depth_phase_and_events(tmp_path):
+    from harness.outputs.events_plot import plot_mission
+    ab = np.zeros(101)
+    ab[40:] = 1.0
+    cols = {**_table(abort=ab, trips=4.0 * ab), "phase": np.minimum(np.arange(101) // 25, 4).astype(float),
+            "envelope_active": ab}
+    m = mission_status("ok", "", cols, {"settle_time_s": 3.0}, True)
+    p = plot_mission(cols, m["events"], tmp_path / "mission.png", "test", target=5.0)
+    assert p.stat().st_size > 20_000
