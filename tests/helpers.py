@@ -204,6 +204,7 @@ class {cls}(Fmi2Slave):
             raise RuntimeError("injected fault at initialization")
         self.x, self.z, self.theta = self.x0, self.z0, self.theta0
         self.u, self.w, self.q = self.u0, self.w0, self.q0
+        self.altitude_true = 8.0         # clear of a seabed it does not model (0 would be a collision: EQUATIONS 24.6)
 
     def do_step(self, current_time, step_size):
         if current_time >= T_FAULT - 1e-9:

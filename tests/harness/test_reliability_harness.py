@@ -360,7 +360,7 @@ def test_a_failing_figure_does_not_lose_results(tmp_path, capsys, fmu_dir, monke
     err = capsys.readouterr().err
     assert "auvbf: warning: figures not drawn: RuntimeError: no display" in err
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "ok" and s["plot_error"] == "RuntimeError: no display"
+    assert s["mission"]["reached_t_end"] and s["plot_error"] == "RuntimeError: no display"    # 0.5 s: incomplete
     assert len(read_csv(out / "results.csv")["time"]) == 51
 
 
