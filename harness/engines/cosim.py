@@ -384,7 +384,8 @@ def role_parameters(scenario, desc, controller_params=None):
 
 
 def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=None, system=None,
-              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None):
+              progress=False, divergence_limit_m=DIVERGENCE_LIMIT_M, step_finished=None, controller_params=None,
+              collision="auto"):
     """Co-simulate the FMUs of a scenario's system with the scenario's parameters.
 
     Parameters
@@ -413,6 +414,13 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
         Parameters of the controller FMU, every field set by name (default
         ``scenario.controller``); e.g. ``scenario.baseline_params()`` with
         ``system=BASELINE_SYSTEM``.  See :func:`role_parameters`.
+    collision : {"auto", True, False}
+        End the run with status "collision" at the first step whose true altitude is <= 0
+        (:func:`harness.engines.status.collision_guard`, EQUATIONS 24.6).  "auto": when the plant's seabed is
+        one the scenario states (a profile file or a grid); the built-in bottoms (slope, sine, straight lowered by
+        bottom_offset) are the paper scenarios' altimeter geometry, which their starts and the sweep's and the
+        region-of-attraction map's offsets are not placed against (their runs are judged on their rows by
+        :func:`harness.engines.status.mission_status`).
 
     Returns
     -------
@@ -456,7 +464,9 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
     parameters = {role: _param_values(p) for role, p in params.items() if p is not None}
     columns = result_columns(sysd)
     hooks = [divergence_guard(divergence_limit_m, columns.index("z_F"))] if "z_F" in columns else []
-    if "altitude_true" in columns:             # a true altitude <= 0 ends the run: status "collision" (EQUATIONS 24.6)
+    if collision == "auto":                    # a seabed the scenario states: a profile file or a grid (EQUATIONS 24.6)
+        collision = getattr(getattr(scenario, "plant", None), "bottom", "slope") not in ("", "slope", "sine", "straight")
+    if collision and "altitude_true" in columns:    # a true altitude <= 0 ends the run: status "collision"
         from harness.engines.status import collision_guard
         pick = [columns.index(c) if c in columns else None for c in ("altitude_true", "x_true", "y", "z_true")]
         hooks.insert(0, collision_guard(*pick))
