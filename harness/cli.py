@@ -90,7 +90,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     the FMUs' standard; ``fmu_dir`` defaults to where ``auvbf build`` puts
     them (``dist``, ``dist/fmi3``).
 
-    Returns the summary dict (``status`` "ok" or "failed").  The inputs are
+    Returns the summary dict (``status`` ok, failed, collision, aborted or incomplete: EQUATIONS 24.5).  The inputs are
     checked first (:func:`check_inputs`), so a ParameterError or ProfileError
     is raised before anything is run or written.  results.csv and summary.json
     are written before the figures, so a failure while drawing loses neither
