@@ -465,7 +465,8 @@ def run_cosim(scenario, step_s=None, master="gauss-seidel", fmu_dir=None, t_end=
     columns = result_columns(sysd)
     hooks = [divergence_guard(divergence_limit_m, columns.index("z_F"))] if "z_F" in columns else []
     if collision == "auto":                    # a seabed the scenario states: a profile file or a grid (EQUATIONS 24.6)
-        collision = getattr(getattr(scenario, "plant", None), "bottom", "slope") not in ("", "slope", "sine", "straight")
+        bottom = getattr(getattr(scenario, "plant", None), "bottom", "slope")
+        collision = bottom not in ("", "slope", "sine", "straight")
     if collision and "altitude_true" in columns:    # a true altitude <= 0 ends the run: status "collision"
         from harness.engines.status import collision_guard
         pick = [columns.index(c) if c in columns else None for c in ("altitude_true", "x_true", "y", "z_true")]

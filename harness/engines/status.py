@@ -191,8 +191,8 @@ def mission_status(run_status, run_reason, columns, summary, convergence_mission
         why = [e["event"].split(":", 1)[1] for e in evs if e["event"].startswith("envelope:")
                and e["time_s"] <= first["time_s"]]
         status = "aborted"
-        reason = (f"the safety envelope aborted the mission at {_where(first['time_s'], (first['x'], first['y'], first['z']))}"
-                  f" ({', '.join(why) or 'abort'})")
+        where = _where(first["time_s"], (first["x"], first["y"], first["z"]))
+        reason = f"the safety envelope aborted the mission at {where} ({', '.join(why) or 'abort'})"
     elif "survey" in summary and (cov is None or not cov >= coverage_min):
         status = "incomplete"
         reason = f"survey coverage {_num(cov)} is below the required {coverage_min:g}"
