@@ -87,6 +87,8 @@ def evaluate(meas, st, p):
             | (16 if st.locked and not valid and st.t_lock >= p.lock_timeout else 0)
             | (32 if yaw_out and st.t_yaw >= p.heading_timeout else 0)
             | (64 if heading_out and st.t_heading >= p.heading_timeout else 0))
+    if st.surfaced:                   # the mission is over: at the surface nothing more trips (EQUATIONS 24.2)
+        mask = 0
     aborting = st.aborted or bool(mask & 0b1111110) or (below and p.min_altitude_abort)
     at_surface = aborting and (st.surfaced or z <= p.surface_depth)
     if at_surface:

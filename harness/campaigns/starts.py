@@ -1,7 +1,7 @@
 """A campaign of starts: N runs of a bottom-following mission from drawn starts (issue 25; docs/EQUATIONS.md 24.8).
 
     python -m harness.campaigns.starts SCENARIO --runs N [--seed S] [--workers W] [--out DIR] [--t-end T]
-                                       [--system FILE] [--fmu-dir DIR]
+                                       [--system FILE] [--fmu-dir DIR] [--envelope KEY=VALUE ...]
 
 What issue 25 asks the mission to survive, drawn for run ``i`` from ``numpy.random.Generator(PCG64(SeedSequence(seed,
 spawn_key=(i,))))`` in this order (:data:`DRAWN`):
@@ -130,6 +130,8 @@ def run_start(task):
         from harness.scenario import load_scenario
         from harness.survey import scenario_survey
         sc = start_scenario(load_scenario(task["scenario"]), task["draws"])
+        if task.get("envelope"):                  # the envelope's parameters of a system that has one
+            sc = _with_envelope(sc, task["envelope"])
         row["z0"], row["psi0"] = sc.plant.z0, getattr(sc.plant, "psi0", None)
         r = run_cosim(sc, fmu_dir=task["fmu_dir"], t_end=task["t_end"], system=task["system"])
         target = target_altitude(sc)
@@ -152,6 +154,28 @@ def run_start(task):
     return row
 
 
+def _with_envelope(scenario, overrides):
+    """``scenario`` with an ``envelope`` role whose parameters are EnvelopeParams with ``overrides`` (checked)."""
+    import dataclasses
+
+    from auvcore.spec import check
+    from fmu_envelope.params import EnvelopeParams
+    p = check(dataclasses.replace(EnvelopeParams(), **overrides), owner="starts --envelope")
+    others = tuple((r, q) for r, q in scenario.others if r != "envelope") + (("envelope", p),)
+    return dataclasses.replace(scenario, roles=tuple(r for r in scenario.roles if r != "envelope") + ("envelope",),
+                               others=others)
+
+
+def _envelope_overrides(items):
+    """``KEY=VALUE`` items as EnvelopeParams overrides (numbers, true/false)."""
+    out = {}
+    for item in items or ():
+        k, _, v = item.partition("=")
+        v = v.strip()
+        out[k.strip()] = (v.lower() == "true") if v.lower() in ("true", "false") else float(v)
+    return out
+
+
 def campaign_counts(rows):
     """The campaign's figures against :data:`CRITERIA`: runs, collisions, complete, held, rms <= 1 m, pass."""
     n = len(rows)
@@ -172,8 +196,12 @@ def campaign_counts(rows):
     return out
 
 
-def run_starts(scenario, runs, seed=0, workers=1, out_dir="out/starts", t_end=None, system=None, fmu_dir=None):
-    """Run the campaign; write starts.csv and starts.json into ``out_dir``; return ``(rows, counts)``."""
+def run_starts(scenario, runs, seed=0, workers=1, out_dir="out/starts", t_end=None, system=None, fmu_dir=None,
+               envelope=None):
+    """Run the campaign; write starts.csv and starts.json into ``out_dir``; return ``(rows, counts)``.
+
+    ``envelope``: overrides of the safety envelope's parameters (EnvelopeParams) for a ``system`` that has one.
+    """
     from harness.outputs.results import rows_csv_metadata, write_json, write_rows_csv
     from harness.scenario import load_scenario
     sc = load_scenario(scenario)
@@ -189,7 +217,8 @@ def run_starts(scenario, runs, seed=0, workers=1, out_dir="out/starts", t_end=No
             if fmu_kind(f) is not None and not (fmu_dir / f).exists():
                 build(fmu_kind(f), fmu_dir)
     tasks = [{"run": i, "draws": draw_start(seed, i), "scenario": sc.source, "fmu_dir": str(fmu_dir),
-              "t_end": t_end if t_end is not None else sc.t_end, "system": str(system) if system else None}
+              "t_end": t_end if t_end is not None else sc.t_end, "system": str(system) if system else None,
+              "envelope": dict(envelope or {})}
              for i in range(runs)]
     t0 = time.perf_counter()
     if workers <= 1:
@@ -203,6 +232,7 @@ def run_starts(scenario, runs, seed=0, workers=1, out_dir="out/starts", t_end=No
     write_rows_csv(out / "starts.csv", f"campaign of starts on {sc.name}", COLUMNS, rows)
     write_json(out / "starts.json", {"scenario": sc.name, "runs": runs, "seed": seed, "workers": workers,
                                      "t_end": tasks[0]["t_end"] if tasks else t_end, "system": system and str(system),
+                                     "envelope": dict(envelope or {}),
                                      "criteria": CRITERIA, "counts": counts, "wall_s": wall,
                                      **rows_csv_metadata(f"campaign of starts on {sc.name}", COLUMNS)})
     return rows, counts
@@ -225,13 +255,15 @@ def _arguments(p):
     p.add_argument("--t-end", type=float, default=None, help="end time of every run in s (default: the scenario's)")
     p.add_argument("--system", default=None, help="system description, e.g. closed_loop_survey_envelope.toml")
     p.add_argument("--fmu-dir", default=None, help="folder with the FMUs (default: built into OUT/fmus)")
+    p.add_argument("--envelope", action="append", default=[], metavar="KEY=VALUE",
+                   help="a safety envelope parameter (with a --system that has one), e.g. min_altitude_abort=false")
 
 
 def _cmd(args):
     from harness.engines.system import system_file
     system = system_file(args.system) if args.system else None
     rows, c = run_starts(args.scenario, args.runs, args.seed, args.workers, args.out, args.t_end, system,
-                         args.fmu_dir)
+                         args.fmu_dir, _envelope_overrides(args.envelope))
     print(f"{args.scenario}: {c['runs']} starts: {c['collisions']} collision(s), {c['complete']} complete, "
           f"held >= 0.5 altitude_d after acquisition {c['held']}, rms altitude error <= 1 m {c['rms_ok']}; "
           f"statuses {c['statuses']}; {'meets' if c['meets_criteria'] else 'does NOT meet'} issue 25's figures; "

@@ -98,6 +98,8 @@ def test_after_an_abort_it_climbs_to_the_surface_and_stops_there():
     out = run(env, 1, z=0.4)
     assert out.envelope_event == 8.0 and out.envelope_trips == float(2 | 128)
     assert env.outputs()[:7] == (0.0,) * 7                  # at the surface: propeller stopped, planes centred
+    out = run(env, 2 * int(P.lock_timeout / 0.05), z=0.2, altitude_valid=0.0, psi_d=2.0, r=0.5, theta=1.2)
+    assert out.envelope_trips == float(2 | 128) and out.envelope_event == 8.0   # the mission is over: no more trips
 
 
 def test_with_climb_on_abort_false_it_sends_abort_and_leaves_the_ascent_to_the_follower():
