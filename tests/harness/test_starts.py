@@ -55,3 +55,14 @@ def test_two_short_starts_through_the_fmus(fmu_dir, tmp_path):
     assert c["collisions"] == sum(r["status"] == "collision" for r in rows)
     meta = json.loads((tmp_path / "starts.json").read_text())
     assert meta["counts"] == c and (tmp_path / "starts.csv").read_text().count("\n") == 3
+
+
+def test_the_envelope_parameters_of_a_campaign_reach_the_envelope_role():
+    from harness.campaigns.starts import _envelope_overrides, _with_envelope
+    from harness.engines.cosim import role_parameters, scenario_system
+    from harness.engines.system import SYSTEM_DIR
+    o = _envelope_overrides(["min_altitude=2", "min_altitude_abort=false"])
+    assert o == {"min_altitude": 2.0, "min_altitude_abort": False}
+    sc = _with_envelope(load_scenario("survey-measured"), o)
+    p = role_parameters(sc, scenario_system(sc, SYSTEM_DIR / "closed_loop_survey_envelope.toml"))["envelope"]
+    assert (p.min_altitude, p.min_altitude_abort, p.max_depth) == (2.0, False, 100.0)
