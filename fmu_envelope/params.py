@@ -22,10 +22,11 @@ __all__ = ["EnvelopeParams"]
 class EnvelopeParams:
     """Limits, time-outs and the climb of the safety envelope (EQUATIONS 24)."""
 
-    min_altitude: float = param(1.0, "m", "Least altitude: a valid altimeter reading below it makes the envelope "
-                                "climb at the limit (DUNE's minimum altitude is 0.8 m; REMUS 100 is 1.6 m long).",
-                                "EQUATIONS 24.2", min=0.0)
-    min_altitude_abort: bool = param(True, "", "true: the least-altitude trip also aborts the mission (IMC "
+    min_altitude: float = param(2.0, "m", "Least altitude: a valid altimeter reading below it makes the envelope "
+                                "climb at the limit (DUNE's minimum altitude is 0.8 m; REMUS 100 is 1.6 m long and "
+                                "at 0.3 m/s its fins need about 2 m to turn a descent: EQUATIONS 24.9).",
+                                "EQUATIONS 24.2, 24.9", min=0.0)
+    min_altitude_abort: bool = param(False, "", "true: the least-altitude trip also aborts the mission (IMC "
                                      "OperationalLimits: leaving the limits aborts the plan, the vehicle surfaces); "
                                      "false: the envelope climbs at the limit until the altitude is back above "
                                      "min_altitude + altitude_hysteresis, then hands the vehicle back to the law.",

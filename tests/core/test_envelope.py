@@ -48,7 +48,7 @@ def test_within_the_limits_the_commands_are_exact_copies():
     env = DiscreteEnvelope(P)
     for _ in range(2000):
         cmd = {n: rng.uniform(-1e3, 1e3) * rng.choice((1.0, 1e-9, 1e6)) for _, n in COMMANDS}
-        out = env.evaluate(meas(**cmd, altitude=rng.uniform(1.01, 60.0), theta=rng.uniform(-1.0, 1.0),
+        out = env.evaluate(meas(**cmd, altitude=rng.uniform(1.01 * P.min_altitude, 60.0), theta=rng.uniform(-1.0, 1.0),
                                 phi=rng.uniform(-0.7, 0.7), z=rng.uniform(0.0, 99.0)))
         env.advance(0.05)
         assert env.outputs()[:7] == tuple(cmd[n] for _, n in COMMANDS)      # the same floats, not rounded
@@ -56,8 +56,9 @@ def test_within_the_limits_the_commands_are_exact_copies():
 
 
 def test_below_the_least_altitude_it_climbs_at_the_limit_and_aborts():
-    env = DiscreteEnvelope(P)
-    out = env.evaluate(meas(altitude=0.9, theta=0.0, q=0.0))
+    p = dataclasses.replace(P, min_altitude_abort=True)
+    env = DiscreteEnvelope(p)
+    out = env.evaluate(meas(altitude=0.9 * P.min_altitude, theta=0.0, q=0.0))
     assert out.envelope_event == 1.0 and out.abort == 1.0 and out.envelope_active == 1.0
     assert out.delta_s == -P.delta_s_max                   # stern planes nose up to their limit (Prestero's sign)
     assert out.n_prop == P.n_climb and out.X == P.X_climb
@@ -68,6 +69,7 @@ def test_below_the_least_altitude_it_climbs_at_the_limit_and_aborts():
     assert law.climb_command(-P.climb_pitch, 0.0, P) == 0.0
     assert law.climb_command(-P.climb_pitch - 0.5 * P.pitch_band, 0.0, P) == pytest.approx(0.5, rel=1e-12)
     # latched: back at 8 m the vehicle still climbs (the abort is for good) and the code stays
+    assert not P.min_altitude_abort                          # the default climbs without aborting (24.9)
     out = run(env, 3)
     assert out.abort == 1.0 and out.envelope_active == 1.0 and out.envelope_event == 1.0
 

@@ -67,8 +67,8 @@ def test_the_envelope_catches_the_wrong_map_at_the_least_altitude(fmu_dir):
     ev = {e["event"]: e for e in events(r.columns)}
     trip = ev["envelope:min_altitude"]
     k = int(np.argmin(np.abs(r.columns["time"] - trip["time_s"])))
-    # the trip's row: the first whose altimeter reading (valid) is below min_altitude = 1 m
-    assert r.columns["altitude"][k] < 1.0 <= r.columns["altitude"][k - 1]
-    assert trip["code"] == 1 and ev["abort"]["time_s"] == trip["time_s"]
+    # the trip's row: the first whose altimeter reading (valid) is below min_altitude = 2 m; the climb does not abort
+    assert r.columns["altitude"][k] < 2.0 <= r.columns["altitude"][k - 1]
+    assert trip["code"] == 1 and "abort" not in ev
     assert r.columns["envelope.M"][k] < 0.0 and r.columns["envelope_active"][k] == 1.0   # nose up
     assert abs(trip["x"] - r.columns["x_true"][k]) < 1e-12 and abs(trip["z"] - r.columns["z_true"][k]) < 1e-12
