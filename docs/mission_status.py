@@ -65,10 +65,16 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu-dir", default="dist")
     ap.add_argument("--out", default=str(ROOT / "docs" / "mission_status"))
-    ap.add_argument("--only", nargs="*", default=None, help="scenario names (default: every shipped one)")
+    ap.add_argument("--only", nargs="*", default=None, help="scenario names (default: every shipped one); the others "
+                    "are kept from OUT.json")
     args = ap.parse_args(argv)
     res = {"scenarios": {}, "envelope": {}, "limits": {k: v for k, v in vars(EnvelopeParams()).items()}}
     names = args.only or scenario_names()
+    old = pathlib.Path(args.out).with_suffix(".json")
+    if args.only and old.exists():
+        prev = json.loads(old.read_text())
+        res["scenarios"] = {k: v for k, v in prev["scenarios"].items() if k not in names}
+        res["envelope"] = {k: v for k, v in prev["envelope"].items() if k not in names}
     for name in names:
         t0 = time.perf_counter()
         s = simulate(load_scenario(name), out_dir=f"/tmp/mission_status/{name}", plots=False, fmu_dir=args.fmu_dir)
@@ -94,8 +100,8 @@ def main(argv=None):
     lines = ["# Status of every shipped scenario, and the safety envelope on the shipped loops",
              "", "Written by `python docs/mission_status.py` (docs/EQUATIONS.md 24.4, 24.5).", "",
              "| scenario | status | the one line `auvbf simulate` prints (wall time left out) |", "|---|---|---|"]
-    for name, r in res["scenarios"].items():
-        lines.append(f"| {name} | {r['status']} | {r['line']} |")
+    for name, r in sorted(res["scenarios"].items()):
+        lines.append(f"| {name} | {r['status']} | {r['line']} |".replace("|x_F|, |z_F|", "abs(x_F), abs(z_F)"))
     lines += ["", "| scenario through the envelope | system | trips | columns compared / differing | margins |",
               "|---|---|---|---|---|"]
     for name, r in res["envelope"].items():
