@@ -19,7 +19,8 @@ __all__ = ["FMUError", "SystemError_"]
 # not printed a second time by logging's last-resort handler (a host that configures logging still gets it).
 logging.getLogger("auvbf.fmu").addHandler(logging.NullHandler())
 
-#: Prefix of the message pythonfmu logs for an exception raised inside a slave.
+#: Prefix of the message the FMUs' library (harness/loader/loader.c, pythonfmu's form) logs for an exception
+#: raised inside a slave.
 _PYTHONFMU_FATAL = "Fatal py exception encountered:"
 
 
@@ -166,19 +167,26 @@ class _Instance:
         if function == "exitInitializationMode":
             self.initialized = True
 
+    # The stepping loop's three calls: the status is checked inline (no call of check() while it is OK).
     def get(self, batch):
         vrs, vals, n = batch
-        self.check(self.GET, self._get(vrs, n, vals))
+        status = self._get(vrs, n, vals)
+        if status > 1:
+            self.check(self.GET, status)
         return vals
 
     def set(self, batch):
         vrs, vals, n = batch
-        self.check(self.SET, self._set(vrs, n, vals))
+        status = self._set(vrs, n, vals)
+        if status > 1:
+            self.check(self.SET, status)
 
     def step(self, t, h):
         self.t = t
         self.mark = len(self.log)
-        self.check(self.STEP, self._step(t, h, 1))
+        status = self._step(t, h, 1)
+        if status > 1:
+            self.check(self.STEP, status)
 
     def set_parameters(self, values):
         reals, strings, bools = [], [], []
@@ -200,10 +208,11 @@ class _Instance:
         * OK/warning/discard: fmi2Terminate (once initialized), then fmi2FreeInstance.
         * fmi2Error: fmi2FreeInstance only (terminate is not allowed in the error state).
         * fmi2Fatal: no call at all; the instance is abandoned (its library handle and
-          slave object stay in memory).  The standard allows no call after fatal, and
-          with pythonfmu 0.7.0 freeing an instance whose slave raised corrupts the
-          interpreter: the process crashes (segmentation fault) a few instantiations
-          later (docs/RELIABILITY.md).
+          slave object stay in memory, reachable from the library's list of live
+          instances).  The standard allows no call after fatal.  (With pythonfmu's own
+          library freeing such an instance crashed the process a few instantiations
+          later; the FMUs' library since issue 26 frees it safely: docs/RELIABILITY.md
+          "The native layer".)
         """
         if not self.live:
             return
