@@ -222,7 +222,7 @@ def build_plant6dof(out_dir, fmi=2):
 
 
 _BUILDERS = {"plant": build_plant, "controller": build_controller, "baseline": build_baseline, "heading": build_heading,
-             "plant6dof": build_plant6dof}
+             "plant6dof": build_plant6dof, "envelope": lambda out_dir, fmi=2: _build_kind("envelope", out_dir, fmi)}
 
 
 def build(kind, out_dir="dist", fmi=2):
