@@ -157,7 +157,10 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
     summary.update(written)                # results_file, rows_written, output_interval_s, columns_written
     from harness.engines.status import mission_status    # the status that tells the truth (EQUATIONS 24.5)
-    summary.update(mission_status(r.status, r.reason, columns, summary, cp.path != "measured" and survey is None))
+    judged = mission_status(r.status, r.reason, columns, summary, cp.path != "measured" and survey is None)
+    # one 'mission' record: the phases' times and figures (EQUATIONS 23.6) beside what the status judged (24.5)
+    judged["mission"] = {**summary.get("mission", {}), **judged["mission"]}
+    summary.update(judged)
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
