@@ -31,6 +31,7 @@ core; no numpy.  The build bundles it with each FMU under that FMU's names.
 """
 import logging
 import math
+import operator
 import os
 from abc import abstractmethod
 
@@ -54,8 +55,58 @@ LOGGER_NAME = "auvbf.fmu"
 
 _MAKERS = {"real": Real, "string": String, "boolean": Boolean}
 
+def _picker(items):
+    """A function returning the items ``items`` (indices or attribute names) of its argument as a tuple."""
+    items = tuple(items)
+    if not items:
+        return lambda obj: ()
+    names = isinstance(items[0], str)
+    get = operator.attrgetter(*items) if names else operator.itemgetter(*items)
+    if len(items) == 1:
+        return lambda obj: (get(obj),)
+    return get
+
+
+#: Per type signature of a law's output (the types of its fields): the pickers of its float fields and of its
+#: tuple/list fields, for :func:`_all_finite`.
+_OUTPUT_PLANS = {}
+
+
+def _all_finite(out):
+    """True when every float field and every element of every tuple/list field of ``out`` is finite (fast path).
+
+    A sum of floats is finite only if every term is (an inf or a nan propagates); a sum that overflows gives a
+    False here, and the caller then names the fields with :func:`_non_finite`, which is exact.  Any other
+    surprise (a field that is not a number) also gives False.
+    """
+    sig = tuple(map(type, out))
+    plan = _OUTPUT_PLANS.get(sig)
+    if plan is None:
+        if len(_OUTPUT_PLANS) > 64:
+            return False
+        plan = _OUTPUT_PLANS[sig] = (_picker(i for i, t in enumerate(sig) if issubclass(t, float)),
+                                     _picker(i for i, t in enumerate(sig) if issubclass(t, (tuple, list))))
+    try:
+        return math.isfinite(sum(plan[0](out), 0.0) + sum(map(math.fsum, plan[1](out)), 0.0))
+    except (TypeError, ValueError, OverflowError):
+        return False
+
+
+def _all_finite_values(values):
+    """``all(math.isfinite(v) for v in values)``, first as one sum (finite only if every term is; an overflow
+    or a value that is not a number goes to the exact test, which then gives the answer or the error)."""
+    try:
+        if math.isfinite(sum(values, 0.0)):
+            return True
+    except TypeError:
+        pass
+    return all(math.isfinite(v) for v in values)
+
+
 def _non_finite(out):
     """Names of the fields of a law's output that are not finite: floats first, then rate vectors."""
+    if _all_finite(out):
+        return []
     fields = getattr(out, "_fields", ())
     bad = [n for n, v in zip(fields, out) if isinstance(v, float) and not math.isfinite(v)]
     bad += [n for n, v in zip(fields, out)
@@ -99,6 +150,77 @@ class PortSlave(Fmi2Slave):
                                         description=p.description))
             if p.causality == "input":
                 self._input_vrs.add(len(self.vars) - 1)
+        self._fast_tables()
+
+    # -- the fast paths of the glue (the same values, checks and messages as pythonfmu's and the slow paths) ----
+    #: Most distinct value-reference lists whose get/set plans one instance keeps (each a tuple key).
+    PLAN_CACHE = 64
+
+    def _plain_attribute(self, name):
+        """True when ``name`` is stored as a plain instance attribute (no property or other descriptor on the
+        class, no ``__setattr__`` of its own, no dotted name): the fast paths may then read and write
+        ``self.__dict__`` in one operation, exactly as pythonfmu's getter and setter (getattr/setattr) would."""
+        cls = type(self)
+        return ("." not in name and name in self.__dict__ and cls.__setattr__ is object.__setattr__
+                and not hasattr(type(getattr(cls, name, None)), "__set__"))
+
+    def _fast_tables(self):
+        """Precompute, once per instance, what the fast paths use.
+
+        ``_real_names``: value reference -> attribute name of each Real variable registered here whose
+        getter and setter are pythonfmu's defaults on a plain attribute (the ports, the real parameters);
+        a value reference not in it (FMI 3.0's ``time``, a variable a subclass registers) takes pythonfmu's
+        path.  ``_get_inputs``: the inputs as a tuple in one call.  ``_limits_fast``: the inputs' limits as
+        floats when all are finite, for the one-pass check of :meth:`_inputs_problem`.  ``_publish_fast``:
+        the outputs may be published with one ``__dict__.update``.
+        """
+        real = _MAKERS["real"]
+        self._real_names = {vr: var.name for vr, var in self.vars.items()
+                            if type(var) is real and var.name in self.__dict__ and self._plain_attribute(var.name)}
+        mine = set(self._real_names.values())
+        self._get_plans, self._set_plans = {}, {}
+        self._get_inputs = _picker(self._input_names)
+        limits = self._limits
+        self._limits_fast = (tuple(float(x) for x in limits)
+                             if all(isinstance(x, (int, float)) and math.isfinite(x) for x in limits) else None)
+        self._publish_fast = all(n in mine for n in self._output_names)
+
+    def _plan(self, key):
+        """The attribute names of the value references ``key`` when every one is in ``_real_names``, else None."""
+        names = self._real_names
+        if not all(vr in names for vr in key):
+            return None
+        return tuple(names[vr] for vr in key)
+
+    def get_real(self, vrs):
+        """pythonfmu's get_real (``float`` of each variable, in the order asked) as one attrgetter call per list
+        of value references seen before; any other list takes pythonfmu's path (its errors and messages)."""
+        key = tuple(vrs)
+        get = self._get_plans.get(key)
+        if get is None:
+            names = self._plan(key) if key else None
+            if names is None:
+                return super().get_real(vrs)
+            get = _picker(names)
+            if len(self._get_plans) < self.PLAN_CACHE:
+                self._get_plans[key] = get
+        return list(map(float, get(self)))
+
+    def set_real(self, vrs, values):
+        """pythonfmu's set_real (each value stored as given) as one ``__dict__.update`` per list of value
+        references seen before, when as many values as references are given; else pythonfmu's path."""
+        key = tuple(vrs)
+        names = self._set_plans.get(key)
+        if names is None:
+            names = self._plan(key) if key else None
+            if names is None:
+                return super().set_real(vrs, values)
+            if len(self._set_plans) < self.PLAN_CACHE:
+                self._set_plans[key] = names
+        if len(values) != len(names):
+            return super().set_real(vrs, values)
+        self.__dict__.update(zip(names, values))
+        return None
 
     # -- hooks ------------------------------------------------------------------
     @abstractmethod
@@ -153,7 +275,7 @@ class PortSlave(Fmi2Slave):
         return out
 
     def _inputs(self):
-        return tuple(getattr(self, name) for name in self._input_names)
+        return self._get_inputs(self)
 
     def _set_inputs(self, values):
         for name, v in zip(self._input_names, values):
@@ -161,6 +283,15 @@ class PortSlave(Fmi2Slave):
 
     def _inputs_problem(self, t, values):
         """None when every input value is finite and within its port's limit, else the message naming it."""
+        fast = self._limits_fast
+        if fast is not None:
+            # One pass in C: float.__abs__ refuses a value that is not a float (TypeError), and |v| <= a finite
+            # limit is False for inf and nan; anything not accepted here is examined one by one below.
+            try:
+                if all(map(float.__le__, map(float.__abs__, values), fast)):
+                    return None
+            except TypeError:
+                pass
         for name, value, limit in zip(self._input_names, values, self._limits):
             problem = spec.input_problem(name, value, limit)
             if problem is not None:
@@ -170,6 +301,9 @@ class PortSlave(Fmi2Slave):
 
     def _publish(self, values):
         """Copy output values (in port order) to the output variables."""
+        if self._publish_fast:
+            self.__dict__.update(zip(self._output_names, values))
+            return
         for name, v in zip(self._output_names, values):
             setattr(self, name, v)
 
@@ -262,7 +396,7 @@ class PlantSlave(PortSlave):
         except (ArithmeticError, ValueError) as exc:   # e.g. cos(inf) once the state has overflowed
             return (f"the dynamics are undefined in the step from t = {current_time!r} s "
                     f"(h = {step_size!r} s, {type(exc).__name__}: {exc})")
-        if not all(math.isfinite(v) for v in proposal[0]):
+        if not _all_finite_values(proposal[0]):
             return f"state became non-finite in the step from t = {current_time!r} s (h = {step_size!r} s)"
         return vehicle.commit(proposal, step_size)
 
