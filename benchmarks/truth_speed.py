@@ -150,6 +150,48 @@ def _timed_slaves(sc, h, t_end):
     return r, (stamps[1] - stamps[0]) / (last - 1)
 
 
+def _timed_glue_alone(sc, h, t_end):
+    """The slave loop with the components' work taken out: after the first step every method of the plant's
+    vehicle and of the two laws that the slaves call returns its previous result at once.  What is left is
+    the slave glue and the plain loop's bookkeeping (plus one Python call per stubbed method, 10 a step)."""
+    from fmu_6dof.vehicle import Vehicle
+    from fmu_controller.discrete import DiscreteController
+    from fmu_heading.discrete import DiscreteHeading
+    patched = [(Vehicle, ("propose", "commit")),
+               (DiscreteController, ("snapshot", "advance", "evaluate", "outputs")),
+               (DiscreteHeading, ("snapshot", "advance", "evaluate", "outputs"))]
+    on = [False]
+    originals = []
+    for cls, names in patched:
+        for name in names:
+            f = cls.__dict__[name]
+            originals.append((cls, name, f))
+
+            def stub(self, *a, _f=f, _name=name):
+                memo = self.__dict__.setdefault("_bench_memo", {})
+                if on[0] and _name in memo:
+                    return memo[_name]
+                r = memo[_name] = _f(self, *a)
+                return r
+            setattr(cls, name, stub)
+    from harness.engines.sampled import run_sampled
+    stamps = [0.0, 0.0]
+    last = int(round(t_end / h))
+
+    def probe(done):
+        if done == 1:
+            on[0] = True
+            stamps[0] = CLOCK()
+        elif done == last:
+            stamps[1] = CLOCK()
+    try:
+        run_sampled(sc, h, "gauss-seidel", t_end=t_end, probe=probe)
+    finally:
+        for cls, name, f in originals:
+            setattr(cls, name, f)
+    return (stamps[1] - stamps[0]) / (last - 1)
+
+
 def _before(fmu_dir, folder):
     """Copies of the FMUs whose Linux binary is pythonfmu's own library (the native layer before issue 26)."""
     import pythonfmu
@@ -185,6 +227,7 @@ def _one_repeat(sc, h, t_end, folders):
             if not np.array_equal(a, b, equal_nan=True):
                 raise RuntimeError(f"the FMU run ({label}) and the plain loop differ in column {name}")
     rep["parts"] = _replay(r_plain.columns, sc, h)
+    rep["glue_alone"] = _timed_glue_alone(sc, h, t_end)
     return rep, r_plain
 
 
@@ -234,7 +277,7 @@ def _breakdown(h, reps, fmu_key):
     return rows, {"fmu_s": t_fmu, "slaves_s": t_slaves, "components_alone_s": t_alone,
                   "components_interleaved_s": t_inter, "glue_s": t_slaves - t_inter, "fmi_layer_s": t_fmu - t_slaves,
                   "rtf_fmu": h / t_fmu, "rtf_slaves": h / t_slaves, "rtf_components": h / t_alone,
-                  "parts_best_s": best}
+                  "parts_best_s": best, "glue_alone_s": min(r["glue_alone"] for r in reps)}
 
 
 def main(argv=None):
@@ -282,11 +325,13 @@ def main(argv=None):
             for i, (name, _) in enumerate(tables[labels[0]][0])]
     rows.append(["real-time factor through the FMUs"] + [f"{tables[lb][1]['rtf_fmu']:.0f}" for lb in labels])
     rows.append(["real-time factor of the slave loop"] + [f"{tables[lb][1]['rtf_slaves']:.0f}" for lb in labels])
+    rows.append(["check: the slave loop with the components stubbed (glue and loop alone)"]
+                + [f"{min(r['glue_alone'] for r in reps[lb.split(',')[0]]) * 1e6:.1f}" for lb in labels])
     print(table(f"{args.scenario}: one macro step of h = {h:g} s, us / step, best of {args.repeat} "
                 f"(one core, thread CPU time); before = {args.before} ({sha[:10]}), after = this tree; "
                 "native layer loader.c unless said",
                 ["part"] + labels, rows,
-                note="the parts add up to the whole macro step in each column") or "")
+                note="the seven parts add up to the whole macro step in each column; the last row is a check apart") or "")
     write_json(args.out, {"machine": machine(cpu), "scenario": args.scenario, "h": h, "t_end": t_end,
                           "repeat": args.repeat, "clock": "thread_time", "before": args.before, "before_sha": sha,
                           "repeats": reps, "breakdown": {lb: tables[lb][1] for lb in labels},
