@@ -1,4 +1,5 @@
 """Integration tests on the real FMUs built by build.py's code (once per session)."""
+import pathlib
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
@@ -99,7 +100,9 @@ def test_fmus_run_their_bundled_code_not_the_masters(fmu_dir):
                if name.startswith("auvplant_") and name.endswith(".dynamics")]
     assert bundled, "the plant FMU's bundled package was not imported"
     assert all(m is not master_copy for m in bundled)
-    assert all("auvbf_cosim_" in m.__file__ for m in bundled)
+    # each from an extracted FMU's resources folder (run_cosim's, or an earlier test's extraction of the same
+    # build: the name carries the sources' hash, so one process imports it once), never from the source tree
+    assert all(pathlib.Path(m.__file__).parents[1].name == "resources" for m in bundled), [m.__file__ for m in bundled]
     assert any(n.startswith("bfctrl_") and n.endswith(".law") for n in sys.modules)
 
 
