@@ -30,8 +30,9 @@ from auvcore.actuators import clamp, thrust_target
 from fmu_6dof import dynamics as dyn6
 from fmu_6dof import ports as ports6
 
-__all__ = ["PLANT6DOF_BODY", "KindAdapter", "Plant6Adapter", "HeadingAdapter", "ControllerAdapter", "adapter",
-           "kind_system", "plant6dof_rhs", "plant6dof_continuous", "SUPPORTED_KINDS"]
+__all__ = ["PLANT6DOF_BODY", "KindAdapter", "Plant6Adapter", "Plant3Adapter", "HeadingAdapter", "ControllerAdapter",
+           "BaselineAdapter", "adapter", "kind_system", "jacobi_system", "plant6dof_rhs", "plant6dof_continuous",
+           "SUPPORTED_KINDS", "PLANT_KINDS", "FOLLOWER_KINDS"]
 
 #: The 6-DOF plant's body state in the analysis (ports' convention: theta, q nose-down).
 PLANT6DOF_BODY = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
@@ -40,7 +41,10 @@ _ACT = {"thrusters": ("T1", "T2", "delta_r"), "fins": ("n", "delta_s", "delta_r"
 _ACT_INDEX = {"T1": 0, "T2": 1, "n": 2, "delta_s": 3, "delta_r": 4}
 _FILTER = ("q_c", "r_c", "xi_e", "xi_1", "xi_2", "X_held", "M_held", "s_rate")
 #: Kinds with an adapter.
-SUPPORTED_KINDS = ("plant6dof", "heading", "controller")
+SUPPORTED_KINDS = ("plant6dof", "plant", "heading", "controller", "baseline")
+#: The plant kinds (one per analysed loop) and the bottom-follower kinds (one per analysed loop).
+PLANT_KINDS = ("plant6dof", "plant")
+FOLLOWER_KINDS = ("controller", "baseline")
 
 
 class KindAdapter:
@@ -193,6 +197,60 @@ def plant6dof_continuous(pp, name="plant"):
                     states=list(states), name=name)
 
 
+class Plant3Adapter(KindAdapter):
+    """The 3-DOF plant (kind ``plant``): :class:`fmu_plant.vehicle.Vehicle`'s ``propose`` (the slave's step).
+
+    State: x, z, theta, u, w, q (the ports' convention), then the applied force and moment X_a, M_a
+    when the plant's rate and magnitude limits are on or it has thrusters (``Vehicle.limited``:
+    the actuators' state, EQUATIONS 13.1; with thrusters the step's applied means, which only the
+    outputs X_applied, M_applied read, so they are dead-beat states, z = 0), and the thrusts T1, T2
+    with ``actuators = "thrusters"`` (EQUATIONS 14.1).  Inputs X, M, T1, T2; no direct
+    feedthrough (the outputs are ``Vehicle.measure`` of the state).
+    """
+
+    kind = "plant"
+    feedthrough = False
+
+    def __init__(self, pp):
+        from fmu_plant import ports
+        from fmu_plant.vehicle import Vehicle
+        self.pp = pp
+        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        self.v = Vehicle(pp)
+        self.mode = "thrusters" if self.v.thrusters else "force"
+        self._applied = self.v.limited or self.v.thrusters
+        self.names = (tuple(ports.STATES) + (("X_a", "M_a") if self._applied else ())
+                      + (("T1", "T2") if self.v.thrusters else ()))
+
+    def load(self, x):
+        x = [float(a) for a in x]
+        veh = self.v
+        veh.state = tuple(x[:6])
+        veh.applied = (x[6], x[7]) if self._applied else (0.0, 0.0)
+        veh.thrust = (x[8], x[9]) if veh.thrusters else (0.0, 0.0)
+
+    def read(self):
+        veh = self.v
+        return (list(veh.state) + (list(veh.applied) if self._applied else [])
+                + (list(veh.thrust) if veh.thrusters else []))
+
+    def output(self, x, u=None):
+        """``Vehicle.measure`` at state x, the sensors' sample-and-hold kept as they were (a pure function)."""
+        self.load(x)
+        veh = self.v
+        alt, snd = veh.altimeter.state(), veh.sounder.state()
+        out = veh.measure()
+        veh.altimeter.restore(alt)
+        veh.sounder.restore(snd)
+        return out
+
+    def update(self, x, u, h):
+        self.load(x)
+        X, M, T1, T2 = (float(a) for a in u)
+        self.v.state, self.v.applied, self.v.thrust = self.v.propose(X, M, h, T1, T2)
+        return self.read()
+
+
 class HeadingAdapter(KindAdapter):
     """The heading autopilot (kind ``heading``): :class:`fmu_heading.discrete.DiscreteHeading`; state y_int, psi_int."""
 
@@ -287,13 +345,48 @@ class ControllerAdapter(KindAdapter):
         return self.read()
 
 
+class BaselineAdapter(KindAdapter):
+    """The baseline bottom follower (kind ``baseline``): :class:`fmu_baseline.discrete.DiscreteBaseline` on a fixed
+    path.  State: s and the three clamped integrators z_int (ILOS), theta_int (pitch PID), u_int (surge PI)."""
+
+    kind = "baseline"
+    names = ("s", "z_int", "theta_int", "u_int")
+    sampled = False
+    adapt = False
+
+    def __init__(self, bp, path):
+        from fmu_baseline import ports
+        from fmu_baseline.discrete import DiscreteBaseline
+        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        self.obj = DiscreteBaseline(bp, path=path)
+
+    def load(self, x):
+        o = self.obj
+        o.s = float(x[0])
+        o.integrals = [float(a) for a in x[1:4]]
+
+    def read(self):
+        return [self.obj.s] + list(self.obj.integrals)
+
+    def output(self, x, u):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        return self.obj.outputs()
+
+    def update(self, x, u, h):
+        self.load(x)
+        self.obj.evaluate(tuple(float(a) for a in u))
+        self.obj.advance(h)
+        return self.read()
+
+
 def adapter(kind, params, path=None, h=None):
     """The adapter of FMU ``kind`` with its checked parameters.
 
     Parameters
     ----------
     kind : str
-        ``plant6dof``, ``heading`` or ``controller``.
+        One of :data:`SUPPORTED_KINDS`.
     params : dataclass
         The kind's checked parameters.
     path : auvcore.paths.Path, optional
@@ -303,6 +396,10 @@ def adapter(kind, params, path=None, h=None):
     """
     if kind == "plant6dof":
         return Plant6Adapter(params)
+    if kind == "plant":
+        return Plant3Adapter(params)
+    if kind == "baseline":
+        return BaselineAdapter(params, path)
     if kind == "heading":
         return HeadingAdapter(params)
     if kind == "controller":
@@ -330,3 +427,43 @@ def kind_system(ad, h, name):
 
     return ct.nlsys(upd, out, inputs=list(ad.inputs), outputs=list(ad.outputs), states=list(ad.names), dt=float(h),
                     name=name)
+
+
+def jacobi_system(ad, h, name, held):
+    """``control.nlsys`` (dt = h) of an adapter under the Jacobi master (docs/EQUATIONS.md 7, 25.7).
+
+    Under Jacobi every FMU steps on the values exchanged at t_n, so a slave with direct feedthrough
+    (a controller) hands the plant the outputs it published at the end of the previous step: its
+    outputs ``held`` (those the system file connects) become states, and the system has no
+    feedthrough: x+ = (update(c, y), output(c, y)[held]), output = the held values (the other
+    outputs, which no FMU reads, are left out: 0 here, so that interconnect's fixed-point iteration of
+    the static signals converges).  A kind without feedthrough (a plant) is :func:`kind_system` unchanged.
+
+    Parameters
+    ----------
+    ad : KindAdapter
+    h : float
+        Macro step (s).
+    name : str
+        System name (the role).
+    held : sequence of str
+        The outputs read by another FMU.
+    """
+    if not ad.feedthrough:
+        return kind_system(ad, h, name)
+    nc = len(ad.names)
+    idx = [list(ad.outputs).index(o) for o in held]
+
+    def upd(t, x, u, params):
+        c = x[:nc]
+        y = ad.output(c, u)
+        nxt = ad.update(c, u, h)
+        return np.asarray(list(nxt) + [y[i] for i in idx], dtype=float)
+
+    def out(t, x, u, params):
+        o = np.zeros(len(ad.outputs))
+        o[idx] = x[nc:]
+        return o
+
+    return ct.nlsys(upd, out, inputs=list(ad.inputs), outputs=list(ad.outputs),
+                    states=list(ad.names) + [f"held_{o}" for o in held], dt=float(h), name=name)

@@ -42,7 +42,7 @@ import control as ct
 import numpy as np
 
 from auvcore.paths import FrozenArcPath
-from harness.stability.kinds import adapter, kind_system
+from harness.stability.kinds import FOLLOWER_KINDS, PLANT_KINDS, SUPPORTED_KINDS, adapter, jacobi_system, kind_system
 from harness.stability.numerics import central_jacobian
 from harness.stability.systems import StabilityError
 
@@ -74,16 +74,19 @@ CHANNELS = {
 }
 #: Which states make up each named mode (participation factors summed over them).
 MODE_GROUPS = {
-    "heave-pitch": ("z", "theta", "w", "q", "q_c", "r_c", "xi_e", "xi_2", "M_held", "delta_s"),
-    "surge": ("x", "u", "xi_1", "X_held", "s_rate", "n"),
-    "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int"),
+    "heave-pitch": ("z", "theta", "w", "q", "q_c", "r_c", "xi_e", "xi_2", "M_held", "delta_s", "M_a", "z_int",
+                    "theta_int", "held_M", "held_delta_s"),
+    "surge": ("x", "u", "xi_1", "X_held", "s_rate", "n", "X_a", "u_int", "held_X", "held_n_prop"),
+    "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int", "held_delta_r"),
     "roll": ("phi", "p"),
-    "actuator": ("T1", "T2"),
+    "actuator": ("T1", "T2", "held_T1", "held_T2"),
 }
 
 
 def is_truth_system(scenario):
-    """True when the scenario's system has the 6-DOF plant (the loop this module analyses).
+    """True when this module analyses the scenario's system: it has the 6-DOF plant, or it is another file
+    than the paper's closed_loop.toml whose FMUs all have an adapter (:data:`SUPPORTED_KINDS`; e.g.
+    closed_loop_baseline.toml, the 3-DOF plant and the baseline).
 
     Parameters
     ----------
@@ -91,7 +94,9 @@ def is_truth_system(scenario):
     """
     from harness.engines.system import fmu_kind, read_system
     desc = read_system(scenario.system)
-    return any(fmu_kind(f) == "plant6dof" for f in desc.fmus.values())
+    kinds = [fmu_kind(f) for f in desc.fmus.values()]
+    return "plant6dof" in kinds or (not scenario.default_system and all(k in SUPPORTED_KINDS for k in kinds)
+                                    and sum(k in PLANT_KINDS for k in kinds) == 1)
 
 
 class _OffsetLine(FrozenArcPath):
@@ -128,9 +133,15 @@ class TruthLoop:
         Angle of the straight path analysed (rad, positive rising).
     adapt : bool
         Keep the bottom follower's adaptation running (its 13 estimates are states); default frozen.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order the one-step map follows (EQUATIONS 7, 25.7).
     """
 
-    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level"):
+    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level", master="gauss-seidel"):
+        from harness.engines.cosim import MASTERS
+        if master not in MASTERS:
+            raise ValueError(f"master = {master!r} is not one of {MASTERS}")
+        self.master = master
         from harness.engines.cosim import role_parameters
         from harness.engines.system import fmu_kind, read_system
         self.scenario, self.h, self.theta_F, self.label = scenario, float(h), float(theta_F), label
@@ -142,10 +153,12 @@ class TruthLoop:
         for role, f in desc.fmus.items():
             kind = fmu_kind(f)
             p = params[role]
-            if kind == "plant6dof":
+            if kind in PLANT_KINDS:
                 p = _quiet(p)
             elif kind == "controller":
                 p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
+            elif kind == "baseline":
+                p = dataclasses.replace(p, s0=0.0)
             elif kind == "heading" and (p.track_chi != 0.0 or str(p.waypoints).strip()):
                 raise StabilityError(f"{desc.source}: {role}: the analysis needs the straight north-going track "
                                      f"(track_chi = 0, no waypoints; here track_chi = {p.track_chi!r}, waypoints = "
@@ -155,19 +168,25 @@ class TruthLoop:
             except ValueError as exc:
                 raise StabilityError(f"{desc.source}: {role} ({f}): {exc}") from None
             self.kinds[role] = kind
-        plants = [r for r, k in self.kinds.items() if k == "plant6dof"]
-        ctrls = [r for r, k in self.kinds.items() if k == "controller"]
+        plants = [r for r, k in self.kinds.items() if k in PLANT_KINDS]
+        ctrls = [r for r, k in self.kinds.items() if k in FOLLOWER_KINDS]
         if len(plants) != 1 or len(ctrls) != 1:
-            raise StabilityError(f"{desc.source}: the truth-loop analysis needs one 6-DOF plant and one bottom "
-                                 f"follower (found plants {plants}, bottom followers {ctrls})")
+            raise StabilityError(f"{desc.source}: the truth-loop analysis needs one plant (6-DOF or 3-DOF) and one "
+                                 f"bottom follower (adaptive or baseline) (found plants {plants}, bottom followers "
+                                 f"{ctrls})")
         self.plant_role, self.ctrl_role = plants[0], ctrls[0]
         self.plant = self.adapters[self.plant_role]
         self.roles = tuple(desc.fmus)
         # --- python-control: one system per FMU, interconnected by signal name -----------------------------
-        self.subsystems = [kind_system(self.adapters[r], h, r) for r in self.roles]
         self.sources = {(d, dp): (s, sp) for (s, sp), (d, dp) in desc.connections}
+        if master == "jacobi":              # a feedthrough slave's connected outputs are held a step (25.7)
+            read = {r: [o for o in self.adapters[r].outputs if any(s == (r, o) for s in self.sources.values())]
+                    for r in self.roles}
+            self.subsystems = [jacobi_system(self.adapters[r], h, r, read[r]) for r in self.roles]
+        else:
+            self.subsystems = [kind_system(self.adapters[r], h, r) for r in self.roles]
         pp = self.plant.pp
-        chans = CHANNELS[self.plant.mode](pp.thruster_d)
+        chans = CHANNELS[self.plant.mode](getattr(pp, "thruster_d", 1.0))
         self.channels, dist_rows, outlist, cnames = {}, {}, [], []
         for ch, (unit, dist, cmd) in chans.items():
             src = [self.sources.get((self.plant_role, port)) for port in cmd]
@@ -197,8 +216,8 @@ class TruthLoop:
                                    dt=float(h), name=f"{scenario.name}:{label}", check_unused=False)
         # --- state layout ------------------------------------------------------------------------------------
         self.full_names, self.owner = [], []
-        for r in self.roles:
-            for n in self.adapters[r].names:
+        for r, sub in zip(self.roles, self.subsystems):
+            for n in sub.state_labels:
                 self.full_names.append(n)
                 self.owner.append(r)
         self.n_full = len(self.full_names)
@@ -258,7 +277,7 @@ class TruthLoop:
         return next((g for g, members in MODE_GROUPS.items() if name in members), "other")
 
 
-def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
+def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level", master="gauss-seidel"):
     """:class:`TruthLoop` of ``scenario`` at step ``h`` (default the scenario's).
 
     Parameters
@@ -272,8 +291,10 @@ def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
         Keep the adaptation running (its estimates are states).
     label : str
         Name of the operating point.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order of the one-step map.
     """
-    return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label)
+    return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label, master)
 
 
 def _newton(loop, x, tol=NEWTON_TOL, max_iter=12):
@@ -625,7 +646,8 @@ def _db(gm):
     return 20.0 * math.log10(gm) if math.isfinite(gm) and gm > 0 else None
 
 
-def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3):
+def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3,
+                    master="gauss-seidel"):
     """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref).
 
     Parameters
@@ -641,6 +663,8 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
         Points of the log scan.
     rtol : float
         Relative width of the final bisection bracket.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order (``x_ref`` a trim of that order's map).
     """
     t0 = time.perf_counter()
     grid = np.geomspace(h_lo, h_hi, n_scan)
@@ -650,7 +674,7 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
     scan = {}
 
     def at(h, guess):
-        lp = TruthLoop(scenario, h, theta_F)
+        lp = TruthLoop(scenario, h, theta_F, master=master)
         try:
             x, res, _ = _newton(lp, guess)
         except (ArithmeticError, ValueError):
@@ -688,14 +712,15 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
                 hi = mid
     elif hi is not None:
         status = "unstable at the smallest step"
-    return {"limit_s": lo, "first_unstable_s": hi, "status": status,
+    return {"master": master, "limit_s": lo, "first_unstable_s": hi, "status": status,
             "scan": [{"h_s": h, "rho": r} for h, r in zip(hs, rho)],
             "note": "rho = spectral radius of the Gauss-Seidel one-step map linearised at its own trim at each h; "
                     "None: no fixed point found there (the loop is not a small perturbation of the trim)",
             "wall_s": time.perf_counter() - t0}
 
 
-def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200):
+def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200,
+                     master="gauss-seidel"):
     """The nonlinear loop at ``factors`` x the linear step limit, from its own trim + ``amplitude`` along the
     dominant eigenvector: the largest deviation over the last fifth of ``n_steps`` against the start's.
 
@@ -712,11 +737,12 @@ def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amp
     amplitude : float
         Largest entry of the perturbation.
     n_steps : int
+    master : {"gauss-seidel", "jacobi"}
     """
     out = {}
     for f in factors:
         h = f * h_limit
-        lp = TruthLoop(scenario, h, theta_F)
+        lp = TruthLoop(scenario, h, theta_F, master=master)
         x, res, _ = _newton(lp, x_ref)
         lin = loop_linearize(lp, x)
         k = int(np.argmax(np.abs(lin.z)))

@@ -26,6 +26,38 @@ UNITS = {"lambda": "[1/s, rad/s] (continuous equivalent log(z)/h: real part deca
          "psi_int rad.s; X_held N; M_held N.m; s_rate m/s; q_c rad/s; r_c rad/s2"}
 
 
+def _jacobi_guess(lj, lg, x):
+    """The Gauss-Seidel trim ``x`` of ``lg`` in the Jacobi loop ``lj``'s coordinates: the held commands are the
+    commands at the trim (a fixed point of one order is one of the other: the held values equal the outputs)."""
+    import numpy as np
+    full = lg.expand(x)
+    out = {}
+    g = np.zeros(len(lj.names))
+    for i, nm in enumerate(lj.names):
+        if nm in lg.names:
+            g[i] = x[lg.names.index(nm)]
+    # held outputs: evaluate each feedthrough adapter at the trim's inputs
+    xs, k = {}, 0
+    for r in lg.roles:
+        n = len(lg.adapters[r].names)
+        xs[r] = full[k:k + n]
+        k += n
+    y = {r: lg.adapters[r].output(xs[r], [0.0] * len(lg.adapters[r].inputs)) for r in lg.roles
+         if not lg.adapters[r].feedthrough}
+    for r in lg.roles:
+        ad = lg.adapters[r]
+        if ad.feedthrough:
+            u = [y[lg.sources[(r, p)][0]][list(lg.adapters[lg.sources[(r, p)][0]].outputs).index(lg.sources[(r, p)][1])]
+                 if (r, p) in lg.sources else 0.0 for p in ad.inputs]
+            out[r] = ad.output(xs[r], u)
+    for i, nm in enumerate(lj.names):
+        role, st = nm.split(".", 1)
+        if st.startswith("held_"):
+            ad = lg.adapters[role]
+            g[i] = out[role][list(ad.outputs).index(st[5:])]
+    return g
+
+
 def _point(scenario, label, theta_F, guess=None):
     t0 = time.perf_counter()
     lp = loop_system(scenario, theta_F=theta_F, label=label)
@@ -98,7 +130,11 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
             "trim": f"{TRIM_RUN_S:g} s run from the path at u_d, then Newton to max |F(x) - x| < {NEWTON_TOL:g}; "
                     f"the path is the straight line of angle theta_F through (0, {Z_REF_M:g} m); no seabed, "
                     "noise and current drift off; the mean and cross currents kept",
-            "adaptation": "frozen at the controller's initial estimates (adapt = false)",
+            "adaptation": ("frozen at the controller's initial estimates (adapt = false)"
+                           if lin.loop.kinds[lin.loop.ctrl_role] == "controller" else
+                           "none (the baseline bottom follower: s and its three integrators are its states)"),
+            "master": "gauss-seidel (the system file's order); step_limit_jacobi: the same scan under the Jacobi "
+                      "master (every FMU on the values of t_n: the controllers' commands held one step, 25.7)",
             "linearisation": f"central differences, step {DIFF_STEP:g} x max(1, |x_j|); cross-checked against "
                              "control.linearize of the interconnection (one-sided, eps 1e-7) in the reduced "
                              "coordinates (jacobian_check, row-normalised, outside the kink columns)",
@@ -122,9 +158,18 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
                 sl["nonlinear_check"] = {"failed": str(exc)}
         report["step_limit"] = sl
         timing["step limit scan"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        try:
+            lj = loop_system(scenario, master="jacobi")
+            trj = loop_trim(lj, guess=_jacobi_guess(lj, lin.loop, tr["x"]))
+            report["step_limit_jacobi"] = loop_step_limit(scenario, 0.0, trj["x"], scenario.step_s, master="jacobi")
+        except (StabilityError, ArithmeticError, ValueError) as exc:
+            report["step_limit_jacobi"] = {"master": "jacobi", "failed": str(exc)}
+        timing["step limit scan (jacobi)"] = time.perf_counter() - t0
     if decay:
         t0 = time.perf_counter()
-        la = loop_system(scenario, adapt=True)
+        # the adapting loop beside the frozen one (the adaptive law only: the baseline has no estimates)
+        la = loop_system(scenario, adapt=True) if lin.loop.kinds[lin.loop.ctrl_role] == "controller" else None
         checks = []
         for m in check_modes(lin):
             try:
