@@ -31,7 +31,7 @@ from fmu_6dof import dynamics as dyn6
 from fmu_6dof import ports as ports6
 
 __all__ = ["PLANT6DOF_BODY", "KindAdapter", "Plant6Adapter", "Plant3Adapter", "HeadingAdapter", "ControllerAdapter",
-           "BaselineAdapter", "adapter", "kind_system", "jacobi_system", "plant6dof_rhs", "plant6dof_continuous",
+           "BaselineAdapter", "EnvelopeAdapter", "adapter", "kind_system", "jacobi_system", "plant6dof_rhs", "plant6dof_continuous",
            "SUPPORTED_KINDS", "PLANT_KINDS", "FOLLOWER_KINDS"]
 
 #: The 6-DOF plant's body state in the analysis (ports' convention: theta, q nose-down).
@@ -41,7 +41,7 @@ _ACT = {"thrusters": ("T1", "T2", "delta_r"), "fins": ("n", "delta_s", "delta_r"
 _ACT_INDEX = {"T1": 0, "T2": 1, "n": 2, "delta_s": 3, "delta_r": 4}
 _FILTER = ("q_c", "r_c", "xi_e", "xi_1", "xi_2", "X_held", "M_held", "s_rate")
 #: Kinds with an adapter.
-SUPPORTED_KINDS = ("plant6dof", "plant", "heading", "controller", "baseline")
+SUPPORTED_KINDS = ("plant6dof", "plant", "heading", "controller", "baseline", "envelope")
 #: The plant kinds (one per analysed loop) and the bottom-follower kinds (one per analysed loop).
 PLANT_KINDS = ("plant6dof", "plant")
 FOLLOWER_KINDS = ("controller", "baseline")
@@ -380,6 +380,66 @@ class BaselineAdapter(KindAdapter):
         return self.read()
 
 
+class EnvelopeAdapter(KindAdapter):
+    """The safety envelope (kind ``envelope``): :class:`fmu_envelope.discrete.DiscreteEnvelope` (EQUATIONS 24, 25.8).
+
+    No state in the analysis: the envelope's internal state (latches and timers, ``fmu_envelope.law.State``)
+    is discrete and is held at ``state`` (default the initial one: nothing tripped, no timer running), the
+    way the adaptation is frozen.  While no check trips the outputs are the ``*_cmd`` inputs copied exactly,
+    so the envelope's linearisation is the identity on the command channels and the loop is the one
+    without it.  ``update`` also computes the slave's own ``law.advance`` and records in ``departures``
+    every way the slave's state would leave the held one (a trip latched, a timer running, the bottom
+    lock found, a climb): :func:`harness.stability.truth.loop_trim` refuses a trim where the envelope
+    departs (the loop there is the envelope's climb or abort, a switched system the linearisation does
+    not describe), naming the events.
+    """
+
+    kind = "envelope"
+    names = ()
+
+    def __init__(self, ep, h, state=None):
+        from fmu_envelope import law, ports
+        self.h = float(h)
+        from fmu_envelope.discrete import DiscreteEnvelope
+        self._law = law
+        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        self.obj = DiscreteEnvelope(ep)
+        self.state = law.initial_state() if state is None else state
+        self.departures = set()
+
+    def load(self, x):
+        self.obj.state = self.state
+
+    def read(self):
+        return []
+
+    def output(self, x, u):
+        self.load(x)
+        out = self.obj.evaluate(tuple(float(a) for a in u))
+        nxt = self._law.advance(self.state, out, self.h, self.obj.cp)     # what the slave's next advance does
+        if nxt != self.state:
+            self.departures.add(self.describe(nxt, out))
+        return self.obj.outputs()
+
+    def update(self, x, u, h):
+        return []
+
+    def describe(self, nxt, out):
+        """What changed in the envelope's state, as a clause (events by name, timers, lock, climb)."""
+        law = self._law
+        what = []
+        if nxt.trips != self.state.trips:
+            what.append("trips " + ", ".join(law.event_names(nxt.trips & ~self.state.trips)))
+        for f in ("t_lock", "t_yaw", "t_heading"):
+            if getattr(nxt, f) != getattr(self.state, f):
+                what.append(f"timer {f} running")
+        if nxt.locked != self.state.locked:
+            what.append("bottom lock found")
+        if nxt.climbing != self.state.climbing or out.envelope_active:
+            what.append("the envelope flies the climb")
+        return "; ".join(what) or "its state changes"
+
+
 def adapter(kind, params, path=None, h=None):
     """The adapter of FMU ``kind`` with its checked parameters.
 
@@ -400,6 +460,8 @@ def adapter(kind, params, path=None, h=None):
         return Plant3Adapter(params)
     if kind == "baseline":
         return BaselineAdapter(params, path)
+    if kind == "envelope":
+        return EnvelopeAdapter(params, h)
     if kind == "heading":
         return HeadingAdapter(params)
     if kind == "controller":
@@ -425,8 +487,8 @@ def kind_system(ad, h, name):
     def out(t, x, u, params):
         return np.asarray(ad.output(x, u), dtype=float)
 
-    return ct.nlsys(upd, out, inputs=list(ad.inputs), outputs=list(ad.outputs), states=list(ad.names), dt=float(h),
-                    name=name)
+    return ct.nlsys(upd if ad.names else None, out, inputs=list(ad.inputs), outputs=list(ad.outputs),
+                    states=list(ad.names), dt=float(h), name=name)
 
 
 def jacobi_system(ad, h, name, held):

@@ -135,9 +135,14 @@ class TruthLoop:
         Keep the bottom follower's adaptation running (its 13 estimates are states); default frozen.
     master : {"gauss-seidel", "jacobi"}
         The master's order the one-step map follows (EQUATIONS 7, 25.7).
+    as_given : bool
+        Keep the scenario's parameters and paths as they are (no quieting, the bottom follower's own
+        path and adaptation): the map of the scenario's own run, from :meth:`initial_state` (the
+        adapters against the slaves; the map is deterministic only without noise and current drift).
     """
 
-    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level", master="gauss-seidel"):
+    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level", master="gauss-seidel",
+                 as_given=False):
         from harness.engines.cosim import MASTERS
         if master not in MASTERS:
             raise ValueError(f"master = {master!r} is not one of {MASTERS}")
@@ -153,7 +158,9 @@ class TruthLoop:
         for role, f in desc.fmus.items():
             kind = fmu_kind(f)
             p = params[role]
-            if kind in PLANT_KINDS:
+            if as_given:
+                pass
+            elif kind in PLANT_KINDS:
                 p = _quiet(p)
             elif kind == "controller":
                 p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
@@ -164,7 +171,7 @@ class TruthLoop:
                                      f"(track_chi = 0, no waypoints; here track_chi = {p.track_chi!r}, waypoints = "
                                      f"{str(p.waypoints)[:40]!r}) for the along-track invariance")
             try:
-                self.adapters[role] = adapter(kind, p, path=self.path, h=h)
+                self.adapters[role] = adapter(kind, p, path=None if as_given else self.path, h=h)
             except ValueError as exc:
                 raise StabilityError(f"{desc.source}: {role} ({f}): {exc}") from None
             self.kinds[role] = kind
@@ -175,6 +182,7 @@ class TruthLoop:
                                  f"bottom follower (adaptive or baseline) (found plants {plants}, bottom followers "
                                  f"{ctrls})")
         self.plant_role, self.ctrl_role = plants[0], ctrls[0]
+        self._initial = {r: list(ad.read()) for r, ad in self.adapters.items()}    # the slaves' initial states
         self.plant = self.adapters[self.plant_role]
         self.roles = tuple(desc.fmus)
         # --- python-control: one system per FMU, interconnected by signal name -----------------------------
@@ -272,6 +280,42 @@ class TruthLoop:
                      + j] = v
         return full
 
+    def outputs_in_order(self, parts):
+        """Every slave's outputs and inputs at the adapters' states ``parts`` ({role: state}), evaluated in the
+        system file's order, each on the outputs of those before it (an input fed by a later FMU: 0, its start
+        value): the initialization's and, at a fixed point, the Gauss-Seidel step's exchange.  (y, u) by role."""
+        ad, y, u = self.adapters, {}, {}
+        for r in self.roles:
+            src = self.sources
+            u[r] = [y[src[(r, p)][0]][list(ad[src[(r, p)][0]].outputs).index(src[(r, p)][1])]
+                    if (r, p) in src and src[(r, p)][0] in y else 0.0 for p in ad[r].inputs]
+            y[r] = ad[r].output(parts[r], u[r])
+        return y, u
+
+    def jacobi_parts(self, parts):
+        """The Jacobi loop's full state from the adapters' states ``parts`` at an exchange (:meth:`outputs_in_order`):
+        a feedthrough slave advanced once from its evaluation there, its held outputs that evaluation's."""
+        y, u = self.outputs_in_order(parts)
+        out = []
+        for r, sub in zip(self.roles, self.subsystems):
+            ad = self.adapters[r]
+            if not ad.feedthrough:
+                out.append(list(parts[r]))
+                continue
+            held = [lab[5:] for lab in sub.state_labels[len(ad.names):]]
+            out.append(list(ad.update(parts[r], u[r], self.h)) + [y[r][list(ad.outputs).index(o)] for o in held])
+        return np.concatenate([np.asarray(p, dtype=float) for p in out]) if out else np.zeros(0)
+
+    def initial_state(self):
+        """The full state at t = 0 as the master leaves the slaves after initialization (EQUATIONS 7): every
+        slave's initial state; under Jacobi a feedthrough slave's state is the one it evaluates the inputs of t_n
+        at, after its first advance from the initial evaluation, and its held outputs the initial evaluation's
+        (:func:`harness.stability.kinds.jacobi_system`).  Exact for the adapters whose slave's first step is like
+        every other (all but the adaptive law's sampled design, whose first step has no s_rate and h yet)."""
+        if self.master == "jacobi":
+            return self.jacobi_parts(self._initial)
+        return np.concatenate([np.asarray(self._initial[r], dtype=float) for r in self.roles])
+
     def group_of(self, i_red):
         name = self.full_names[self.keep[i_red]]
         return next((g for g, members in MODE_GROUPS.items() if name in members), "other")
@@ -356,7 +400,27 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
     if not res < NEWTON_TOL:
         raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})"
                              + _saturation(loop, loop.expand(x0)))
-    return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run}
+    envelope = _envelope_at(loop, x)
+    return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run,
+            **({"envelope": envelope} if envelope else {})}
+
+
+def _envelope_at(loop, x):
+    """The safety envelope at the trim (EQUATIONS 25.8): "pass-through" when its slave's state would stay the held
+    one (nothing trips, no timer runs); else StabilityError naming what departs."""
+    envs = [r for r, k in loop.kinds.items() if k == "envelope"]
+    if not envs:
+        return None
+    for r in envs:
+        loop.adapters[r].departures.clear()
+    loop(x)
+    bad = {r: sorted(loop.adapters[r].departures) for r in envs if loop.adapters[r].departures}
+    if bad:
+        raise StabilityError(f"{loop.label}: at the trim the safety envelope departs from pass-through ("
+                             + "; ".join(f"{r}: {', '.join(v)}" for r, v in bad.items())
+                             + "): the loop there is the envelope's switched climb/abort, which the linearisation "
+                               "does not describe; not analysed")
+    return "pass-through (no check trips, no timer runs: the identity on the command channels)"
 
 
 def _saturation(loop, full):

@@ -27,35 +27,14 @@ UNITS = {"lambda": "[1/s, rad/s] (continuous equivalent log(z)/h: real part deca
 
 
 def _jacobi_guess(lj, lg, x):
-    """The Gauss-Seidel trim ``x`` of ``lg`` in the Jacobi loop ``lj``'s coordinates: the held commands are the
-    commands at the trim (a fixed point of one order is one of the other: the held values equal the outputs)."""
-    import numpy as np
-    full = lg.expand(x)
-    out = {}
-    g = np.zeros(len(lj.names))
-    for i, nm in enumerate(lj.names):
-        if nm in lg.names:
-            g[i] = x[lg.names.index(nm)]
-    # held outputs: evaluate each feedthrough adapter at the trim's inputs
-    xs, k = {}, 0
+    """The Gauss-Seidel trim ``x`` of ``lg`` in the Jacobi loop ``lj``'s reduced coordinates: at a fixed point the
+    exchange is the same in both orders, so the Jacobi state is the trim with the held outputs its commands."""
+    full, parts, k = lg.expand(x), {}, 0
     for r in lg.roles:
         n = len(lg.adapters[r].names)
-        xs[r] = full[k:k + n]
+        parts[r] = full[k:k + n]
         k += n
-    y = {r: lg.adapters[r].output(xs[r], [0.0] * len(lg.adapters[r].inputs)) for r in lg.roles
-         if not lg.adapters[r].feedthrough}
-    for r in lg.roles:
-        ad = lg.adapters[r]
-        if ad.feedthrough:
-            u = [y[lg.sources[(r, p)][0]][list(lg.adapters[lg.sources[(r, p)][0]].outputs).index(lg.sources[(r, p)][1])]
-                 if (r, p) in lg.sources else 0.0 for p in ad.inputs]
-            out[r] = ad.output(xs[r], u)
-    for i, nm in enumerate(lj.names):
-        role, st = nm.split(".", 1)
-        if st.startswith("held_"):
-            ad = lg.adapters[role]
-            g[i] = out[role][list(ad.outputs).index(st[5:])]
-    return g
+    return lj.reduce(lj.jacobi_parts(parts))
 
 
 def _point(scenario, label, theta_F, guess=None):

@@ -154,8 +154,8 @@ def test_fmu_route_against_equation_route(slope, fmu_dir):
 
 
 def test_unknown_kind_is_refused():
-    with pytest.raises(ValueError, match="no python-control system of FMU kind 'baseline'"):
-        adapter("baseline", None)
+    with pytest.raises(ValueError, match="no python-control system of FMU kind 'autopilot'"):
+        adapter("autopilot", None)
 
 
 def test_cli_refuses_a_waypoint_track(tmp_path, capsys):

@@ -1,0 +1,90 @@
+"""Adapters of the baseline bottom follower and the 3-DOF plant, and the Jacobi one-step map (EQUATIONS 25.7).
+
+Each adapter is checked against its own slave stepped by the plain-Python twin of the co-simulation
+(harness.engines.sampled.run_sampled: the slave classes driven as the FMU master drives the FMUs), in
+both master orders: the interconnected python-control system of the system file, stepped from the
+state the master leaves the slaves in after initialization (TruthLoop.initial_state), gives the
+plant's outputs of the twin's run.  The Jacobi map holds the controllers' commands one step, so its
+step limit is below the Gauss-Seidel one.
+"""
+import pathlib
+
+import numpy as np
+import pytest
+
+from harness.engines.sampled import run_sampled
+from harness.scenario import load_scenario
+from harness.stability.kinds import BaselineAdapter, Plant3Adapter
+from harness.stability.truth import TruthLoop, loop_linearize, loop_system, loop_trim
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SYSTEMS = ROOT / "harness" / "systems"
+BODY = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+N_STEPS = 40
+
+
+def _against_twin(scenario, master, outputs):
+    """max |plant output of the interconnected map - the twin's column| over N_STEPS steps, and the loop."""
+    lp = TruthLoop(scenario, scenario.step_s, master=master, as_given=True)
+    full = lp.initial_state()
+    P = lp.plant
+    k0 = lp.index[(lp.plant_role, P.names[0])]
+    ys = []
+    for _ in range(N_STEPS + 1):
+        ys.append(P.output(full[k0:k0 + len(P.names)]))
+        full, _ = lp.step_full(full)
+    tw = run_sampled(scenario, scenario.step_s, master=master, t_end=N_STEPS * scenario.step_s)
+    assert tw.status == "ok" and len(tw.columns["time"]) == N_STEPS + 1
+    cols = [(j, o) for j, o in enumerate(P.outputs) if o in outputs]
+    assert len(cols) >= 6
+    ys = np.array(ys)
+    return max(float(np.max(np.abs(ys[:, j] - tw.columns[o]))) for j, o in cols), lp
+
+
+@pytest.fixture(scope="module")
+def baseline_6dof():
+    return load_scenario("slope-6dof").replace(system=str(SYSTEMS / "closed_loop_6dof_baseline.toml"))
+
+
+@pytest.fixture(scope="module")
+def baseline_3dof():
+    return load_scenario("slope-real").replace(system=str(SYSTEMS / "closed_loop_baseline.toml"))
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_baseline_adapter_is_its_slave(baseline_6dof, master):
+    """The baseline on the 6-DOF plant with the heading autopilot: the map is the twin's run to 1e-12 (measured
+    4e-15: the Euler-angle state's round trip through the quaternion)."""
+    err, lp = _against_twin(baseline_6dof, master, BODY)
+    assert isinstance(lp.adapters["controller"], BaselineAdapter)
+    assert err < 1e-12
+    if master == "jacobi":                 # the commands the plant reads are states, one per connected output
+        assert {"controller.held_T1", "controller.held_T2", "heading.held_delta_r"} <= set(lp.names)
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_plant3_adapter_is_its_slave(baseline_3dof, master):
+    """The 3-DOF plant (thrusters) and the baseline of closed_loop_baseline.toml: bit for bit, the applied force
+    and moment and the thrusts included."""
+    err, lp = _against_twin(baseline_3dof, master, ("x", "z", "theta", "u", "w", "q", "X_applied", "M_applied",
+                                                     "T1_applied", "T2_applied"))
+    assert isinstance(lp.plant, Plant3Adapter) and lp.plant.mode == "thrusters"
+    assert err == 0.0
+
+
+def test_jacobi_step_limit_below_gauss_seidel(baseline_3dof):
+    """Both orders share their fixed points; at the same step the Jacobi loop (one step more delay) has the larger
+    spectral radius near the step limit, and its limit is lower (the scan of loop_step_limit, coarse here)."""
+    from harness.stability.truth import loop_step_limit
+    lims = {}
+    for master in ("gauss-seidel", "jacobi"):
+        lp = loop_system(baseline_3dof, master=master)
+        tr = loop_trim(lp)
+        assert tr["residual"] < 1e-10
+        lin = loop_linearize(lp, tr["x"])
+        assert lin.rho < 1.0
+        lims[master] = loop_step_limit(baseline_3dof, 0.0, tr["x"], lp.h, h_lo=0.05, h_hi=1.0, n_scan=5, rtol=0.02,
+                                       master=master)
+        assert lims[master]["status"] == "found", lims[master]
+    gs, ja = lims["gauss-seidel"]["limit_s"], lims["jacobi"]["limit_s"]
+    assert ja < gs * 0.98, lims
