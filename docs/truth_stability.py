@@ -7,7 +7,14 @@
 2. the monolithic reference (harness.engines.monolithic.simulate_system) against the co-simulation's
    plain-Python twin (harness.engines.sampled.run_sampled, bit for bit the FMUs) on slope-6dof at
    h, h/2, h/4: max |z| and |y| difference over 10 s, and the order;
-3. FMU-route against equation-route one-step Jacobians (harness.stability.fmu_route.fmu_jacobians).
+3. FMU-route against equation-route one-step Jacobians (harness.stability.fmu_route.fmu_jacobians);
+4. (``--only kinds`` runs this part alone and keeps the others from the json) the other kinds and the
+   master order (EQUATIONS 25.7, 25.8): for slope-6dof with the adaptive law, slope-6dof with the
+   baseline (closed_loop_6dof_baseline.toml) and slope-real with the baseline on the 3-DOF plant
+   (closed_loop_baseline.toml), each order: the interconnected map against the plain-Python twin over
+   40 steps from the master's initial state, the level trim's spectral radius at the scenario's h, and
+   the step limit (harness.stability.truth.loop_step_limit); with the envelope's system files
+   (when the envelope kind is built) the envelope at the trim.
 """
 import argparse
 import json
@@ -55,21 +62,90 @@ def order_table(name="slope-6dof", h0=0.05, t_end=10.0):
     return rows
 
 
+SYSTEMS = ROOT / "harness" / "systems"
+BODY = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "X_applied", "M_applied", "T1_applied",
+        "T2_applied")
+
+
+def kinds_cases():
+    cases = [("slope-6dof", "closed_loop_6dof.toml", load_scenario("slope-6dof")),
+             ("slope-6dof", "closed_loop_6dof_baseline.toml",
+              load_scenario("slope-6dof").replace(system=str(SYSTEMS / "closed_loop_6dof_baseline.toml"))),
+             ("slope-real", "closed_loop_baseline.toml",
+              load_scenario("slope-real").replace(system=str(SYSTEMS / "closed_loop_baseline.toml")))]
+    for name, f in (("slope-6dof", "closed_loop_6dof_envelope.toml"), ("slope-real", "closed_loop_envelope.toml")):
+        if (SYSTEMS / f).exists():
+            cases.append((name, f, load_scenario(name).replace(system=str(SYSTEMS / f))))
+    return cases
+
+
+def twin_difference(sc, master, n_steps=40):
+    """max |plant output of the interconnected map - the twin's| over n_steps from the master's initial state."""
+    from harness.stability.truth import TruthLoop
+    lp = TruthLoop(sc, sc.step_s, master=master, as_given=True)
+    full, P = lp.initial_state(), lp.plant
+    k0 = lp.index[(lp.plant_role, P.names[0])]
+    ys = []
+    for _ in range(n_steps + 1):
+        ys.append(P.output(full[k0:k0 + len(P.names)]))
+        full, _ = lp.step_full(full)
+    tw = run_sampled(sc, sc.step_s, master=master, t_end=n_steps * sc.step_s)
+    ys = np.array(ys)
+    outs = [o for o in P.outputs if o in (BODY[:12] if P.kind == "plant6dof" else BODY)]
+    return max(float(np.max(np.abs(ys[:, P.outputs.index(o)] - tw.columns[o]))) for o in outs), outs
+
+
+def kinds_table():
+    from harness.stability.truth import jacobi_guess, loop_step_limit
+    rows = []
+    for name, f, sc in kinds_cases():
+        for master in ("gauss-seidel", "jacobi"):
+            t0 = time.perf_counter()
+            lp = loop_system(sc, master=master)
+            if master == "gauss-seidel":
+                tr = gs = loop_trim(lp)
+                lg = lp
+            else:                          # Newton from the Gauss-Seidel trim (the same fixed point, 25.7)
+                tr = loop_trim(lp, guess=jacobi_guess(lp, lg, gs["x"]))
+            lin = loop_linearize(lp, tr["x"])
+            diff, outs = twin_difference(sc, master)
+            sl = loop_step_limit(sc, 0.0, tr["x"], lp.h, master=master)
+            rows.append({"scenario": name, "system": f, "master": master, "kinds": dict(lp.kinds),
+                         "states": len(lp.names), "twin_max_abs_diff": diff, "twin_outputs": outs,
+                         "h_s": lp.h, "spectral_radius": lin.rho, "envelope": tr.get("envelope"),
+                         "step_limit_s": sl["limit_s"], "first_unstable_s": sl["first_unstable_s"],
+                         "wall_s": time.perf_counter() - t0})
+            print(rows[-1], flush=True)
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fmu-dir", default="dist")
+    ap.add_argument("--only", choices=("kinds",), default=None,
+                    help="run only this part; the others are kept from docs/truth_stability.json")
     a = ap.parse_args()
     t0 = time.perf_counter()
-    out = {"decay": {n: decay_table(n) for n in ("slope-6dof", "sine-6dof", "bottom-measured-6dof")},
-           "order": order_table(),
-           "fmu_route": {n: {r: {k: v for k, v in rec.items() if k.endswith("rel_diff") or k in ("inputs", "outputs")}
-                             for r, rec in fmu_jacobians(load_scenario(n), a.fmu_dir).items()}
-                         for n in ("slope-6dof", "bottom-measured-6dof")}}
-    out["wall_s"] = time.perf_counter() - t0
-    (ROOT / "docs" / "truth_stability.json").write_text(json.dumps(out, indent=1))
+    path = ROOT / "docs" / "truth_stability.json"
+    if a.only:
+        out = json.loads(path.read_text())
+        out["kinds"] = kinds_table()
+        out["wall_s_kinds"] = time.perf_counter() - t0
+    else:
+        out = {"decay": {n: decay_table(n) for n in ("slope-6dof", "sine-6dof", "bottom-measured-6dof")},
+               "order": order_table(),
+               "fmu_route": {n: {r: {k: v for k, v in rec.items() if k.endswith("rel_diff")
+                                     or k in ("inputs", "outputs")}
+                                 for r, rec in fmu_jacobians(load_scenario(n), a.fmu_dir).items()}
+                             for n in ("slope-6dof", "bottom-measured-6dof")}}
+        t1 = time.perf_counter()
+        out["kinds"] = kinds_table()
+        out["wall_s_kinds"] = time.perf_counter() - t1
+        out["wall_s"] = time.perf_counter() - t0
+    path.write_text(json.dumps(out, indent=1))
     L = ["# Stability of the truth loop: measurements (docs/EQUATIONS.md 25)", "",
          "Written by `python docs/truth_stability.py` "
-         f"({out['wall_s']:.0f} s here). Adaptation frozen at the initial estimates unless 'adapting'.", "",
+         f"({out.get('wall_s', 0):.0f} s here). Adaptation frozen at the initial estimates unless 'adapting'.", "",
          "## Predicted against simulated (level track, perturbation 1e-3 along the mode)", "",
          "| scenario | mode | signal | predicted decay (1/s) | simulated (1/s) | rel err | predicted freq (rad/s) | "
          "simulated (rad/s) | rel err | adapting decay (1/s) | adapting freq (rad/s) |", "|" + "---|" * 11]
@@ -90,6 +166,16 @@ def main():
         for r, rec in roles.items():
             L.append(f"| {n} | {r} | {f(rec.get('dy_du_step_rel_diff'), 3)} | {f(rec.get('dy_du_feedthrough_rel_diff'), 3)} "
                      f"| {f(rec.get('dy_dx0_rel_diff'), 3)} |")
+    L += ["", "## Other kinds and the master order (EQUATIONS 25.7, 25.8; "
+          f"`--only kinds`, {out['wall_s_kinds']:.0f} s here)", "",
+          "Map = the system file's python-control interconnection; twin = harness.engines.sampled.run_sampled (the "
+          "slaves as the FMU master drives them); max |map - twin| over 40 steps from the master's initial state, "
+          "the plant's state outputs (and applied force, moment, thrusts where the adapter's state has them).", "",
+          "| scenario | system | master | states | max abs map - twin | spectral radius at h | step limit (s) | "
+          "envelope at the trim |", "|" + "---|" * 8]
+    for r in out.get("kinds", []):
+        L.append(f"| {r['scenario']} | {r['system']} | {r['master']} | {r['states']} | {r['twin_max_abs_diff']:.3g} | "
+                 f"{r['spectral_radius']:.6f} (h = {r['h_s']:g} s) | {f(r['step_limit_s'])} | {r['envelope'] or '-'} |")
     (ROOT / "docs" / "truth_stability.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))
 

@@ -565,9 +565,10 @@ def _cmd_stability(args):
         from harness.stability.truth import is_truth_system
         if not is_truth_system(scenario):
             from harness.scenario import ScenarioError
-            raise ScenarioError(f"{scenario.source}: 'auvbf stability' linearises the two-FMU loop of closed_loop.toml "
-                                f"and the 6-DOF truth loop (a system with AUV6DOF.fmu); this scenario runs "
-                                f"{pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
+            raise ScenarioError(f"{scenario.source}: 'auvbf stability' linearises the two-FMU loop of closed_loop.toml, "
+                                f"the 6-DOF truth loop (a system with AUV6DOF.fmu) and any system file of one plant, "
+                                f"one bottom follower and FMUs of the kinds in harness.stability.kinds.SUPPORTED_KINDS; "
+                                f"this scenario runs {pathlib.Path(scenario.system).name} ({', '.join(scenario.roles)})")
         # --- the truth loop (docs/EQUATIONS.md 25): the system file's FMUs as python-control systems ---
         from harness.stability.truth_report import run_truth_stability
         from harness.stability.systems import StabilityError
@@ -576,8 +577,9 @@ def _cmd_stability(args):
         except StabilityError as exc:
             from harness.scenario import ScenarioError
             raise ScenarioError(f"{scenario.source}: 'auvbf stability': {exc}") from None
+        adaptation = ("adaptation frozen" if "frozen" in rep["method"]["adaptation"] else "no adaptation (baseline)")
         print(f"{scenario.name}: truth loop ({pathlib.Path(scenario.system).name}: {', '.join(scenario.roles)}), "
-              f"level track, adaptation frozen, h = {scenario.step_s:g} s: "
+              f"level track, {adaptation}, h = {scenario.step_s:g} s: "
               f"{'stable' if rep['stable'] else 'NOT stable'} (spectral radius {rep['spectral_radius']:.6f})")
         for pt in rep["operating_points"]:
             print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): spectral radius "
@@ -611,6 +613,12 @@ def _cmd_stability(args):
                 print("    nonlinear loop from its trim + 1e-3 along the dominant mode, 200 steps: " + ", ".join(
                     f"{k} the limit ({v['step_s']:.4g} s) {'decays' if v['decays'] else 'does NOT decay'}"
                     for k, v in nc.items()))
+        sj = rep.get("step_limit_jacobi")
+        if sj:
+            print("  largest stable step (Jacobi: the commands held one step more): "
+                  + (f"failed ({sj['failed']})" if "failed" in sj else
+                     f"{_fmt(sj['limit_s'], 'none')} s ({sj['status']}; first unstable "
+                     f"{_fmt(sj['first_unstable_s'], 'n/a')} s)"))
         for c in rep.get("decay_checks", []):
             if "failed" in c:
                 print(f"  decay check {c['mode']}: failed ({c['failed']})")
@@ -618,7 +626,9 @@ def _cmd_stability(args):
             print(f"  decay {c['mode']:<11} predicted {c['predicted_sigma_1_s']:+.4g} 1/s {c['predicted_omega_rad_s']:.4g} "
                   f"rad/s, simulated {c['simulated_sigma_1_s']:+.4g} 1/s {c['simulated_omega_rad_s']:.4g} rad/s "
                   f"({c['signal']}, {c['amplitude']:g}; rel err {_fmt(c['sigma_rel_err'], 'n/a')}, "
-                  f"{_fmt(c['omega_rel_err'], 'n/a')})")
+                  f"{_fmt(c['omega_rel_err'], 'n/a')})"
+                  + (f"; the adapting loop differs by {_fmt(c['adapting_sigma_rel_diff'], 'n/a')}, "
+                     f"{_fmt(c.get('adapting_omega_rel_diff'), 'n/a')} (rel)" if "adapting_sigma_1_s" in c else ""))
         print("  wall: " + ", ".join(f"{k} {v:.1f} s" for k, v in rep["wall_s"].items()))
         print(f"  wrote {pathlib.Path(out) / 'stability.json'}")
         for f in rep["figures"]:

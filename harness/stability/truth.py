@@ -47,7 +47,7 @@ from harness.stability.numerics import central_jacobian
 from harness.stability.systems import StabilityError
 
 __all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear", "name_modes", "channel_margins",
-           "loop_step_limit", "step_limit_check", "linearize_check", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
+           "loop_step_limit", "step_limit_check", "linearize_check", "jacobi_guess", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
            "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
 
 #: Simulated time of the trim run (s).
@@ -403,6 +403,26 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
     envelope = _envelope_at(loop, x)
     return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run,
             **({"envelope": envelope} if envelope else {})}
+
+
+def jacobi_guess(lj, lg, x):
+    """The Gauss-Seidel trim ``x`` of loop ``lg`` in the Jacobi loop ``lj``'s reduced coordinates (a start for
+    Newton: ``loop_trim(lj, guess=...)``): at a fixed point the exchange is the same in both orders, so the Jacobi
+    state is the trim with the feedthrough slaves advanced once and the held outputs their commands there.
+
+    Parameters
+    ----------
+    lj, lg : TruthLoop
+        The same scenario, step and path angle; ``lj.master`` "jacobi", ``lg.master`` "gauss-seidel".
+    x : array
+        A trim of ``lg`` (reduced).
+    """
+    full, parts, k = lg.expand(x), {}, 0
+    for r in lg.roles:
+        n = len(lg.adapters[r].names)
+        parts[r] = full[k:k + n]
+        k += n
+    return lj.reduce(lj.jacobi_parts(parts))
 
 
 def _envelope_at(loop, x):

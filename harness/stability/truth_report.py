@@ -11,7 +11,7 @@ import time
 
 from harness.stability.systems import StabilityError
 from harness.stability.truth import (DIFF_STEP, NEWTON_TOL, TRIM_RUN_S, Z_REF_M, channel_margins, check_modes,
-                                     decay_check, linearize_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
+                                     decay_check, jacobi_guess, linearize_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
                                      truth_points)
 
 __all__ = ["run_truth_stability", "TRUTH_FIGURES", "UNITS"]
@@ -24,17 +24,6 @@ UNITS = {"lambda": "[1/s, rad/s] (continuous equivalent log(z)/h: real part deca
          "period_s": "s", "damping": "1", "theta_F_rad": "rad", "gain_margin_db": "dB", "phase_margin_deg": "deg",
          "crossover": "rad/s", "step": "s", "states": "m, rad, m/s, rad/s; thrusts N; delta rad; n 1/s; y_int s; "
          "psi_int rad.s; X_held N; M_held N.m; s_rate m/s; q_c rad/s; r_c rad/s2"}
-
-
-def _jacobi_guess(lj, lg, x):
-    """The Gauss-Seidel trim ``x`` of ``lg`` in the Jacobi loop ``lj``'s reduced coordinates: at a fixed point the
-    exchange is the same in both orders, so the Jacobi state is the trim with the held outputs its commands."""
-    full, parts, k = lg.expand(x), {}, 0
-    for r in lg.roles:
-        n = len(lg.adapters[r].names)
-        parts[r] = full[k:k + n]
-        k += n
-    return lj.reduce(lj.jacobi_parts(parts))
 
 
 def _point(scenario, label, theta_F, guess=None):
@@ -140,7 +129,7 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
         t0 = time.perf_counter()
         try:
             lj = loop_system(scenario, master="jacobi")
-            trj = loop_trim(lj, guess=_jacobi_guess(lj, lin.loop, tr["x"]))
+            trj = loop_trim(lj, guess=jacobi_guess(lj, lin.loop, tr["x"]))
             report["step_limit_jacobi"] = loop_step_limit(scenario, 0.0, trj["x"], scenario.step_s, master="jacobi")
         except (StabilityError, ArithmeticError, ValueError) as exc:
             report["step_limit_jacobi"] = {"master": "jacobi", "failed": str(exc)}

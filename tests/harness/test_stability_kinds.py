@@ -88,3 +88,19 @@ def test_jacobi_step_limit_below_gauss_seidel(baseline_3dof):
         assert lims[master]["status"] == "found", lims[master]
     gs, ja = lims["gauss-seidel"]["limit_s"], lims["jacobi"]["limit_s"]
     assert ja < gs * 0.98, lims
+
+
+def test_report_on_the_3dof_baseline_system(baseline_3dof, tmp_path):
+    """The truth-loop report of a system file with the 3-DOF plant and the baseline (closed_loop_baseline.toml):
+    `auvbf stability` takes it (is_truth_system), the level trim is stable, the margins are those of the two
+    channels the file connects (no rudder), the baseline has no adapting loop.  (The step-limit scans and the decay
+    checks: tests above and docs/truth_stability.md.)"""
+    import json
+    from harness.stability.truth import is_truth_system
+    from harness.stability.truth_report import run_truth_stability
+    assert is_truth_system(baseline_3dof) and not is_truth_system(load_scenario("slope-real"))
+    rep = run_truth_stability(baseline_3dof, tmp_path, plots=False, decay=False, step_limit=False)
+    assert rep["stable"] and rep["spectral_radius"] < 1.0
+    assert set(rep["margins"]) == {"M", "X"}
+    assert "baseline" in rep["method"]["adaptation"]
+    assert json.loads((tmp_path / "stability.json").read_text())["stable"] is True
