@@ -12,7 +12,8 @@
    master order (EQUATIONS 25.7, 25.8): for slope-6dof with the adaptive law, slope-6dof with the
    baseline (closed_loop_6dof_baseline.toml) and slope-real with the baseline on the 3-DOF plant
    (closed_loop_baseline.toml), each order: the interconnected map against the plain-Python twin over
-   40 steps from the master's initial state, the level trim's spectral radius at the scenario's h, and
+   steps 1-40 from the state after the master's first step (TruthLoop.first_step_state), the level
+   trim's spectral radius at the scenario's h, and
    the step limit (harness.stability.truth.loop_step_limit); with the envelope's system files
    (when the envelope kind is built) the envelope at the trim.
 """
@@ -80,19 +81,19 @@ def kinds_cases():
 
 
 def twin_difference(sc, master, n_steps=40):
-    """max |plant output of the interconnected map - the twin's| over n_steps from the master's initial state."""
+    """max |plant output of the interconnected map - the twin's| over steps 1..n_steps."""
     from harness.stability.truth import TruthLoop
     lp = TruthLoop(sc, sc.step_s, master=master, as_given=True)
-    full, P = lp.initial_state(), lp.plant
+    full, P = lp.first_step_state(), lp.plant
     k0 = lp.index[(lp.plant_role, P.names[0])]
     ys = []
-    for _ in range(n_steps + 1):
+    for _ in range(n_steps):
         ys.append(P.output(full[k0:k0 + len(P.names)]))
         full, _ = lp.step_full(full)
     tw = run_sampled(sc, sc.step_s, master=master, t_end=n_steps * sc.step_s)
     ys = np.array(ys)
     outs = [o for o in P.outputs if o in (BODY[:12] if P.kind == "plant6dof" else BODY)]
-    return max(float(np.max(np.abs(ys[:, P.outputs.index(o)] - tw.columns[o]))) for o in outs), outs
+    return max(float(np.max(np.abs(ys[:, P.outputs.index(o)] - tw.columns[o][1:]))) for o in outs), outs
 
 
 def kinds_table():
@@ -169,7 +170,8 @@ def main():
     L += ["", "## Other kinds and the master order (EQUATIONS 25.7, 25.8; "
           f"`--only kinds`, {out['wall_s_kinds']:.0f} s here)", "",
           "Map = the system file's python-control interconnection; twin = harness.engines.sampled.run_sampled (the "
-          "slaves as the FMU master drives them); max |map - twin| over 40 steps from the master's initial state, "
+          "slaves as the FMU master drives them); max |map - twin| over steps 1-40 from the state after the "
+          "master's first step (TruthLoop.first_step_state), "
           "the plant's state outputs (and applied force, moment, thrusts where the adapter's state has them).", "",
           "| scenario | system | master | states | max abs map - twin | spectral radius at h | step limit (s) | "
           "envelope at the trim |", "|" + "---|" * 8]

@@ -154,7 +154,7 @@ class TruthLoop:
         self.desc = desc
         params = role_parameters(scenario, desc)
         self.path = _OffsetLine(theta_F, Z_REF_M, label)
-        self.adapters, self.kinds = {}, {}
+        self.adapters, self.kinds, self._made = {}, {}, {}
         for role, f in desc.fmus.items():
             kind = fmu_kind(f)
             p = params[role]
@@ -175,6 +175,7 @@ class TruthLoop:
             except ValueError as exc:
                 raise StabilityError(f"{desc.source}: {role} ({f}): {exc}") from None
             self.kinds[role] = kind
+            self._made[role] = (kind, p)
         plants = [r for r, k in self.kinds.items() if k in PLANT_KINDS]
         ctrls = [r for r, k in self.kinds.items() if k in FOLLOWER_KINDS]
         if len(plants) != 1 or len(ctrls) != 1:
@@ -315,6 +316,54 @@ class TruthLoop:
         if self.master == "jacobi":
             return self.jacobi_parts(self._initial)
         return np.concatenate([np.asarray(self._initial[r], dtype=float) for r in self.roles])
+
+    def first_step_state(self):
+        """The full state after the master's first macro step (n = 1), computed with fresh slave objects as the
+        master runs them: the initialization in the file's order (each slave evaluated on the initial outputs of
+        those before it), then step 0 in the master's order (a controller: ``advance(h)`` from its initial
+        evaluation).  Exact for every adapter, the adaptive law's sampled design included, whose first step (no
+        s_rate and h yet) no flat state expresses; from it on the map is the slaves' run."""
+        ad = self.adapters
+        fresh = {r: adapter(k, p, path=ad[r].obj.path if hasattr(getattr(ad[r], "obj", None), "path") else None,
+                            h=self.h) if ad[r].feedthrough else None for r, (k, p) in self._made.items()}
+        src = self.sources
+
+        def inputs(r, y):
+            return [y[src[(r, p)][0]][list(ad[src[(r, p)][0]].outputs).index(src[(r, p)][1])]
+                    if (r, p) in src and src[(r, p)][0] in y else 0.0 for p in ad[r].inputs]
+
+        y0 = {}
+        for r in self.roles:                     # initialization
+            if ad[r].feedthrough:
+                fresh[r].obj.evaluate(tuple(float(v) for v in inputs(r, y0)))
+                y0[r] = fresh[r].obj.outputs()
+            else:
+                y0[r] = ad[r].output(self._initial[r])
+        y1, parts = dict(y0), {}
+        for r in self.roles:                     # step 0
+            if ad[r].feedthrough:
+                u = inputs(r, y1 if self.master == "gauss-seidel" else y0)
+                fresh[r].obj.advance(self.h)
+                parts[r] = list(fresh[r].read())
+                if self.master == "gauss-seidel":
+                    fresh[r].obj.evaluate(tuple(float(v) for v in u))
+                    y1[r] = fresh[r].obj.outputs()
+            else:
+                parts[r] = list(ad[r].update(self._initial[r], inputs(r, y0), self.h))
+                if self.master == "gauss-seidel":
+                    y1[r] = ad[r].output(parts[r])
+        if self.master == "jacobi":              # the exchange of t_1: the plants' new outputs, the controllers'
+            out = []                             # evaluations at the inputs of t_0 after their advance
+            for r, sub in zip(self.roles, self.subsystems):
+                if not ad[r].feedthrough:
+                    out.append(parts[r])
+                    continue
+                u0 = inputs(r, y0)
+                held = [lab[5:] for lab in sub.state_labels[len(ad[r].names):]]
+                yr = ad[r].output(parts[r], u0)
+                out.append(list(ad[r].update(parts[r], u0, self.h)) + [yr[list(ad[r].outputs).index(o)] for o in held])
+            return np.concatenate([np.asarray(p, dtype=float) for p in out])
+        return np.concatenate([np.asarray(parts[r], dtype=float) for r in self.roles])
 
     def group_of(self, i_red):
         name = self.full_names[self.keep[i_red]]

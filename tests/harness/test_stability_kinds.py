@@ -3,8 +3,8 @@
 Each adapter is checked against its own slave stepped by the plain-Python twin of the co-simulation
 (harness.engines.sampled.run_sampled: the slave classes driven as the FMU master drives the FMUs), in
 both master orders: the interconnected python-control system of the system file, stepped from the
-state the master leaves the slaves in after initialization (TruthLoop.initial_state), gives the
-plant's outputs of the twin's run.  The Jacobi map holds the controllers' commands one step, so its
+state after the master's first step (TruthLoop.first_step_state: fresh slave objects through the
+initialization and step 0), gives the plant's outputs of the twin's run.  The Jacobi map holds the controllers' commands one step, so its
 step limit is below the Gauss-Seidel one.
 """
 import pathlib
@@ -26,11 +26,11 @@ N_STEPS = 40
 def _against_twin(scenario, master, outputs):
     """max |plant output of the interconnected map - the twin's column| over N_STEPS steps, and the loop."""
     lp = TruthLoop(scenario, scenario.step_s, master=master, as_given=True)
-    full = lp.initial_state()
+    full = lp.first_step_state()
     P = lp.plant
     k0 = lp.index[(lp.plant_role, P.names[0])]
     ys = []
-    for _ in range(N_STEPS + 1):
+    for _ in range(N_STEPS):
         ys.append(P.output(full[k0:k0 + len(P.names)]))
         full, _ = lp.step_full(full)
     tw = run_sampled(scenario, scenario.step_s, master=master, t_end=N_STEPS * scenario.step_s)
@@ -38,7 +38,7 @@ def _against_twin(scenario, master, outputs):
     cols = [(j, o) for j, o in enumerate(P.outputs) if o in outputs]
     assert len(cols) >= 6
     ys = np.array(ys)
-    return max(float(np.max(np.abs(ys[:, j] - tw.columns[o]))) for j, o in cols), lp
+    return max(float(np.max(np.abs(ys[:, j] - tw.columns[o][1:]))) for j, o in cols), lp
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +60,15 @@ def test_baseline_adapter_is_its_slave(baseline_6dof, master):
     assert err < 1e-12
     if master == "jacobi":                 # the commands the plant reads are states, one per connected output
         assert {"controller.held_T1", "controller.held_T2", "heading.held_delta_r"} <= set(lp.names)
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_map_is_the_cosimulation_in_its_order(master):
+    """The truth loop as it flies (slope-6dof: the adaptive law adapting, the heading autopilot): the Gauss-Seidel
+    and the Jacobi one-step maps give the twin's run of that order to 1e-12 (measured 8e-15, 4e-15)."""
+    err, lp = _against_twin(load_scenario("slope-6dof"), master, BODY)
+    assert lp.adapters["controller"].adapt and lp.adapters["controller"].sampled
+    assert err < 1e-12
 
 
 @pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
