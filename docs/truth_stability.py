@@ -97,19 +97,28 @@ def twin_difference(sc, master, n_steps=40):
 
 
 def kinds_table():
+    from harness.stability.systems import StabilityError
     from harness.stability.truth import jacobi_guess, loop_step_limit
     rows = []
     for name, f, sc in kinds_cases():
         for master in ("gauss-seidel", "jacobi"):
             t0 = time.perf_counter()
             lp = loop_system(sc, master=master)
-            if master == "gauss-seidel":
-                tr = gs = loop_trim(lp)
-                lg = lp
-            else:                          # Newton from the Gauss-Seidel trim (the same fixed point, 25.7)
-                tr = loop_trim(lp, guess=jacobi_guess(lp, lg, gs["x"]))
-            lin = loop_linearize(lp, tr["x"])
             diff, outs = twin_difference(sc, master)
+            try:
+                if master == "gauss-seidel":
+                    tr = gs = loop_trim(lp)
+                    lg = lp
+                else:                      # Newton from the Gauss-Seidel trim (the same fixed point, 25.7)
+                    tr = loop_trim(lp, guess=jacobi_guess(lp, lg, gs["x"]))
+            except StabilityError as exc:
+                rows.append({"scenario": name, "system": f, "master": master, "kinds": dict(lp.kinds),
+                             "states": len(lp.names), "twin_max_abs_diff": diff, "twin_outputs": outs,
+                             "h_s": lp.h, "spectral_radius": None, "envelope": None, "step_limit_s": None,
+                             "first_unstable_s": None, "trim_failed": str(exc), "wall_s": time.perf_counter() - t0})
+                print(rows[-1], flush=True)
+                break
+            lin = loop_linearize(lp, tr["x"])
             sl = loop_step_limit(sc, 0.0, tr["x"], lp.h, master=master)
             rows.append({"scenario": name, "system": f, "master": master, "kinds": dict(lp.kinds),
                          "states": len(lp.names), "twin_max_abs_diff": diff, "twin_outputs": outs,
@@ -176,8 +185,10 @@ def main():
           "| scenario | system | master | states | max abs map - twin | spectral radius at h | step limit (s) | "
           "envelope at the trim |", "|" + "---|" * 8]
     for r in out.get("kinds", []):
+        rho = (f"{r['spectral_radius']:.6f} (h = {r['h_s']:g} s)" if r["spectral_radius"] is not None
+               else f"no trim: {r['trim_failed']}")
         L.append(f"| {r['scenario']} | {r['system']} | {r['master']} | {r['states']} | {r['twin_max_abs_diff']:.3g} | "
-                 f"{r['spectral_radius']:.6f} (h = {r['h_s']:g} s) | {f(r['step_limit_s'])} | {r['envelope'] or '-'} |")
+                 f"{rho} | {f(r['step_limit_s'])} | {r['envelope'] or '-'} |")
     (ROOT / "docs" / "truth_stability.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))
 

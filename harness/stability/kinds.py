@@ -487,8 +487,10 @@ def kind_system(ad, h, name):
     def out(t, x, u, params):
         return np.asarray(ad.output(x, u), dtype=float)
 
-    return ct.nlsys(upd if ad.names else None, out, inputs=list(ad.inputs), outputs=list(ad.outputs),
-                    states=list(ad.names), dt=float(h), name=name)
+    if not ad.names:                          # a static system (the envelope, 25.8)
+        return ct.nlsys(None, out, inputs=list(ad.inputs), outputs=list(ad.outputs), dt=float(h), name=name)
+    return ct.nlsys(upd, out, inputs=list(ad.inputs), outputs=list(ad.outputs), states=list(ad.names),
+                    dt=float(h), name=name)
 
 
 def jacobi_system(ad, h, name, held):

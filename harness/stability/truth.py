@@ -121,6 +121,16 @@ def _quiet(params):
     return dataclasses.replace(params, **ch)
 
 
+def _no_seabed(params):
+    """The altimeter without a return (a straight bottom 10 km below its built-in path, a 1 m range): with the
+    safety envelope in the file (25.8), whose least-altitude and bottom-lock checks read the altimeter, the analysed
+    point has no seabed for them either (the bottom followers fly the analysed line and do not read it)."""
+    fields = params.__dataclass_fields__
+    ch = {k: v for k, v in (("bottom", "straight"), ("bottom_offset", 1.0e4), ("altimeter_max_range", 1.0))
+          if k in fields}
+    return dataclasses.replace(params, **ch)
+
+
 class TruthLoop:
     """The interconnected python-control system of a scenario's system file at step h, and its reduced map.
 
@@ -162,6 +172,8 @@ class TruthLoop:
                 pass
             elif kind in PLANT_KINDS:
                 p = _quiet(p)
+                if any(fmu_kind(g) == "envelope" for g in desc.fmus.values()):
+                    p = _no_seabed(p)
             elif kind == "controller":
                 p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
             elif kind == "baseline":
