@@ -85,8 +85,8 @@ MODE_GROUPS = {
 
 def is_truth_system(scenario):
     """True when this module analyses the scenario's system: it has the 6-DOF plant, or it is another file
-    than the paper's closed_loop.toml whose FMUs all have an adapter (:data:`SUPPORTED_KINDS`; e.g.
-    closed_loop_baseline.toml, the 3-DOF plant and the baseline).
+    than the paper's closed_loop.toml of one plant, one bottom follower and FMUs that all have an adapter
+    (:data:`SUPPORTED_KINDS`; e.g. closed_loop_baseline.toml, the 3-DOF plant and the baseline).
 
     Parameters
     ----------
@@ -96,7 +96,8 @@ def is_truth_system(scenario):
     desc = read_system(scenario.system)
     kinds = [fmu_kind(f) for f in desc.fmus.values()]
     return "plant6dof" in kinds or (not scenario.default_system and all(k in SUPPORTED_KINDS for k in kinds)
-                                    and sum(k in PLANT_KINDS for k in kinds) == 1)
+                                    and sum(k in PLANT_KINDS for k in kinds) == 1
+                                    and sum(k in FOLLOWER_KINDS for k in kinds) == 1)
 
 
 class _OffsetLine(FrozenArcPath):
