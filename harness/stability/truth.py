@@ -445,6 +445,9 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
     StabilityError
         No fixed point (naming the actuators at their limits, if any).
     """
+    envs = [r for r, k in loop.kinds.items() if k == "envelope"]
+    for r in envs:
+        loop.adapters[r].departures.clear()
     if guess is None:
         full = loop.start_state()
         try:
@@ -460,8 +463,12 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
         raise StabilityError(f"{loop.label}: the trim run at h = {loop.h:g} s did not stay finite")
     x, res, it = _newton(loop, x0)
     if not res < NEWTON_TOL:
+        dep = {r: sorted(loop.adapters[r].departures) for r in envs if loop.adapters[r].departures}
         raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})"
-                             + _saturation(loop, loop.expand(x0)))
+                             + _saturation(loop, loop.expand(x0))
+                             + ("; the safety envelope departs from pass-through on the way (" + "; ".join(
+                                 f"{r}: {', '.join(v)}" for r, v in dep.items()) + "): the loop is its climb or "
+                                "abort" if dep else ""))
     envelope = _envelope_at(loop, x)
     return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run,
             **({"envelope": envelope} if envelope else {})}
