@@ -129,6 +129,19 @@ def kinds_table():
     return rows
 
 
+def jacobi_decay(name="slope-6dof"):
+    """1.'s table under the Jacobi master (the frozen map's prediction, the frozen and the adapting loop)."""
+    from harness.stability.truth import jacobi_guess
+    sc = load_scenario(name)
+    lg = loop_system(sc)
+    gs = loop_trim(lg)
+    lp = loop_system(sc, master="jacobi")
+    tr = loop_trim(lp, guess=jacobi_guess(lp, lg, gs["x"]))
+    lin = loop_linearize(lp, tr["x"])
+    la = loop_system(sc, adapt=True, master="jacobi")
+    return [decay_check(lin, m, adapt_loop=la) for m in check_modes(lin)]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fmu-dir", default="dist")
@@ -140,6 +153,7 @@ def main():
     if a.only:
         out = json.loads(path.read_text())
         out["kinds"] = kinds_table()
+        out["decay_jacobi"] = {"slope-6dof": jacobi_decay()}
         out["wall_s_kinds"] = time.perf_counter() - t0
     else:
         out = {"decay": {n: decay_table(n) for n in ("slope-6dof", "sine-6dof", "bottom-measured-6dof")},
@@ -150,6 +164,7 @@ def main():
                              for n in ("slope-6dof", "bottom-measured-6dof")}}
         t1 = time.perf_counter()
         out["kinds"] = kinds_table()
+        out["decay_jacobi"] = {"slope-6dof": jacobi_decay()}
         out["wall_s_kinds"] = time.perf_counter() - t1
         out["wall_s"] = time.perf_counter() - t0
     path.write_text(json.dumps(out, indent=1))
@@ -189,6 +204,15 @@ def main():
                else f"no trim: {r['trim_failed']}")
         L.append(f"| {r['scenario']} | {r['system']} | {r['master']} | {r['states']} | {r['twin_max_abs_diff']:.3g} | "
                  f"{rho} | {f(r['step_limit_s'])} | {r['envelope'] or '-'} |")
+    L += ["", "Predicted against simulated under the Jacobi master (slope-6dof, level track; adapting: the same "
+          "perturbed run minus the unperturbed one with the adaptation on, relative to the frozen loop's):", "",
+          "| mode | signal | predicted decay (1/s) | simulated (1/s) | predicted freq (rad/s) | simulated (rad/s) | "
+          "adapting rel diff decay | adapting rel diff freq |", "|" + "---|" * 8]
+    for n, rows in out.get("decay_jacobi", {}).items():
+        for r in rows:
+            L.append(f"| {r['mode']} | {r['signal']} | {f(r['predicted_sigma_1_s'])} | {f(r['simulated_sigma_1_s'])} | "
+                     f"{f(r['predicted_omega_rad_s'])} | {f(r['simulated_omega_rad_s'])} | "
+                     f"{f(r.get('adapting_sigma_rel_diff'), 2)} | {f(r.get('adapting_omega_rel_diff'), 2)} |")
     (ROOT / "docs" / "truth_stability.md").write_text("\n".join(L) + "\n")
     print("\n".join(L))
 
