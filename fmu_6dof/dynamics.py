@@ -37,7 +37,7 @@ from auvcore.model import cross_flow_force, pitch_damping, restoring, surge_damp
 from auvcore.propulsion import fin_effective_angle, fin_lift, propeller_thrust, propeller_torque
 
 __all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "rotation", "fin_forces",
-           "propeller_forces"]
+           "propeller_forces", "emergence"]
 
 
 def quaternion(phi, theta, psi):
@@ -57,11 +57,28 @@ def rotation(e0, e1, e2, e3):
 
 
 def euler(e0, e1, e2, e3):
-    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021, section 2.2.3); pitch in [-pi/2, pi/2]."""
+    """Roll, pitch, yaw (NED, rad) of a unit quaternion (Fossen 2021, section 2.2.3); pitch in [-pi/2, pi/2].
+
+    phi = atan2(R32, R33), theta = atan2(-R31, hypot(R32, R33)) (= -asin R31, without asin's loss of
+    half the digits near +-pi/2), psi = atan2(R21, R11) of R = R_b^n (zyx; docs/EQUATIONS.md 17.1).
+    Near theta = +-pi/2 roll and yaw become one angle (gimbal lock): R32, R33, R21, R11 are all of the
+    order c = cos(theta), so each of phi and psi is only good to eps / c, but the combination the
+    rotation depends on, phi - psi (theta > 0) or phi + psi (theta < 0), is atan2 of R12, R22, which
+    stay of order 1.  Within c < 1e-4 (0.0057 deg of the lock) phi is therefore taken from that
+    combination and psi: the three angles then rebuild R to rounding, and psi is the heading of the
+    body x axis as well as it is defined (tests/core/test_attitude.py).
+    """
     r31 = 2.0 * (e1 * e3 - e2 * e0)
-    r31 = 1.0 if r31 > 1.0 else -1.0 if r31 < -1.0 else r31
-    return (math.atan2(2.0 * (e2 * e3 + e1 * e0), 1.0 - 2.0 * (e1 * e1 + e2 * e2)), -math.asin(r31),
-            math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e1 * e1 + e3 * e3)))
+    r32 = 2.0 * (e2 * e3 + e1 * e0)
+    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    c = math.hypot(r32, r33)
+    psi = math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e2 * e2 + e3 * e3))
+    if c >= 1e-4:
+        return math.atan2(r32, r33), math.atan2(-r31, c), psi
+    r12 = 2.0 * (e1 * e2 - e3 * e0)
+    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
+    phi = psi + math.atan2(r12, r22) if r31 < 0.0 else math.atan2(-r12, r22) - psi
+    return math.atan2(math.sin(phi), math.cos(phi)), math.atan2(-r31, c), psi
 
 
 def fin_forces(u, v, w, q, r, ds, dr, md):
@@ -88,6 +105,21 @@ def propeller_forces(n, u, md):
     ua = (1.0 - md.wake) * u
     return ((1.0 - md.t_ded) * propeller_thrust(n, ua, md.rho, md.prop_D, md.K_T0, md.K_T1),
             -propeller_torque(n, ua, md.rho, md.prop_D, md.K_Q0, md.K_Q1))
+
+
+def emergence(z, r31, half):
+    """``(f, x_c)``: the fraction f of the hull above the surface z = 0 and the body x of the submerged part's middle.
+
+    docs/EQUATIONS.md 17.13.  The hull is the segment xi in [-half, half] of the body x axis; its point xi is at
+    depth z + R31 xi (R31 = -sin theta).  f = 0, x_c = 0 when it is all under water; f = 1 when all out.
+    """
+    if r31 == 0.0 or (z + r31 * half >= 0.0 and z - r31 * half >= 0.0):
+        return (0.0, 0.0) if z >= 0.0 else (1.0, 0.0)
+    x0 = -z / r31                       # where the hull meets the surface
+    lo, hi = (max(-half, x0), half) if r31 > 0.0 else (-half, min(half, x0))
+    if hi <= lo:
+        return 1.0, 0.0
+    return 1.0 - (hi - lo) / (2.0 * half), 0.5 * (lo + hi)
 
 
 def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
@@ -128,19 +160,30 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
     fk = K_pp * p * abs(p)
     fm = M_ext + pitch_damping(u, w, q, M_qq, M_uq, M_w2, M_uw, M_uabsw, M_wabsq, M_ww)
     fn = pitch_damping(u, v, r, N_rr, N_ur, N_v2, N_uv, N_uabsv, N_vabsr, N_vv)
-    if md.fins:
+    # the sea surface (17.13): only when some of the hull may be above z = 0, so deeper runs are unchanged
+    d = z - md.z_surface                      # depth below the sea surface
+    surfaced = md.surface and d < md.hull_half
+    B, x_B = md.B, md.x_B
+    fins_wet = prop_wet = True
+    if surfaced:
+        f_out, x_c = emergence(d, r31, md.hull_half)
+        if f_out > 0.0:
+            B, x_B = md.B * (1.0 - f_out), x_c
+            fins_wet = d + r31 * md.x_fin >= 0.0
+            prop_wet = d - r31 * md.hull_half >= 0.0
+    if md.fins and fins_wet:
         Yf, Zf, Mf, Nf = fin_forces(u, v, w, q, r, ds, dr, md)
         fy += Yf
         fz += Zf
         fm += Mf
         fn += Nf
-    if n != 0.0:
+    if n != 0.0 and prop_wet:
         Xp, Kp = propeller_forces(n, u, md)
         fx += Xp
         fk += Kp
     if md.restoring:
-        gx, gy, gz, gk, gm, gn = restoring(r31, r32, r33, md.W, md.B, md.x_G, md.y_G, md.z_G,
-                                           md.x_B, md.y_B, md.z_B)
+        gx, gy, gz, gk, gm, gn = restoring(r31, r32, r33, md.W, B, md.x_G, md.y_G, md.z_G,
+                                           x_B, md.y_B, md.z_B)
         fx += gx
         fy += gy
         fz += gz
