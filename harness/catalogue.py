@@ -30,7 +30,7 @@ HEADING_FMU = "HeadingAutopilot.fmu"
 PLANT6DOF_FMU = "AUV6DOF.fmu"
 #: FMU file of each kind that ``build_all``/``ensure_built``/``is_current`` know.
 FMU_KINDS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "baseline": BASELINE_FMU, "heading": HEADING_FMU,
-             "plant6dof": PLANT6DOF_FMU}
+             "plant6dof": PLANT6DOF_FMU, "envelope": "SafetyEnvelope.fmu"}
 
 #: FMI versions ``auvbf build --fmi`` builds.
 FMI_VERSIONS = (2, 3)
@@ -42,6 +42,7 @@ KINDS = {
     "baseline": ("fmu_baseline", "blctrl", ("fmu_baseline.params", "BaselineParams"), "fmu_baseline.ports"),
     "heading": ("fmu_heading", "hdgctrl", ("fmu_heading.params", "HeadingParams"), "fmu_heading.ports"),
     "plant6dof": ("fmu_6dof", "auv6dof", ("fmu_6dof.params", "SixDofParams"), "fmu_6dof.ports"),
+    "envelope": ("fmu_envelope", "envelope", ("fmu_envelope.params", "EnvelopeParams"), "fmu_envelope.ports"),
 }
 
 

@@ -98,7 +98,7 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     the FMUs' standard; ``fmu_dir`` defaults to where ``auvbf build`` puts
     them (``dist``, ``dist/fmi3``).
 
-    Returns the summary dict (``status`` "ok" or "failed").  The inputs are
+    Returns the summary dict (``status`` ok, failed, collision, aborted or incomplete: EQUATIONS 24.5).  The inputs are
     checked first (:func:`check_inputs`), so a ParameterError or ProfileError
     is raised before anything is run or written.  results.csv and summary.json
     are written before the figures, so a failure while drawing loses neither
@@ -156,6 +156,11 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
         summary["survey_waypoints"] = survey.source                 # for 'auvbf animate'
         summary["bottom_file"] = getattr(scenario.plant, "bottom", "")
     summary.update(written)                # results_file, rows_written, output_interval_s, columns_written
+    from harness.engines.status import mission_status    # the status that tells the truth (EQUATIONS 24.5)
+    judged = mission_status(r.status, r.reason, columns, summary, cp.path != "measured" and survey is None)
+    # one 'mission' record: the phases' times and figures (EQUATIONS 23.6) beside what the status judged (24.5)
+    judged["mission"] = {**summary.get("mission", {}), **judged["mission"]}
+    summary.update(judged)
     if not getattr(scenario, "default_system", True):
         summary["system"] = str(scenario.system)
         summary["roles"] = list(scenario.roles)
@@ -183,6 +188,13 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
+        if summary.get("events") or "phase" in columns:     # altitude, depth, phase and events (EQUATIONS 24.6)
+            try:
+                from harness.outputs.events_plot import plot_mission
+                plot_mission(columns, summary["events"], out / "mission.png", scenario.name, target)
+                summary.setdefault("figures", []).append("mission.png")
+            except Exception as exc:
+                summary["mission_plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         if survey is not None:    # the survey's map and profile (harness/outputs/survey_plots.py, EQUATIONS 22.5)
             try:
                 from harness.outputs.survey_plots import survey_figures
@@ -366,6 +378,8 @@ def check_inputs(scenario, step_s=None, controller="adaptive"):
         if p is not None:
             check(p, owner=f"{src} [{role}]")
     h = check_time("step_s", scenario.step_s if step_s is None else step_s, positive=True)
+    from harness.engines.status import check_survey_on_grid
+    check_survey_on_grid(scenario)                 # survey lines that leave the grid: refused now (EQUATIONS 24.6)
     cp = scenario.controller
     paths = [(cp.path, cp.path_columns, cp.path_positive)]
     if controller == "baseline":
@@ -485,13 +499,15 @@ def _cmd_simulate(args):
     out = args.out or (f"out/{sc.name}" if args.controller == "adaptive" else f"out/{sc.name}-{args.controller}")
     s = simulate(sc, args.engine, args.master, args.step, out, not args.no_plots,
                  args.fmu_dir, progress=sys.stderr.isatty(), controller=args.controller, fmi=args.fmi)
-    if s["status"] == "ok":
-        print(f"{sc.name}: ok in {s['wall_s']:.2f} s wall; settle time {s['settle_time_s']} s, "
-              f"final z_F = {s['final']['z_F']:.3g} m; results in {out}/")
+    if s["status"] != "failed":                          # what happened, in one line (EQUATIONS 24.7)
+        from harness.outputs.summary import summary_line
+        print(summary_line(sc.name, s, out))
     if s.get("plot_error"):
         print(f"auvbf: warning: figures not drawn: {s['plot_error']}", file=sys.stderr)
-    if s["status"] == "ok":
+    if s["status"] in ("ok", "incomplete"):             # the run completed (the status says whether the mission did)
         return 0
+    if s["status"] != "failed":                          # collision, aborted
+        return 1
     reason = " ".join(str(s["reason"]).split())
     kept = (f"results up to t = {s['failed_at_s']:.6g} s in {out}/" if s.get("rows_kept")
             else f"no results; summary in {out}/")
