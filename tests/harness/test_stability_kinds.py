@@ -113,3 +113,63 @@ def test_report_on_the_3dof_baseline_system(baseline_3dof, tmp_path):
     assert set(rep["margins"]) == {"M", "X"}
     assert "baseline" in rep["method"]["adaptation"]
     assert json.loads((tmp_path / "stability.json").read_text())["stable"] is True
+
+
+def _envelope_scenario():
+    return load_scenario("slope-6dof").replace(system=str(SYSTEMS / "closed_loop_6dof_envelope.toml"))
+
+
+@pytest.mark.parametrize("master", ["gauss-seidel", "jacobi"])
+def test_envelope_adapter_is_its_slave(master):
+    """The safety envelope between the controllers and the 6-DOF plant (closed_loop_6dof_envelope.toml): the map is
+    the twin's run to 1e-12 in both orders (measured 7.7e-15, 6.8e-15) while nothing trips; the adapter records
+    what the slave's state does that the held one does not (the altimeter finds the slope's bottom)."""
+    from harness.stability.kinds import EnvelopeAdapter
+    err, lp = _against_twin(_envelope_scenario(), master, BODY)
+    env = lp.adapters["envelope"]
+    assert isinstance(env, EnvelopeAdapter) and env.names == ()
+    assert err < 1e-12
+    assert env.departures == {"bottom lock found"}
+
+
+def test_envelope_is_the_identity_at_the_trim():
+    """At the level trim the envelope passes the commands through: the trim says so, the commands the plant reads
+    are the controllers' exactly, and the envelope's Jacobian from its command inputs to its command outputs is
+    the identity.  (closed_loop_6dof_envelope.toml is not closed_loop_6dof.toml plus the envelope: it leaves the
+    heading autopilot's theta and phi inputs unconnected, so the two loops' trims differ.)"""
+    from fmu_envelope.ports import COMMANDS
+    le = loop_system(_envelope_scenario())
+    te = loop_trim(le)
+    assert te["residual"] < 1e-10 and te["envelope"].startswith("pass-through")
+    full, parts, k = le.expand(te["x"]), {}, 0
+    for r in le.roles:
+        n = len(le.adapters[r].names)
+        parts[r] = full[k:k + n]
+        k += n
+    y, u = le.outputs_in_order(parts)
+    env = le.adapters["envelope"]
+    out = dict(zip(env.outputs, y["envelope"]))
+    src = {dst[1]: s for s, dst in le.desc.connections if dst[0] == "envelope"}
+    for o, cmd in COMMANDS:
+        s_role, s_port = src[cmd]
+        assert out[o] == y[s_role][list(le.adapters[s_role].outputs).index(s_port)], o
+    u0 = np.asarray(u["envelope"], dtype=float)
+    n = len(COMMANDS)
+    J = np.zeros((n, n))
+    for j in range(n):
+        d = np.zeros(u0.size)
+        d[j] = 1e-6 * max(1.0, abs(u0[j]))
+        J[:, j] = (np.array(env.output([], u0 + d)[:n]) - np.array(env.output([], u0 - d)[:n])) / (2 * d[j])
+    assert np.max(np.abs(J - np.eye(n))) < 1e-9
+    assert not env.departures
+
+
+def test_a_trip_at_the_trim_is_refused():
+    """A trim the envelope does not pass (a greatest depth above the analysed 50 m): refused, naming the event."""
+    import dataclasses
+    from harness.stability.systems import StabilityError
+    lp = loop_system(_envelope_scenario())
+    env = lp.adapters["envelope"].obj
+    env.cp = dataclasses.replace(env.cp, max_depth=30.0)
+    with pytest.raises(StabilityError, match="envelope departs from pass-through.*max_depth"):
+        loop_trim(lp, t_run=5.0)
