@@ -42,12 +42,12 @@ import control as ct
 import numpy as np
 
 from auvcore.paths import FrozenArcPath
-from harness.stability.kinds import adapter, kind_system
+from harness.stability.kinds import FOLLOWER_KINDS, PLANT_KINDS, SUPPORTED_KINDS, adapter, jacobi_system, kind_system
 from harness.stability.numerics import central_jacobian
 from harness.stability.systems import StabilityError
 
 __all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear", "name_modes", "channel_margins",
-           "loop_step_limit", "step_limit_check", "linearize_check", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
+           "loop_step_limit", "step_limit_check", "linearize_check", "jacobi_guess", "truth_points", "decay_check", "check_modes", "fit_mode", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
            "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
 
 #: Simulated time of the trim run (s).
@@ -74,16 +74,19 @@ CHANNELS = {
 }
 #: Which states make up each named mode (participation factors summed over them).
 MODE_GROUPS = {
-    "heave-pitch": ("z", "theta", "w", "q", "q_c", "r_c", "xi_e", "xi_2", "M_held", "delta_s"),
-    "surge": ("x", "u", "xi_1", "X_held", "s_rate", "n"),
-    "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int"),
+    "heave-pitch": ("z", "theta", "w", "q", "q_c", "r_c", "xi_e", "xi_2", "M_held", "delta_s", "M_a", "z_int",
+                    "theta_int", "held_M", "held_delta_s"),
+    "surge": ("x", "u", "xi_1", "X_held", "s_rate", "n", "X_a", "u_int", "held_X", "held_n_prop"),
+    "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int", "held_delta_r"),
     "roll": ("phi", "p"),
-    "actuator": ("T1", "T2"),
+    "actuator": ("T1", "T2", "held_T1", "held_T2"),
 }
 
 
 def is_truth_system(scenario):
-    """True when the scenario's system has the 6-DOF plant (the loop this module analyses).
+    """True when this module analyses the scenario's system: it has the 6-DOF plant, or it is another file
+    than the paper's closed_loop.toml of one plant, one bottom follower and FMUs that all have an adapter
+    (:data:`SUPPORTED_KINDS`; e.g. closed_loop_baseline.toml, the 3-DOF plant and the baseline).
 
     Parameters
     ----------
@@ -91,7 +94,10 @@ def is_truth_system(scenario):
     """
     from harness.engines.system import fmu_kind, read_system
     desc = read_system(scenario.system)
-    return any(fmu_kind(f) == "plant6dof" for f in desc.fmus.values())
+    kinds = [fmu_kind(f) for f in desc.fmus.values()]
+    return "plant6dof" in kinds or (not scenario.default_system and all(k in SUPPORTED_KINDS for k in kinds)
+                                    and sum(k in PLANT_KINDS for k in kinds) == 1
+                                    and sum(k in FOLLOWER_KINDS for k in kinds) == 1)
 
 
 class _OffsetLine(FrozenArcPath):
@@ -116,6 +122,16 @@ def _quiet(params):
     return dataclasses.replace(params, **ch)
 
 
+def _no_seabed(params):
+    """The altimeter without a return (a straight bottom 10 km below its built-in path, a 1 m range): with the
+    safety envelope in the file (25.8), whose least-altitude and bottom-lock checks read the altimeter, the analysed
+    point has no seabed for them either (the bottom followers fly the analysed line and do not read it)."""
+    fields = params.__dataclass_fields__
+    ch = {k: v for k, v in (("bottom", "straight"), ("bottom_offset", 1.0e4), ("altimeter_max_range", 1.0))
+          if k in fields}
+    return dataclasses.replace(params, **ch)
+
+
 class TruthLoop:
     """The interconnected python-control system of a scenario's system file at step h, and its reduced map.
 
@@ -128,9 +144,20 @@ class TruthLoop:
         Angle of the straight path analysed (rad, positive rising).
     adapt : bool
         Keep the bottom follower's adaptation running (its 13 estimates are states); default frozen.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order the one-step map follows (EQUATIONS 7, 25.7).
+    as_given : bool
+        Keep the scenario's parameters and paths as they are (no quieting, the bottom follower's own
+        path and adaptation): the map of the scenario's own run, from :meth:`initial_state` (the
+        adapters against the slaves; the map is deterministic only without noise and current drift).
     """
 
-    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level"):
+    def __init__(self, scenario, h, theta_F=0.0, adapt=False, label="level", master="gauss-seidel",
+                 as_given=False):
+        from harness.engines.cosim import MASTERS
+        if master not in MASTERS:
+            raise ValueError(f"master = {master!r} is not one of {MASTERS}")
+        self.master = master
         from harness.engines.cosim import role_parameters
         from harness.engines.system import fmu_kind, read_system
         self.scenario, self.h, self.theta_F, self.label = scenario, float(h), float(theta_F), label
@@ -138,36 +165,50 @@ class TruthLoop:
         self.desc = desc
         params = role_parameters(scenario, desc)
         self.path = _OffsetLine(theta_F, Z_REF_M, label)
-        self.adapters, self.kinds = {}, {}
+        self.adapters, self.kinds, self._made = {}, {}, {}
         for role, f in desc.fmus.items():
             kind = fmu_kind(f)
             p = params[role]
-            if kind == "plant6dof":
+            if as_given:
+                pass
+            elif kind in PLANT_KINDS:
                 p = _quiet(p)
+                if any(fmu_kind(g) == "envelope" for g in desc.fmus.values()):
+                    p = _no_seabed(p)
             elif kind == "controller":
                 p = dataclasses.replace(p, adapt=bool(adapt), s0=0.0)
+            elif kind == "baseline":
+                p = dataclasses.replace(p, s0=0.0)
             elif kind == "heading" and (p.track_chi != 0.0 or str(p.waypoints).strip()):
                 raise StabilityError(f"{desc.source}: {role}: the analysis needs the straight north-going track "
                                      f"(track_chi = 0, no waypoints; here track_chi = {p.track_chi!r}, waypoints = "
                                      f"{str(p.waypoints)[:40]!r}) for the along-track invariance")
             try:
-                self.adapters[role] = adapter(kind, p, path=self.path, h=h)
+                self.adapters[role] = adapter(kind, p, path=None if as_given else self.path, h=h)
             except ValueError as exc:
                 raise StabilityError(f"{desc.source}: {role} ({f}): {exc}") from None
             self.kinds[role] = kind
-        plants = [r for r, k in self.kinds.items() if k == "plant6dof"]
-        ctrls = [r for r, k in self.kinds.items() if k == "controller"]
+            self._made[role] = (kind, p)
+        plants = [r for r, k in self.kinds.items() if k in PLANT_KINDS]
+        ctrls = [r for r, k in self.kinds.items() if k in FOLLOWER_KINDS]
         if len(plants) != 1 or len(ctrls) != 1:
-            raise StabilityError(f"{desc.source}: the truth-loop analysis needs one 6-DOF plant and one bottom "
-                                 f"follower (found plants {plants}, bottom followers {ctrls})")
+            raise StabilityError(f"{desc.source}: the truth-loop analysis needs one plant (6-DOF or 3-DOF) and one "
+                                 f"bottom follower (adaptive or baseline) (found plants {plants}, bottom followers "
+                                 f"{ctrls})")
         self.plant_role, self.ctrl_role = plants[0], ctrls[0]
+        self._initial = {r: list(ad.read()) for r, ad in self.adapters.items()}    # the slaves' initial states
         self.plant = self.adapters[self.plant_role]
         self.roles = tuple(desc.fmus)
         # --- python-control: one system per FMU, interconnected by signal name -----------------------------
-        self.subsystems = [kind_system(self.adapters[r], h, r) for r in self.roles]
         self.sources = {(d, dp): (s, sp) for (s, sp), (d, dp) in desc.connections}
+        if master == "jacobi":              # a feedthrough slave's connected outputs are held a step (25.7)
+            read = {r: [o for o in self.adapters[r].outputs if any(s == (r, o) for s in self.sources.values())]
+                    for r in self.roles}
+            self.subsystems = [jacobi_system(self.adapters[r], h, r, read[r]) for r in self.roles]
+        else:
+            self.subsystems = [kind_system(self.adapters[r], h, r) for r in self.roles]
         pp = self.plant.pp
-        chans = CHANNELS[self.plant.mode](pp.thruster_d)
+        chans = CHANNELS[self.plant.mode](getattr(pp, "thruster_d", 1.0))
         self.channels, dist_rows, outlist, cnames = {}, {}, [], []
         for ch, (unit, dist, cmd) in chans.items():
             src = [self.sources.get((self.plant_role, port)) for port in cmd]
@@ -197,8 +238,8 @@ class TruthLoop:
                                    dt=float(h), name=f"{scenario.name}:{label}", check_unused=False)
         # --- state layout ------------------------------------------------------------------------------------
         self.full_names, self.owner = [], []
-        for r in self.roles:
-            for n in self.adapters[r].names:
+        for r, sub in zip(self.roles, self.subsystems):
+            for n in sub.state_labels:
                 self.full_names.append(n)
                 self.owner.append(r)
         self.n_full = len(self.full_names)
@@ -253,12 +294,96 @@ class TruthLoop:
                      + j] = v
         return full
 
+    def outputs_in_order(self, parts):
+        """Every slave's outputs and inputs at the adapters' states ``parts`` ({role: state}), evaluated in the
+        system file's order, each on the outputs of those before it (an input fed by a later FMU: 0, its start
+        value): the initialization's and, at a fixed point, the Gauss-Seidel step's exchange.  (y, u) by role."""
+        ad, y, u = self.adapters, {}, {}
+        for r in self.roles:
+            src = self.sources
+            u[r] = [y[src[(r, p)][0]][list(ad[src[(r, p)][0]].outputs).index(src[(r, p)][1])]
+                    if (r, p) in src and src[(r, p)][0] in y else 0.0 for p in ad[r].inputs]
+            y[r] = ad[r].output(parts[r], u[r])
+        return y, u
+
+    def jacobi_parts(self, parts):
+        """The Jacobi loop's full state from the adapters' states ``parts`` at an exchange (:meth:`outputs_in_order`):
+        a feedthrough slave advanced once from its evaluation there, its held outputs that evaluation's."""
+        y, u = self.outputs_in_order(parts)
+        out = []
+        for r, sub in zip(self.roles, self.subsystems):
+            ad = self.adapters[r]
+            if not ad.feedthrough:
+                out.append(list(parts[r]))
+                continue
+            held = [lab[5:] for lab in sub.state_labels[len(ad.names):]]
+            out.append(list(ad.update(parts[r], u[r], self.h)) + [y[r][list(ad.outputs).index(o)] for o in held])
+        return np.concatenate([np.asarray(p, dtype=float) for p in out]) if out else np.zeros(0)
+
+    def initial_state(self):
+        """The full state at t = 0 as the master leaves the slaves after initialization (EQUATIONS 7): every
+        slave's initial state; under Jacobi a feedthrough slave's state is the one it evaluates the inputs of t_n
+        at, after its first advance from the initial evaluation, and its held outputs the initial evaluation's
+        (:func:`harness.stability.kinds.jacobi_system`).  Exact for the adapters whose slave's first step is like
+        every other (all but the adaptive law's sampled design, whose first step has no s_rate and h yet)."""
+        if self.master == "jacobi":
+            return self.jacobi_parts(self._initial)
+        return np.concatenate([np.asarray(self._initial[r], dtype=float) for r in self.roles])
+
+    def first_step_state(self):
+        """The full state after the master's first macro step (n = 1), computed with fresh slave objects as the
+        master runs them: the initialization in the file's order (each slave evaluated on the initial outputs of
+        those before it), then step 0 in the master's order (a controller: ``advance(h)`` from its initial
+        evaluation).  Exact for every adapter, the adaptive law's sampled design included, whose first step (no
+        s_rate and h yet) no flat state expresses; from it on the map is the slaves' run."""
+        ad = self.adapters
+        fresh = {r: adapter(k, p, path=ad[r].obj.path if hasattr(getattr(ad[r], "obj", None), "path") else None,
+                            h=self.h) if ad[r].feedthrough else None for r, (k, p) in self._made.items()}
+        src = self.sources
+
+        def inputs(r, y):
+            return [y[src[(r, p)][0]][list(ad[src[(r, p)][0]].outputs).index(src[(r, p)][1])]
+                    if (r, p) in src and src[(r, p)][0] in y else 0.0 for p in ad[r].inputs]
+
+        y0 = {}
+        for r in self.roles:                     # initialization
+            if ad[r].feedthrough:
+                fresh[r].obj.evaluate(tuple(float(v) for v in inputs(r, y0)))
+                y0[r] = fresh[r].obj.outputs()
+            else:
+                y0[r] = ad[r].output(self._initial[r])
+        y1, parts = dict(y0), {}
+        for r in self.roles:                     # step 0
+            if ad[r].feedthrough:
+                u = inputs(r, y1 if self.master == "gauss-seidel" else y0)
+                fresh[r].obj.advance(self.h)
+                parts[r] = list(fresh[r].read())
+                if self.master == "gauss-seidel":
+                    fresh[r].obj.evaluate(tuple(float(v) for v in u))
+                    y1[r] = fresh[r].obj.outputs()
+            else:
+                parts[r] = list(ad[r].update(self._initial[r], inputs(r, y0), self.h))
+                if self.master == "gauss-seidel":
+                    y1[r] = ad[r].output(parts[r])
+        if self.master == "jacobi":              # the exchange of t_1: the plants' new outputs, the controllers'
+            out = []                             # evaluations at the inputs of t_0 after their advance
+            for r, sub in zip(self.roles, self.subsystems):
+                if not ad[r].feedthrough:
+                    out.append(parts[r])
+                    continue
+                u0 = inputs(r, y0)
+                held = [lab[5:] for lab in sub.state_labels[len(ad[r].names):]]
+                yr = ad[r].output(parts[r], u0)
+                out.append(list(ad[r].update(parts[r], u0, self.h)) + [yr[list(ad[r].outputs).index(o)] for o in held])
+            return np.concatenate([np.asarray(p, dtype=float) for p in out])
+        return np.concatenate([np.asarray(parts[r], dtype=float) for r in self.roles])
+
     def group_of(self, i_red):
         name = self.full_names[self.keep[i_red]]
         return next((g for g, members in MODE_GROUPS.items() if name in members), "other")
 
 
-def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
+def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level", master="gauss-seidel"):
     """:class:`TruthLoop` of ``scenario`` at step ``h`` (default the scenario's).
 
     Parameters
@@ -272,8 +397,10 @@ def loop_system(scenario, h=None, theta_F=0.0, adapt=False, label="level"):
         Keep the adaptation running (its estimates are states).
     label : str
         Name of the operating point.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order of the one-step map.
     """
-    return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label)
+    return TruthLoop(scenario, scenario.step_s if h is None else h, theta_F, adapt, label, master)
 
 
 def _newton(loop, x, tol=NEWTON_TOL, max_iter=12):
@@ -318,6 +445,9 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
     StabilityError
         No fixed point (naming the actuators at their limits, if any).
     """
+    envs = [r for r, k in loop.kinds.items() if k == "envelope"]
+    for r in envs:
+        loop.adapters[r].departures.clear()
     if guess is None:
         full = loop.start_state()
         try:
@@ -333,9 +463,53 @@ def loop_trim(loop, t_run=TRIM_RUN_S, guess=None):
         raise StabilityError(f"{loop.label}: the trim run at h = {loop.h:g} s did not stay finite")
     x, res, it = _newton(loop, x0)
     if not res < NEWTON_TOL:
+        dep = {r: sorted(loop.adapters[r].departures) for r in envs if loop.adapters[r].departures}
         raise StabilityError(f"{loop.label}: no fixed point at h = {loop.h:g} s (residual {res:.3g})"
-                             + _saturation(loop, loop.expand(x0)))
-    return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run}
+                             + _saturation(loop, loop.expand(x0))
+                             + ("; the safety envelope departs from pass-through on the way (" + "; ".join(
+                                 f"{r}: {', '.join(v)}" for r, v in dep.items()) + "): the loop is its climb or "
+                                "abort" if dep else ""))
+    envelope = _envelope_at(loop, x)
+    return {"x": x, "residual": res, "run_residual": run_res, "newton_iterations": it, "t_run_s": t_run,
+            **({"envelope": envelope} if envelope else {})}
+
+
+def jacobi_guess(lj, lg, x):
+    """The Gauss-Seidel trim ``x`` of loop ``lg`` in the Jacobi loop ``lj``'s reduced coordinates (a start for
+    Newton: ``loop_trim(lj, guess=...)``): at a fixed point the exchange is the same in both orders, so the Jacobi
+    state is the trim with the feedthrough slaves advanced once and the held outputs their commands there.
+
+    Parameters
+    ----------
+    lj, lg : TruthLoop
+        The same scenario, step and path angle; ``lj.master`` "jacobi", ``lg.master`` "gauss-seidel".
+    x : array
+        A trim of ``lg`` (reduced).
+    """
+    full, parts, k = lg.expand(x), {}, 0
+    for r in lg.roles:
+        n = len(lg.adapters[r].names)
+        parts[r] = full[k:k + n]
+        k += n
+    return lj.reduce(lj.jacobi_parts(parts))
+
+
+def _envelope_at(loop, x):
+    """The safety envelope at the trim (EQUATIONS 25.8): "pass-through" when its slave's state would stay the held
+    one (nothing trips, no timer runs); else StabilityError naming what departs."""
+    envs = [r for r, k in loop.kinds.items() if k == "envelope"]
+    if not envs:
+        return None
+    for r in envs:
+        loop.adapters[r].departures.clear()
+    loop(x)
+    bad = {r: sorted(loop.adapters[r].departures) for r in envs if loop.adapters[r].departures}
+    if bad:
+        raise StabilityError(f"{loop.label}: at the trim the safety envelope departs from pass-through ("
+                             + "; ".join(f"{r}: {', '.join(v)}" for r, v in bad.items())
+                             + "): the loop there is the envelope's switched climb/abort, which the linearisation "
+                               "does not describe; not analysed")
+    return "pass-through (no check trips, no timer runs: the identity on the command channels)"
 
 
 def _saturation(loop, full):
@@ -625,7 +799,8 @@ def _db(gm):
     return 20.0 * math.log10(gm) if math.isfinite(gm) and gm > 0 else None
 
 
-def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3):
+def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3,
+                    master="gauss-seidel"):
     """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref).
 
     Parameters
@@ -641,6 +816,8 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
         Points of the log scan.
     rtol : float
         Relative width of the final bisection bracket.
+    master : {"gauss-seidel", "jacobi"}
+        The master's order (``x_ref`` a trim of that order's map).
     """
     t0 = time.perf_counter()
     grid = np.geomspace(h_lo, h_hi, n_scan)
@@ -650,7 +827,7 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
     scan = {}
 
     def at(h, guess):
-        lp = TruthLoop(scenario, h, theta_F)
+        lp = TruthLoop(scenario, h, theta_F, master=master)
         try:
             x, res, _ = _newton(lp, guess)
         except (ArithmeticError, ValueError):
@@ -688,14 +865,15 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
                 hi = mid
     elif hi is not None:
         status = "unstable at the smallest step"
-    return {"limit_s": lo, "first_unstable_s": hi, "status": status,
+    return {"master": master, "limit_s": lo, "first_unstable_s": hi, "status": status,
             "scan": [{"h_s": h, "rho": r} for h, r in zip(hs, rho)],
             "note": "rho = spectral radius of the Gauss-Seidel one-step map linearised at its own trim at each h; "
                     "None: no fixed point found there (the loop is not a small perturbation of the trim)",
             "wall_s": time.perf_counter() - t0}
 
 
-def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200):
+def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amplitude=1e-3, n_steps=200,
+                     master="gauss-seidel"):
     """The nonlinear loop at ``factors`` x the linear step limit, from its own trim + ``amplitude`` along the
     dominant eigenvector: the largest deviation over the last fifth of ``n_steps`` against the start's.
 
@@ -712,11 +890,12 @@ def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amp
     amplitude : float
         Largest entry of the perturbation.
     n_steps : int
+    master : {"gauss-seidel", "jacobi"}
     """
     out = {}
     for f in factors:
         h = f * h_limit
-        lp = TruthLoop(scenario, h, theta_F)
+        lp = TruthLoop(scenario, h, theta_F, master=master)
         x, res, _ = _newton(lp, x_ref)
         lin = loop_linearize(lp, x)
         k = int(np.argmax(np.abs(lin.z)))

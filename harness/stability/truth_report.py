@@ -11,7 +11,7 @@ import time
 
 from harness.stability.systems import StabilityError
 from harness.stability.truth import (DIFF_STEP, NEWTON_TOL, TRIM_RUN_S, Z_REF_M, channel_margins, check_modes,
-                                     decay_check, linearize_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
+                                     decay_check, jacobi_guess, linearize_check, loop_linearize, loop_step_limit, step_limit_check, loop_system, loop_trim, name_modes,
                                      truth_points)
 
 __all__ = ["run_truth_stability", "TRUTH_FIGURES", "UNITS"]
@@ -98,7 +98,11 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
             "trim": f"{TRIM_RUN_S:g} s run from the path at u_d, then Newton to max |F(x) - x| < {NEWTON_TOL:g}; "
                     f"the path is the straight line of angle theta_F through (0, {Z_REF_M:g} m); no seabed, "
                     "noise and current drift off; the mean and cross currents kept",
-            "adaptation": "frozen at the controller's initial estimates (adapt = false)",
+            "adaptation": ("frozen at the controller's initial estimates (adapt = false)"
+                           if lin.loop.kinds[lin.loop.ctrl_role] == "controller" else
+                           "none (the baseline bottom follower: s and its three integrators are its states)"),
+            "master": "gauss-seidel (the system file's order); step_limit_jacobi: the same scan under the Jacobi "
+                      "master (every FMU on the values of t_n: the controllers' commands held one step, 25.7)",
             "linearisation": f"central differences, step {DIFF_STEP:g} x max(1, |x_j|); cross-checked against "
                              "control.linearize of the interconnection (one-sided, eps 1e-7) in the reduced "
                              "coordinates (jacobian_check, row-normalised, outside the kink columns)",
@@ -122,9 +126,18 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
                 sl["nonlinear_check"] = {"failed": str(exc)}
         report["step_limit"] = sl
         timing["step limit scan"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        try:
+            lj = loop_system(scenario, master="jacobi")
+            trj = loop_trim(lj, guess=jacobi_guess(lj, lin.loop, tr["x"]))
+            report["step_limit_jacobi"] = loop_step_limit(scenario, 0.0, trj["x"], scenario.step_s, master="jacobi")
+        except (StabilityError, ArithmeticError, ValueError) as exc:
+            report["step_limit_jacobi"] = {"master": "jacobi", "failed": str(exc)}
+        timing["step limit scan (jacobi)"] = time.perf_counter() - t0
     if decay:
         t0 = time.perf_counter()
-        la = loop_system(scenario, adapt=True)
+        # the adapting loop beside the frozen one (the adaptive law only: the baseline has no estimates)
+        la = loop_system(scenario, adapt=True) if lin.loop.kinds[lin.loop.ctrl_role] == "controller" else None
         checks = []
         for m in check_modes(lin):
             try:
