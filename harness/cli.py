@@ -119,11 +119,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
     if engine == "monolithic":
         from harness.engines.monolithic import check_continuous
         if not getattr(scenario, "default_system", True):
-            from harness.engines.run import EngineError
-            raise EngineError(f"{scenario.source}: the monolithic engine integrates the two-FMU loop of "
-                              f"closed_loop.toml; this scenario runs {pathlib.Path(scenario.system).name} "
-                              f"({', '.join(scenario.roles)}): use --engine fmu")
-        check_continuous(scenario.plant, scenario.controller)   # EngineError before anything is written
+            _check_monolithic_system(scenario, master)            # EngineError before anything is written
+        else:
+            check_continuous(scenario.plant, scenario.controller)   # EngineError before anything is written
     output = check_output(scenario, h, engine, controller)     # [output]: interval and columns, before the run
     from harness.outputs.results import check_output_dir
     out = check_output_dir(out_dir)       # a file, a read-only folder: refused now, not after the run
@@ -218,7 +216,7 @@ def check_output(scenario, h, engine="fmu", controller="adaptive"):
     output = getattr(scenario, "output", None) or OutputSpec()
     src = getattr(scenario, "source", "") or scenario.name
     step = h
-    if engine == "monolithic":
+    if engine == "monolithic" and getattr(scenario, "default_system", True):
         import inspect
         from harness.engines.monolithic import simulate_monolithic
         step = inspect.signature(simulate_monolithic).parameters["dt_out"].default
@@ -239,7 +237,7 @@ def check_output(scenario, h, engine="fmu", controller="adaptive"):
 
 def _expected_columns(scenario, engine, controller):
     """The columns a run of ``scenario`` records, from the FMUs' port tables (None when a user's FMU is in it)."""
-    if engine == "monolithic":
+    if engine == "monolithic" and getattr(scenario, "default_system", True):
         from harness.engines.run import RESULT_COLUMNS
         return RESULT_COLUMNS + ("V3",)
     from auvcore import ports as _ports
@@ -275,8 +273,54 @@ def _vertical_plane_columns(scenario, columns, survey):
     return columns if xa is None else {**columns, "x": xa}
 
 
+def _check_monolithic_system(scenario, master="gauss-seidel"):
+    """A system file the monolithic engine integrates (EQUATIONS 25.4: one 6-DOF plant, FMUs of the project's
+    kinds, the Gauss-Seidel order), else EngineError naming the file and what it has."""
+    from harness.engines.run import EngineError
+    if master != "gauss-seidel":
+        raise EngineError(f"{scenario.source}: the monolithic engine of a system file samples its controllers in the "
+                          f"Gauss-Seidel order (EQUATIONS 25.4); master = {master!r}: use --engine fmu")
+    from harness.engines.system import fmu_kind, read_system
+    desc = read_system(scenario.system)
+    kinds = {r: fmu_kind(f) for r, f in desc.fmus.items()}
+    if list(kinds.values()).count("plant6dof") != 1 or None in kinds.values():
+        raise EngineError(f"{scenario.source}: the monolithic engine integrates the two-FMU loop of closed_loop.toml "
+                          f"and a system file with one 6-DOF plant and FMUs of the project's kinds; this scenario "
+                          f"runs {pathlib.Path(scenario.system).name} ({', '.join(f'{r}: {k}' for r, k in kinds.items())})"
+                          ": use --engine fmu")
+
+
+def _monolithic_system_run(scenario, h):
+    """The monolithic reference of a truth system (``simulate_system``), its columns named as the co-simulation
+    names them (``column_names``: an output an earlier FMU recorded becomes ``role.name``), so that the metrics,
+    figures and results.csv read it as they read an FMU run."""
+    import dataclasses
+    import importlib
+
+    import numpy as np
+    from harness.engines.cosim import column_names
+    from harness.engines.monolithic import simulate_system
+    from harness.engines.system import fmu_kind, read_system, slave_class
+    r = simulate_system(scenario, h)
+    desc = read_system(scenario.system)
+    members = []
+    for role, f in desc.fmus.items():
+        mod = importlib.import_module(slave_class(fmu_kind(f)).__module__.rsplit(".", 1)[0] + ".ports")
+        members.append((role, tuple(mod.OUTPUTS)))
+    cols, names = column_names(members)
+    out = {"time": r.columns["time"]}
+    nan = np.full_like(r.columns["time"], np.nan)
+    for role, outs in members:
+        for o, c in zip(outs, names[role]):
+            out[c] = r.columns[f"{role}.{o}"]
+    out = {c: out.get(c, nan) for c in cols}
+    return dataclasses.replace(r, columns=out)
+
+
 def _run(scenario, engine, master, h, fmu_dir, progress, baseline_params, fmi=2):
     """One run of ``engine`` ("fmu" or "monolithic"): a :class:`harness.engines.run.RunResult`."""
+    if engine == "monolithic" and not getattr(scenario, "default_system", True):
+        return _monolithic_system_run(scenario, h)
     if engine == "monolithic":
         from harness.engines.monolithic import simulate_monolithic
         return simulate_monolithic(scenario.plant, scenario.controller, scenario.t_end)

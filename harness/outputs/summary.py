@@ -37,8 +37,10 @@ def summary_line(name, s, out=None):
         parts.append(f"rms cross-track {fmt(sv.get('rms_cross_track_m'), 'm', 3)}")
     elif status in ("ok", "incomplete") and s.get("final"):
         ts = s.get("settle_time_s")
-        parts.append(f"converged at t = {fmt(ts, 's')} (|x_F|, |z_F| < 0.1 m to the end)" if ts is not None
-                     else "not converged (|x_F|, |z_F| not within 0.1 m to the end)")
+        if ts is not None:
+            parts.append(f"converged at t = {fmt(ts, 's')} (|x_F|, |z_F| < 0.1 m to the end)")
+        elif status == "ok":                       # incomplete already says it in its reason
+            parts.append("not converged (|x_F|, |z_F| not within 0.1 m to the end)")
         parts.append(f"final z_F = {fmt(s['final'].get('z_F'), 'm', 3)}")
         if s.get("min_altitude_m") is not None and s.get("rms_altitude_error_m") is not None:
             parts.append(f"least true altitude {fmt(s['min_altitude_m'], 'm', 3)}, rms altitude error "

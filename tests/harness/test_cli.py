@@ -175,3 +175,27 @@ def test_every_csv_the_project_ships_is_a_plain_csv_with_its_header_first():
         lines = f.read_text(encoding="utf-8").splitlines()
         assert not any(ln.startswith("#") for ln in lines), f
         assert len(pandas.read_csv(f)) == len(lines) - 1, f
+
+
+def test_monolithic_engine_of_a_truth_system_against_its_fmus(tmp_path, fmu_dir, capsys):
+    """auvbf simulate SCENARIO --engine monolithic on a system file with the 6-DOF plant (EQUATIONS 25.4):
+    the plant integrated by solve_ivp between the controllers' samples, the columns named as the co-simulation
+    names them; its difference from the FMUs is the co-simulation's step error (7.9e-5 m in z over 3 s at
+    h = 0.05 s here: second order, docs/truth_stability.md), and Jacobi is refused before anything runs."""
+    runs = {}
+    for engine in ("monolithic", "fmu"):
+        out = tmp_path / engine
+        rc = main(["simulate", "slope-6dof", "--engine", engine, "--set", "scenario.t_end=3", "--no-plots",
+                   "--out", str(out), "--fmu-dir", str(fmu_dir)])
+        assert rc == 0
+        runs[engine] = (read_csv(out / "results.csv"), json.loads((out / "summary.json").read_text()))
+    (mono, sm), (fmu, sf) = runs["monolithic"], runs["fmu"]
+    assert list(mono) == list(fmu) and len(mono["time"]) == len(fmu["time"]) == 61
+    assert sm["engine"] == "monolithic-system" and sm["status"] == sf["status"] == "incomplete"
+    for k, tol in (("z", 1e-3), ("theta", 1e-3), ("u", 1e-3), ("y", 1e-3), ("psi", 1e-3)):
+        d = np.max(np.abs(np.asarray(mono[k]) - np.asarray(fmu[k])))
+        assert 0 < d < tol, (k, d)                 # not the same numbers, and within the step error
+    rc = main(["simulate", "slope-6dof", "--engine", "monolithic", "--master", "jacobi", "--out",
+               str(tmp_path / "j")])
+    assert rc == 2 and not (tmp_path / "j").exists()
+    assert "Gauss-Seidel order" in capsys.readouterr().err
