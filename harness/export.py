@@ -271,7 +271,14 @@ def export_ssp(scenario, out_file, fmu_dir=None, step_s=None, system=None):
             comp = ET.SubElement(elements, _ssp("ssd", "Component"), name=role,
                                  type="application/x-fmu-sharedlibrary", source=f"resources/{fmu}")
             cons = ET.SubElement(comp, _ssp("ssd", "Connectors"))
+            fed = {dp for _, _, d, dp in links if d == role}
             for name, causality, typ, unit in _ports(paths[role]):
+                if causality == "input" and name not in fed:
+                    # An input nothing feeds is left out (SSP connectors are optional; the FMU keeps its start
+                    # value): fmpy 0.3.32's ssd.get_connections gives an unconnected input connector the source of
+                    # the input before it (its loop variable start_p leaks), which fed the bottom follower's abort
+                    # with the plant's sample counter.
+                    continue
                 c = ET.SubElement(cons, _ssp("ssd", "Connector"), name=name, kind=causality)
                 t = ET.SubElement(c, _ssp("ssc", typ))
                 if unit:
