@@ -186,7 +186,9 @@ def simulate(scenario, engine="fmu", master="gauss-seidel", step_s=None, out_dir
             summary["figures"] = [str(p.name) for p in figs]
         except Exception as exc:  # a figure must not cost the run: results and summary are written
             summary["plot_error"] = " ".join(f"{type(exc).__name__}: {exc}".split())
-        if summary.get("events") or "phase" in columns:     # altitude, depth, phase and events (EQUATIONS 24.6)
+        # altitude, depth, phase and events (EQUATIONS 24.6): with an event, or a mission whose phase left 0 (every
+        # bottom follower records a phase column, 0 throughout without mission phases)
+        if summary.get("events") or "last_phase" in summary.get("mission", {}):
             try:
                 from harness.outputs.events_plot import plot_mission
                 plot_mission(columns, summary["events"], out / "mission.png", scenario.name, target)

@@ -32,6 +32,7 @@ from fmu_baseline.ports import DIAGNOSTICS as BASELINE_DIAGNOSTICS
 from fmu_baseline.ports import FIN_COMMANDS as BASELINE_FIN_COMMANDS
 from fmu_baseline.ports import THRUSTS as BASELINE_THRUSTS
 from fmu_controller.ports import INPUTS as CONTROLLER_INPUTS
+from fmu_controller.ports import MISSION_INPUTS
 from fmu_controller.ports import COMMANDS as CONTROLLER_OUTPUTS
 from auvcore.paths import make_path
 from fmu_plant.ports import OUTPUTS as PLANT_ALL_OUTPUTS
@@ -173,7 +174,9 @@ def test_ports_parameters_and_units(baseline_fmu, controller_fmu):
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     byc = {c: [v.name for v in md.modelVariables if v.causality == c] for c in ("parameter", "input", "output")}
     adaptive = read_model_description(str(controller_fmu))
-    assert byc["input"] == [v.name for v in adaptive.modelVariables if v.causality == "input"]
+    # the same inputs as the adaptive follower but its mission's abort (only its mission phases read it, EQUATIONS 23)
+    assert byc["input"] == [v.name for v in adaptive.modelVariables
+                            if v.causality == "input" and v.name not in MISSION_INPUTS]
     assert byc["input"] == list(CONTROLLER_INPUTS)
     assert byc["output"] == list(CONTROLLER_OUTPUTS + BASELINE_DIAGNOSTICS + BASELINE_THRUSTS + BASELINE_FIN_COMMANDS)
     assert byc["parameter"] == [n for n, _, _ in describe(BaselineParams)]
@@ -422,7 +425,9 @@ def test_simulate_with_the_baseline_controller(tmp_path, fmu_dir):
                "--fmu-dir", str(fmu_dir)])
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "ok" and s["controller"] == "baseline" and s["steps"] == 1000
+    # 10 s of the sine: completed, not converged (EQUATIONS 24.5: incomplete, exit code 0)
+    assert s["status"] == "incomplete" and s["mission"]["reached_t_end"] and s["controller"] == "baseline"
+    assert s["steps"] == 1000
     assert s["figures"] == ["track.png", "velocities.png", "controls.png", "overview.png"]
     # results.csv is the baseline run with the [baseline] table's Kp_theta = 1200 (not the default
     # gain), to the last bit (17 significant digits)
