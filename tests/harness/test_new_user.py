@@ -286,7 +286,8 @@ def test_a_relative_bottom_is_the_fmus_resource_before_the_working_directorys(tm
     work.mkdir()
     shutil.copy(grids / "topobathy.asc", work / "seabed.asc")     # another grid under the same name
     monkeypatch.chdir(work)
-    r = fmpy.simulate_fmu(str(fmu), stop_time=0.01, output_interval=0.01, start_values={"bottom": "seabed.asc"},
+    # z0 = 20 m: the default 40 m is under jacksboro.asc at (0, 0) (37.25 m), a start the plant refuses (EQUATIONS 15.1)
+    r = fmpy.simulate_fmu(str(fmu), stop_time=0.01, output_interval=0.01, start_values={"bottom": "seabed.asc", "z0": 20.0},
                           output=["x", "z", "altitude"])
     g = read_grid(str(grids / "jacksboro.asc"))
     assert r["altitude"][0] == pytest.approx(g.z(r["x"][0], 0.0) - r["z"][0], abs=1e-9)

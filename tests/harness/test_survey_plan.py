@@ -61,7 +61,10 @@ def test_the_planned_scenario_runs_through_the_fmus(tmp_path, fmu_dir):
     run = tmp_path / "run"
     assert main(["simulate", str(out), "--out", str(run), "--fmu-dir", str(fmu_dir), "--no-plots"]) == 0
     s = json.loads((run / "summary.json").read_text())
-    assert s["status"] == "ok" and s["t_end"] == pytest.approx(20.0)
+    # 20 s of a two-line survey: it runs to t_end clear of the seabed, and the status says the lines were not
+    # flown (EQUATIONS 24.5: coverage below the required 0.9 is incomplete, exit code 0)
+    assert s["status"] == "incomplete" and "coverage" in s["reason"] and s["t_end"] == pytest.approx(20.0)
+    assert s["mission"]["reached_t_end"] and not s["mission"]["collision"] and s["min_altitude_m"] > 4.0
 
 
 def test_a_start_from_the_surface_needs_the_run_in_to_descend_at_the_dive_angle(tmp_path, capsys):
