@@ -10,6 +10,7 @@
     auvbf export osp|ssp|container [SCENARIO] --out PATH ...
     auvbf sweep SCENARIO --runs N ...
     auvbf roa SCENARIO [--controller adaptive|baseline|both] [--grid SPEC] ...
+    auvbf starts SCENARIO --runs N [--seed S] [--workers W] [--out DIR] [--t-end T] [--system FILE] ...
     auvbf animate RUN_DIR [--out FILE.gif] [--fps N] [--frame-dt S]
     auvbf grid SRC DST.asc [--variable NAME] [--band N] [--positive auto|up|down] [--h-scale F] [--v-scale F]
                            [--depth-offset M] [--crop X0,X1,Y0,Y1] [--decimals N] [--keep-origin]   (harness/grids.py)
@@ -718,6 +719,8 @@ EXAMPLES = {
               "auvbf sweep slope-real --runs 20 --workers 2 --out out/sweep --resume   # after a stop"],
     "roa": ["auvbf roa slope-real --grid dz0=-10:10:5,dtheta0=-0.6:0.6:3 --workers 2",
             "auvbf roa slope-real --controller adaptive --out out/roa"],
+    "starts": ["auvbf starts survey-mission --runs 20 --workers 2 --out out/starts   # issue 25's starts",
+               "auvbf starts survey-mission --runs 4 --t-end 300 --envelope min_altitude=1.5"],
     "animate": ["auvbf simulate survey-measured && auvbf animate out/survey-measured"],
     "grid": ["auvbf grid my_bathy.tif my_bathy.asc                 # a GeoTIFF, its origin said",
              "auvbf grid my_bathy.tif my_bathy.asc --keep-origin   # keep UTM coordinates, CRS in .prj",
@@ -826,7 +829,7 @@ def build_parser():
     # add_cli(subparsers), which registers a parser whose func returns the exit code.
     import importlib
     for mod in ("harness.export", "harness.campaigns.sweep", "harness.outputs.animate", "harness.campaigns.compare", "harness.campaigns.roa",
-                "harness.grids"):
+                "harness.campaigns.starts", "harness.grids"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

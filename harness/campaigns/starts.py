@@ -240,8 +240,10 @@ def run_starts(scenario, runs, seed=0, workers=1, out_dir="out/starts", t_end=No
 
 def add_cli(subparsers):
     """Register ``starts`` (``auvbf starts ...``) on an argparse subparsers object."""
-    p = subparsers.add_parser("starts", help="a campaign of drawn starts of a bottom-following mission (issue 25)",
-                              epilog="example: auvbf starts survey-measured --runs 100 --out out/starts")
+    p = subparsers.add_parser("starts", help="a campaign of drawn starts of a bottom-following mission (issue 25): "
+                              "start 0.5-5 m above the seabed, heading +-90 deg off the first line, speed 0-1.5 m/s, "
+                              "current up to 0.3 m/s; counts against 0 collisions, 100 %% complete, >= 98 %% held "
+                              "with rms altitude error <= 1 m (exit 1 when not met)")
     _arguments(p)
     p.set_defaults(func=_cmd)
 

@@ -32,7 +32,7 @@ def test_version_is_the_installed_packages():
 def test_every_subcommand_is_covered():
     top = {n[0] for n, _ in SUBCOMMANDS}
     assert top == {"build", "simulate", "scenarios", "stability", "export", "sweep", "animate", "compare", "roa",
-                   "grid", "survey"}
+                   "grid", "survey", "starts"}
     assert set(EXAMPLES) == top
 
 
