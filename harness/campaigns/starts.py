@@ -17,9 +17,9 @@ spawn_key=(i,))))`` in this order (:data:`DRAWN`):
 Each run is one co-simulation of the scenario's FMUs (:func:`harness.engines.cosim.run_cosim`; ``system``: another
 system description, e.g. ``closed_loop_survey_envelope.toml`` with the safety envelope), judged as ``auvbf simulate``
 judges it (:func:`harness.engines.status.mission_status`) and measured after **acquisition**, the first time the
-true altitude comes within 1 m of the target (ALTITUDE_BAND_M): ``min_altitude_after_m``, ``held`` (the true
-altitude stays >= 0.5 altitude_d after acquisition), ``rms_altitude_error_m`` (after acquisition; the metric of
-summary.json).  The campaign counts collisions, complete runs (status ok), the fraction held and the fraction with
+true altitude comes within 1 m of the target (ALTITUDE_BAND_M), to the start of a mission's ascent (phase 3) if it
+has one: ``min_altitude_after_m``, ``held`` (the true altitude stays >= 0.5 altitude_d after acquisition),
+``rms_altitude_error_m`` (after acquisition; the metric of summary.json).  The campaign counts collisions, complete runs (status ok), the fraction held and the fraction with
 rms altitude error <= 1 m (:data:`CRITERIA`).  Runs go to ``workers`` processes (an FMU runs inside its host's
 interpreter: one process per co-simulation at a time); a run that raises is a row with its reason.
 
@@ -58,9 +58,9 @@ COLUMNS = ((("run", "1", "run index i (its draws come from SeedSequence(seed, sp
               ("collision_t_s", "s", "time of the first contact with the seabed (empty: none)"),
               ("acquired_t_s", "s", "first time the true altitude is within 1 m of the target (empty: never)"),
               ("min_altitude_m", "m", "least true altitude over the run"),
-              ("min_altitude_after_m", "m", "least true altitude after acquisition"),
+              ("min_altitude_after_m", "m", "least true altitude after acquisition (to the ascent, phase 3, if any)"),
               ("held", "1", "1 if the true altitude stays >= 0.5 altitude_d after acquisition"),
-              ("rms_altitude_error_m", "m", "rms of true altitude - target after acquisition"),
+              ("rms_altitude_error_m", "m", "rms of true altitude - target after acquisition (to the ascent, phase 3, if any)"),
               ("survey_coverage", "1", "survey coverage (EQUATIONS 22.4; empty without a survey)"),
               ("events", "", "the run's events (harness.engines.status.events), name@time"),
               ("wall_s", "s", "wall time of the run (timing; varies between runs)")))
@@ -113,7 +113,16 @@ def _after_acquisition(columns, target):
     if not inside.any():
         return None, None, 0, None
     k = int(np.argmax(inside))
-    after = a[k:]
+    # a mission's following ends where its ascent begins (phase 3, EQUATIONS 23.4): the climb to the surface
+    # leaves the altitude by design, so the figures after acquisition stop there (no phase column, or a phase
+    # that never reaches 3, as on survey-measured: to the end of the run)
+    ph = column(columns, "phase")
+    end = len(a)
+    if ph is not None:
+        up = np.nonzero(np.asarray(ph, dtype=float)[k:] >= 3.0)[0]
+        if len(up):
+            end = k + int(up[0])
+    after = a[k:end] if end > k else a[k:k + 1]
     rms = float(np.sqrt(np.mean((after - target) ** 2)))
     return float(columns["time"][k]), float(np.min(after)), int(bool(np.min(after) >= 0.5 * target)), rms
 

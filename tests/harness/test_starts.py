@@ -66,3 +66,19 @@ def test_the_envelope_parameters_of_a_campaign_reach_the_envelope_role():
     sc = _with_envelope(load_scenario("survey-measured"), o)
     p = role_parameters(sc, scenario_system(sc, SYSTEM_DIR / "closed_loop_survey_envelope.toml"))["envelope"]
     assert (p.min_altitude, p.min_altitude_abort, p.max_depth) == (2.0, False, 100.0)
+
+
+def test_the_figures_after_acquisition_stop_at_a_missions_ascent():
+    """A mission's climb to the surface (phase 3, EQUATIONS 23.4) is not counted as altitude error; without a
+    phase 3 (survey-measured: no mission) the figures run to the end."""
+    import numpy as np
+
+    from harness.campaigns.starts import _after_acquisition
+    t = np.arange(10) * 1.0
+    a = np.array([20.0, 12.0, 8.5, 8.0, 7.0, 8.0, 9.0, 20.0, 30.0, 40.0])
+    ph = np.array([0.0, 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 3.0, 3.0, 4.0])
+    acq, low, held, rms = _after_acquisition({"time": t, "altitude_true": a, "phase": ph}, 8.0)
+    assert acq == 2.0 and low == 7.0 and held == 1
+    assert rms == pytest.approx(math.sqrt((0.25 + 0.0 + 1.0 + 0.0 + 1.0) / 5.0), rel=1e-15)
+    acq, low, held, rms = _after_acquisition({"time": t, "altitude_true": a, "phase": np.zeros(10)}, 8.0)
+    assert acq == 2.0 and rms == pytest.approx(math.sqrt(np.mean((a[2:] - 8.0) ** 2)), rel=1e-15)
