@@ -300,7 +300,9 @@ class ControllerAdapter(KindAdapter):
         from fmu_controller.params import THETA_NAMES
         if cp.estimate_current:
             raise ValueError("the controller's current observer (estimate_current = true) is not in the analysis")
-        self.inputs, self.outputs = ports.INPUTS, ports.OUTPUTS
+        # every input the slave reads, the mission's abort (appended last, EQUATIONS 23) among them: a system file
+        # that wires an envelope's abort to it (closed_loop_*envelope*.toml) connects to this signal
+        self.inputs, self.outputs = ports.ALL_INPUTS, ports.OUTPUTS
         self.obj = DiscreteController(cp, path=path)
         self.sampled = self.obj.design is not None
         self.adapt = bool(cp.adapt)
