@@ -6,7 +6,7 @@ A real altitude-mode mission does not start at its altitude: it starts at the su
 launched), descends within the vehicle's dive limits until the altimeter finds the bottom, converges to the
 altitude and follows; at the end of the mission, or on an abort, it climbs back to the surface (DUNE's
 ``Maneuver/Elevator`` and altitude mode, LSTS; MBARI LRAUV's AltitudeServo, which descends to an initial depth
-for bottom lock; REALISM.md).  The phases (INTERFACES.md of issue 25):
+for bottom lock; REALISM.md).  The phases (docs/EQUATIONS.md 23.1):
 
 ====  =========  ======================================================================================
 0     descend    no bottom lock yet: the path descends from the start at the dive limit (23.2)
@@ -25,7 +25,7 @@ import math
 
 __all__ = ["Mission", "PHASES", "mission_slope", "surface_target"]
 
-#: The phase codes (docs/EQUATIONS.md 23.1; INTERFACES.md of issue 25).
+#: The phase codes (docs/EQUATIONS.md 23.1).
 PHASES = {0: "descend", 1: "acquire", 2: "follow", 3: "ascend", 4: "surface"}
 DESCEND, ACQUIRE, FOLLOW, ASCEND, SURFACE = range(5)
 #: Index of the abort input in the controller's inputs (after the 12 inputs and the 2 sample counters).
@@ -68,7 +68,7 @@ class Mission:
         if self.x_start is None:
             self.x_start = meas[0]
         if len(meas) > ABORT_INDEX and meas[ABORT_INDEX] > 0.5:
-            self.aborted = True                        # latched (INTERFACES.md)
+            self.aborted = True                        # latched (EQUATIONS 23.1)
         ph = self.phase
         if ph <= FOLLOW:
             end = (self.aborted or (cp.mission_length > 0.0 and x_p - self.x_start >= cp.mission_length)

@@ -61,7 +61,7 @@ _PAPER_PORTS = CONTROLLER_INPUT_PORTS + (
          "inverse at the measured u (actuators = 'fins', EQUATIONS 19.3; else 0; read by the 6-DOF plant input "
          "n_prop).", _M),
 ) + SAMPLE_COUNT_INPUTS + (           # then the plant's sample counters (EQUATIONS 16.8)
-    # appended last: the mission's phase and the abort that ends it (EQUATIONS 23; INTERFACES of issue 25)
+    # appended last: the mission's phase and the abort that ends it (EQUATIONS 23)
     port("phase", "output", "1", "Mission phase (mission = true, EQUATIONS 23): 0 descend (no bottom lock yet), "
          "1 acquire (lock, converging to the altitude), 2 follow, 3 ascend (end of mission or abort), 4 at the "
          "surface, done (propeller stopped); 0 with mission = false."),

@@ -2,7 +2,7 @@
 (docs/EQUATIONS.md 24.6): ``mission.png``.
 
 Drawn by ``auvbf simulate`` when the run has events (harness.engines.status.events) or a ``phase`` column (the
-bottom follower's mission phase, INTERFACES.md).  Top: the true altitude (and the altimeter's valid readings) with
+bottom follower's mission phase, EQUATIONS 23.1).  Top: the true altitude (and the altimeter's valid readings) with
 the target and half the target; middle: the depth; bottom: the phase (0 descend, 1 acquire, 2 follow, 3 ascend,
 4 surface) and the envelope's state.  Each event is a vertical line across all three, labelled with its name.
 Matplotlib's Agg backend; the figure is closed before returning.
@@ -20,7 +20,7 @@ from harness.engines.status import column  # noqa: E402
 __all__ = ["plot_mission", "MISSION_FIGURE", "PHASES"]
 
 MISSION_FIGURE = "mission.png"
-#: The bottom follower's phases (INTERFACES.md).
+#: The bottom follower's phases (docs/EQUATIONS.md 23.1).
 PHASES = ("descend", "acquire", "follow", "ascend", "surface")
 
 
