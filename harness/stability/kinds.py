@@ -21,6 +21,7 @@ Euler angles phi, theta, psi (theta and q nose-down, as the ports; the quaternio
 degree of freedom) and its body velocities relative to the water, then the actuator states the
 plant's mode uses.
 """
+import abc
 import math
 
 import control as ct
@@ -47,8 +48,11 @@ PLANT_KINDS = ("plant6dof", "plant")
 FOLLOWER_KINDS = ("controller", "baseline")
 
 
-class KindAdapter:
-    """Flat state <-> the slave's object; ``names``, ``inputs``, ``outputs``; ``output(x, u)``, ``update(x, u, h)``."""
+class KindAdapter(abc.ABC):
+    """Flat state <-> the slave's object; ``names``, ``inputs``, ``outputs``; ``output(x, u)``, ``update(x, u, h)``.
+
+    Abstract: each kind's adapter says how its flat state is put into its slave's object (:meth:`load`) and read
+    back (:meth:`read`)."""
 
     kind = None
     names = ()
@@ -56,11 +60,13 @@ class KindAdapter:
     outputs = ()
     feedthrough = True
 
+    @abc.abstractmethod
     def load(self, x):
-        raise NotImplementedError
+        """Put the flat state ``x`` (in the order of :attr:`names`) into the slave's object."""
 
+    @abc.abstractmethod
     def read(self):
-        raise NotImplementedError
+        """The slave object's state as a flat list in the order of :attr:`names`."""
 
 
 def _euler(e):

@@ -184,7 +184,11 @@ def _as_user(argv):
     os.close(w)
     with os.fdopen(r, "rb") as fh:
         data = fh.read()
-    os.waitpid(pid, 0)
+    _, status = os.waitpid(pid, 0)
+    # the child leaves through os._exit (a forked copy of pytest must not run its teardown): its own exit code says
+    # whether it got there, and a signal (an abort or a crash, even after its report was written) is not hidden
+    if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
+        raise RuntimeError(f"the child running {argv} ended with wait status {status:#x}: {data!r}")
     return tuple(json.loads(data))
 
 
