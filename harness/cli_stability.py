@@ -79,12 +79,20 @@ def _cmd_stability(args):
             from harness.scenario import ScenarioError
             raise ScenarioError(f"{scenario.source}: 'auvbf stability': {exc}") from None
         adaptation = ("adaptation frozen" if "frozen" in rep["method"]["adaptation"] else "no adaptation (baseline)")
+
+        def neutral(pt):
+            nm = pt.get("neutral_modes") or []
+            return ("" if not nm else f"; over the modes that decay {pt['spectral_radius_decaying']:.6f}, "
+                    f"{len(nm)} neutral (an estimate along which the trim is one of a set of equilibria, "
+                    "EQUATIONS 25.9: " + ", ".join(f"{m['state']}, |z| - 1 = {m['abs_z_minus_1']:.2g}" for m in nm)
+                    + ")")
         print(f"{scenario.name}: truth loop ({pathlib.Path(scenario.system).name}: {', '.join(scenario.roles)}), "
               f"level track, {adaptation}, h = {scenario.step_s:g} s: "
-              f"{'stable' if rep['stable'] else 'NOT stable'} (spectral radius {rep['spectral_radius']:.6f})")
+              f"{'stable' if rep['stable'] else 'NOT stable'} (spectral radius {rep['spectral_radius']:.6f}"
+              f"{neutral(rep)})")
         for pt in rep["operating_points"]:
             print(f"  {pt['label']} (theta_F = {pt['theta_F_rad']:+.4f} rad): spectral radius "
-                  f"{pt['spectral_radius']:.6f}, {'stable' if pt['stable'] else 'NOT stable'}; slowest modes "
+                  f"{pt['spectral_radius']:.6f}{neutral(pt)}, {'stable' if pt['stable'] else 'NOT stable'}; slowest modes "
                   "(decay 1/s, frequency rad/s):")
             for m in [m for m in pt["modes"] if m["lambda"] is not None][:6]:
                 print(f"    {m['name']:<11} {m['lambda'][0]:+.4g} 1/s {m['lambda'][1]:+.4g} rad/s  "
@@ -108,7 +116,8 @@ def _cmd_stability(args):
         sl = rep.get("step_limit")
         if sl:
             print(f"  largest stable step (Gauss-Seidel, linearised at each step's own trim): "
-                  f"{_fmt(sl['limit_s'], 'none')} s ({sl['status']}; first unstable {_fmt(sl['first_unstable_s'], 'n/a')} s)")
+                  f"{_fmt(sl['limit_s'], 'none')} s ({sl['status']}; first failing {_fmt(sl['first_unstable_s'], 'n/a')} s"
+                  f"{': ' + sl['first_failing_reason'] if sl.get('first_failing_reason') else ''})")
             nc = sl.get("nonlinear_check") or {}
             if nc and "failed" not in nc:
                 print("    nonlinear loop from its trim + 1e-3 along the dominant mode, 200 steps: " + ", ".join(
@@ -118,8 +127,9 @@ def _cmd_stability(args):
         if sj:
             print("  largest stable step (Jacobi: the commands held one step more): "
                   + (f"failed ({sj['failed']})" if "failed" in sj else
-                     f"{_fmt(sj['limit_s'], 'none')} s ({sj['status']}; first unstable "
-                     f"{_fmt(sj['first_unstable_s'], 'n/a')} s)"))
+                     f"{_fmt(sj['limit_s'], 'none')} s ({sj['status']}; first failing "
+                     f"{_fmt(sj['first_unstable_s'], 'n/a')} s"
+                     f"{': ' + sj['first_failing_reason'] if sj.get('first_failing_reason') else ''})"))
         for c in rep.get("decay_checks", []):
             if "failed" in c:
                 print(f"  decay check {c['mode']}: failed ({c['failed']})")

@@ -41,7 +41,7 @@ from harness.stability.systems import StabilityError
 
 __all__ = ["TruthLoop", "loop_system", "loop_trim", "loop_linearize", "TruthLinear",
            "linearize_check", "jacobi_guess", "CHANNELS", "MODE_GROUPS", "TRIM_RUN_S",
-           "NEWTON_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
+           "NEWTON_TOL", "NEWTON_RCOND", "NEUTRAL_TOL", "DIFF_STEP", "S_REF", "Z_REF_M", "is_truth_system"]
 
 #: Simulated time of the trim run (s).
 TRIM_RUN_S = 90.0
@@ -73,7 +73,18 @@ MODE_GROUPS = {
     "sway-yaw": ("y", "psi", "v", "r", "delta_r", "y_int", "psi_int", "held_delta_r"),
     "roll": ("phi", "p"),
     "actuator": ("T1", "T2", "held_T1", "held_T2"),
+    # the bottom follower's estimates: the extended law's three (EQUATIONS 26, states whether or not the 13 of the
+    # paper's law adapt) and, with ``adapt``, those 13
+    "adaptation": ("W_zG_hat", "B_minus_W_hat", "M_trim_hat", "m_u_hat", "m_q_hat", "m_wq_hat", "M_uw_hat",
+                   "M_uabsw_hat", "M_ww_hat", "M_wabsw_hat", "M_uq_hat", "M_wabsq_hat", "M_qabsq_hat", "X_uu_hat",
+                   "X_ww_hat", "X_qq_hat"),
 }
+#: An estimate's mode with | |z| - 1 | below this is neutral (EQUATIONS 25.9): the trim is one point of a set of
+#: equilibria along it (time constant above h / NEUTRAL_TOL, 14 hours at 20 Hz), so it neither decays nor grows.
+NEUTRAL_TOL = 1e-6
+#: Singular values of (A - I) below this fraction of the largest are dropped from Newton's step (least squares):
+#: along a set of equilibria the step moves to the nearest one instead of along the set without bound.
+NEWTON_RCOND = 1e-9
 
 
 def is_truth_system(scenario):
@@ -403,8 +414,8 @@ def _newton(loop, x, tol=NEWTON_TOL, max_iter=12):
     it = 0
     while res >= tol and it < max_iter:
         A = central_jacobian(loop, x, DIFF_STEP)
-        try:
-            dx = np.linalg.solve(A - np.eye(x.size), -r)
+        try:   # least squares, minimum norm (NEWTON_RCOND): the same step as a solve where A - I is well conditioned
+            dx = np.linalg.lstsq(A - np.eye(x.size), -r, rcond=NEWTON_RCOND)[0]
         except np.linalg.LinAlgError:
             break
         xn = x + dx
@@ -549,6 +560,40 @@ class TruthLinear:
     @property
     def rho(self):
         return float(np.max(np.abs(self.z)))
+
+    @property
+    def neutral(self):
+        """Indices of the neutral modes (EQUATIONS 25.9): | |z| - 1 | < :data:`NEUTRAL_TOL` with most of their
+        participation on the bottom follower's estimates (group "adaptation")."""
+        out = []
+        for k, zk in enumerate(self.z):
+            if abs(abs(zk) - 1.0) < NEUTRAL_TOL:
+                p = np.abs(self.V[:, k] * self.W[k, :])
+                tot = p.sum()
+                est = sum(float(p[i]) for i in range(p.size) if self.loop.group_of(i) == "adaptation")
+                if tot > 0 and est > 0.5 * tot:
+                    out.append(k)
+        return out
+
+    @property
+    def rho_decaying(self):
+        """The spectral radius over every mode but the neutral ones (0 when there is none): < 1 is stable."""
+        keep = [abs(zk) for k, zk in enumerate(self.z) if k not in set(self.neutral)]
+        return float(max(keep)) if keep else 0.0
+
+    @property
+    def stable(self):
+        """Every mode decays but the neutral ones (EQUATIONS 25.9), which neither decay nor grow."""
+        return bool(self.rho_decaying < 1.0)
+
+    def neutral_states(self):
+        """For each neutral mode, the estimate that carries most of it, with |z| - 1: [(state, |z| - 1)]."""
+        out = []
+        for k in self.neutral:
+            p = np.abs(self.V[:, k] * self.W[k, :])
+            i = int(np.argmax(p))
+            out.append((self.loop.names[i], float(abs(self.z[k]) - 1.0)))
+        return out
 
     @property
     def lam(self):

@@ -18,7 +18,7 @@ import time
 import control as ct
 import numpy as np
 
-from harness.stability.truth import TruthLinear, TruthLoop, _newton, loop_linearize
+from harness.stability.truth import NEUTRAL_TOL, TruthLinear, TruthLoop, _newton, loop_linearize
 
 __all__ = ["name_modes", "channel_margins", "loop_step_limit", "step_limit_check", "truth_points", "fit_mode", "decay_check", "check_modes"]
 
@@ -32,10 +32,11 @@ def name_modes(lin, zero_tol=1e-9):
         |z| below which an eigenvalue is dead-beat.
 
     Rows: ``name``, ``z`` [re, im], ``lambda`` [re (1/s), im (rad/s)], ``wn_rad_s``, ``damping``,
-    ``time_constant_s``, ``period_s``, ``participation`` {group: fraction}.  A z below
+    ``time_constant_s``, ``period_s``, ``participation`` {group: fraction}, ``neutral`` (an estimate's mode that
+    neither decays nor grows, :attr:`TruthLinear.neutral`, EQUATIONS 25.9).  A z below
     ``zero_tol`` in modulus (a state the step overwrites: dead-beat) has no continuous equivalent.
     """
-    rows = []
+    rows, neutral = [], set(lin.neutral)
     for k, zk in enumerate(lin.z):
         if zk.imag < -1e-12:
             continue
@@ -57,7 +58,7 @@ def name_modes(lin, zero_tol=1e-9):
                "time_constant_s": None if lam is None or lam.real >= 0 else -1.0 / lam.real,
                "period_s": None if lam is None or abs(lam.imag) < 1e-12 else 2 * math.pi / abs(lam.imag),
                "participation": {g: round(v, 4) for g, v in sorted(groups.items(), key=lambda kv: -kv[1])},
-               "index": k}
+               "index": k, "neutral": k in neutral}
         rows.append(row)
     rows.sort(key=lambda r: -r["abs_z"])
     return rows
@@ -78,7 +79,7 @@ def channel_margins(lin):
         L = ct.ss(Aol, b, -c, np.zeros((1, 1)), dt=lin.h)
         gm, pm, sm, wpc, wgc = _dense_margins(L, lin.h)
         ol_rho = float(np.max(np.abs(np.linalg.eigvals(Aol))))
-        k_lo, k_hi = _gain_interval(Aol, b @ c)
+        k_lo, k_hi = _gain_interval(Aol, b @ c, n_neutral=len(lin.neutral))
         out[ch] = {"unit": lin.loop.channels[ch],
                    "gain_interval": [k_lo, k_hi],
                    "gain_interval_db": [_db(k_lo) if k_lo else None, _db(k_hi) if k_hi else None],
@@ -128,12 +129,18 @@ def _dense_margins(L, h):
     return gm, pm, float(np.min(np.abs(1.0 + Lw))), wpc, wgc
 
 
-def _gain_interval(Aol, BC, k_min=1e-3, k_max=1e3, n=61, rtol=1e-4):
+def _gain_interval(Aol, BC, k_min=1e-3, k_max=1e3, n=61, rtol=1e-4, n_neutral=0):
     """The gains k of the channel's command (x+ = Aol + k B C) around k = 1 with spectral radius < 1: (k_lo, k_hi);
     k_lo None when stable down to k_min (or to 0), k_hi None when stable up to k_max.  Eigenvalues only: no
-    frequency response, so it holds where lightly damped modes make the margins' crossovers ill-conditioned."""
+    frequency response, so it holds where lightly damped modes make the margins' crossovers ill-conditioned.
+    ``n_neutral``: the loop's neutral modes (EQUATIONS 25.9), left out: up to that many eigenvalues within
+    NEUTRAL_TOL of the unit circle do not count."""
     def stable(k):
-        return float(np.max(np.abs(np.linalg.eigvals(Aol + k * BC)))) < 1.0
+        a = np.sort(np.abs(np.linalg.eigvals(Aol + k * BC)))[::-1]
+        drop = 0
+        while drop < n_neutral and drop < a.size and abs(a[drop] - 1.0) < NEUTRAL_TOL:
+            drop += 1
+        return bool(a.size == drop or float(a[drop]) < 1.0)
 
     if not stable(1.0):
         return None, None
@@ -164,7 +171,7 @@ def _db(gm):
 
 def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan=12, rtol=1e-3,
                     master="gauss-seidel"):
-    """Largest h with spectral radius < 1, each h at its own fixed point by continuation from (x_ref, h_ref).
+    """Largest h with spectral radius < 1 (neutral modes left out), each h at its own fixed point by continuation from (x_ref, h_ref).
 
     Parameters
     ----------
@@ -184,8 +191,8 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
     """
     t0 = time.perf_counter()
     grid = np.geomspace(h_lo, h_hi, n_scan)
-    # continue up and down from h_ref
-    below = [h for h in grid if h <= h_ref][::-1]
+    # continue up and down from h_ref, which is in the scan (its trim x_ref is known)
+    below = [h for h in grid if h < h_ref][::-1]
     above = [h for h in grid if h > h_ref]
     scan = {}
 
@@ -199,6 +206,8 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
             return None, None
         return loop_linearize(lp, x), x
 
+    lin_ref, _ = at(h_ref, x_ref)
+    scan[float(h_ref)] = None if lin_ref is None else lin_ref.rho_decaying
     for seq in (below, above):
         g = x_ref
         for h in seq:
@@ -206,32 +215,51 @@ def loop_step_limit(scenario, theta_F, x_ref, h_ref, h_lo=0.01, h_hi=1.0, n_scan
             if lin is None:
                 scan[float(h)] = None
                 break
-            scan[float(h)] = lin.rho
+            scan[float(h)] = lin.rho_decaying
             g = x
     hs = sorted(scan)
     rho = [scan[h] for h in hs]
-    status, lo, hi = "stable over the scan", None, None
-    for h, r in zip(hs, rho):
-        if r is None or r >= 1.0:
-            hi = h
-            break
-        lo = h
+
+    def failing(r):
+        return None if r is not None and r < 1.0 else ("no trim" if r is None else "unstable")
+
+    # the limit is the top of the stable run of steps that holds h_ref (or, when h_ref fails, the largest step
+    # below it that is stable): scanned steps below a failing one are not reached by the continuation
+    status, lo, hi, why = "stable over the scan", None, None, None
+    i_ref = hs.index(float(h_ref))
+    if failing(scan[float(h_ref)]) is None:
+        lo = h_ref
+        for h in hs[i_ref + 1:]:
+            if failing(scan[h]):
+                hi, why = h, failing(scan[h])
+                break
+            lo = h
+    else:
+        hi, why = h_ref, failing(scan[float(h_ref)])
+        for h in reversed(hs[:i_ref]):
+            if failing(scan[h]) is None:
+                lo = h
+                break
+            hi, why = h, failing(scan[h])
     if hi is not None and lo is not None:
         status = "found"
         lin_lo, x_lo = at(lo, x_ref)
         while hi - lo > rtol * hi and lin_lo is not None:
             mid = math.sqrt(lo * hi)
             lin, x = at(mid, x_lo)
-            if lin is not None and lin.rho < 1.0:
+            if lin is not None and lin.stable:
                 lo, x_lo = mid, x
             else:
-                hi = mid
+                hi, why = mid, "no trim" if lin is None else "unstable"
     elif hi is not None:
-        status = "unstable at the smallest step"
-    return {"master": master, "limit_s": lo, "first_unstable_s": hi, "status": status,
+        status = ("unstable at the smallest step" if why == "unstable" else
+                  "no trim at the smallest step (Newton found no fixed point there: not a verdict on stability)")
+    return {"master": master, "limit_s": lo, "first_unstable_s": hi, "first_failing_reason": why, "status": status,
             "scan": [{"h_s": h, "rho": r} for h, r in zip(hs, rho)],
-            "note": "rho = spectral radius of the Gauss-Seidel one-step map linearised at its own trim at each h; "
-                    "None: no fixed point found there (the loop is not a small perturbation of the trim)",
+            "note": "rho = spectral radius of the one-step map linearised at its own trim at each h, over the modes "
+                    "that decay (an estimate's neutral mode left out: EQUATIONS 25.9); None: no fixed point found "
+                    "there (the loop is not a small perturbation of the trim); first_unstable_s is the first step "
+                    "found unstable or without a trim (first_failing_reason)",
             "wall_s": time.perf_counter() - t0}
 
 
@@ -261,7 +289,8 @@ def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amp
         lp = TruthLoop(scenario, h, theta_F, master=master)
         x, res, _ = _newton(lp, x_ref)
         lin = loop_linearize(lp, x)
-        k = int(np.argmax(np.abs(lin.z)))
+        neutral = set(lin.neutral)                   # a neutral mode neither decays nor grows (EQUATIONS 25.9)
+        k = max((j for j in range(lin.z.size) if j not in neutral), key=lambda j: abs(lin.z[j]))
         v = np.real(lin.V[:, k])
         v = v / np.max(np.abs(v)) * amplitude
         xs, dev = x + v, []
@@ -276,7 +305,7 @@ def step_limit_check(scenario, theta_F, x_ref, h_limit, factors=(0.8, 1.25), amp
         except (ArithmeticError, ValueError) as exc:
             status = f"failed: {exc}"
         tail = dev[-max(1, len(dev) // 5):]
-        out[f"{f:g}x"] = {"step_s": h, "trim_residual": res, "rho": lin.rho, "status": status,
+        out[f"{f:g}x"] = {"step_s": h, "trim_residual": res, "rho": lin.rho_decaying, "status": status,
                           "initial_deviation": amplitude, "final_deviation": max(tail) if tail else None,
                           "decays": bool(status == "ok" and tail and max(tail) < amplitude)}
     return out

@@ -38,10 +38,11 @@ def _point(scenario, label, theta_F, guess=None):
            "commands": dict(zip((f"c_{c}" for c in lp.channel_names), (float(v) for v in lp.commands(tr["x"])))),
            "residual": tr["residual"], "trim_run_residual": tr["run_residual"],
            "newton_iterations": tr["newton_iterations"],
-           "spectral_radius": lin.rho, "stable": bool(lin.rho < 1.0),
+           "spectral_radius": lin.rho, "stable": lin.stable, "spectral_radius_decaying": lin.rho_decaying,
+           "neutral_modes": [{"state": st, "abs_z_minus_1": d} for st, d in lin.neutral_states()],
            "eigenvalues": [m["lambda"] for m in modes if m["lambda"] is not None],
            "modes": modes, "kinks": lin.kinks, "branch_eigenvalues": lin.branch_eigenvalues,
-           "stable_every_branch": bool(lin.rho < 1.0 and all(b["spectral_radius"] < 1.0
+           "stable_every_branch": bool(lin.stable and all(b["spectral_radius"] < 1.0
                                                                for b in lin.branch_eigenvalues.values())),
            "margins": channel_margins(lin), "jacobian_check": linearize_check(lin),
            "wall_s": time.perf_counter() - t0}
@@ -88,6 +89,7 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
         "units": UNITS, "primary_point": "level",
         "eigenvalues": prim["eigenvalues"], "eigenvalues_unit": "[1/s, rad/s]",
         "modes": prim["modes"], "stable": prim["stable"], "spectral_radius": prim["spectral_radius"],
+        "spectral_radius_decaying": prim["spectral_radius_decaying"], "neutral_modes": prim["neutral_modes"],
         "margins": prim["margins"], "operating_points": points, "failed_points": failed,
         "method": {
             "systems": "one control.nlsys per FMU (dt = h): plant update = fmu_6dof.dynamics.step over h with the "
@@ -99,7 +101,9 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
             "trim": f"{TRIM_RUN_S:g} s run from the path at u_d, then Newton to max |F(x) - x| < {NEWTON_TOL:g}; "
                     f"the path is the straight line of angle theta_F through (0, {Z_REF_M:g} m); no seabed, "
                     "noise and current drift off; the mean and cross currents kept",
-            "adaptation": ("frozen at the controller's initial estimates (adapt = false)"
+            "adaptation": ("the paper law's 13 estimates frozen at the controller's initial values (adapt = false); "
+                           "the extended law's estimates (EQUATIONS 26: W_zG_hat, B_minus_W_hat, M_trim_hat), its "
+                           "integral action, stay states when the scenario adapts them"
                            if lin.loop.kinds[lin.loop.ctrl_role] == "controller" else
                            "none (the baseline bottom follower: s and its three integrators are its states)"),
             "master": "gauss-seidel (the system file's order); step_limit_jacobi: the same scan under the Jacobi "
@@ -108,7 +112,10 @@ def run_truth_stability(scenario, out_dir, plots=True, decay=True, step_limit=Tr
                              "control.linearize of the interconnection (one-sided, eps 1e-7) in the reduced "
                              "coordinates (jacobian_check, row-normalised, outside the kink columns)",
             "modes": "continuous equivalents lambda = log(z)/h; named by participation factors |v_i w_i| summed "
-                     "over state groups (heave-pitch, surge, sway-yaw, roll, actuator)",
+                     "over state groups (heave-pitch, surge, sway-yaw, roll, actuator, adaptation); a neutral mode "
+                     "(| |z| - 1 | < 1e-6 on an estimate: the trim is one of a set of equilibria, EQUATIONS 25.9) "
+                     "neither decays nor grows and is left out of 'stable' (spectral_radius_decaying < 1), listed "
+                     "in neutral_modes",
             "margins": "each channel's loop broken at the plant input, the other channels closed; L = -(u -> c), "
                        "discrete (dt = h); gain and phase margins and min |1 + L| on a 40000-point log grid "
                        "(1e-5 rad/s to pi/h) of L's modal sum; gain_interval from the eigenvalues of A - B C + k B C",
@@ -170,7 +177,8 @@ def _plots(report, out_dir):
     import matplotlib.pyplot as plt
     files = []
     fig, ax = plt.subplots(figsize=(7, 5))
-    colors = {"heave-pitch": "C0", "surge": "C1", "sway-yaw": "C2", "roll": "C3", "actuator": "C7", "other": "k"}
+    colors = {"heave-pitch": "C0", "surge": "C1", "sway-yaw": "C2", "roll": "C3", "actuator": "C7", "adaptation": "C4",
+              "other": "k"}
     for pt in report["operating_points"]:
         mk = {"level": "o", "descent": "v", "climb": "^"}.get(pt["label"], "s")
         for m in pt["modes"]:

@@ -7,6 +7,7 @@ loop shows (within 5 % on the dominant oscillatory modes); the monolithic refere
 co-simulation converge at order ~2; FMU-route and equation-route Jacobians agree.
 """
 import ast
+import math
 import pathlib
 
 import numpy as np
@@ -14,8 +15,8 @@ import pytest
 
 from harness.scenario import load_scenario
 from harness.stability.kinds import adapter
-from harness.stability.truth import linearize_check, loop_linearize, loop_system, loop_trim
-from harness.stability.truth_modes import channel_margins, check_modes, decay_check, name_modes
+from harness.stability.truth import TruthLoop, _newton, linearize_check, loop_linearize, loop_system, loop_trim
+from harness.stability.truth_modes import channel_margins, check_modes, decay_check, loop_step_limit, name_modes
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -170,3 +171,67 @@ def test_cli_refuses_a_waypoint_track(tmp_path, capsys):
     assert main(["stability", "survey-measured", "--out", str(tmp_path / "s"), "--no-plots"]) == 2
     err = capsys.readouterr().err
     assert "the analysis needs the straight north-going track" in err and "waypoints" in err
+
+
+# --- the extended law in the truth loop (EQUATIONS 25.9) ---------------------------------------------------------------
+
+#: slope-6dof's bottom follower with the extended law's three estimates adapted, nothing told (EQUATIONS 26), as
+#: shipped at the time of EQUATIONS 25.9.
+EXTENDED = {"adapt_restoring": True, "adapt_buoyancy": True, "adapt_trim": True, "W_zG_known": 0.0}
+
+
+@pytest.fixture(scope="module")
+def extended():
+    sc = load_scenario("slope-6dof").replace(controller=EXTENDED)
+    lp = loop_system(sc)
+    tr = loop_trim(lp)
+    return sc, lp, tr, loop_linearize(lp, tr["x"])
+
+
+def test_extended_law_has_a_line_of_trims(extended):
+    """The pitch trim's two estimates are one line of trims (EQUATIONS 25.9): one neutral mode, on W_zG_hat and
+    M_trim_hat in the ratio tan(theta), and Newton from the trim moved along it finds a trim that far away."""
+    sc, lp, tr, lin = extended
+    assert tr["residual"] < 1e-10
+    assert len(lin.neutral) == 1
+    (state, dz), = lin.neutral_states()
+    assert state == "controller.W_zG_hat" and abs(dz) < 1e-8
+    assert lin.stable and lin.rho_decaying < 1.0 - 1e-5          # every other mode decays
+    rows = [m for m in name_modes(lin) if m["neutral"]]
+    assert [m["name"] for m in rows] == ["adaptation"]
+    iw, it, ith = (lp.names.index(n) for n in ("controller.W_zG_hat", "controller.M_trim_hat", "plant.theta"))
+    v = np.real(lin.V[:, lin.neutral[0]])
+    v = v / v[iw]
+    assert abs(v[it] - math.tan(tr["x"][ith])) < 1e-3 * abs(math.tan(tr["x"][ith])) + 1e-6
+    others = [j for j in range(v.size) if j not in (iw, it)]
+    assert np.max(np.abs(v[others])) < 1e-4
+    for d in (1.0, 5.0):                     # independent of the eigenvectors: the map's own fixed points
+        x2, res, _ = _newton(lp, tr["x"] + d * v)
+        assert res < 1e-10
+        assert abs((x2[iw] - tr["x"][iw]) - d) < 1e-3 * d
+
+
+def test_extended_law_trims_at_other_steps_and_scan_statuses(extended):
+    """Least-squares Newton continues the trim to other steps (a solve did not: A - I is singular along the line),
+    and the step-limit scan holds the scenario's own step and tells "no trim" from "unstable"."""
+    sc, lp, tr, lin = extended
+    for f in (0.7, 1.3):
+        l2 = TruthLoop(sc, f * lp.h, 0.0)
+        x2, res, _ = _newton(l2, tr["x"])
+        assert res < 1e-10, (f, res)
+    sl = loop_step_limit(sc, 0.0, tr["x"], lp.h, h_lo=0.03, h_hi=0.2, n_scan=3, rtol=0.05)
+    by_h = {round(p["h_s"], 9): p["rho"] for p in sl["scan"]}
+    assert by_h[round(lp.h, 9)] == pytest.approx(lin.rho_decaying, abs=1e-12)
+    assert sl["limit_s"] is not None and sl["limit_s"] >= lp.h
+    assert sl["status"] in ("found", "stable over the scan")
+    assert sl["first_failing_reason"] in (None, "no trim", "unstable")
+
+
+def test_gain_interval_leaves_neutral_modes_out():
+    """A neutral eigenvalue on the unit circle, decoupled from the channel, does not make every gain unstable."""
+    from harness.stability.truth_modes import _gain_interval
+    Aol = np.diag([1.0 + 5e-11, 0.5])
+    BC = np.array([[0.0, 0.0], [0.0, -0.3]])                  # x2+ = (0.5 - 0.3 k) x2: stable for -1.67 < k < 5
+    assert _gain_interval(Aol, BC) == (None, None)            # counted, the neutral mode fails k = 1 itself
+    lo, hi = _gain_interval(Aol, BC, n_neutral=1)
+    assert lo is None and hi == pytest.approx(5.0, rel=1e-3)
