@@ -47,7 +47,14 @@ class Dual:
             r.b = self.b
         return r
 
-    __radd__ = __add__
+    def __radd__(self, o):
+        # o + Dual, o a number (a Dual on the left calls __add__): Dual(v + o, a, b) as in __add__ (addition
+        # commutes exactly)
+        r = _new(Dual)
+        r.v = self.v + o
+        r.a = self.a
+        r.b = self.b
+        return r
 
     def __sub__(self, o):
         # Dual(v - o.v, a - o.a, b - o.b); with a number Dual(v - o, a, b)
@@ -91,7 +98,14 @@ class Dual:
             r.b = self.b * o
         return r
 
-    __rmul__ = __mul__
+    def __rmul__(self, o):
+        # o Dual, o a number (a Dual on the left calls __mul__): Dual(v o, a o, b o) as in __mul__ (multiplication
+        # commutes exactly)
+        r = _new(Dual)
+        r.v = self.v * o
+        r.a = self.a * o
+        r.b = self.b * o
+        return r
 
     def __truediv__(self, o):
         # inv = 1 / o.v, q = v inv: Dual(q, (a - q o.a) inv, (b - q o.b) inv); with a number inv = 1 / o,

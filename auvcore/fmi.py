@@ -69,25 +69,29 @@ def _picker(items):
     return get
 
 
-#: Per type signature of a law's output (the types of its fields): the pickers of its float fields and of its
-#: tuple/list fields, for :func:`_all_finite`.
+#: Per (type, length) of a law's output: the pickers of the fields that were not tuples or lists when it was first
+#: seen (the numbers) and of those that were (the rate vectors), for :func:`_all_finite`.
 _OUTPUT_PLANS = {}
 
 
 def _all_finite(out):
-    """True when every float field and every element of every tuple/list field of ``out`` is finite (fast path).
+    """True when every number field and every element of every tuple/list field of ``out`` is finite (fast path).
 
-    A sum of floats is finite only if every term is (an inf or a nan propagates); a sum that overflows gives a
-    False here, and the caller then names the fields with :func:`_non_finite`, which is exact.  Any other
-    surprise (a field that is not a number) also gives False.
+    A sum of numbers is finite only if every term is (an inf or a nan propagates); a sum that overflows gives a
+    False here, and the caller then names the fields with :func:`_non_finite`, which is exact.  The plan is kept
+    per type and length of ``out`` (a law's output namedtuple), its fields split by what they were the first
+    time: a field that is later of another kind makes a sum raise (a tuple in ``sum``, a number in ``fsum``, a
+    string or a dual number anywhere: TypeError), which also gives False.  An int or bool field is summed as a
+    number (finite; an int too large for a float overflows: False).
     """
-    sig = tuple(map(type, out))
-    plan = _OUTPUT_PLANS.get(sig)
+    key = (type(out), len(out))
+    plan = _OUTPUT_PLANS.get(key)
     if plan is None:
         if len(_OUTPUT_PLANS) > 64:
             return False
-        plan = _OUTPUT_PLANS[sig] = (_picker(i for i, t in enumerate(sig) if issubclass(t, float)),
-                                     _picker(i for i, t in enumerate(sig) if issubclass(t, (tuple, list))))
+        seq = [isinstance(v, (tuple, list)) for v in out]
+        plan = _OUTPUT_PLANS[key] = (_picker(i for i, q in enumerate(seq) if not q),
+                                     _picker(i for i, q in enumerate(seq) if q))
     try:
         return math.isfinite(sum(plan[0](out), 0.0) + sum(map(math.fsum, plan[1](out)), 0.0))
     except (TypeError, ValueError, OverflowError):
@@ -397,6 +401,7 @@ class PortSlave(Fmi2Slave):
             setattr(self, name, v)
 
     def exit_initialization_mode(self):
+        self._h_ok = None
         try:
             self._publish(self._initialize(self._params()))
         except InitializationRefused:
@@ -407,13 +412,20 @@ class PortSlave(Fmi2Slave):
             logging.getLogger(LOGGER_NAME).error("%s", msg)     # a host without FMU logging sees it too
             raise
 
+    #: The last communication step :meth:`_step_size_problem` accepted (None: none yet).  The check depends on the
+    #: step alone and on parameters fixed once initialization ends (``PlantSlave``: max_substep), so a step equal to
+    #: it is not checked again; whatever changes those parameters (initialization, a restored FMU state) resets it.
+    _h_ok = None
+
     def do_step(self, current_time, step_size):
         # Every refusal returns False (fmi2Discard) with a message naming the port or
         # the step, the value and the time; the state stays as it was before the step.
-        problem = self._step_size_problem(current_time, step_size)
-        if problem is not None:
-            self.log(f"{self.instance_name}: {problem}; step refused, state kept", Fmi2Status.error)
-            return False
+        if step_size != self._h_ok:                 # (a NaN step is never equal: always checked)
+            problem = self._step_size_problem(current_time, step_size)
+            if problem is not None:
+                self.log(f"{self.instance_name}: {problem}; step refused, state kept", Fmi2Status.error)
+                return False
+            self._h_ok = step_size
         inputs = self._inputs()
         problem = self._inputs_problem(current_time, inputs)
         if problem is not None:
@@ -502,6 +514,7 @@ class PlantSlave(PortSlave):
         """
         state = dict(state)
         saved = state.pop("_vehicle", None)
+        self._h_ok = None                   # the restored max_substep may differ
         super()._set_fmu_state(state)
         try:
             self._pp = self._params()

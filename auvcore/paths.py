@@ -236,6 +236,8 @@ class SmoothedPolyline(GraphPath):
         self._corner = [(c, d, d * self.w, -d) for c, d in zip(self._cx, self._da)]
         self._windows = {}                              # (lo, hi) -> the corners lo..hi-1 as a tuple
         self._cells = {}                                # table cell -> its (segment slope, corners) or False
+        #: (x_k, x_k+1, cell) of the last cell z_at used (x_k <= x < x_k+1 is the cell bisect finds); none yet
+        self._z_cell = (math.inf, -math.inf, None)
         super().__init__(pts[0][0], pts[-1][0], name)
 
     def slope_bound(self):
@@ -411,11 +413,15 @@ class SmoothedPolyline(GraphPath):
         Inside a table cell of :meth:`_cell_window` the segment and each corner's side are known:
         -|t| = (x_i - x) / w behind, (x - x_i) / w ahead (negation is exact), in the window's order.
         """
-        xs = self._xs
-        k = _bisect_right(xs, x) - 1
-        cell = self._cells.get(k)
-        if cell is None:
-            cell = self._cell_window(k) if 0 <= k < len(xs) - 1 else None
+        lo, hi, cell = self._z_cell
+        if not lo <= x < hi:                       # not the cell of the last call: look it up
+            xs = self._xs
+            k = _bisect_right(xs, x) - 1
+            cell = self._cells.get(k)
+            if cell is None:
+                cell = self._cell_window(k) if 0 <= k < len(xs) - 1 else None
+            if cell:
+                self._z_cell = (xs[k], xs[k + 1], cell)
         if cell:
             j = cell[3]
             z = self._pz[j] + self._a[j] * (x - self._px[j])

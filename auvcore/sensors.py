@@ -85,9 +85,12 @@ def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None):
     rate = None if slope_max is None else (dz + slope_max * abs(dx)) * (1.0 + 1e-9) + 1e-12
     r_known = 0.0                 # the last point evaluated and its g
     lo = 0.0
+    step, skip = RAY_STEP_M, -RAY_SKIP_M
     while lo < r_max:
-        hi = min(lo + RAY_STEP_M, r_max)
-        if rate is not None and g + (hi - r_known) * rate < -RAY_SKIP_M:
+        hi = lo + step            # min(lo + step, r_max)
+        if hi > r_max:
+            hi = r_max
+        if rate is not None and g + (hi - r_known) * rate < skip:
             lo = hi               # g(hi) < 0 for certain: the plain march would go on past it
             continue
         g_hi = below(hi)

@@ -191,27 +191,37 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
         fm += gm
         fn += gn
     # Coriolis and centripetal terms of M (Fossen 2021 Theorem 3.2, eq 3.46 of 2011): on the right-hand side
-    S = md.Msym
-    Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
-    Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r
-    Pz = S[12] * u + S[13] * v + S[14] * w + S[15] * p + S[16] * q + S[17] * r
-    Lx = S[18] * u + S[19] * v + S[20] * w + S[21] * p + S[22] * q + S[23] * r
-    Ly = S[24] * u + S[25] * v + S[26] * w + S[27] * p + S[28] * q + S[29] * r
-    Lz = S[30] * u + S[31] * v + S[32] * w + S[33] * p + S[34] * q + S[35] * r
+    # (P, L) = Msym nu: md.momentum forms these sums without the zero entries' terms (the same values,
+    # fmu_6dof.model.sparse_product); these are the sums in full, for a model without it
+    momentum = md.momentum
+    if momentum is not None:
+        Px, Py, Pz, Lx, Ly, Lz = momentum(u, v, w, p, q, r)
+    else:
+        S = md.Msym
+        Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
+        Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r
+        Pz = S[12] * u + S[13] * v + S[14] * w + S[15] * p + S[16] * q + S[17] * r
+        Lx = S[18] * u + S[19] * v + S[20] * w + S[21] * p + S[22] * q + S[23] * r
+        Ly = S[24] * u + S[25] * v + S[26] * w + S[27] * p + S[28] * q + S[29] * r
+        Lz = S[30] * u + S[31] * v + S[32] * w + S[33] * p + S[34] * q + S[35] * r
     fx -= q * Pz - r * Py
     fy -= r * Px - p * Pz
     fz -= p * Py - q * Px
     fk -= v * Pz - w * Py + q * Lz - r * Ly
     fm -= w * Px - u * Pz + r * Lx - p * Lz
     fn -= u * Py - v * Px + p * Ly - q * Lx
+    kinematics = (r11 * u + r12 * v + r13 * w + cn,
+                  r21 * u + r22 * v + r23 * w + ce,
+                  r31 * u + r32 * v + r33 * w + cd,
+                  -0.5 * (e1 * p + e2 * q + e3 * r),
+                  0.5 * (e0 * p - e3 * q + e2 * r),
+                  0.5 * (e3 * p + e0 * q - e1 * r),
+                  0.5 * (-e2 * p + e1 * q + e0 * r))
+    accel = md.accel                  # nu_dot = Minv f without the zero entries' terms (as momentum above)
+    if accel is not None:
+        return kinematics + accel(fx, fy, fz, fk, fm, fn)
     A = md.Minv
-    return (r11 * u + r12 * v + r13 * w + cn,
-            r21 * u + r22 * v + r23 * w + ce,
-            r31 * u + r32 * v + r33 * w + cd,
-            -0.5 * (e1 * p + e2 * q + e3 * r),
-            0.5 * (e0 * p - e3 * q + e2 * r),
-            0.5 * (e3 * p + e0 * q - e1 * r),
-            0.5 * (-e2 * p + e1 * q + e0 * r),
+    return kinematics + (
             A[0] * fx + A[1] * fy + A[2] * fz + A[3] * fk + A[4] * fm + A[5] * fn,
             A[6] * fx + A[7] * fy + A[8] * fz + A[9] * fk + A[10] * fm + A[11] * fn,
             A[12] * fx + A[13] * fy + A[14] * fz + A[15] * fk + A[16] * fm + A[17] * fn,

@@ -8,11 +8,46 @@ the fin model gives the fin parts, and what is left is the body lift (``*_res``)
 :func:`model_from_plant` builds the Model whose vertical plane is the 3-DOF plant's (the reduction
 test, section 17.8).  Standard library only; NED signs (Prestero, Fossen).
 """
+import math
+
 from auvcore.model import GRAVITY
 
 from .params import coefficient
 
-__all__ = ["Model", "resolve", "model_from_plant", "mat_inverse", "kinetic_energy"]
+__all__ = ["Model", "resolve", "model_from_plant", "mat_inverse", "kinetic_energy", "sparse_product"]
+
+
+def sparse_product(mat, names, n=6):
+    """A function of the n numbers ``names`` returning the n rows of ``mat`` (flat n x n, row-major) times them,
+    each row ``mat[i n] a_0 + mat[i n + 1] a_1 + ...`` formed as :func:`fmu_6dof.dynamics.derivatives` forms it,
+    with the terms of the zero entries left out: the same value bit for bit (docs/EQUATIONS.md 17.1).
+
+    Why it is the same: with every argument finite a zero entry's term is a zero (+-0.0); adding a zero to a
+    nonzero partial sum leaves it unchanged, and adding a nonzero term y to a zero partial sum gives y whatever
+    that zero's sign, so the sum without the zero terms equals the sum with them unless it is zero (then only
+    the sign of the zero could differ).  So a row that comes out zero (0.0 or -0.0) is formed again with every
+    term, and so is every row when an argument is not finite (a zero entry's term is then NaN: inf * 0).  The
+    entries are written into the function as literals (``repr`` of a float is that float), in the order of the
+    full sums.  None when an entry is not finite (the caller then forms the full sums itself).
+    """
+    mat = tuple(float(v) for v in mat)
+    if len(mat) != n * n or not all(math.isfinite(v) for v in mat):
+        return None
+
+    def row(i, full):
+        terms = [f"({mat[i * n + j]!r}) * {a}" for j, a in enumerate(names) if full or mat[i * n + j] != 0.0]
+        return " + ".join(terms) if terms else "0.0"
+
+    out = [f"y{i}" for i in range(n)]
+    lines = [f"def product({', '.join(names)}):",
+             f"    if not _isfinite({' + '.join(names)}):",
+             f"        return ({', '.join(row(i, True) for i in range(n))})"]
+    for i in range(n):
+        lines += [f"    y{i} = {row(i, False)}", f"    if not y{i}:", f"        y{i} = {row(i, True)}"]
+    lines.append(f"    return ({', '.join(out)})")
+    scope = {"_isfinite": math.isfinite}
+    exec(compile("\n".join(lines), "<fmu_6dof.model.sparse_product>", "exec"), scope)   # noqa: S102 (floats only)
+    return scope["product"]
 
 
 class Model:
@@ -27,8 +62,12 @@ class Model:
         "M_qq", "M_uq_res", "M_w2", "M_uw_res", "M_uabsw", "M_wabsq", "M_ww",
         "N_rr", "N_ur_res", "N_v2", "N_uv_res", "N_uabsv", "N_vabsr", "N_vv",
         "rho", "fins", "C_L_alpha", "S_fin", "x_fin", "alpha_stall",
-        "prop_D", "K_T0", "K_T1", "K_Q0", "K_Q1", "wake", "t_ded", "n_max", "surface", "hull_half", "z_surface", "hot",
+        "prop_D", "K_T0", "K_T1", "K_Q0", "K_Q1", "wake", "t_ded", "n_max", "surface", "hull_half", "z_surface",
+        "hot", "momentum", "accel",
     )
+    #: The fields derived from the others in ``__init__`` (not passed to it): ``hot`` (below); ``momentum``, the
+    #: products (P, L) = Msym nu, and ``accel``, Minv f, as :func:`sparse_product` functions (None: the full sums).
+    DERIVED = ("hot", "momentum", "accel")
 
     #: The fields the derivative reads on every call, unpacked at once (``hot``).
     HOT = ("X_uu", "X_ww", "X_qq_res", "X_wq_res", "Y_uv_res", "Y_vv", "Y_rr", "Y_ur_res", "Z_uw_res", "Z_ww",
@@ -36,12 +75,15 @@ class Model:
            "N_rr", "N_ur_res", "N_v2", "N_uv_res", "N_uabsv", "N_vabsr", "N_vv")
 
     def __init__(self, **values):
-        values.pop("hot", None)
-        for k in self.__slots__[:-1]:
+        for k in self.DERIVED:
+            values.pop(k, None)
+        for k in self.__slots__[:-len(self.DERIVED)]:
             setattr(self, k, values.pop(k))
         if values:
             raise TypeError(f"Model has no field(s) {sorted(values)}")
         self.hot = tuple(getattr(self, k) for k in self.HOT)
+        self.momentum = sparse_product(self.Msym, ("u", "v", "w", "p", "q", "r"))
+        self.accel = sparse_product(self.Minv, ("fx", "fy", "fz", "fk", "fm", "fn"))
 
     def as_dict(self):
         return {k: getattr(self, k) for k in self.__slots__}

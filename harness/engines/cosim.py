@@ -43,6 +43,7 @@ before the fault.  Ctrl-C is caught by a SIGINT handler while the loop runs
 landing inside the Python code of an FMU; a second Ctrl-C raises
 KeyboardInterrupt at once.
 """
+import ctypes
 import math
 import shutil
 import signal
@@ -253,12 +254,22 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
         phase = "initialization"
         # One batch per FMU, direction and FMI type (Real, Integer, Boolean: EQUATIONS 7.1): outputs read, inputs
         # written (value references resolved at load).  where[r][j]: (the output array, position) of output j.
+        # The values of every Real output batch are parts of one ctypes array (``real_out``, in the roles' order),
+        # so that a step's Real outputs are recorded with one numpy assignment from its view (``real_view``).
         outs, where = {}, {}
+        groups = {r: typed_groups(system.ports(r).output_types) for r in roles}
+        n_real = sum(len(pos) for r in roles for kind, pos in groups[r] if kind == "Real")
+        real_out = (ctypes.c_double * n_real)()
+        real_at = 0
         for r in roles:
             ports = system.ports(r)
             outs[r], where[r] = [], {}
-            for kind, pos in typed_groups(ports.output_types):
-                b = insts[r].batch([ports.output_vrs[j] for j in pos], kind)
+            for kind, pos in groups[r]:
+                values = None
+                if kind == "Real":
+                    values = (ctypes.c_double * len(pos)).from_buffer(real_out, real_at * ctypes.sizeof(ctypes.c_double))
+                    real_at += len(pos)
+                b = insts[r].batch([ports.output_vrs[j] for j in pos], kind, values)
                 outs[r].append((b, pos))
                 where[r].update((j, (b[1], i)) for i, j in enumerate(pos))
         # Each input's value comes from its source's output array of the same type (updated in place by every
@@ -302,10 +313,13 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
             raise KeyboardInterrupt
         # The loop's plan: (instance, its input batches with their feeds, its output batches) per FMU, in the
         # file's order; every output array, recorded into its columns with one assignment per step.
+        # The Real outputs are recorded from the view of ``real_out`` into their columns (``real_cols``, in the
+        # array's order) with one assignment per step; the Integer and Boolean ones (``others``) batch by batch.
         plan = tuple((insts[r], ins[r], tuple(b for b, _ in outs[r])) for r in roles)
-        recorded = tuple(b[1] for r in roles for b, _ in outs[r])
-        recorded_cols = np.concatenate([cols[r][list(pos)] for r in roles for _, pos in outs[r]]).astype(int) \
-            if recorded else np.zeros(0, dtype=int)
+        real_view = np.ctypeslib.as_array(real_out) if n_real else None
+        real_cols = np.array([c for r in roles for b, pos in outs[r] if b[3] == "Real" for c in cols[r][list(pos)]],
+                             dtype=int)
+        others = tuple((b[1], cols[r][list(pos)]) for r in roles for b, pos in outs[r] if b[3] != "Real")
         gauss_seidel = master == "gauss-seidel"
         for n in range(n_steps):
             t = n * h                                   # start + n * h, start = 0
@@ -342,10 +356,10 @@ def co_simulate(system, parameters, step_s, t_end, master="gauss-seidel", hooks=
             row = rows[n + 1]
             t_next = (n + 1) * h
             row[time_col] = t_next
-            got = []
-            for vals in recorded:
-                got += vals[:]
-            row[recorded_cols] = got
+            if real_view is not None:
+                row[real_cols] = real_view
+            for vals, where_cols in others:
+                row[where_cols] = vals[:]
             done = n + 1
             for hook in hooks:
                 stop = hook(done, t_next, row)

@@ -136,11 +136,17 @@ class _FMI2Calls:
         return tuple(functools.partial(_unchecked(self._functions[name]), *args) for name in self.FUNCTIONS[type])
 
     @classmethod
-    def batch(cls, vrs, type="Real"):
+    def batch(cls, vrs, type="Real", values=None):
         """``(value references, values, n, type)``: ctypes arrays for one batched get or set of ``vrs``, all of
-        FMI type ``type``."""
+        FMI type ``type``; ``values`` (optional) the array of the values, of that C type and length (e.g. a
+        part of a larger array made with ``from_buffer``, which the master records in one assignment)."""
         n = len(vrs)
-        return (ctypes.c_uint * n)(*vrs), (cls.CTYPES[type] * n)(), n, type
+        if values is None:
+            values = (cls.CTYPES[type] * n)()
+        elif not (isinstance(values, ctypes.Array) and values._type_ is cls.CTYPES[type] and len(values) == n):
+            raise TypeError(f"batch of {n} {type} values: the values array must be a ctypes array of {n} "
+                            f"{cls.CTYPES[type].__name__}, not {values!r}")
+        return (ctypes.c_uint * n)(*vrs), values, n, type
 
 
 class _Instance:
@@ -178,11 +184,11 @@ class _Instance:
         self._get_names = {t: g for t, (g, _) in fmi.FUNCTIONS.items()}
         self._set_names = {t: s for t, (_, s) in fmi.FUNCTIONS.items()}
 
-    def batch(self, vrs, type="Real"):
+    def batch(self, vrs, type="Real", values=None):
         """One batched get or set of ``vrs`` (all of FMI type ``type``) with this standard's C types:
         ``(value references, values, n, type, get, set)``, ``get()``/``set()`` the bound calls
-        (:meth:`_FMI2Calls.bind`)."""
-        b = self.CALLS.batch(vrs, type)
+        (:meth:`_FMI2Calls.bind`); ``values`` as for :meth:`_FMI2Calls.batch`."""
+        b = self.CALLS.batch(vrs, type, values)
         return b + self._fmi.bind(*b)
 
     def _instantiate(self, log):
