@@ -77,10 +77,11 @@ _OUTPUT_PLANS = {}
 def _all_finite(out):
     """True when every number field and every element of every tuple/list field of ``out`` is finite (fast path).
 
-    A sum of numbers is finite only if every term is (an inf or a nan propagates); a sum that overflows gives a
-    False here, and the caller then names the fields with :func:`_non_finite`, which is exact.  The plan is kept
+    A sum of numbers is finite only if every term is (an inf or a nan propagates); a sum that overflows (or
+    cancels an inf against an inf: nan) gives a False here, and the caller then names the fields with
+    :func:`_non_finite`, which is exact.  The plan is kept
     per type and length of ``out`` (a law's output namedtuple), its fields split by what they were the first
-    time: a field that is later of another kind makes a sum raise (a tuple in ``sum``, a number in ``fsum``, a
+    time: a field that is later of another kind makes a sum raise (a tuple in ``sum``, a number as a rate vector, a
     string or a dual number anywhere: TypeError), which also gives False.  An int or bool field is summed as a
     number (finite; an int too large for a float overflows: False).
     """
@@ -93,7 +94,7 @@ def _all_finite(out):
         plan = _OUTPUT_PLANS[key] = (_picker(i for i, q in enumerate(seq) if not q),
                                      _picker(i for i, q in enumerate(seq) if q))
     try:
-        return math.isfinite(sum(plan[0](out), 0.0) + sum(map(math.fsum, plan[1](out)), 0.0))
+        return math.isfinite(sum(plan[0](out), 0.0) + sum(map(sum, plan[1](out)), 0.0))
     except (TypeError, ValueError, OverflowError):
         return False
 
@@ -197,6 +198,7 @@ class PortSlave(Fmi2Slave):
                              for t in (_ports.INTEGER, _ports.BOOLEAN)}
         mine = set(self._real_names.values()).union(*(d.values() for d in self._typed_names.values()))
         self._get_plans, self._set_plans = {}, {}
+        self._last_get = self._last_set = PortSlave._last_get
         self._typed_get_plans = {t: {} for t in self._typed_names}
         self._typed_set_plans = {t: {} for t in self._typed_names}
         # the plans of the Integer and Boolean gets and sets, looked up by the fast paths directly
@@ -215,11 +217,20 @@ class PortSlave(Fmi2Slave):
             return None
         return tuple(names[vr] for vr in key)
 
+    #: The value-reference tuple of the last get_real and set_real with a plan, and the plan (the FMUs' library
+    #: passes the same tuple object at every call of a batch: no hashing then).
+    _last_get = _last_set = (object(), None)      # (a key no caller has, no plan)
+
     def get_real(self, vrs):
         """pythonfmu's get_real (``float`` of each variable, in the order asked) as one attrgetter call per list
         of value references seen before; any other list takes pythonfmu's path (its errors and messages)."""
+        last, get = self._last_get
+        if vrs is last:
+            return list(map(float, get(self)))
         key = tuple(vrs)
         get = self._get_plans.get(key)
+        if get is not None and key is vrs:
+            self._last_get = (vrs, get)
         if get is None:
             names = self._plan(key) if key else None
             if names is None:
@@ -232,14 +243,18 @@ class PortSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         """pythonfmu's set_real (each value stored as given) as one ``__dict__.update`` per list of value
         references seen before, when as many values as references are given; else pythonfmu's path."""
-        key = tuple(vrs)
-        names = self._set_plans.get(key)
-        if names is None:
-            names = self._plan(key) if key else None
+        last, names = self._last_set
+        if vrs is not last:
+            key = tuple(vrs)
+            names = self._set_plans.get(key)
             if names is None:
-                return super().set_real(vrs, values)
-            if len(self._set_plans) < self.PLAN_CACHE:
-                self._set_plans[key] = names
+                names = self._plan(key) if key else None
+                if names is None:
+                    return super().set_real(vrs, values)
+                if len(self._set_plans) < self.PLAN_CACHE:
+                    self._set_plans[key] = names
+            elif key is vrs:
+                self._last_set = (vrs, names)
         if len(values) != len(names):
             return super().set_real(vrs, values)
         self.__dict__.update(zip(names, values))
@@ -476,7 +491,7 @@ class PlantSlave(PortSlave):
                 setattr(self, name, getattr(self, name + "0"))
             self.x_true, self.z_true = self.x0, self.z0
             self.V_c_true, self.theta_c_true = self.V_c, self.theta_c
-        return super().get_real(vrs)
+        return PortSlave.get_real(self, vrs)
 
     def _initialize(self, params):
         self._pp = params
@@ -554,6 +569,8 @@ class ControllerSlave(PortSlave):
         self._ctrl = None
         self._dirty = True
         self._meas_eval = None
+        cls = type(self)
+        self._inline_step = all(getattr(cls, m) is getattr(ControllerSlave, m) for m in self._INLINED)
 
     # -- hooks of a concrete controller ---------------------------------------
     @abstractmethod
@@ -586,17 +603,17 @@ class ControllerSlave(PortSlave):
 
     # -- direct feedthrough ---------------------------------------------------
     def set_real(self, vrs, values):
-        super().set_real(vrs, values)
+        PortSlave.set_real(self, vrs, values)
         if not self._dirty and not self._input_vrs.isdisjoint(vrs):
             self._dirty = True
 
     def set_integer(self, vrs, values):
-        super().set_integer(vrs, values)
+        PortSlave.set_integer(self, vrs, values)
         if not self._dirty and not self._input_vrs.isdisjoint(vrs):
             self._dirty = True
 
     def set_boolean(self, vrs, values):
-        super().set_boolean(vrs, values)
+        PortSlave.set_boolean(self, vrs, values)
         if not self._dirty and not self._input_vrs.isdisjoint(vrs):
             self._dirty = True
 
@@ -618,17 +635,17 @@ class ControllerSlave(PortSlave):
     def get_real(self, vrs):
         if self._dirty and self._ctrl is not None:
             self._refresh()
-        return super().get_real(vrs)
+        return PortSlave.get_real(self, vrs)
 
     def get_integer(self, vrs):
         if self._dirty and self._ctrl is not None:
             self._refresh()
-        return super().get_integer(vrs)
+        return PortSlave.get_integer(self, vrs)
 
     def get_boolean(self, vrs):
         if self._dirty and self._ctrl is not None:
             self._refresh()
-        return super().get_boolean(vrs)
+        return PortSlave.get_boolean(self, vrs)
 
     def _law(self, meas):
         """Evaluate the law at the inputs ``meas`` without publishing it.
@@ -667,6 +684,54 @@ class ControllerSlave(PortSlave):
             return (f"{problem} after the step from t = {current_time!r} s "
                     f"(h = {step_size!r} s, inputs {inputs!r})")
         return self._evaluated(inputs)
+
+    #: The methods :meth:`do_step` forms inline; a subclass that overrides any of them gets PortSlave's do_step.
+    _INLINED = ("_step", "_law", "_evaluated", "_inputs", "_publish", "_step_size_problem")
+
+    def do_step(self, current_time, step_size):
+        """:meth:`PortSlave.do_step` with :meth:`_step`, :meth:`_law` and :meth:`_evaluated` formed inline: the
+        same calls of the controller object in the same order, the same checks, refusals, messages and state,
+        a few Python calls fewer per step (issue 26 item 3)."""
+        if not self._inline_step:
+            return super().do_step(current_time, step_size)
+        if step_size != self._h_ok:                 # as PortSlave.do_step
+            problem = self._step_size_problem(current_time, step_size)
+            if problem is not None:
+                self.log(f"{self.instance_name}: {problem}; step refused, state kept", Fmi2Status.error)
+                return False
+            self._h_ok = step_size
+        inputs = self._get_inputs(self)
+        problem = self._inputs_problem(current_time, inputs)
+        if problem is not None:
+            self.log(problem + "; step refused, state kept", Fmi2Status.discard)
+            return False
+        ctrl = self._ctrl                           # _step
+        saved = ctrl.snapshot()
+        ctrl.advance(step_size)
+        prev = ctrl.last                            # _law
+        try:
+            out = ctrl.evaluate(inputs)
+        except (ArithmeticError, ValueError) as exc:
+            ctrl.last = prev
+            problem = f"the law is undefined ({type(exc).__name__}: {exc})"
+        else:
+            bad = [] if _all_finite(out) else _non_finite(out)
+            if bad:
+                ctrl.last = prev
+                problem = f"the law gives non-finite {', '.join(bad)} (X = {out.X!r}, M = {out.M!r})"
+        if problem is not None:
+            ctrl.rollback(saved)
+            self.log(f"{self.instance_name}: {problem} after the step from t = {current_time!r} s "
+                     f"(h = {step_size!r} s, inputs {inputs!r}); step refused, state kept", Fmi2Status.discard)
+            return False
+        self._meas_eval = inputs                    # _evaluated
+        self._dirty = False
+        values = ctrl.outputs()
+        if self._publish_fast:                      # _publish
+            self.__dict__.update(zip(self._output_names, values))
+        else:
+            self._publish(values)
+        return True
 
     # -- saved state (canGetAndSetFMUstate, canSerializeFMUstate) -------------
     def _get_fmu_state(self):

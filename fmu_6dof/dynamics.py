@@ -36,7 +36,7 @@ from auvcore.actuators import clamp, lag_factors, servo_step, thrust_target
 from auvcore.model import cross_flow_force, pitch_damping, restoring, surge_damping
 from auvcore.propulsion import fin_effective_angle, fin_lift, propeller_thrust, propeller_torque
 
-__all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "rotation", "fin_forces",
+__all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "euler_of", "rotation", "fin_forces",
            "propeller_forces", "emergence"]
 
 
@@ -68,15 +68,17 @@ def euler(e0, e1, e2, e3):
     combination and psi: the three angles then rebuild R to rounding, and psi is the heading of the
     body x axis as well as it is defined (tests/core/test_attitude.py).
     """
-    r31 = 2.0 * (e1 * e3 - e2 * e0)
-    r32 = 2.0 * (e2 * e3 + e1 * e0)
-    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    return euler_of(rotation(e0, e1, e2, e3))
+
+
+def euler_of(R):
+    """:func:`euler` from the quaternion's rotation R = :func:`rotation` (the entries it reads are formed there by
+    the same operations, so the angles are the same bit for bit)."""
+    r11, r12, _, r21, r22, _, r31, r32, r33 = R
     c = math.hypot(r32, r33)
-    psi = math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e2 * e2 + e3 * e3))
+    psi = math.atan2(r21, r11)
     if c >= 1e-4:
         return math.atan2(r32, r33), math.atan2(-r31, c), psi
-    r12 = 2.0 * (e1 * e2 - e3 * e0)
-    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
     phi = psi + math.atan2(r12, r22) if r31 < 0.0 else math.atan2(-r12, r22) - psi
     return math.atan2(math.sin(phi), math.cos(phi)), math.atan2(-r31, c), psi
 

@@ -87,7 +87,7 @@ class Vehicle:
         p = self.pp
         x, y, z, e0, e1, e2, e3, u, v, w, pr, q, r = self.state
         R = dynamics.rotation(e0, e1, e2, e3)
-        phi, theta, psi = dynamics.euler(e0, e1, e2, e3)
+        phi, theta, psi = dynamics.euler_of(R)
         seabed = self.seabed
         alt_true = seabed.altitude(x, y, z)
 
@@ -113,14 +113,14 @@ class Vehicle:
         meas = (x, z, -theta, u, w, -q)
         if self.noise.on:
             meas = self.noise.apply(meas)
-        self.outputs = meas + (Xa, Ma, alt, x, z, math.hypot(cn, cd), math.atan2(cd, cn),
-                               T1, T2, alt_valid, rng, rng_valid, alt_true,
-                               y, psi, phi, v, pr, r, ds, dr, n)
-        self.outputs += (float(self.altimeter.count), float(self.sounder.count))   # sample counters (16.8)
         md = self.md
         d = z - md.z_surface
         out = dynamics.emergence(d, R[6], md.hull_half)[0] if md.surface and d < md.hull_half else 0.0
-        self.outputs += (seabed.off_grid(x, y), out)          # issue 25: off_grid, out_of_water (15.1, 17.13)
+        self.outputs = meas + (Xa, Ma, alt, x, z, math.hypot(cn, cd), math.atan2(cd, cn),
+                               T1, T2, alt_valid, rng, rng_valid, alt_true,
+                               y, psi, phi, v, pr, r, ds, dr, n,
+                               float(self.altimeter.count), float(self.sounder.count),   # sample counters (16.8)
+                               seabed.off_grid(x, y), out)    # issue 25: off_grid, out_of_water (15.1, 17.13)
         return self.outputs
 
     def save(self):
