@@ -301,3 +301,34 @@ def test_sensor_rays_are_cast_in_3d(tmp_path):
         assert o["altitude_true"] == pytest.approx(20.0, abs=1e-9)
         if rng is not None:
             assert o["range_forward"] == pytest.approx(rng, abs=1e-5), (psi, phi)
+
+
+def test_the_sparse_products_are_the_full_sums_bit_for_bit():
+    """Model.momentum and Model.accel (fmu_6dof.model.sparse_product: Msym nu and Minv f without the zero entries'
+    terms) give the derivative of the full sums bit for bit, signed zeros and infinities included; a NaN is a NaN
+    (its sign and payload are not the equations': CPython's own float paths, specialised or not, may add two NaNs
+    in either order, and a step with a non-finite state is refused)."""
+    import random
+    import struct
+
+    from fmu_6dof import dynamics
+    from fmu_6dof.vehicle import Vehicle
+    from harness.scenario import load_scenario
+    md = Vehicle(load_scenario("slope-6dof").plant).md
+    assert md.momentum is not None and md.accel is not None
+    full = md.replace()
+    full.momentum = full.accel = None
+    rng = random.Random(3)
+    special = [0.0, -0.0, 1.0, -1.0, 1e-300, 1e300, math.inf, -math.inf, math.nan]
+
+    def bits(model, s, args):
+        try:
+            return [b"nan" if x != x else struct.pack("<d", x) for x in dynamics.derivatives(s, model, *args)]
+        except (ArithmeticError, ValueError) as exc:          # e.g. the fin model's remainder(inf)
+            return repr(exc)
+
+    for _ in range(20000):
+        s = tuple(rng.choice(special) if rng.random() < 0.4 else rng.uniform(-3.0, 3.0) for _ in range(13))
+        args = [rng.choice(special) if rng.random() < 0.3 else rng.uniform(-50.0, 50.0) for _ in range(5)]
+        args += [rng.uniform(-0.3, 0.3) for _ in range(3)]
+        assert bits(md, s, args) == bits(full, s, args)

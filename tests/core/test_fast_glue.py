@@ -162,3 +162,37 @@ def test_a_refused_input_keeps_its_message_and_the_state():
     assert f"input {name} = {2.0 * limit!r} exceeds the limit" in msg and "step refused, state kept" in msg
     s.set_real([_vrs(s, "input")[0]], [0.0])
     assert s.get_real(outs) == before
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_same_tuple_object_reads_and_writes_as_pythonfmu(kind):
+    """get_real/set_real keep the plan of the last value-reference tuple (the FMUs' library passes one tuple object
+    per batch at every call): the same tuple again, another tuple, a list of the same references and the first
+    tuple once more all read and write as pythonfmu's."""
+    s = _slave(kind)
+    rng = random.Random(5)
+    ins, outs = tuple(_vrs(s, "input", "Real")), tuple(_vrs(s, "output", "Real"))
+    for vrs in (ins, ins, outs, list(ins), ins, outs[::-1], outs[::-1], ins):
+        values = tuple(rng.uniform(-3.0, 3.0) for _ in vrs)
+        s.set_real(vrs, values)
+        assert s.get_real(vrs) == Fmi2Slave.get_real(s, list(vrs))
+        assert s.get_real(outs) == Fmi2Slave.get_real(s, list(outs))
+
+
+def test_a_controller_whose_law_hook_is_overridden_keeps_its_override():
+    """The controllers' do_step forms _step/_law/_evaluated inline; a subclass overriding one of them gets
+    PortSlave's do_step, so its override is what refuses the step."""
+    class Refusing(slave_class("heading")):
+        def _law(self, meas):
+            return "an override refuses" if self._ctrl.last is not None else super()._law(meas)
+
+    for cls, refused in ((slave_class("heading"), False), (Refusing, True)):
+        s = cls(instance_name="override")
+        s.setup_experiment(0.0, 10.0, None)
+        s.enter_initialization_mode()
+        s.set_real(_vrs(s, "input"), [0.0, 0.0, 0.0, 0.0, 1.5])
+        s.exit_initialization_mode()
+        assert s._inline_step is not refused
+        assert s.do_step(0.0, 0.05) is not refused
+        if refused:
+            assert "an override refuses after the step from t = 0.0 s" in s.log_queue[-1].msg

@@ -153,3 +153,49 @@ def test_ray_march_with_the_slope_bound_gives_the_plain_march_bit_for_bit(spec):
         assert ray_range(zb, x, z, dx, dz, r_max, L) == plain
         found += plain is not None
     assert found > 100                                      # most rays met the bottom: the bisection was compared
+
+
+@pytest.mark.parametrize("spec", ["slope", "sine", "harness/profiles/rough.csv", "harness/profiles/trench.csv"])
+def test_the_bisection_sure_of_its_side_gives_the_plain_one_bit_for_bit(spec):
+    """The bisection that decides a midpoint's side from a Taylor line and the bottom's curvature bound
+    (ray_range with bottom_zd and curvature_max, auvcore.sensors._bisect_bounded) returns exactly the plain
+    bisection's range, from above, at, level, up and down, over built-in paths and profile files; and it
+    evaluates the bottom less often."""
+    import pathlib
+    import struct
+
+    from auvcore.paths import make_path
+    root = pathlib.Path(__file__).resolve().parents[2]
+    path = make_path(spec if spec in ("slope", "sine") else str(root / spec))
+    K = path.curvature_bound()
+    xs = np.linspace(path.x_start - 50, path.x_end + 50, 4001)
+    assert K is not None and K >= max(abs(path.zfun(x)[2]) for x in xs)
+    n = [0, 0]
+
+    def zb(x):
+        n[0] += 1
+        return path.z_at(x) + 2.0
+
+    def zd(x):
+        n[1] += 1
+        z, t = path.zfun(x)[:2]
+        return z + 2.0, t
+
+    rng = np.random.default_rng(11)
+    found, plain_evals = 0, 0
+    for _ in range(400):
+        x = rng.uniform(path.x_start - 20.0, path.x_end + 20.0)
+        z = zb(x) - rng.choice([rng.uniform(-0.5, 0.5), rng.uniform(0.0, 3.0), rng.uniform(3.0, 40.0)])
+        a = rng.uniform(-0.6, math.pi + 0.6)
+        dx, dz = math.cos(a), math.sin(a)
+        r_max = float(rng.choice([5.0, 30.0, 120.0]))
+        e0 = n[0]
+        plain = ray_range(zb, x, z, dx, dz, r_max, path.slope_bound())
+        plain_evals += n[0] - e0
+        got = ray_range(zb, x, z, dx, dz, r_max, path.slope_bound(), zd, K)
+        assert (got is None) == (plain is None)
+        if plain is not None:
+            assert struct.pack("<d", got) == struct.pack("<d", plain), (x, z, dx, dz, r_max)
+            found += 1
+    assert found > 100
+    assert n[0] + n[1] - plain_evals < 0.8 * plain_evals          # fewer evaluations of the bottom
