@@ -182,6 +182,10 @@ class GraphPath(Path):
         """A bound on |z'(x)| over every x (None: none known)."""
         return None
 
+    def curvature_bound(self):
+        """A bound on |z''(x)| over every x (None: none known)."""
+        return None
+
     def point(self, s):
         """``frame(s)[:2]`` (the same values), without the frame's angle and curvatures."""
         x = self.x_of_s(s)
@@ -236,12 +240,22 @@ class SmoothedPolyline(GraphPath):
         self._corner = [(c, d, d * self.w, -d) for c, d in zip(self._cx, self._da)]
         self._windows = {}                              # (lo, hi) -> the corners lo..hi-1 as a tuple
         self._cells = {}                                # table cell -> its (segment slope, corners) or False
+        #: (x_k, x_k+1, cell) of the last cell z_at used (x_k <= x < x_k+1 is the cell bisect finds); none yet
+        self._z_cell = (math.inf, -math.inf, None)
         super().__init__(pts[0][0], pts[-1][0], name)
 
     def slope_bound(self):
         """max |a_j| over the segments: z' = sum_j a_j omega_j(x), the omega_j = sigma((x - x_j) / w) -
         sigma((x - x_{j+1}) / w) >= 0 summing to 1 (the corners in increasing x), so |z'| <= max |a_j|."""
         return self._slope_max
+
+    def curvature_bound(self):
+        """sum |da_i| / (4 w) (a little enlarged for its rounding): z'' = sum_i da_i sigma'((x - x_i) / w) / w and the
+        logistic's derivative sigma' is at most 1/4."""
+        k = self.__dict__.get("_curvature")
+        if k is None:
+            k = self._curvature = math.fsum(abs(d) for d in self._da) / (4.0 * self.w) * (1.0 + 1e-9)
+        return k
 
     def max_departure(self):
         """Bound |da_i| w ln 2 on the distance from the printed polyline (isolated corners)."""
@@ -411,11 +425,15 @@ class SmoothedPolyline(GraphPath):
         Inside a table cell of :meth:`_cell_window` the segment and each corner's side are known:
         -|t| = (x_i - x) / w behind, (x - x_i) / w ahead (negation is exact), in the window's order.
         """
-        xs = self._xs
-        k = _bisect_right(xs, x) - 1
-        cell = self._cells.get(k)
-        if cell is None:
-            cell = self._cell_window(k) if 0 <= k < len(xs) - 1 else None
+        lo, hi, cell = self._z_cell
+        if not lo <= x < hi:                       # not the cell of the last call: look it up
+            xs = self._xs
+            k = _bisect_right(xs, x) - 1
+            cell = self._cells.get(k)
+            if cell is None:
+                cell = self._cell_window(k) if 0 <= k < len(xs) - 1 else None
+            if cell:
+                self._z_cell = (xs[k], xs[k + 1], cell)
         if cell:
             j = cell[3]
             z = self._pz[j] + self._a[j] * (x - self._px[j])
@@ -481,6 +499,10 @@ class SinePath(GraphPath):
     def slope_bound(self):
         """|A k| >= |z'(x)| = |A k cos(k x)|."""
         return abs(self.A * self.k)
+
+    def curvature_bound(self):
+        """|A| k^2 >= |z''(x)| = |A k^2 sin(k x)| (a little enlarged for its rounding)."""
+        return abs(self.A) * self.k * self.k * (1.0 + 1e-9)
 
     def z_at(self, x):
         """z(x) = z_off + A sin(k x), as in :meth:`zfun`."""

@@ -36,7 +36,7 @@ from auvcore.actuators import clamp, lag_factors, servo_step, thrust_target
 from auvcore.model import cross_flow_force, pitch_damping, restoring, surge_damping
 from auvcore.propulsion import fin_effective_angle, fin_lift, propeller_thrust, propeller_torque
 
-__all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "rotation", "fin_forces",
+__all__ = ["derivatives", "rk4_step", "integrate", "step", "quaternion", "euler", "euler_of", "rotation", "fin_forces",
            "propeller_forces", "emergence"]
 
 
@@ -68,15 +68,17 @@ def euler(e0, e1, e2, e3):
     combination and psi: the three angles then rebuild R to rounding, and psi is the heading of the
     body x axis as well as it is defined (tests/core/test_attitude.py).
     """
-    r31 = 2.0 * (e1 * e3 - e2 * e0)
-    r32 = 2.0 * (e2 * e3 + e1 * e0)
-    r33 = 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+    return euler_of(rotation(e0, e1, e2, e3))
+
+
+def euler_of(R):
+    """:func:`euler` from the quaternion's rotation R = :func:`rotation` (the entries it reads are formed there by
+    the same operations, so the angles are the same bit for bit)."""
+    r11, r12, _, r21, r22, _, r31, r32, r33 = R
     c = math.hypot(r32, r33)
-    psi = math.atan2(2.0 * (e1 * e2 + e3 * e0), 1.0 - 2.0 * (e2 * e2 + e3 * e3))
+    psi = math.atan2(r21, r11)
     if c >= 1e-4:
         return math.atan2(r32, r33), math.atan2(-r31, c), psi
-    r12 = 2.0 * (e1 * e2 - e3 * e0)
-    r22 = 1.0 - 2.0 * (e1 * e1 + e3 * e3)
     phi = psi + math.atan2(r12, r22) if r31 < 0.0 else math.atan2(-r12, r22) - psi
     return math.atan2(math.sin(phi), math.cos(phi)), math.atan2(-r31, c), psi
 
@@ -191,27 +193,37 @@ def derivatives(s, md, X_ext, M_ext, ds, dr, n, cn, ce, cd):
         fm += gm
         fn += gn
     # Coriolis and centripetal terms of M (Fossen 2021 Theorem 3.2, eq 3.46 of 2011): on the right-hand side
-    S = md.Msym
-    Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
-    Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r
-    Pz = S[12] * u + S[13] * v + S[14] * w + S[15] * p + S[16] * q + S[17] * r
-    Lx = S[18] * u + S[19] * v + S[20] * w + S[21] * p + S[22] * q + S[23] * r
-    Ly = S[24] * u + S[25] * v + S[26] * w + S[27] * p + S[28] * q + S[29] * r
-    Lz = S[30] * u + S[31] * v + S[32] * w + S[33] * p + S[34] * q + S[35] * r
+    # (P, L) = Msym nu: md.momentum forms these sums without the zero entries' terms (the same values,
+    # fmu_6dof.model.sparse_product); these are the sums in full, for a model without it
+    momentum = md.momentum
+    if momentum is not None:
+        Px, Py, Pz, Lx, Ly, Lz = momentum(u, v, w, p, q, r)
+    else:
+        S = md.Msym
+        Px = S[0] * u + S[1] * v + S[2] * w + S[3] * p + S[4] * q + S[5] * r
+        Py = S[6] * u + S[7] * v + S[8] * w + S[9] * p + S[10] * q + S[11] * r
+        Pz = S[12] * u + S[13] * v + S[14] * w + S[15] * p + S[16] * q + S[17] * r
+        Lx = S[18] * u + S[19] * v + S[20] * w + S[21] * p + S[22] * q + S[23] * r
+        Ly = S[24] * u + S[25] * v + S[26] * w + S[27] * p + S[28] * q + S[29] * r
+        Lz = S[30] * u + S[31] * v + S[32] * w + S[33] * p + S[34] * q + S[35] * r
     fx -= q * Pz - r * Py
     fy -= r * Px - p * Pz
     fz -= p * Py - q * Px
     fk -= v * Pz - w * Py + q * Lz - r * Ly
     fm -= w * Px - u * Pz + r * Lx - p * Lz
     fn -= u * Py - v * Px + p * Ly - q * Lx
+    kinematics = (r11 * u + r12 * v + r13 * w + cn,
+                  r21 * u + r22 * v + r23 * w + ce,
+                  r31 * u + r32 * v + r33 * w + cd,
+                  -0.5 * (e1 * p + e2 * q + e3 * r),
+                  0.5 * (e0 * p - e3 * q + e2 * r),
+                  0.5 * (e3 * p + e0 * q - e1 * r),
+                  0.5 * (-e2 * p + e1 * q + e0 * r))
+    accel = md.accel                  # nu_dot = Minv f without the zero entries' terms (as momentum above)
+    if accel is not None:
+        return kinematics + accel(fx, fy, fz, fk, fm, fn)
     A = md.Minv
-    return (r11 * u + r12 * v + r13 * w + cn,
-            r21 * u + r22 * v + r23 * w + ce,
-            r31 * u + r32 * v + r33 * w + cd,
-            -0.5 * (e1 * p + e2 * q + e3 * r),
-            0.5 * (e0 * p - e3 * q + e2 * r),
-            0.5 * (e3 * p + e0 * q - e1 * r),
-            0.5 * (-e2 * p + e1 * q + e0 * r),
+    return kinematics + (
             A[0] * fx + A[1] * fy + A[2] * fz + A[3] * fk + A[4] * fm + A[5] * fn,
             A[6] * fx + A[7] * fy + A[8] * fz + A[9] * fk + A[10] * fm + A[11] * fn,
             A[12] * fx + A[13] * fy + A[14] * fz + A[15] * fk + A[16] * fm + A[17] * fn,
