@@ -35,6 +35,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 BEFORE = {"adapt_restoring": False, "adapt_buoyancy": False, "adapt_trim": False}
+#: The extended law as shipped before round 3's tuning (docs/EQUATIONS.md 26.8; docs/law_tuning.py): the keys the
+#: shipped slope-6dof and sine-6dof [controller] tables changed, at their values before.
+ROUND2 = {"H_B_minus_W": 100.0, "H_M_trim": 300.0, "H_W_zG": 400.0, "k0": 4.0, "hidden_z1_sat": 0.0,
+          "angle_error_max": 0.0}
 TOLD_WZG = {"slope-6dof": 53.4663, "sine-6dof": 53.4663, "bottom-measured-6dof": 5.86057}
 BINS = ((0.0, 3.0), (3.0, 9.0), (9.0, 18.0))
 PATHS = ("slope-6dof", "sine-6dof")
@@ -83,6 +87,8 @@ def shipped_job(job):
     sc = load_scenario(name)
     if variant == "before":
         sc = sc.replace(controller={**BEFORE, "W_zG_known": TOLD_WZG[name]})
+    elif variant == "round2":
+        sc = sc.replace(controller=ROUND2)
     t0 = time.perf_counter()
     r = _run(sc)
     return {"scenario": name, "variant": variant, "truth": _truth(sc), "wall_s": time.perf_counter() - t0,
@@ -137,6 +143,16 @@ def _summary(rows):
     return out
 
 
+def _baseline():
+    """The baseline cascade's campaign and ROA figures (docs/baseline_truth.json, section 'comparison')."""
+    f = ROOT / "docs" / "baseline_truth.json"
+    if not f.exists():
+        return {}
+    c = json.loads(f.read_text()).get("comparison", {})
+    rows = [r for r in c.get("campaigns", []) if r.get("controller") == "baseline"]
+    return {"campaigns": rows, "roa": c.get("roa", {})}
+
+
 def _fmt(v, f="{:.3g}"):
     return "-" if v is None else f.format(v)
 
@@ -152,8 +168,10 @@ def write_md(res, path, args):
          "thrusters 22.5 N.m).", ""]
     if "shipped" in res:
         L += ["## 1. The shipped scenarios", "",
-              "`before`: the law before issue 27 (W_zG_known told, the extended terms off); `shipped`: the "
-              "scenario as committed (nothing told).", "",
+              "`before`: the law before issue 27 (W_zG_known told, the extended terms off); `round2`: the extended law "
+              "as shipped before round 3's tuning (adaptive_truth.ROUND2: H_B_minus_W 100, H_M_trim 300, H_W_zG 400, "
+              "k0 4, no hidden_z1_sat, no angle_error_max); `shipped`: the scenario as committed (nothing told; "
+              "EQUATIONS 26.8). The issue's targets: converged, settle <= 50 s, max M_ratio <= 1.5.", "",
               "| scenario | law | converged | settle (s) | max M_ratio | after 10 s | time M_ratio > 1.5 (s) | "
               "W z_G^ / true (N.m) | (B-W)^ / true (N) | M_trim^ (N.m) | least altitude (m) | rms altitude error (m) |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -182,12 +200,32 @@ def write_md(res, path, args):
             L.append(f"| {name} | {camp} | {s['runs']} | {s['converged']} ({_fmt(s['converged_pct'], '{:.1f}')} %) "
                      f"| {bins} | {s['failed']} | {_fmt(s['settle_median_s'], '{:.1f}')} "
                      f"| {_fmt(s['max_M_ratio_median'], '{:.2f}')} |")
+        base = _baseline()
+        for r in base.get("campaigns", []):
+            if r["controller"] != "baseline":
+                continue
+            s = r["summary"]
+            bins = " | ".join(f"{b['converged']}/{b['runs']} ({100.0 * b['converged'] / b['runs']:.0f} %)"
+                              for b in s["B_minus_W_bins"])
+            L.append(f"| {r['scenario']} | {r['draws']} (the baseline cascade, EQUATIONS 12.1{r.get('note', '')}) | "
+                     f"{s['runs']} | {s['converged']} ({100.0 * s['converged'] / s['runs']:.1f} %) | {bins} | "
+                     f"{s['runs'] - s['completed']} | {_fmt(s['median_settle_s'], '{:.1f}')} | "
+                     f"{_fmt(s.get('median_max_abs_M_over_limit'), '{:.2f}')} (its PID's demand) |")
+        if base:
+            L += ["", "The baseline's rows are read from docs/baseline_truth.json (`python docs/baseline_truth.py`: "
+                  "`auvbf sweep SCENARIO --runs N --seed 1 --draws DRAWS --controller baseline --workers 1`, the same "
+                  "draws run for run; the baseline is not changed by round 3)."]
         L.append("")
     if "roa" in res:
         L += ["## 3. Regions of attraction (63 starts: dz0 -10..10 m x dtheta0 -0.6..0.6 rad)", "",
-              "| scenario | converged | of |", "|---|---|---|"]
+              "| scenario | controller | converged | of |", "|---|---|---|---|"]
+        base = _baseline().get("roa", {})
         for name, rows in res["roa"].items():
-            L.append(f"| {name} | {sum(1 for r in rows if r.get('converged'))} | {len(rows)} |")
+            L.append(f"| {name} | adaptive (shipped) | {sum(1 for r in rows if r.get('converged'))} | {len(rows)} |")
+            b = [r for r in base.get(name, []) if r.get("controller") == "baseline"]
+            if b:
+                L.append(f"| {name} | baseline cascade (docs/baseline_truth.json: `auvbf roa {name} --controller "
+                         f"baseline --workers 1`) | {sum(1 for r in b if r.get('converged'))} | {len(b)} |")
         L.append("")
     for key, law in (("fins", "the extended law as shipped"), ("fins_before", "the law before issue 27 (W z_G told)")):
         if key not in res:
@@ -236,7 +274,7 @@ def main(argv=None):
     parts = args.parts.split(",")
     with Pool(args.workers) as pool:
         if "shipped" in parts and ("shipped" not in res or args.redo):
-            jobs = [(n, v) for n in PATHS + ("bottom-measured-6dof",) for v in ("before", "shipped")]
+            jobs = [(n, v) for n in PATHS for v in ("before", "round2", "shipped")]
             res["shipped"] = pool.map(shipped_job, jobs, chunksize=1)
             save()
             print("shipped done", flush=True)

@@ -298,6 +298,30 @@ class ControllerParams:
     pitch_gain: float = param(1.0, "1/s", "With actuator_budget: rate at which the pitch-rate command returns the "
                               "pitch inside +-theta_lim (q <= pitch_gain (theta_lim - theta)).", "EQUATIONS 26.5",
                               min=0.0, min_exclusive=True, max=100.0)
+    angle_error_max: float = param(0.0, "rad", "Sampled design: the compensated angle error e_bar in M's cross term "
+                                   "-k1 sigma e_bar is bounded by this over the whole run (0: unbounded, as before; a "
+                                   "mission outside following bounds it by mission_angle_error_max), so a start far "
+                                   "off the course asks no more than the actuators give.", "EQUATIONS 26.8", min=0.0,
+                                   max=3.2)
+    hidden_band: float = param(0.0, "m", "Extended law: the net buoyancy estimate B_minus_W_hat adapts only while the "
+                               "vehicle is within this distance of the path (|x_F| and |z_F|; conditional integration: "
+                               "the approach does not wind it up; 0: always, as before).", "EQUATIONS 26.8", min=0.0)
+    hidden_e_sat: float = param(0.0, "rad", "Extended law: the compensated angle error in the net buoyancy's "
+                                "adaptation law is saturated at +-this (the integral action in heave runs at a bounded "
+                                "rate while the course turns, at its full rate near the course; 0: unsaturated, as "
+                                "before).", "EQUATIONS 26.8", min=0.0)
+
+    hidden_z1_sat: float = param(0.0, "m/s", "Extended law: the compensated surge error z1_bar in the net buoyancy's "
+                                 "adaptation law is saturated at +-this (a start far below u_d does not drive it; 0: "
+                                 "unsaturated, as before).", "EQUATIONS 26.8", min=0.0)
+
+    hidden_e_course: bool = param(False, "", "Extended law: the net buoyancy's adaptation law reads the angle "
+                                  "error less the part the approach's cross term asks for, e_bar + z_F U dd / (k1 k3) "
+                                  "(false: e_bar, as before).", "EQUATIONS 26.8", kind="boolean")
+
+    hidden_z2_sat: float = param(0.0, "rad/s", "Extended law: the compensated pitch-rate error z2_bar in the three "
+                                 "estimates' adaptation laws is saturated at +-this (0: unsaturated, as before).",
+                                 "EQUATIONS 26.8", min=0.0)
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__

@@ -194,6 +194,8 @@ class SampledDesign:
         q_d0, ev, sig = qd.v, e.v, sigma.v
         e_bar = ev - xi_e
         lim = self.e_limit
+        if lim is None and cp.angle_error_max > 0.0:           # the bounded cross term (26.8)
+            lim = cp.angle_error_max
         if lim is not None:                                    # a mission's transient (23.5)
             e_bar = lim if e_bar > lim else -lim if e_bar < -lim else e_bar
         z2 = q - q_c_p
@@ -219,7 +221,24 @@ class SampledDesign:
         M_avail = available_moment(cp, meas[3])
         if ext:                                                # the extended law's estimates (26.3)
             chi_w = course_w(phi, w, th_f, cp, V_c, theta_c)
-            hidden_dot = hidden_rates(cp, hidden, y[2], z1b, z2b, e_bar, chi_w)
+            e_h, es = e_bar, cp.hidden_e_sat
+            if cp.hidden_e_course:                             # less the approach's designed course error (26.8)
+                cv, dv = chi.v, delta.v
+                ed = cv - dv
+                ddv = (math.sin(cv) - math.sin(dv)) / ed if abs(ed) > 1e-9 else math.cos(dv)
+                e_h = e_h + z_F * U.v * ddv / (cp.k1 * cp.k3)
+            if es > 0.0:                                       # the integral action's error, saturated (26.8)
+                e_h = es if e_h > es else -es if e_h < -es else e_h
+            z1_h, us = z1b, cp.hidden_z1_sat
+            if us > 0.0:                                       # the surge error, saturated likewise (26.8)
+                z1_h = us if z1_h > us else -us if z1_h < -us else z1_h
+            z2_h, qs = z2b, cp.hidden_z2_sat
+            if qs > 0.0:                                       # the pitch-rate error, saturated likewise (26.8)
+                z2_h = qs if z2_h > qs else -qs if z2_h < -qs else z2_h
+            hidden_dot = hidden_rates(cp, hidden, y[2], z1_h, z2_h, e_h, chi_w)
+            band = cp.hidden_band
+            if band > 0.0 and (abs(x_F) >= band or abs(z_F) >= band):   # conditional integration (26.8)
+                hidden_dot = (hidden_dot[0], 0.0, hidden_dot[2])
         else:
             hidden_dot = (0.0, 0.0, 0.0)
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
