@@ -85,8 +85,8 @@ def shipped_job(job):
     from harness.scenario import load_scenario
     name, variant = job
     sc = load_scenario(name)
-    if variant == "before":
-        sc = sc.replace(controller={**BEFORE, "W_zG_known": TOLD_WZG[name]})
+    if variant == "before":                                 # the law of before issue 27, its gains too
+        sc = sc.replace(controller={**BEFORE, **ROUND2, "W_zG_known": TOLD_WZG[name]})
     elif variant == "round2":
         sc = sc.replace(controller=ROUND2)
     t0 = time.perf_counter()
@@ -168,7 +168,7 @@ def write_md(res, path, args):
          "thrusters 22.5 N.m).", ""]
     if "shipped" in res:
         L += ["## 1. The shipped scenarios", "",
-              "`before`: the law before issue 27 (W_zG_known told, the extended terms off); `round2`: the extended law "
+              "`before`: the law before issue 27 (W_zG_known told, the extended terms off, k0 4); `round2`: the extended law "
               "as shipped before round 3's tuning (adaptive_truth.ROUND2: H_B_minus_W 100, H_M_trim 300, H_W_zG 400, "
               "k0 4, no hidden_z1_sat, no angle_error_max); `shipped`: the scenario as committed (nothing told; "
               "EQUATIONS 26.8). The issue's targets: converged, settle <= 50 s, max M_ratio <= 1.5.", "",

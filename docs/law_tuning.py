@@ -123,10 +123,13 @@ def feasibility(runs=200):
                 sc = drawn_scenario(sc0, d)
                 md = resolve(sc.plant)
                 row = {"run": i, "f_z_G": d["f_z_G"], "B_minus_W": d["B_minus_W"]}
+                md0b = resolve(sc.replace(plant={"B_minus_W_offset": 0.0}).plant)   # the same draw, B - W = 0
                 for label, gdeg in stretches:
                     st = steady(md, math.radians(gdeg), current=_current(sc))
+                    s0 = steady(md0b, math.radians(gdeg), current=_current(sc))
                     row[label] = {"M": st["M"], "X": st["X"], "alpha_deg": math.degrees(st["alpha"]),
-                                  "feasible": thrust_feasible(st["X"], st["M"]) and st["residual"] < 1e-6}
+                                  "feasible": thrust_feasible(st["X"], st["M"]) and st["residual"] < 1e-6,
+                                  "M_neutral": s0["M"], "feasible_neutral": thrust_feasible(s0["X"], s0["M"])}
                 rows.append(row)
             entry["campaigns"][camp] = rows
         out[name] = entry
@@ -145,14 +148,18 @@ def write_md(res, path):
               "+-0.25 m: |M| <= 22.5 N.m only at X = 10 N, 21.2 N.m at the 4.9 N drag of 1 m/s). The angle of "
               "attack is the one at which the hull's lift carries B - W; its Munk moment adds to the weight's.", "",
               "| scenario | draws (seed 1) | runs | infeasible on the climb | on the descent | on either | largest "
-              "\\|M\\| needed (N.m) |", "|---|---|---|---|---|---|---|"]
+              "\\|M\\| needed (N.m) | the same draws with B - W = 0: climb / descent / either |",
+              "|---|---|---|---|---|---|---|---|"]
         for name, e in res["feasibility"].items():
             for camp, rows in e["campaigns"].items():
                 labels = [k for k in rows[0] if k in ("climb", "descent")]
                 bad = {lab: sum(1 for r in rows if not r[lab]["feasible"]) for lab in labels}
                 either = sum(1 for r in rows if any(not r[lab]["feasible"] for lab in labels))
                 mx = max(abs(r[lab]["M"]) for r in rows for lab in labels)
-                L.append(f"| {name} | {camp} | {len(rows)} | {bad['climb']} | {bad['descent']} | {either} | {mx:.1f} |")
+                b0 = {lab: sum(1 for r in rows if not r[lab]["feasible_neutral"]) for lab in labels}
+                e0 = sum(1 for r in rows if any(not r[lab]["feasible_neutral"] for lab in labels))
+                L.append(f"| {name} | {camp} | {len(rows)} | {bad['climb']} | {bad['descent']} | {either} | {mx:.1f} "
+                         f"| {b0['climb']} / {b0['descent']} / {e0} |")
         L += ["", "The shipped vehicles (nominal plant, the paper's 0.1 m/s current at 45 deg in the north-down plane, "
               "0.2 m/s east):", "", "| scenario | stretch | path angle (deg) | pitch (deg) | M needed (N.m) | X (N) | "
               "feasible | steepest path angle held (deg) |", "|---|---|---|---|---|---|---|---|"]

@@ -45,8 +45,12 @@ BASELINE_6DOF = str(ROOT / "harness" / "systems" / "closed_loop_6dof_baseline.to
 #: The extended law's terms (EQUATIONS 26, issue 27), off: the law as before issue 27.
 OFF = {"adapt_restoring": False, "adapt_buoyancy": False, "adapt_trim": False}
 #: The real scenarios' bottom follower as shipped for the 3-DOF plant (what the 6-DOF scenarios change).
-REAL_CONTROLLER = {**OFF, "W_zG_known": 0.0, "k0": 6.0}
+#: The keys of round 3's tuning (EQUATIONS 26.8) at their defaults: with them the rows below are the laws they name.
+R3_OFF = {"angle_error_max": 0.0, "hidden_z1_sat": 0.0}
+REAL_CONTROLLER = {**OFF, **R3_OFF, "W_zG_known": 0.0, "k0": 6.0}
 FF = {"W_zG_known": 53.4663}
+#: The extended law as shipped before round 3's tuning (docs/adaptive_truth.py ROUND2).
+ROUND2 = {**R3_OFF, "H_B_minus_W": 100.0, "H_M_trim": 300.0, "H_W_zG": 400.0, "k0": 4.0}
 
 
 def gentler_slope(path):
@@ -73,9 +77,13 @@ def variants(gentle_file):
                {"plant": {"z_G_scale": 0.0}, "controller": REAL_CONTROLLER}),
               (name, six, "6-DOF, real controller unchanged", {"controller": REAL_CONTROLLER}),
               (name, six, "6-DOF, + restoring fed forward (k0 = 6)", {"controller": {**REAL_CONTROLLER, **FF}}),
-              (name, six, "6-DOF, + k0 = 4 only (no feed-forward)", {"controller": {**OFF, "W_zG_known": 0.0}}),
-              (name, six, "6-DOF, + feed-forward + k0 = 4 (shipped before issue 27)", {"controller": {**OFF, **FF}}),
-              (name, six, "6-DOF, extended law, nothing told, k0 = 4 (shipped, EQUATIONS 26)", {}),
+              (name, six, "6-DOF, + k0 = 4 only (no feed-forward)",
+               {"controller": {**OFF, **R3_OFF, "W_zG_known": 0.0, "k0": 4.0}}),
+              (name, six, "6-DOF, + feed-forward + k0 = 4 (shipped before issue 27)",
+               {"controller": {**OFF, **R3_OFF, **FF, "k0": 4.0}}),
+              (name, six, "6-DOF, extended law, nothing told, k0 = 4 (shipped before round 3, EQUATIONS 26)",
+               {"controller": ROUND2}),
+              (name, six, "6-DOF, extended law, nothing told, tuned (shipped, EQUATIONS 26.8)", {}),
               (name, six, "6-DOF, real controller, twice the moment budget (d = 0.5 m)",
                {"plant": {"thruster_d": 0.5}, "controller": {**REAL_CONTROLLER, "thruster_d": 0.5}}),
               (name, six, "6-DOF, shipped, twice the moment budget (d = 0.5 m)",

@@ -286,8 +286,9 @@ def test_simulate_a_survey_through_the_fmus_writes_the_metrics_and_figures(tmp_p
     # its law as before issue 27 (W z_G told, the extended terms of EQUATIONS 26 off): with them this survey's
     # coverage was measured at 0.867, below the 0.9 the survey requires (issue 27's report)
     ctrl = {**{k: v for k, v in ctrl.items() if not k.startswith(("adapt_", "H_W_zG", "H_B_minus_W", "H_M_trim",
-                                                                  "W_zG_max", "B_minus_W_max", "M_trim_max"))},
-            "W_zG_known": 53.4663}
+                                                                  "W_zG_max", "B_minus_W_max", "M_trim_max",
+                                                                  "hidden_", "angle_error_max"))},
+            "W_zG_known": 53.4663, "k0": 4.0}                  # and its gains before issue 27 round 3 (EQUATIONS 26.8)
     (tmp_path / "sv.toml").write_text(
         '[scenario]\nname = "survey-test"\nsystem = "sys.toml"\nt_end = 280.0\nstep_s = 0.05\n'
         '[plant]\nvehicle = "auv160"\nactuators = "thrusters"\nthruster_d = 0.25\nx0 = -30.0\nz0 = 0.0\nu0 = 1.0\n'
