@@ -132,10 +132,10 @@ class DiscreteController:
             self.terrain.update(self.meas, self.s, h)
         if self.design is not None:
             self.s = self.design.advance(out, self.s, h, self.theta_hat[0], self.theta_hat[1])
-            if self.mission is not None and self.mission.phase != FOLLOW:
-                self.design.f[2] = 0.0                     # no filter-compensator windup outside following (23.5)
-            elif self.design._ext:                         # the extended law's estimates (EQUATIONS 26.3)
-                self.design.advance_hidden(out, h)
+            if self.mission is not None and (self.mission.phase != FOLLOW or self.cp.mission_follow_bounds):
+                self.design.f[2] = 0.0                     # no filter-compensator windup outside following (23.5, 23.8)
+            if self.design._ext and (self.mission is None or self.mission.phase == FOLLOW):
+                self.design.advance_hidden(out, h)         # the extended law's estimates (EQUATIONS 26.3)
         else:
             self.s += h * out.s_dot
         th = self.theta_hat
@@ -153,7 +153,8 @@ class DiscreteController:
         phase = self.mission.phase
         self.terrain.phase = phase
         if self.design is not None:
-            cp, follow = self.cp, phase == FOLLOW
+            cp = self.cp
+            follow = phase == FOLLOW and not cp.mission_follow_bounds    # the bounds in phase 2 too (23.8)
             self.design.e_limit = None if follow else cp.mission_angle_error_max
             # z_F in q_d's cross term: the course at most mission_angle_error_max beyond the approach angle (23.5)
             self.design.z_clip = None if follow else cp.mission_angle_error_max * cp.k1 * cp.k3 / cp.u_d

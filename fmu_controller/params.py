@@ -298,6 +298,13 @@ class ControllerParams:
     pitch_gain: float = param(1.0, "1/s", "With actuator_budget: rate at which the pitch-rate command returns the "
                               "pitch inside +-theta_lim (q <= pitch_gain (theta_lim - theta)).", "EQUATIONS 26.5",
                               min=0.0, min_exclusive=True, max=100.0)
+    mission_follow_bounds: bool = param(False, "", "Mission, sampled design: keep the bounds of the phases outside "
+                                        "following (xi_e held at 0, the angle error of M's cross term within "
+                                        "mission_angle_error_max, z_F of q_d's cross term within mission_angle_error_max"
+                                        " k1 k3 / u_d) while following (phase 2) too, so that a vehicle left metres off "
+                                        "the path by a turn it could not fly is brought back at the fins' authority "
+                                        "(false: the law of sections 14-16 in phase 2).", "EQUATIONS 23.8",
+                                        kind="boolean")
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__

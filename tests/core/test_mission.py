@@ -132,3 +132,33 @@ def test_at_the_surface_the_commands_are_zero_and_the_law_frozen():
     assert (o.X, o.M, o.delta_s, o.n_prop, o.T1, o.T2) == (0.0,) * 6
     assert c.s == s and c.theta_hat == th and out == {"X": 0.0, "M": 0.0}
     assert c.outputs()[-5] == float(SURFACE)          # the phase, before the 4 outputs of EQUATIONS 26
+
+
+@pytest.mark.parametrize("bounds", [False, True])
+def test_mission_follow_bounds_keep_the_transient_bounds_while_following(bounds):
+    """EQUATIONS 23.8: with mission_follow_bounds the bounds of 23.5 (xi_e held at 0, the angle error of M's cross
+    term within mission_angle_error_max, z_F of q_d's within e_m k1 k3 / u_d) hold in phase 2 too; off (the
+    default), phase 2 is the law of sections 14-16, whose compensator xi_e winds up while the command filter is
+    saturated (here the vehicle 5 m below its path, pitched 30 deg nose down: q_d beyond q_max)."""
+    cp = dataclasses.replace(CP, actuators="fins", q_max=0.1, q_dot_max=0.1, k1=20.0, k3=0.7,
+                             mission_follow_bounds=bounds)
+    c = DiscreteController(cp)
+    level = meas(0.0, 32.0, 8.0)                     # 8 m above a flat seabed at 40 m: acquired at once
+    c.evaluate(level)
+    c.advance(H)
+    assert c.mission.phase == FOLLOW
+    e_m = cp.mission_angle_error_max
+    assert c.design.e_limit == (e_m if bounds else None)
+    assert c.design.z_clip == (pytest.approx(e_m * cp.k1 * cp.k3 / cp.u_d) if bounds else None)
+    xi, x = [], 0.0
+    for k in range(60):                              # 3 s: the vehicle 5 m below the path, diving at 30 deg
+        x += 1.5 * H
+        y = (x, 37.0, 0.5236, 1.5, 0.0, 0.0, 0.0, 0.0, 3.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        c.evaluate(y)
+        c.advance(H)
+        xi.append(c.design.f[2])
+    assert c.mission.phase == FOLLOW
+    if bounds:
+        assert xi == [0.0] * 60                      # no compensator windup while following
+    else:
+        assert max(abs(v) for v in xi) > 0.05        # the law of 14.4: xi_e winds up (1.92 rad after the 3 s)
