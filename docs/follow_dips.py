@@ -1,6 +1,6 @@
 """Where and why a start of survey-mission's campaign dips below half its altitude (issue 25; docs/EQUATIONS.md 23.8).
 
-    python docs/follow_dips.py [--scenario survey-mission] [--runs -1,0,1,4,5,7] [--set KEY=VALUE ...]
+    python docs/follow_dips.py [--scenario survey-mission] [--runs -1,0,1,4,5,7] [--set KEY=VALUE ...] [--md-only]
                                [--fmu-dir dist] [--tag NAME] [--out docs/follow_dips]
 
 Each run is run ``i`` of ``auvbf starts SCENARIO --seed 25`` (harness.campaigns.starts: the same draws, the same
@@ -79,23 +79,40 @@ def main(argv=None):
     ap.add_argument("--fmu-dir", default="dist")
     ap.add_argument("--tag", default="shipped")
     ap.add_argument("--out", default=str(ROOT / "docs" / "follow_dips"))
+    ap.add_argument("--md-only", action="store_true", help="write OUT.md from OUT.json, run nothing")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     res = json.loads(out.with_suffix(".json").read_text()) if out.with_suffix(".json").exists() else {"rows": {}}
-    for run in (int(x) for x in args.runs.split(",")):
+    for run in () if args.md_only else (int(x) for x in args.runs.split(",")):
         row = one(args.scenario, run, args.set, args.fmu_dir)
         row.update(scenario=args.scenario, tag=args.tag, sets=args.set)
         res["rows"][f"{args.scenario}/{args.tag}/{run}"] = row
         print(json.dumps(row), flush=True)
         out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
     f = (lambda v, n=2: "n/a" if v is None else f"{v:.{n}f}")
+    seabed = {}
+
+    def relief(r):
+        """The seabed along the line (x, the lines run north-south) within 40 m of the dip: its relief (m) and its
+        steepest slope (deg) over 2 m, from the scenario's grid."""
+        if r.get("x_m") is None:
+            return "n/a"
+        if r["scenario"] not in seabed:
+            from auvcore.sensors import Bottom
+            pp = load_scenario(r["scenario"]).plant
+            seabed[r["scenario"]] = Bottom(pp.bottom, pp.bottom_columns, pp.bottom_positive, pp.bottom_offset)
+        b = seabed[r["scenario"]]
+        xs = np.arange(r["x_m"] - 40.0, r["x_m"] + 40.0 + 1e-9, 2.0)
+        z = np.array([b.z(x, r["y_m"]) for x in xs])
+        return f"{z.max() - z.min():.1f}; {math.degrees(math.atan(np.abs(np.diff(z)).max() / 2.0)):.0f}"
     lines = ["# Where the campaign's starts dip (docs/EQUATIONS.md 23.8)", "",
              "Written by `python docs/follow_dips.py` (each row's settings: its tag and `--set`; run -1 is the "
              "scenario as shipped, run i the campaign's start i, seed 25, the whole mission through the FMUs).", "",
              "| scenario | tag | run | status | least altitude after acquisition (m) | at t (s), x, y (m) | z_F there (m) "
              "| path above the seabed (m) | largest nose-down pitch, 20 s before (deg) | max abs(q) (rad/s) | envelope "
              "| rms after acquisition (m) | following at abs(q) > 0.09 rad/s | 15 s before: least q_d (rad/s), M (N.m), "
-             "largest abs(delta_s) (deg), theta_err (rad) |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "largest abs(delta_s) (deg), theta_err (rad) | seabed within 40 m along the line: relief (m); steepest slope (deg) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for key, r in res["rows"].items():
         where = (f"{r['t_s']:.1f}, {r['x_m']:.1f}, {r['y_m']:.1f}" if r.get("t_s") is not None else "n/a")
         lines.append(f"| {r['scenario']} | {r['tag']} | {r['run']} | {r['status']} | {f(r['min_altitude_after_m'])} | "
@@ -105,7 +122,7 @@ def main(argv=None):
                      f"{f(r.get('following_at_q_max_fraction'), 3)} | " + (
                          f"{r['min_q_d']:.3f}; {r['M_range_Nm'][0]:.2f} to {r['M_range_Nm'][1]:.2f}; "
                          f"{r['max_abs_delta_s_deg']:.1f}; {r['theta_err_range'][0]:.2f} to {r['theta_err_range'][1]:.2f}"
-                         if r.get("min_q_d") is not None else "n/a") + " |")
+                         if r.get("min_q_d") is not None else "n/a") + f" | {relief(r)} |")
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     return 0
 
