@@ -322,6 +322,13 @@ class ControllerParams:
     hidden_z2_sat: float = param(0.0, "rad/s", "Extended law: the compensated pitch-rate error z2_bar in the three "
                                  "estimates' adaptation laws is saturated at +-this (0: unsaturated, as before).",
                                  "EQUATIONS 26.8", min=0.0)
+    mission_follow_bounds: bool = param(False, "", "Mission, sampled design: keep the bounds of the phases outside "
+                                        "following (xi_e held at 0, the angle error of M's cross term within "
+                                        "mission_angle_error_max, z_F of q_d's cross term within mission_angle_error_max"
+                                        " k1 k3 / u_d) while following (phase 2) too, so that a vehicle left metres off "
+                                        "the path by a turn it could not fly is brought back at the fins' authority "
+                                        "(false: the law of sections 14-16 in phase 2).", "EQUATIONS 23.8",
+                                        kind="boolean")
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
