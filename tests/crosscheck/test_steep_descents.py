@@ -22,8 +22,10 @@ import survey_path_results as spr  # noqa: E402
 #: (least altitude, rms error) measured by docs/survey_path_results.py with the new settings.
 THREE_DOF = {"jacksboro_descent": (6.62, 0.457), "topobathy_slope": (7.54, 0.131), "descent30": (7.41, 0.187)}
 #: issue 27 (bottom-measured-6dof's law adapts W z_G, B - W and the trim, nothing told): (6.47, 0.946) on issue 25's
-#: plant with W z_G told; (6.59, 0.660) before issue 25 (Prestero's lateral drag, n_max 2500 rpm, the psi fix)
-REMUS = {"jacksboro_descent": (5.81, 0.801)}
+#: plant with W z_G told; (6.59, 0.660) before issue 25 (Prestero's lateral drag, n_max 2500 rpm, the psi fix);
+#: (5.81, 0.801) with the table's k0 = 2, k5 = 60, before issue 27's fins campaign set k0 = 1, k5 = 100 (EQUATIONS
+#: 26.7; measured by spr.run6 as below; docs/survey_path_results.md not regenerated since)
+REMUS = {"jacksboro_descent": (6.98, 0.773)}
 
 
 @pytest.mark.parametrize("bottom", sorted(THREE_DOF))
