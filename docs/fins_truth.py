@@ -31,6 +31,7 @@ Each run's row also keeps what tells its failure apart (EQUATIONS 26.7): the lea
 time and the along-track position of the least altitude, the drawn net buoyancy and the fin and Munk factors.
 """
 import argparse
+import functools
 import json
 import math
 import pathlib
@@ -111,6 +112,7 @@ def job(args):
     return row
 
 
+@functools.lru_cache(maxsize=None)
 def trim_fins(i, u):
     """The stern-plane angle (deg) of REMUS 100's level trim at speed ``u`` for run ``i``'s drawn plant
     (fmu_6dof.trim, EQUATIONS 17.9; None where no trim exists): the angle the heave and pitch balance of the drawn
@@ -125,6 +127,24 @@ def trim_fins(i, u):
     except (ArithmeticError, ValueError, RuntimeError):
         return None
     return math.degrees(abs(t["delta_s"])) if t["residual"] < 1e-6 else None
+
+
+def failure_kind(r):
+    """How a run that misses the figure failed, from its row (EQUATIONS 26.7): ``start`` (pitched past 1 rad, the
+    least altitude within the first 15 s: the propeller's spin-up from rest), ``approach`` (never past 1 rad: the
+    overshoot of the approach from the start's offset, or a slow rms), ``later`` (pitched past 1 rad after 15 s)."""
+    if r.get("max_abs_theta") is None:
+        return "failed"
+    if r["max_abs_theta"] < 1.0:
+        return "approach"
+    return "start" if r["t_min_altitude"] <= 15.0 else "later"
+
+
+def beyond_fins(i):
+    """True when run i's drawn vehicle has no level trim at 1 m/s within the stern planes' 15 deg (the speed the
+    start falls to): its B - W cannot be carried there (EQUATIONS 26.2)."""
+    d = trim_fins(i, 1.0)
+    return d is None or d > 15.0
 
 
 def meets(r):
@@ -174,6 +194,29 @@ def write_md(res, path):
                  f"{s['below_half']} | {s['rms_over']} | {s['collisions']} | {s['failed']} | "
                  f"{_f(s['median_rms'], '{:.3f}')} | {_f(s['max_rms'], '{:.3f}')} | {_f(s['least_altitude'], '{:.2f}')} |")
     L.append("")
+    if "cruise_start" in res:
+        cs = res["cruise_start"]
+        L += [f"The diagnosis row flies {len(cs)} runs (first runs {', '.join(str(r['run']) for r in cs[:20])}, the "
+              "runs the committed table misses, with `--only`; then the others in order), the committed table with "
+              "the propeller started at the drawn "
+              "vehicle's trim rate at u0 (plant n0, fmu_6dof.trim) instead of at rest; the [plant] table, and so the "
+              "shipped start, is not changed.", ""]
+    L += ["How the runs that miss it failed (`failure_kind`: start = pitched past 1 rad with the least altitude in "
+          "the first 15 s; approach = never past 1 rad; later = past 1 rad after 15 s), and how many of them are "
+          "draws whose level trim at 1 m/s (the speed the start falls to while the propeller spins up from rest) needs "
+          "more than the 15 deg of stern plane or has none (`beyond_fins`, fmu_6dof.trim):", "",
+          "| controller | misses | start | approach | later | failed | of them beyond the fins at 1 m/s | "
+          "beyond the fins at 1 m/s, all runs |", "|---|---|---|---|---|---|---|---|"]
+    for part in PARTS:
+        if part not in res:
+            continue
+        rows = res[part]
+        bad = [r for r in rows if not meets(r)]
+        k = [failure_kind(r) for r in bad]
+        L.append(f"| {label[part]} | {len(bad)} | {k.count('start')} | {k.count('approach')} | {k.count('later')} | "
+                 f"{k.count('failed')} | {sum(1 for r in bad if beyond_fins(r['run']))} | "
+                 f"{sum(1 for r in rows if beyond_fins(r['run']))} of {len(rows)} |")
+    L.append("")
     for part in PARTS:
         if part not in res:
             continue
@@ -181,8 +224,8 @@ def write_md(res, path):
         L += [f"### The runs that miss it: {label[part]} ({len(bad)})", "",
               "| run | B - W (N) | dz0 (m) | dtheta0 (rad) | f C_L_alpha | f M_uw | trim delta_s at 1.5 / 1.0 m/s (deg) "
               "| least u, first 10 s (m/s) | least altitude (m) | at t (s) | at x (m) | rms (m) | max \\|theta\\| (rad) "
-              "| fins at limit (s) | collision |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| fins at limit (s) | collision | kind |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in bad:
             L.append(f"| {r['run']} | {r['B_minus_W']:.2f} | {r['dz0']:.2f} | {r['dtheta0']:.2f} | "
                      f"{r['f_C_L_alpha']:.2f} | {r['f_M_uw']:.2f} | {_f(trim_fins(r['run'], 1.5), '{:.1f}')} / "
@@ -190,7 +233,7 @@ def write_md(res, path):
                      f"{_f(r.get('min_altitude'), '{:.2f}')} | {_f(r.get('t_min_altitude'), '{:.1f}')} | "
                      f"{_f(r.get('x_min_altitude'), '{:.0f}')} | "
                      f"{_f(r.get('rms_altitude_error'), '{:.3f}')} | {_f(r.get('max_abs_theta'), '{:.2f}')} | "
-                     f"{_f(r.get('fin_limit_s'), '{:.1f}')} | {'yes' if r.get('collision') else 'no'} |")
+                     f"{_f(r.get('fin_limit_s'), '{:.1f}')} | {'yes' if r.get('collision') else 'no'} | {failure_kind(r)} |")
         L.append("")
     path.write_text("\n".join(L) + "\n")
 
@@ -202,6 +245,8 @@ def main(argv=None):
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--parts", default=",".join(PARTS))
     ap.add_argument("--redo", action="store_true")
+    ap.add_argument("--only", default=None, help="RUN,RUN,...: only these runs of the campaign (the diagnosis part "
+                    "cruise_start on the runs that miss the figure)")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     jf = out / "fins_truth.json"
@@ -212,7 +257,9 @@ def main(argv=None):
         if args.redo:
             res.pop(part, None)
         rows = res.setdefault(part, [])
-        todo = [(part, i) for i in range(len(rows), args.runs)]
+        done = {r["run"] for r in rows}
+        want = [int(i) for i in args.only.split(",")] if args.only else range(args.runs)
+        todo = [(part, i) for i in want if i not in done]
         t0 = time.perf_counter()
         with Pool(args.workers) as pool:
             for row in pool.imap(job, todo, chunksize=1):
