@@ -48,6 +48,8 @@ BASELINE_6DOF = str(ROOT / "harness" / "systems" / "closed_loop_6dof_baseline.to
 #: 4b42186 (``before``).  Filled in by the change itself (EQUATIONS 26.7).
 BEFORE = {"k0": 2.0, "k5": 60.0}
 PARTS = ("after", "baseline", "before", "cruise_start")
+#: The scenario itself, undrawn (``--parts nominal``): the committed table and the table at 4b42186.
+NOMINAL = "nominal"
 
 
 def figures(sc, r, ad):
@@ -194,6 +196,11 @@ def write_md(res, path):
                  f"{s['below_half']} | {s['rms_over']} | {s['collisions']} | {s['failed']} | "
                  f"{_f(s['median_rms'], '{:.3f}')} | {_f(s['max_rms'], '{:.3f}')} | {_f(s['least_altitude'], '{:.2f}')} |")
     L.append("")
+    if NOMINAL in res:
+        n = res[NOMINAL]
+        L += [f"The scenario itself (undrawn, `--parts nominal`): the committed table least true altitude "
+              f"{n['after']['min_altitude']:.2f} m, rms altitude error {n['after']['rms_altitude_error']:.3f} m; the table "
+              f"at 4b42186 {n['before']['min_altitude']:.2f} m, {n['before']['rms_altitude_error']:.3f} m.", ""]
     if "cruise_start" in res:
         cs = res["cruise_start"]
         L += [f"The diagnosis row flies {len(cs)} runs (first runs {', '.join(str(r['run']) for r in cs[:20])}, the "
@@ -252,6 +259,16 @@ def main(argv=None):
     jf = out / "fins_truth.json"
     res = json.loads(jf.read_text()) if jf.exists() else {}
     for part in args.parts.split(","):
+        if part == NOMINAL:
+            from harness.engines.sampled import run_sampled
+            from harness.scenario import load_scenario
+            res[NOMINAL] = {}
+            for key, keys in (("after", {}), ("before", BEFORE)):
+                sc = load_scenario(NAME)
+                sc = sc.replace(controller=keys) if keys else sc
+                res[NOMINAL][key] = figures(sc, run_sampled(sc, sc.step_s, "gauss-seidel"), sc.controller.altitude_d)
+            print("nominal:", {k: (v["min_altitude"], v["rms_altitude_error"]) for k, v in res[NOMINAL].items()})
+            continue
         if part not in PARTS:
             raise ValueError(f"--parts: {part!r} is not one of {', '.join(PARTS)}")
         if args.redo:
