@@ -182,10 +182,6 @@ class GraphPath(Path):
         """A bound on |z'(x)| over every x (None: none known)."""
         return None
 
-    def curvature_bound(self):
-        """A bound on |z''(x)| over every x (None: none known)."""
-        return None
-
     def point(self, s):
         """``frame(s)[:2]`` (the same values), without the frame's angle and curvatures."""
         x = self.x_of_s(s)
@@ -248,14 +244,6 @@ class SmoothedPolyline(GraphPath):
         """max |a_j| over the segments: z' = sum_j a_j omega_j(x), the omega_j = sigma((x - x_j) / w) -
         sigma((x - x_{j+1}) / w) >= 0 summing to 1 (the corners in increasing x), so |z'| <= max |a_j|."""
         return self._slope_max
-
-    def curvature_bound(self):
-        """sum |da_i| / (4 w) (a little enlarged for its rounding): z'' = sum_i da_i sigma'((x - x_i) / w) / w and the
-        logistic's derivative sigma' is at most 1/4."""
-        k = self.__dict__.get("_curvature")
-        if k is None:
-            k = self._curvature = math.fsum(abs(d) for d in self._da) / (4.0 * self.w) * (1.0 + 1e-9)
-        return k
 
     def max_departure(self):
         """Bound |da_i| w ln 2 on the distance from the printed polyline (isolated corners)."""
@@ -499,10 +487,6 @@ class SinePath(GraphPath):
     def slope_bound(self):
         """|A k| >= |z'(x)| = |A k cos(k x)|."""
         return abs(self.A * self.k)
-
-    def curvature_bound(self):
-        """|A| k^2 >= |z''(x)| = |A k^2 sin(k x)| (a little enlarged for its rounding)."""
-        return abs(self.A) * self.k * self.k * (1.0 + 1e-9)
 
     def z_at(self, x):
         """z(x) = z_off + A sin(k x), as in :meth:`zfun`."""

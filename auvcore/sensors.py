@@ -60,7 +60,7 @@ RAY_SKIP_M = 1e-8
 GRID_STEP_MIN_M = 1e-3
 
 
-def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None, bottom_zd=None, curvature_max=None):
+def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None):
     """Distance along the unit ray (dx, dz) from (x, z) to the bottom z_b(x) (z down), or None beyond r_max.
 
     (dx, dz) are the horizontal (along x) and the vertical components of the ray's unit direction; a
@@ -74,14 +74,6 @@ def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None, bottom_zd=None, cur
     g computed plus that growth stays below -RAY_SKIP_M cannot be at or below the bottom: it is not
     evaluated.  The march points, the first one found at or below the bottom and the bisection are those of
     the plain march, so the range is the same bit for bit (tests/core/test_sensors.py checks it).
-
-    ``bottom_zd`` and ``curvature_max`` (optional, together): ``bottom_zd(x)`` = (z_b(x), z_b'(x)), its z_b the
-    same as ``bottom_z``'s bit for bit, and a bound K on |z_b''|.  The bisection then decides a midpoint's side
-    without evaluating the bottom where it can be sure of it: from a point r_a where g and g' were evaluated,
-    g(r) lies within K/2 ((r - r_a) dx)^2 + a rounding margin of g(r_a) + g'(r_a) (r - r_a) (Taylor), so when
-    that line is beyond the margin on one side the sign of g(r), i.e. the plain bisection's step, is known.
-    Elsewhere the bottom is evaluated (by ``bottom_zd``: the same g as the plain step's, and the next line's
-    point).  The midpoints and the steps are the plain bisection's, so the range is the same bit for bit.
     """
     def below(r):
         return z + r * dz - bottom_z(x + r * dx)
@@ -103,8 +95,6 @@ def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None, bottom_zd=None, cur
             continue
         g_hi = below(hi)
         if g_hi >= 0.0:
-            if bottom_zd is not None and curvature_max is not None:
-                return _bisect_bounded(x, z, dx, dz, lo, hi, g_hi, bottom_zd, curvature_max)
             while hi - lo > RAY_TOL_M:
                 mid = 0.5 * (lo + hi)
                 if below(mid) >= 0.0:
@@ -114,38 +104,6 @@ def ray_range(bottom_z, x, z, dx, dz, r_max, slope_max=None, bottom_zd=None, cur
             return 0.5 * (lo + hi)
         lo, r_known, g = hi, hi, g_hi
     return None
-
-
-def _bisect_bounded(x, z, dx, dz, lo, hi, g_hi, bottom_zd, curvature_max):
-    """:func:`ray_range`'s bisection of [lo, hi] (g(hi) = g_hi >= 0) with the sides it is sure of taken without
-    evaluating the bottom (see there); the same midpoints, steps and range as the plain bisection.
-
-    With g(r) = z + r dz - z_b(x + r dx): g'' = -z_b'' dx^2, so |g(r) - g(r_a) - g'(r_a) d| <= K dx^2 d^2 / 2 for
-    d = r - r_a.  The margin (1e-9 m + 1e-11 of the coordinates' size) covers the rounding of the evaluated g and
-    g' and of the line, which is some 1e-14 m here.
-    """
-    zb, zp = bottom_zd(x + hi * dx)
-    r_a, g_a, s_a = hi, g_hi, dz - zp * dx        # the line's point: g there is g_hi (the same z_b)
-    half_k = 0.5 * curvature_max * dx * dx
-    margin = 1e-9 + 1e-11 * (abs(x) + abs(z) + abs(hi) + abs(zb))
-    while hi - lo > RAY_TOL_M:
-        mid = 0.5 * (lo + hi)
-        d = mid - r_a
-        line = g_a + s_a * d
-        err = half_k * d * d + margin
-        if line >= err:                           # g(mid) >= line - err >= 0
-            hi = mid
-        elif line < -err:                         # g(mid) <= line + err < 0
-            lo = mid
-        else:                                     # not sure: evaluate, as the plain step does
-            zb, zp = bottom_zd(x + mid * dx)
-            g = z + mid * dz - zb                 # the plain bisection's below(mid), bit for bit
-            r_a, g_a, s_a = mid, g, dz - zp * dx
-            if g >= 0.0:
-                hi = mid
-            else:
-                lo = mid
-    return 0.5 * (lo + hi)
 
 
 def grid_ray_range(grid, x, y, z, dx, dy, dz, r_max):
@@ -332,14 +290,7 @@ class Bottom:
             return None
         if self.grid is not None:
             return grid_ray_range(self.grid, x, y, z, dx, dy, dz, r_max)
-        path = self.path
-        return ray_range(self._z_profile, x, z, dx, dz, r_max, path.slope_bound(), self._zd_profile,
-                         path.curvature_bound() if hasattr(path, "curvature_bound") else None)
+        return ray_range(self._z_profile, x, z, dx, dz, r_max, self.path.slope_bound())
 
     def _z_profile(self, x):
         return self.path.z_at(x) + self.offset
-
-    def _zd_profile(self, x):
-        """(:meth:`_z_profile`, its slope): the path's zfun, whose z is z_at's bit for bit."""
-        z, t = self.path.zfun(x)[:2]
-        return z + self.offset, t
