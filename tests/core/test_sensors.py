@@ -153,4 +153,3 @@ def test_ray_march_with_the_slope_bound_gives_the_plain_march_bit_for_bit(spec):
         assert ray_range(zb, x, z, dx, dz, r_max, L) == plain
         found += plain is not None
     assert found > 100                                      # most rays met the bottom: the bisection was compared
-
