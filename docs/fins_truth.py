@@ -11,14 +11,17 @@ U(0, 0.3) m/s, a vertical one of at most 1e-3 m/s, the start offset by dx0, dz0 
 0.3) rad), seed 1.  Parts (each kept in ``fins_truth.json`` as it is done; a stopped run takes up where it
 stopped, run by run):
 
-* ``after``: the scenario as committed (the extended law of EQUATIONS 26, nothing told);
+* ``after``: the scenario as committed (the extended law of EQUATIONS 26, nothing told; the propeller turning at
+  the nominal vehicle's trim rate at the start, plant n0 = 24.97 rev/s);
 * ``baseline``: the same draws flown by the depth/pitch cascade of the scenario's [baseline] table
   (fmu_baseline structure = "cascade", EQUATIONS 12.1; ``--controller baseline``), as docs/baseline_truth.py does;
-* ``before``: the scenario's [controller] table as it was at commit 4b42186 (:data:`BEFORE`: the keys this
-  issue changed, put back);
-* ``cruise_start`` (a diagnosis, not a shipped change: the [plant] table is not this work's): the committed
-  scenario with the propeller started at the drawn vehicle's trim rate at u0 (plant n0 = fmu_6dof.trim's n)
-  instead of at rest, which removes the start's fall of speed to about 1 m/s.
+* ``before``: the scenario as it was at commit 4b42186 (:data:`BEFORE`, the [controller] keys this issue
+  changed, and the propeller at rest at the start, plant n0 = 0, put back);
+* ``after_rest``: the committed [controller] table with the propeller at rest at the start (n0 = 0: the first
+  step of the change, the gains alone);
+* ``cruise_start`` (the diagnosis that led to the shipped n0): the committed [controller] table with the
+  propeller started at each drawn vehicle's own trim rate at u0 (plant n0 = fmu_6dof.trim's n) instead of at
+  rest, which removes the start's fall of speed to about 1 m/s.
 
 The issue's figure: a run meets it when the TRUE altitude stays >= 0.5 altitude_d (4 m) over the whole run and
 the rms altitude error, counted from the first entry into the 1 m band (as docs/adaptive_truth.py section 4), is
@@ -47,7 +50,9 @@ BASELINE_6DOF = str(ROOT / "harness" / "systems" / "closed_loop_6dof_baseline.to
 #: The [controller] keys of bottom-measured-6dof that issue 27's fins work changed, with their values at commit
 #: 4b42186 (``before``).  Filled in by the change itself (EQUATIONS 26.7).
 BEFORE = {"k0": 2.0, "k5": 60.0}
-PARTS = ("after", "baseline", "before", "cruise_start")
+PARTS = ("after", "baseline", "before", "after_rest", "cruise_start")
+#: The propeller at rest at the start (the scenario's n0 before issue 27's fins work).
+AT_REST = {"n0": 0.0}
 #: The scenario itself, undrawn (``--parts nominal``): the committed table and the table at 4b42186.
 NOMINAL = "nominal"
 
@@ -99,7 +104,9 @@ def job(args):
             ad = sc.baseline_params().altitude_d
         else:
             if part == "before":
-                sc = sc.replace(controller=BEFORE)
+                sc = sc.replace(controller=BEFORE, plant=AT_REST)
+            elif part == "after_rest":
+                sc = sc.replace(plant=AT_REST)
             elif part == "cruise_start":
                 from fmu_6dof.trim import trim
                 t = trim(sc.params("plant"), u=sc.plant.u0)
@@ -185,9 +192,11 @@ def write_md(res, path):
          "0 (the plain loop flies on, so a collided run's least altitude is not physical).", "",
          "| controller | runs | meet both | below 4 m | rms > 0.5 m | collisions | failed | median rms (m) | "
          "largest rms (m) | least altitude (m) |", "|---|---|---|---|---|---|---|---|---|---|"]
-    label = {"after": "extended law, as committed (after)", "before": "extended law, the table at 4b42186 (before)",
-             "baseline": "baseline cascade ([baseline], fmu_baseline)",
-             "cruise_start": "extended law, as committed, the propeller started at its trim rate (diagnosis)"}
+    label = {"after": "extended law, as committed (after; propeller at the trim rate at the start)",
+             "before": "extended law, the scenario at 4b42186 (before: its table, propeller at rest)",
+             "after_rest": "extended law, the committed table, propeller at rest at the start",
+             "baseline": "baseline cascade ([baseline], fmu_baseline), the committed start",
+             "cruise_start": "extended law, the committed table, the propeller at each draw's own trim rate (diagnosis)"}
     for part in PARTS:
         if part not in res:
             continue
@@ -206,8 +215,8 @@ def write_md(res, path):
         L += [f"The diagnosis row flies {len(cs)} runs (first runs {', '.join(str(r['run']) for r in cs[:20])}, the "
               "runs the committed table misses, with `--only`; then the others in order), the committed table with "
               "the propeller started at the drawn "
-              "vehicle's trim rate at u0 (plant n0, fmu_6dof.trim) instead of at rest; the [plant] table, and so the "
-              "shipped start, is not changed.", ""]
+              "vehicle's trim rate at u0 (plant n0, fmu_6dof.trim) instead of at rest; it led to the shipped start, "
+              "the nominal vehicle's trim rate n0 = 24.97 rev/s for every draw (`after`).", ""]
     L += ["How the runs that miss it failed (`failure_kind`: start = pitched past 1 rad with the least altitude in "
           "the first 15 s; approach = never past 1 rad; later = past 1 rad after 15 s), and how many of them are "
           "draws whose level trim at 1 m/s (the speed the start falls to while the propeller spins up from rest) needs "
@@ -265,7 +274,7 @@ def main(argv=None):
             res[NOMINAL] = {}
             for key, keys in (("after", {}), ("before", BEFORE)):
                 sc = load_scenario(NAME)
-                sc = sc.replace(controller=keys) if keys else sc
+                sc = sc.replace(controller=keys, plant=AT_REST) if keys else sc
                 res[NOMINAL][key] = figures(sc, run_sampled(sc, sc.step_s, "gauss-seidel"), sc.controller.altitude_d)
             print("nominal:", {k: (v["min_altitude"], v["rms_altitude_error"]) for k, v in res[NOMINAL].items()})
             continue

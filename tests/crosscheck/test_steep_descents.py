@@ -24,8 +24,9 @@ THREE_DOF = {"jacksboro_descent": (6.62, 0.457), "topobathy_slope": (7.54, 0.131
 #: issue 27 (bottom-measured-6dof's law adapts W z_G, B - W and the trim, nothing told): (6.47, 0.946) on issue 25's
 #: plant with W z_G told; (6.59, 0.660) before issue 25 (Prestero's lateral drag, n_max 2500 rpm, the psi fix);
 #: (5.81, 0.801) with the table's k0 = 2, k5 = 60, before issue 27's fins campaign set k0 = 1, k5 = 100 (EQUATIONS
-#: 26.7; measured by spr.run6 as below; docs/survey_path_results.md not regenerated since)
-REMUS = {"jacksboro_descent": (6.98, 0.773)}
+#: 26.7; measured by spr.run6 as below); (6.98, 0.773) with the propeller at rest at the start (n0 = 0, before the
+#: scenario started it at its trim rate, 24.97 rev/s: EQUATIONS 26.7)
+REMUS = {"jacksboro_descent": (6.68, 0.631)}
 
 
 @pytest.mark.parametrize("bottom", sorted(THREE_DOF))
