@@ -143,13 +143,26 @@ def _summary(rows):
     return out
 
 
+def _feasible():
+    """{(scenario, draws): the runs whose steady flight the thrusters can give on both of the path's steepest
+    stretches} from docs/law_tuning.json (``python docs/law_tuning.py --parts feasibility``, EQUATIONS 26.8)."""
+    f = ROOT / "docs" / "law_tuning.json"
+    if not f.exists():
+        return {}
+    out = {}
+    for name, e in json.loads(f.read_text()).get("feasibility", {}).items():
+        for camp, rows in e["campaigns"].items():
+            out[(name, camp)] = {r["run"] for r in rows if r["climb"]["feasible"] and r["descent"]["feasible"]}
+    return out
+
+
 def _baseline():
     """The baseline cascade's campaign and ROA figures (docs/baseline_truth.json, section 'comparison')."""
     f = ROOT / "docs" / "baseline_truth.json"
     if not f.exists():
         return {}
     c = json.loads(f.read_text()).get("comparison", {})
-    rows = [r for r in c.get("campaigns", []) if r.get("controller") == "baseline"]
+    rows = [r for r in c.get("campaigns", []) if r.get("controller", "").startswith("baseline")]
     return {"campaigns": rows, "roa": c.get("roa", {})}
 
 
@@ -191,30 +204,42 @@ def write_md(res, path, args):
               "The same draws as `auvbf sweep SCENARIO --runs N --seed 1 --draws realistic|stress` (the first N of "
               "them); the extended law as shipped unless the row says the law before issue 27.", "",
               "| scenario | draws | runs | converged | \\|B-W\\| 0-3 N | 3-9 N | 9-18 N | failed | median settle (s) "
-              "| median of max M_ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
+              "| median of max M_ratio | converged of the draws the thrusters can hold (both stretches) | of the others |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        feas = _feasible()
         for key, rows in res["campaigns"].items():
             s = _summary(rows)
             name, camp, *law = key.split("/")
             camp += " (law before issue 27: W z_G told)" if law else ""
             bins = " | ".join(f"{b['converged']}/{b['runs']} ({_fmt(b['pct'], '{:.0f}')} %)" for b in s["bins"])
+            ok = feas.get((name, camp))
+            if ok is not None:
+                good = [r for r in rows if r["run"] in ok]
+                bad = [r for r in rows if r["run"] not in ok]
+                split = (f"{sum(1 for r in good if r.get('converged'))} of {len(good)} | "
+                         f"{sum(1 for r in bad if r.get('converged'))} of {len(bad)}")
+            else:
+                split = "- | -"
             L.append(f"| {name} | {camp} | {s['runs']} | {s['converged']} ({_fmt(s['converged_pct'], '{:.1f}')} %) "
                      f"| {bins} | {s['failed']} | {_fmt(s['settle_median_s'], '{:.1f}')} "
-                     f"| {_fmt(s['max_M_ratio_median'], '{:.2f}')} |")
+                     f"| {_fmt(s['max_M_ratio_median'], '{:.2f}')} | {split} |")
         base = _baseline()
         for r in base.get("campaigns", []):
-            if r["controller"] != "baseline":
+            if not r["controller"].startswith("baseline"):
                 continue
             s = r["summary"]
             bins = " | ".join(f"{b['converged']}/{b['runs']} ({100.0 * b['converged'] / b['runs']:.0f} %)"
                               for b in s["B_minus_W_bins"])
-            L.append(f"| {r['scenario']} | {r['draws']} (the baseline cascade, EQUATIONS 12.1{r.get('note', '')}) | "
+            L.append(f"| {r['scenario']} | {r['draws']} (the {r['controller']} cascade, EQUATIONS 12.1) | "
                      f"{s['runs']} | {s['converged']} ({100.0 * s['converged'] / s['runs']:.1f} %) | {bins} | "
                      f"{s['runs'] - s['completed']} | {_fmt(s['median_settle_s'], '{:.1f}')} | "
-                     f"{_fmt(s.get('median_max_abs_M_over_limit'), '{:.2f}')} (its PID's demand) |")
+                     f"{_fmt(s.get('median_max_abs_M_over_limit'), '{:.2f}')} (its PID's demand) | - | - |")
         if base:
             L += ["", "The baseline's rows are read from docs/baseline_truth.json (`python docs/baseline_truth.py`: "
                   "`auvbf sweep SCENARIO --runs N --seed 1 --draws DRAWS --controller baseline --workers 1`, the same "
-                  "draws run for run; the baseline is not changed by round 3)."]
+                  "draws run for run; the baseline is not changed by round 3). The last two columns split the runs by "
+                  "docs/law_tuning.md section 1: whether the two thrusters can give the steady flight the drawn vehicle "
+                  "needs on the path's steepest climb and descent (EQUATIONS 26.8)."]
         L.append("")
     if "roa" in res:
         L += ["## 3. Regions of attraction (63 starts: dz0 -10..10 m x dtheta0 -0.6..0.6 rad)", "",
@@ -259,8 +284,8 @@ def main(argv=None):
     ap.add_argument("--fins-runs", type=int, default=100)
     ap.add_argument("--parts", default="shipped,campaigns,roa,fins")
     ap.add_argument("--campaigns", default="slope-6dof/realistic,sine-6dof/realistic,slope-6dof/stress,"
-                    "sine-6dof/stress", help="NAME/DRAWS[/before][:RUNS],... (RUNS: default --runs; /before: the "
-                    "law before issue 27)")
+                    "sine-6dof/stress", help="NAME/DRAWS[/before][:RUNS[@FIRST]],... (RUNS: default --runs; /before: "
+                    "the law before issue 27; @FIRST: runs FIRST.. of the campaign, a part to merge)")
     ap.add_argument("--redo", action="store_true")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
@@ -281,14 +306,15 @@ def main(argv=None):
         if "campaigns" in parts:
             res.setdefault("campaigns", {})
             for spec in args.campaigns.split(","):
-                key, _, n = spec.partition(":")                 # NAME/DRAWS[/before][:RUNS]
+                key, _, n = spec.partition(":")                 # NAME/DRAWS[/before][:RUNS[@FIRST]]
                 if key in res["campaigns"] and not args.redo:
                     continue
                 name, camp, *law = key.split("/")
                 t0 = time.perf_counter()
-                runs = int(n) if n else args.runs
-                res["campaigns"][key] = pool.map(campaign_job, [(name, camp, i, *law) for i in range(runs)],
-                                                 chunksize=1)
+                n, _, first = n.partition("@")                  # runs FIRST.. FIRST + RUNS - 1 (a part, merged later)
+                runs, first = (int(n) if n else args.runs), (int(first) if first else 0)
+                res["campaigns"][key] = pool.map(campaign_job, [(name, camp, i, *law)
+                                                                for i in range(first, first + runs)], chunksize=1)
                 save()
                 print(key, "done", f"{time.perf_counter() - t0:.0f} s", _summary(res["campaigns"][key])["converged"],
                       flush=True)
