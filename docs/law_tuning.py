@@ -174,7 +174,9 @@ def write_md(res, path):
         L += ["## 2. The search (tuning set: the shipped starts and realistic draws 0.."
               f"{s['tune_runs'] - 1} of seed 2 on each path, NOT the reported seed-1 campaigns)", "",
               "Score: converged runs (EQUATIONS 10.1), then the mean settle time with 300 s for a run not converged. "
-              "Each row is the shipped [controller] table with the keys listed changed.", "",
+              "Each row is the [controller] table as shipped before round 3 (law_tuning.BASE: H_B_minus_W 100, "
+              "H_M_trim 300, H_W_zG 400, k0 4, no hidden_z1_sat, no angle_error_max) with the keys listed changed; "
+              "the shipped columns are that row's runs from the scenario's own start.", "",
               "| # | settings | converged | of | mean settle* (s) | slope-6dof shipped: settle (s) / max M_ratio | "
               "sine-6dof shipped | wall (s) |", "|---|---|---|---|---|---|---|---|"]
         for k, row in enumerate(s["rows"]):
@@ -204,8 +206,7 @@ def tune_run(job):
     if i is not None:
         d = draw_run(TUNE_SEED, i, scenario_drawn(sc, "realistic"), campaign_ranges(sc, "realistic"))
         sc = drawn_scenario(sc, d)
-    if settings:
-        sc = sc.replace(controller=settings)
+    sc = sc.replace(controller={**BASE, **settings})          # the table the search started from, then the row's keys
     row = {"scenario": name, "run": i}
     try:
         r = run_sampled(sc, sc.step_s, "gauss-seidel")
@@ -220,6 +221,10 @@ def tune_run(job):
 
 #: The seed of the tuning set's draws (the reported campaigns use seed 1).
 TUNE_SEED = 2
+#: The [controller] table the search started from: slope-6dof's and sine-6dof's as shipped before round 3 (the keys
+#: the chosen row changed, at their values then; docs/adaptive_truth.py ROUND2).  Every candidate is this plus its keys.
+BASE = {"H_B_minus_W": 100.0, "H_M_trim": 300.0, "H_W_zG": 400.0, "k0": 4.0, "hidden_z1_sat": 0.0,
+        "angle_error_max": 0.0}
 
 
 def search(candidates, tune_runs, res, save, pool):

@@ -164,6 +164,11 @@ class SampledDesign:
         #: The extended law's estimates [W z_G^, (B - W)^] (docs/EQUATIONS.md 26); held where not adapted.
         self.hidden = [cp.W_zG_hat0, cp.B_minus_W_hat0, cp.M_trim_hat0]
         self._ext = cp.adapt_restoring or cp.adapt_buoyancy or cp.adapt_trim
+        #: Round 3's keys (docs/EQUATIONS.md 26.8), read once: the cross terms' bound (None: none) and whether any of
+        #: the estimates' error bounds is on (off: their laws are 26.3's, with no per-step test of each key).
+        self._e_max = cp.angle_error_max if cp.angle_error_max > 0.0 else None
+        self._r3 = (cp.hidden_e_course or cp.hidden_e_sat > 0.0 or cp.hidden_z1_sat > 0.0 or cp.hidden_z2_sat > 0.0
+                    or cp.hidden_band > 0.0)
 
     def evaluate(self, meas, s, theta_hat, current):
         """The commands, diagnostics and rates at the measurement ``meas`` (x, z, theta, u, w, q)."""
@@ -194,8 +199,8 @@ class SampledDesign:
         q_d0, ev, sig = qd.v, e.v, sigma.v
         e_bar = ev - xi_e
         lim = self.e_limit
-        if lim is None and cp.angle_error_max > 0.0:           # the bounded cross term (26.8)
-            lim = cp.angle_error_max
+        if lim is None:                                        # the bounded cross term (26.8; None: off)
+            lim = self._e_max
         if lim is not None:                                    # a mission's transient (23.5)
             e_bar = lim if e_bar > lim else -lim if e_bar < -lim else e_bar
         z2 = q - q_c_p
@@ -221,24 +226,10 @@ class SampledDesign:
         M_avail = available_moment(cp, meas[3])
         if ext:                                                # the extended law's estimates (26.3)
             chi_w = course_w(phi, w, th_f, cp, V_c, theta_c)
-            e_h, es = e_bar, cp.hidden_e_sat
-            if cp.hidden_e_course:                             # less the approach's designed course error (26.8)
-                cv, dv = chi.v, delta.v
-                ed = cv - dv
-                ddv = (math.sin(cv) - math.sin(dv)) / ed if abs(ed) > 1e-9 else math.cos(dv)
-                e_h = e_h + z_F * U.v * ddv / (cp.k1 * cp.k3)
-            if es > 0.0:                                       # the integral action's error, saturated (26.8)
-                e_h = es if e_h > es else -es if e_h < -es else e_h
-            z1_h, us = z1b, cp.hidden_z1_sat
-            if us > 0.0:                                       # the surge error, saturated likewise (26.8)
-                z1_h = us if z1_h > us else -us if z1_h < -us else z1_h
-            z2_h, qs = z2b, cp.hidden_z2_sat
-            if qs > 0.0:                                       # the pitch-rate error, saturated likewise (26.8)
-                z2_h = qs if z2_h > qs else -qs if z2_h < -qs else z2_h
-            hidden_dot = hidden_rates(cp, hidden, y[2], z1_h, z2_h, e_h, chi_w)
-            band = cp.hidden_band
-            if band > 0.0 and (abs(x_F) >= band or abs(z_F) >= band):   # conditional integration (26.8)
-                hidden_dot = (hidden_dot[0], 0.0, hidden_dot[2])
+            if self._r3:
+                hidden_dot = self._hidden_bounded(hidden, y[2], x_F, z_F, z1b, z2b, e_bar, chi_w, chi.v, delta.v, U.v)
+            else:
+                hidden_dot = hidden_rates(cp, hidden, y[2], z1b, z2b, e_bar, chi_w)
         else:
             hidden_dot = (0.0, 0.0, 0.0)
         V = lyapunov_kinematic(x_F, z_F, e_bar, cp.k1) + 0.5 * m_u * z1b * z1b + 0.5 * m_q * z2b * z2b
@@ -260,6 +251,29 @@ class SampledDesign:
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
                              sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, delta_s, n_prop,
                              T1, T2, X_a, M_a, aux, hidden_dot, M_avail)
+
+    def _hidden_bounded(self, hidden, theta, x_F, z_F, z1b, z2b, e_bar, chi_w, chi, delta, U):
+        """The estimates' rates with round 3's error bounds (docs/EQUATIONS.md 26.8): the errors in their laws
+        saturated, the angle error less the approach's designed part, the buoyancy's conditional integration."""
+        cp = self.cp
+        e_h, es = e_bar, cp.hidden_e_sat
+        if cp.hidden_e_course:                                 # less the approach's designed course error
+            ed = chi - delta
+            ddv = (math.sin(chi) - math.sin(delta)) / ed if abs(ed) > 1e-9 else math.cos(delta)
+            e_h = e_h + z_F * U * ddv / (cp.k1 * cp.k3)
+        if es > 0.0:                                           # the integral action's error, saturated
+            e_h = es if e_h > es else -es if e_h < -es else e_h
+        z1_h, us = z1b, cp.hidden_z1_sat
+        if us > 0.0:                                           # the surge error, saturated likewise
+            z1_h = us if z1_h > us else -us if z1_h < -us else z1_h
+        z2_h, qs = z2b, cp.hidden_z2_sat
+        if qs > 0.0:                                           # the pitch-rate error, saturated likewise
+            z2_h = qs if z2_h > qs else -qs if z2_h < -qs else z2_h
+        rates = hidden_rates(cp, hidden, theta, z1_h, z2_h, e_h, chi_w)
+        band = cp.hidden_band
+        if band > 0.0 and (abs(x_F) >= band or abs(z_F) >= band):   # conditional integration of (B - W)^
+            rates = (rates[0], 0.0, rates[2])
+        return rates
 
     def substeps(self, h, m_u_hat, m_q_hat):
         """RK4 substeps for a step h: the fastest rate of the internal states times dt at most 0.25."""
