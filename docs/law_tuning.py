@@ -13,9 +13,10 @@ Parts (kept in ``law_tuning.json`` as each is done):
    u = 1, u_dot = w_dot = q_dot = 0 and the ground path angle), and whether the two thrusters (each -40..50 N at
    +-0.25 m) can give that (X, M) at all.  For the 200 draws of ``auvbf sweep NAME --runs 200 --seed 1`` (realistic
    and stress) and the shipped vehicle; for the shipped one also the steepest path angle it can hold.
-2. ``search``: the stated tuning method.  Candidate controller settings (the table ``CANDIDATES``: the shipped
-   law, then the actuator budget of 26.5 and the keys of 26.8 one at a time and together, then a few values of
-   each gain around the best) are each flown on a fixed tuning set that is NOT the reported campaigns: the
+2. ``search``: the stated tuning method.  Candidate controller settings (the table ``CANDIDATES``, each
+   :data:`BASE`, the table as shipped before round 3, plus its keys: the adaptation rates, the keys of 26.8 and the
+   budget of 26.5 one at a time and together, then a few values of each gain around the best) are each flown on a
+   fixed tuning set that is NOT the reported campaigns: the
    shipped starts of both paths and the first ``--tune-runs`` realistic draws of seed 2 (the reported campaigns are
    seed 1).  Score: most converged (harness.campaigns.sweep.convergence, EQUATIONS 10.1), then the smallest mean
    settle time (a run not converged counts as 300 s).  The winner is what the shipped scenarios use.
