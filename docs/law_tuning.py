@@ -13,9 +13,10 @@ Parts (kept in ``law_tuning.json`` as each is done):
    u = 1, u_dot = w_dot = q_dot = 0 and the ground path angle), and whether the two thrusters (each -40..50 N at
    +-0.25 m) can give that (X, M) at all.  For the 200 draws of ``auvbf sweep NAME --runs 200 --seed 1`` (realistic
    and stress) and the shipped vehicle; for the shipped one also the steepest path angle it can hold.
-2. ``search``: the stated tuning method.  Candidate controller settings (the table ``CANDIDATES``: the shipped
-   law, then the actuator budget of 26.5 and the keys of 26.8 one at a time and together, then a few values of
-   each gain around the best) are each flown on a fixed tuning set that is NOT the reported campaigns: the
+2. ``search``: the stated tuning method.  Candidate controller settings (the table ``CANDIDATES``, each
+   :data:`BASE`, the table as shipped before round 3, plus its keys: the adaptation rates, the keys of 26.8 and the
+   budget of 26.5 one at a time and together, then a few values of each gain around the best) are each flown on a
+   fixed tuning set that is NOT the reported campaigns: the
    shipped starts of both paths and the first ``--tune-runs`` realistic draws of seed 2 (the reported campaigns are
    seed 1).  Score: most converged (harness.campaigns.sweep.convergence, EQUATIONS 10.1), then the smallest mean
    settle time (a run not converged counts as 300 s).  The winner is what the shipped scenarios use.
@@ -174,7 +175,9 @@ def write_md(res, path):
         L += ["## 2. The search (tuning set: the shipped starts and realistic draws 0.."
               f"{s['tune_runs'] - 1} of seed 2 on each path, NOT the reported seed-1 campaigns)", "",
               "Score: converged runs (EQUATIONS 10.1), then the mean settle time with 300 s for a run not converged. "
-              "Each row is the shipped [controller] table with the keys listed changed.", "",
+              "Each row is the [controller] table as shipped before round 3 (law_tuning.BASE: H_B_minus_W 100, "
+              "H_M_trim 300, H_W_zG 400, k0 4, no hidden_z1_sat, no angle_error_max) with the keys listed changed; "
+              "the shipped columns are that row's runs from the scenario's own start.", "",
               "| # | settings | converged | of | mean settle* (s) | slope-6dof shipped: settle (s) / max M_ratio | "
               "sine-6dof shipped | wall (s) |", "|---|---|---|---|---|---|---|---|"]
         for k, row in enumerate(s["rows"]):
@@ -204,8 +207,7 @@ def tune_run(job):
     if i is not None:
         d = draw_run(TUNE_SEED, i, scenario_drawn(sc, "realistic"), campaign_ranges(sc, "realistic"))
         sc = drawn_scenario(sc, d)
-    if settings:
-        sc = sc.replace(controller=settings)
+    sc = sc.replace(controller={**BASE, **settings})          # the table the search started from, then the row's keys
     row = {"scenario": name, "run": i}
     try:
         r = run_sampled(sc, sc.step_s, "gauss-seidel")
@@ -220,6 +222,10 @@ def tune_run(job):
 
 #: The seed of the tuning set's draws (the reported campaigns use seed 1).
 TUNE_SEED = 2
+#: The [controller] table the search started from: slope-6dof's and sine-6dof's as shipped before round 3 (the keys
+#: the chosen row changed, at their values then; docs/adaptive_truth.py ROUND2).  Every candidate is this plus its keys.
+BASE = {"H_B_minus_W": 100.0, "H_M_trim": 300.0, "H_W_zG": 400.0, "k0": 4.0, "hidden_z1_sat": 0.0,
+        "angle_error_max": 0.0}
 
 
 def search(candidates, tune_runs, res, save, pool):
