@@ -1,10 +1,10 @@
 """The first seconds of the starts that touch the seabed (issue 25; docs/EQUATIONS.md 24.12).
 
-    python docs/low_slow_starts.py [--runs 15,19] [--set ROLE.KEY=VALUE ...] [--t-end 20] [--fmu-dir dist]
+    python docs/low_slow_starts.py [--runs 15,19] [--set ROLE.KEY=VALUE ...] [--t-end 20] [--fmu-dir dist] [--md-only]
                                    [--tag NAME] [--out docs/low_slow_starts]
 
 Run i of ``auvbf starts survey-mission --seed 25`` (the same draws and FMUs), its first T seconds.  Per run: the
-status and the contact time, how far the vehicle sank and how far the seabed rose under it from the start to the
+status and the contact time, the least true altitude, how far the vehicle sank and how far the seabed rose under it from the start to the
 contact, the largest nose-down pitch, and at the time of the largest pitch acceleration nose-down the pitch moments
 of REMUS 100's lumped model (Prestero 2001; EQUATIONS 17): the Munk moment M_uw u w (M_uw = 24 kg), the stern planes'
 M_uuds u^2 delta_s (6.15 kg/rad) and the weight's W z_G sin(theta) (5.86 N.m), each in N.m with its sense.  Appends
@@ -72,26 +72,28 @@ def main(argv=None):
     ap.add_argument("--fmu-dir", default="dist")
     ap.add_argument("--tag", default="shipped")
     ap.add_argument("--out", default=str(ROOT / "docs" / "low_slow_starts"))
+    ap.add_argument("--md-only", action="store_true", help="write OUT.md from OUT.json, run nothing")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     res = json.loads(out.with_suffix(".json").read_text()) if out.with_suffix(".json").exists() else {"rows": {}}
-    for run in (int(x) for x in args.runs.split(",")):
+    for run in () if args.md_only else (int(x) for x in args.runs.split(",")):
         row = one(run, args.set, args.fmu_dir, args.t_end)
         row.update(tag=args.tag, sets=args.set, t_end=args.t_end)
         res["rows"][f"{args.tag}/{run}"] = row
         print(json.dumps(row), flush=True)
-    out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
+    if not args.md_only:
+        out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
     lines = ["# The first seconds of the starts that touch the seabed (docs/EQUATIONS.md 24.12)", "",
              "Written by `python docs/low_slow_starts.py` (survey-mission's campaign starts, seed 25, through the FMUs; "
              "each row's settings: its tag and `--set`).", "",
-             "| tag | run | altitude0 (m) | u0 (m/s) | dpsi0 (deg) | status | contact (s) | sank (m) | seabed rose (m) | "
+             "| tag | run | altitude0 (m) | u0 (m/s) | dpsi0 (deg) | status | contact (s) | least true altitude (m) | sank (m) | seabed rose (m) | "
              "largest nose-down pitch (deg) | at the largest nose-down pitch acceleration: t (s), u (m/s), w (m/s) | "
              "Munk moment (N.m) | planes (N.m, deg) | weight (N.m) | propeller command at 0 s, 2 s (rev/s) | u at 2 s (m/s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in res["rows"].values():
         ct = "none" if r["contact_t_s"] is None else f"{r['contact_t_s']:.2f}"
         lines.append(f"| {r['tag']} | {r['run']} | {r['altitude0']:.2f} | {r['u0']:.2f} | {math.degrees(r['dpsi0']):.0f} | "
-                     f"{r['status']} | {ct} | {r['sank_m']:.2f} | {r['seabed_rose_m']:.2f} | "
+                     f"{r['status']} | {ct} | {r['least_altitude_m']:.2f} | {r['sank_m']:.2f} | {r['seabed_rose_m']:.2f} | "
                      f"{r['max_nose_down_pitch_deg']:.1f} | {r['at_t_s']:.2f}, {r['u']:.2f}, {r['w']:.3f} | "
                      f"{r['munk_Nm']:.2f} | {r['planes_Nm']:.2f}, {r['planes_deg']:.1f} | {r['weight_Nm']:.2f} | "
                      f"{r['n_cmd_0']:.1f}, {r['n_cmd_2s']:.1f} | {r['u_2s']:.2f} |")
