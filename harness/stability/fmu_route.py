@@ -38,6 +38,7 @@ class _FMU:
     def __init__(self, path, role, params, h):
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
+        self.path = path
         self.md = read_model_description(str(path))
         self.dir = extract(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
@@ -51,6 +52,12 @@ class _FMU:
         from harness.engines.cosim import _param_values
         vals = _param_values(self.params)
         vals.update(changes or {})
+        missing = [n for n in vals if n not in self.vars]
+        if missing:
+            from harness.stability.systems import StabilityError
+            raise StabilityError(f"{self.path}: this FMU has no variable {', '.join(repr(n) for n in missing)} that the "
+                                 f"{type(self.params).__name__} of this tree sets: it was built from older sources; "
+                                 "rebuild it (auvbf build --out DIR)")
         f = self.fmu
         f.setupExperiment(startTime=0.0)
         for name, value in vals.items():
