@@ -29,6 +29,7 @@ names each by its participation factors (:data:`MODE_GROUPS`: heave-pitch, surge
 actuator) and finds the margins, the step limit and the decay checks.
 """
 import dataclasses
+import functools
 import math
 
 import control as ct
@@ -561,7 +562,7 @@ class TruthLinear:
     def rho(self):
         return float(np.max(np.abs(self.z)))
 
-    @property
+    @functools.cached_property
     def neutral(self):
         """Indices of the neutral modes (EQUATIONS 25.9): | |z| - 1 | < :data:`NEUTRAL_TOL` with most of their
         participation on the bottom follower's estimates (group "adaptation")."""
@@ -578,7 +579,8 @@ class TruthLinear:
     @property
     def rho_decaying(self):
         """The spectral radius over every mode but the neutral ones (0 when there is none): < 1 is stable."""
-        keep = [abs(zk) for k, zk in enumerate(self.z) if k not in set(self.neutral)]
+        neutral = set(self.neutral)
+        keep = [abs(zk) for k, zk in enumerate(self.z) if k not in neutral]
         return float(max(keep)) if keep else 0.0
 
     @property
