@@ -129,9 +129,10 @@ def test_every_command_that_writes_a_folder_checks_it_first(tmp_path, capsys, ar
 
 
 def test_a_read_only_output_folder_is_refused_before_the_run():
-    """A 0555 folder is read-only to an ordinary user; root writes into it anyway, so under root the refused
-    runs are made in a forked child that has become nobody (uid 65534), after the same command has run once
-    here (every module it needs imported); in a folder of /tmp, as pytest's own is private to root."""
+    """A 0555 folder is read-only to an ordinary user; root writes into it anyway (its capabilities CAP_DAC_OVERRIDE
+    and CAP_DAC_READ_SEARCH override the mode), so under root the refused runs are made by a fresh ``auvbf`` process
+    without those two capabilities: root then meets the folder's mode as its owner does, r-x; in a folder of /tmp,
+    as pytest's own is private to root."""
     import shutil
     import tempfile
     top = pathlib.Path(tempfile.mkdtemp(prefix="auvbf-ro-"))
@@ -159,37 +160,31 @@ def _read_only_case(tmp_path):
     assert list(ro.iterdir()) == []
 
 
+#: Linux capability numbers (linux/capability.h) and prctl's PR_CAPBSET_DROP (linux/prctl.h).
+CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, PR_CAPBSET_DROP = 1, 2, 24
+
+
+def _drop_file_overrides():
+    """In the child before exec: drop the two capabilities by which root ignores file modes from the bounding set,
+    so that the exec'd interpreter has neither (as root, its permitted set is the bounding set)."""
+    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    for cap in (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH):
+        if libc.prctl(PR_CAPBSET_DROP, cap, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), f"prctl(PR_CAPBSET_DROP, {cap})")
+
+
 def _as_user(argv):
-    """``main(argv)`` in a forked child, as nobody when this process is root: (exit code, stderr)."""
-    import contextlib
-    import io
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:                                   # the child: never returns into pytest
-        code = 3
-        try:
-            if os.geteuid() == 0:
-                os.setgroups([])
-                os.setgid(65534)
-                os.setuid(65534)
-            buf = io.StringIO()
-            with contextlib.redirect_stderr(buf):
-                rc = main(argv)
-            os.write(w, json.dumps([rc, buf.getvalue()]).encode())
-            code = 0
-        except BaseException as exc:               # reported to the parent, which fails the test
-            os.write(w, json.dumps([-1, f"{type(exc).__name__}: {exc}"]).encode())
-        finally:
-            os._exit(code)
-    os.close(w)
-    with os.fdopen(r, "rb") as fh:
-        data = fh.read()
-    _, status = os.waitpid(pid, 0)
-    # the child leaves through os._exit (a forked copy of pytest must not run its teardown): its own exit code says
-    # whether it got there, and a signal (an abort or a crash, even after its report was written) is not hidden
-    if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
-        raise RuntimeError(f"the child running {argv} ended with wait status {status:#x}: {data!r}")
-    return tuple(json.loads(data))
+    """``auvbf argv`` in a fresh interpreter that sees file modes as an ordinary user does (when this process is
+    root, without CAP_DAC_OVERRIDE and CAP_DAC_READ_SEARCH): (exit code, stderr).  The child is a whole process
+    that exits through the interpreter's own finalisation, so an abort or a crash at its exit is a negative
+    return code here, never hidden."""
+    p = subprocess.run([sys.executable, "-m", "harness.cli", *argv], capture_output=True, text=True, timeout=600,
+                       cwd=str(pathlib.Path(__file__).resolve().parents[2]),
+                       preexec_fn=_drop_file_overrides if os.geteuid() == 0 else None)
+    if p.returncode < 0:
+        raise RuntimeError(f"auvbf {argv} ended with signal {-p.returncode}: {p.stderr[-2000:]!r}")
+    return p.returncode, p.stderr
 
 
 # ------------------------------------------------------------------------------------------------ item 6
