@@ -95,7 +95,7 @@ class DiscreteController:
         if self.design is not None:
             out = self.design.evaluate(meas[:6], self.s, self.theta_hat, current)
             if mission is not None:                        # the phase's commands and adaptation (23.5)
-                out = mission.shape(out, True)
+                out = mission.shape(out, True, meas[3])
             self.last = out
             return out
         out = law.evaluate(meas[:6], self.s, self.theta_hat, cp, self.path, current)
@@ -114,7 +114,7 @@ class DiscreteController:
             out = out._replace(theta_hat_dot=tuple(r))
         self.gated = (gx, gm)
         if mission is not None:                            # the phase's commands and adaptation (23.5)
-            out = mission.shape(out, False)
+            out = mission.shape(out, False, meas[3])
         self.last = out
         return out
 

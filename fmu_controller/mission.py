@@ -23,6 +23,8 @@ feedthrough.  What each phase does to the path is :class:`fmu_controller.terrain
 """
 import math
 
+from auvcore import propulsion
+
 __all__ = ["Mission", "PHASES", "mission_slope", "surface_target"]
 
 #: The phase codes (docs/EQUATIONS.md 23.1).
@@ -86,15 +88,23 @@ class Mission:
         self.phase = ph
         return ph
 
-    def shape(self, out, sampled):
+    def shape(self, out, sampled, u=None):
         """The law's output as the phase makes it (23.5): the adaptation only while following (phase 2: the
         descent, the acquisition, the climb and a start from rest or a turn are not the following's regressors,
         and adapting over them was measured to leave the 3-DOF loop oscillating once it follows); at the surface
-        every command zero."""
+        every command zero.  In the descent and the acquisition, below spinup_u (the measured speed ``u``), the
+        propeller at least at spinup_n (23.9)."""
         ph = self.phase
         if ph == FOLLOW:
             return out
         out = out._replace(theta_hat_dot=(0.0,) * len(out.theta_hat_dot))
+        cp = self.cp
+        if ph <= ACQUIRE and u is not None and u < cp.spinup_u and out.n_prop < cp.spinup_n:
+            out = out._replace(n_prop=cp.spinup_n)
+            if sampled:                                # what the floor gives, by the follower's own model (19.3)
+                keep = 1.0 - cp.thrust_deduction
+                out = out._replace(X_a=keep * propulsion.propeller_thrust(
+                    cp.spinup_n, (1.0 - cp.wake_fraction) * u, cp.rho, cp.prop_D, cp.prop_KT0, cp.prop_KT1))
         if ph == SURFACE:
             zero = dict(X=0.0, M=0.0, delta_s=0.0, n_prop=0.0)
             if sampled:

@@ -329,6 +329,13 @@ class ControllerParams:
                                         "the path by a turn it could not fly is brought back at the fins' authority "
                                         "(false: the law of sections 14-16 in phase 2).", "EQUATIONS 23.8",
                                         kind="boolean")
+    spinup_n: float = param(0.0, "1/s", "Mission, fins: outside following (phases 0, 1) and below spinup_u the "
+                            "propeller is asked at least this rate, rev/s (REMUS 100 cruise: 25 rev/s, 1500 rpm), so a "
+                            "start near rest gathers the speed its stern planes need (lift goes as u^2) before the "
+                            "surge loop's own, smaller demand would give it (0: off, the law's rate alone).",
+                            "EQUATIONS 23.9", min=0.0, max=100.0)
+    spinup_u: float = param(0.0, "m/s", "Mission, fins: the speed below which spinup_n applies (measured u).",
+                            "EQUATIONS 23.9", min=0.0)
 
     def check_relations(self, owner=None):
         owner = owner or type(self).__name__
@@ -357,6 +364,14 @@ class ControllerParams:
         if self.mission and self.path != "measured":
             raise ParameterError("mission", self.mission, "path = 'measured' (the phases build the path from the "
                                  f"sensors; path = {self.path!r})", owner)
+        if self.spinup_n > 0.0:
+            if not self.mission or self.actuators != "fins":
+                raise ParameterError("spinup_n", self.spinup_n, "0 unless mission = true and actuators = 'fins' (the "
+                                     f"start-up floor of the propeller, EQUATIONS 23.9; mission = {self.mission!r}, "
+                                     f"actuators = {self.actuators!r})", owner)
+            if not self.spinup_n <= self.n_max:
+                raise ParameterError("spinup_n", self.spinup_n, f"<= n_max = {self.n_max!r} rev/s (the follower's own "
+                                     "rate limit)", owner)
         if not self.u_d > self.u_min:
             raise ParameterError("u_d", self.u_d, f"> u_min = {self.u_min!r}", owner)
         if not self.u_d > self.V_c:

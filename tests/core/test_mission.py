@@ -162,3 +162,49 @@ def test_mission_follow_bounds_keep_the_transient_bounds_while_following(bounds)
         assert xi == [0.0] * 60                      # no compensator windup while following
     else:
         assert max(abs(v) for v in xi) > 0.05        # the law of 14.4: xi_e winds up (1.92 rad after the 3 s)
+
+
+def _slow(u, x=0.0):
+    """REMUS 100 near rest 3 m above a flat seabed at 40 m (acquisition): the campaign's low, slow starts (23.9)."""
+    return (x, 37.0, 0.0, u, 0.0, 0.0, 0.0, 0.0, 3.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("u, floored", [(0.2, True), (1.0, True), (1.4, False)])
+def test_the_start_up_floor_asks_cruise_rpm_below_spinup_u_outside_following(u, floored):
+    """EQUATIONS 23.9: in the descent and the acquisition, below spinup_u, the propeller is asked at least spinup_n;
+    what that gives (X_a) is the follower's own propeller model of 19.3; above spinup_u and while following the law's
+    rate stands; off (spinup_n = 0, the default) the output is the law's, the same object."""
+    from auvcore import propulsion
+    from auvcore.allocation import allocate_fins
+    cp = dataclasses.replace(CP, actuators="fins", spinup_n=25.0, spinup_u=1.35)
+    off = DiscreteController(dataclasses.replace(cp, spinup_n=0.0, spinup_u=0.0))
+    on = DiscreteController(cp)
+    y = _slow(u)
+    a, b = off.evaluate(y), on.evaluate(y)
+    assert on.mission.phase == DESCEND and a.n_prop < 25.0          # the surge loop alone asks less from a slow start
+    if floored:
+        assert b.n_prop == 25.0
+        keep, ua = 1.0 - cp.thrust_deduction, (1.0 - cp.wake_fraction) * u
+        assert b.X_a == pytest.approx(keep * propulsion.propeller_thrust(25.0, ua, cp.rho, cp.prop_D, cp.prop_KT0,
+                                                                       cp.prop_KT1), rel=1e-12)
+        assert b.X_a > a.X_a
+    else:
+        assert b.n_prop == a.n_prop and b.X_a == a.X_a
+    assert (b.X, b.M, b.delta_s) == (a.X, a.M, a.delta_s)            # the law itself is not changed
+    on.advance(H)
+    off.advance(H)
+    assert on.mission.phase == ACQUIRE                               # the reading of the first step
+    on.mission.phase = FOLLOW
+    on._apply_phase()
+    f = on.evaluate(y)
+    assert f.n_prop == allocate_fins(f.X, f.M, u, cp)[1] < 25.0      # following: the law's own rate
+
+
+def test_the_start_up_floor_is_refused_where_it_would_do_nothing_or_exceed_n_max():
+    with pytest.raises(ParameterError, match="spinup_n.*mission = true and actuators = 'fins'"):
+        check(dataclasses.replace(CP, spinup_n=25.0, spinup_u=1.35))               # actuators 'force'
+    with pytest.raises(ParameterError, match="spinup_n"):
+        check(ControllerParams(spinup_n=25.0, actuators="fins"))                      # no mission
+    with pytest.raises(ParameterError, match=r"spinup_n.*<= n_max"):
+        check(dataclasses.replace(CP, actuators="fins", spinup_n=40.0, spinup_u=1.35, n_max=25.0))
+    assert ControllerParams().spinup_n == 0.0                                        # off by default

@@ -31,3 +31,25 @@ def test_survey_mission_dives_from_the_surface_acquires_and_follows_before_the_f
     assert np.degrees(np.abs(c["theta"]).max()) < 30.0
     assert not np.any(c["abort"]) and not np.any(c["envelope_trips"])
     assert not [e for e in events(r.columns) if e["event"].startswith(("collision", "envelope", "abort"))]
+
+
+def test_a_start_from_rest_low_over_the_seabed_spins_up_and_climbs_instead_of_pitching_into_it(fmu_dir):
+    """EQUATIONS 23.9, issue 25's campaign run 31 (seed 25): REMUS 100 from rest (0.02 m/s), 3.12 m above a level
+    stretch of jacksboro.asc, on the line; the first 20 s through the FMUs.  Without the start-up floor the surge loop
+    asks 16-19 rev/s, the buoyant rise's Munk moment beats the planes at 0.6 m/s and the vehicle touches the seabed
+    at 8.00 s (docs/low_slow_starts.md); with it (the scenario as shipped) the propeller is asked 25 rev/s from the
+    first step and the vehicle keeps 2.86 m of altitude (measured over 40 s)."""
+    from harness.campaigns.starts import draw_start, start_scenario
+    sc = start_scenario(load_scenario("survey-mission"), draw_start(25, 31))
+    assert sc.controller.spinup_n == 25.0 and sc.plant.u0 < 0.05
+    off = sc.replace(controller={"spinup_n": 0.0, "spinup_u": 0.0})
+    r_off = run_cosim(off, fmu_dir=fmu_dir, t_end=20.0)
+    assert r_off.status == "collision"
+    assert 7.5 < r_off.t_end < 8.5                                    # measured 8.00 s
+    r = run_cosim(sc, fmu_dir=fmu_dir, t_end=20.0)
+    c = r.columns
+    assert r.status == "ok"
+    assert c["altitude_true"].min() > 2.5                           # measured 2.86 m (the start: 3.12 m)
+    assert c["n_prop"][0] == 25.0 and r_off.columns["n_prop"][0] < 20.0   # the follower's command (16.3 without)
+    k2 = int(np.searchsorted(c["time"], 2.0))
+    assert c["u"][k2] > 1.0                                          # 1.05 m/s at 2 s (0.61 m/s without the floor)
