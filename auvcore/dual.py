@@ -6,10 +6,15 @@ exact time derivative of the desired pitch rate q_d along the known vector
 field (direction a) and its sensitivity to the surge error (direction b):
 ERRATA E9, docs/EQUATIONS.md section 5.4.  Only the operations the law needs
 are defined; each is exact (no finite differences).
+
+``DualB(v, b)`` is a Dual without its direction ``a``: the same operations on ``v`` and ``b``, in the same
+order, so its ``v`` and ``b`` are a Dual's bit for bit (no field of a Dual's result depends on another
+direction's field).  The sampled design (docs/EQUATIONS.md 14) needs no time derivative of q_d, only the
+values and the sensitivity to u: it runs the same kinematic design on DualB numbers, one direction less.
 """
 import math
 
-__all__ = ["Dual", "sin", "cos", "atan", "atan2", "sqrt", "sinc", "value"]
+__all__ = ["Dual", "DualB", "sin", "cos", "atan", "atan2", "sqrt", "sinc", "value"]
 
 
 _new = object.__new__
@@ -150,12 +155,127 @@ class Dual:
         return self.v > (o.v if isinstance(o, Dual) else o)
 
 
+class DualB:
+    """``DualB(v, b)``: a value and its derivative along direction b alone (a :class:`Dual` without ``a``).
+
+    Each operation is :class:`Dual`'s with the ``a`` lines left out: ``v`` and ``b`` formed by the same
+    floating-point operations in the same order, so they are the same bits as a Dual's.
+    """
+
+    __slots__ = ("v", "b")
+
+    def __init__(self, v, b=0.0):
+        self.v = v
+        self.b = b
+
+    def __repr__(self):
+        return f"DualB({self.v!r}, {self.b!r})"
+
+    def __add__(self, o):
+        r = _new(DualB)
+        if isinstance(o, DualB):
+            r.v = self.v + o.v
+            r.b = self.b + o.b
+        else:
+            r.v = self.v + o
+            r.b = self.b
+        return r
+
+    def __radd__(self, o):
+        r = _new(DualB)
+        r.v = self.v + o
+        r.b = self.b
+        return r
+
+    def __sub__(self, o):
+        r = _new(DualB)
+        if isinstance(o, DualB):
+            r.v = self.v - o.v
+            r.b = self.b - o.b
+        else:
+            r.v = self.v - o
+            r.b = self.b
+        return r
+
+    def __rsub__(self, o):
+        r = _new(DualB)
+        r.v = o - self.v
+        r.b = -self.b
+        return r
+
+    def __neg__(self):
+        r = _new(DualB)
+        r.v = -self.v
+        r.b = -self.b
+        return r
+
+    def __mul__(self, o):
+        r = _new(DualB)
+        if isinstance(o, DualB):
+            v, ov = self.v, o.v
+            r.v = v * ov
+            r.b = self.b * ov + v * o.b
+        else:
+            r.v = self.v * o
+            r.b = self.b * o
+        return r
+
+    def __rmul__(self, o):
+        r = _new(DualB)
+        r.v = self.v * o
+        r.b = self.b * o
+        return r
+
+    def __truediv__(self, o):
+        r = _new(DualB)
+        if isinstance(o, DualB):
+            inv = 1.0 / o.v
+            q = self.v * inv
+            r.v = q
+            r.b = (self.b - q * o.b) * inv
+        else:
+            inv = 1.0 / o
+            r.v = self.v * inv
+            r.b = self.b * inv
+        return r
+
+    def __rtruediv__(self, o):
+        inv = 1.0 / self.v
+        q = o * inv
+        r = _new(DualB)
+        r.v = q
+        r.b = -q * self.b * inv
+        return r
+
+    def __abs__(self):
+        if self.v > 0.0:
+            return DualB(self.v, self.b)
+        if self.v < 0.0:
+            return DualB(-self.v, -self.b)
+        return DualB(0.0, 0.0)
+
+    def __lt__(self, o):
+        return self.v < (o.v if isinstance(o, DualB) else o)
+
+    def __gt__(self, o):
+        return self.v > (o.v if isinstance(o, DualB) else o)
+
+
 def value(x):
-    """The real part of a Dual, or x itself."""
-    return x.v if isinstance(x, Dual) else x
+    """The real part of a Dual or a DualB, or x itself."""
+    return x.v if isinstance(x, (Dual, DualB)) else x
 
 
 def sin(x):
+    if isinstance(x, float):
+        return _sin(x)
+    if isinstance(x, DualB):
+        v = x.v
+        c = _cos(v)
+        r = _new(DualB)
+        r.v = _sin(v)
+        r.b = c * x.b
+        return r
     if isinstance(x, Dual):
         v = x.v
         c = _cos(v)
@@ -168,6 +288,15 @@ def sin(x):
 
 
 def cos(x):
+    if isinstance(x, float):
+        return _cos(x)
+    if isinstance(x, DualB):
+        v = x.v
+        s = -_sin(v)
+        r = _new(DualB)
+        r.v = _cos(v)
+        r.b = s * x.b
+        return r
     if isinstance(x, Dual):
         v = x.v
         s = -_sin(v)
@@ -180,6 +309,15 @@ def cos(x):
 
 
 def sqrt(x):
+    if isinstance(x, float):
+        return _sqrt(x)
+    if isinstance(x, DualB):
+        rv = _sqrt(x.v)
+        k = 0.5 / rv
+        r = _new(DualB)
+        r.v = rv
+        r.b = k * x.b
+        return r
     if isinstance(x, Dual):
         rv = _sqrt(x.v)
         k = 0.5 / rv
@@ -192,6 +330,15 @@ def sqrt(x):
 
 
 def atan(x):
+    if isinstance(x, float):
+        return _atan(x)
+    if isinstance(x, DualB):
+        v = x.v
+        k = 1.0 / (1.0 + v * v)
+        r = _new(DualB)
+        r.v = _atan(v)
+        r.b = k * x.b
+        return r
     if isinstance(x, Dual):
         v = x.v
         k = 1.0 / (1.0 + v * v)
@@ -210,6 +357,11 @@ def atan2(y, x):
         x = x if isinstance(x, Dual) else Dual(x)
         r2 = x.v * x.v + y.v * y.v
         return Dual(math.atan2(y.v, x.v), (x.v * y.a - y.v * x.a) / r2, (x.v * y.b - y.v * x.b) / r2)
+    if isinstance(y, DualB) or isinstance(x, DualB):
+        y = y if isinstance(y, DualB) else DualB(y)
+        x = x if isinstance(x, DualB) else DualB(x)
+        r2 = x.v * x.v + y.v * y.v
+        return DualB(math.atan2(y.v, x.v), (x.v * y.b - y.v * x.b) / r2)
     return math.atan2(y, x)
 
 

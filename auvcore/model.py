@@ -14,6 +14,7 @@ import math
 from auvcore.dual import cos, sin
 
 __all__ = ["kinematics", "heave_terms", "surge_damping", "pitch_damping", "cross_flow_force", "restoring",
+           "restoring_force",
            "GRAVITY", "LAMBDA", "scaled"]
 
 #: Acceleration of gravity (m/s2), as in Prestero 2001 and Hall and Anstee 2011 (9.81).
@@ -94,6 +95,16 @@ def restoring(kx, ky, kz, W, B, x_G, y_G, z_G, x_B, y_B, z_B):
     quaternion's k (docs/EQUATIONS.md section 17), the 3-DOF plant with k = (sin theta, 0,
     cos theta) of its nose-down pitch (section 3, z_G and B_minus_W).
     """
-    d = W - B
+    fx, fy, fz = restoring_force(kx, ky, kz, W, B)
     gx, gy, gz = W * x_G - B * x_B, W * y_G - B * y_B, W * z_G - B * z_B
-    return (d * kx, d * ky, d * kz, gy * kz - gz * ky, gz * kx - gx * kz, gx * ky - gy * kx)
+    return (fx, fy, fz, gy * kz - gz * ky, gz * kx - gx * kz, gx * ky - gy * kx)
+
+
+def restoring_force(kx, ky, kz, W, B):
+    """The force of :func:`restoring` alone, f = (W - B) k (N): its first three components, the same values.
+
+    Each component is (W - B) times the same component of k, so one of them needs that component of k
+    only (the controller's heave term passes kx = ky = 0: docs/EQUATIONS.md 26.2).
+    """
+    d = W - B
+    return (d * kx, d * ky, d * kz)

@@ -20,14 +20,16 @@ Each equation is written once: :func:`evaluate` calls :func:`approach_angle`,
 import math
 from collections import namedtuple
 
-from auvcore.dual import Dual, atan, atan2, cos, sin, sinc, sqrt
+from auvcore.dual import Dual, DualB, atan, atan2, cos, sin, sinc, sqrt
 from auvcore.frame import errors_in_frame
-from auvcore.model import heave_terms, pitch_damping, restoring, surge_damping
+from auvcore.model import heave_terms, pitch_damping, restoring, restoring_force, surge_damping
 
 __all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic",
-           "pitch_torque", "restoring_moment", "buoyancy_force", "available_moment", "hidden_rates", "course_w"]
+           "pitch_torque", "restoring_moment", "buoyancy_force", "buoyancy_heave", "available_moment", "hidden_rates", "course_w"]
 
 _PI = math.pi
+#: The dual number types the kinematic design runs on (both directions, or u's alone: auvcore.dual).
+_DUALS = (Dual, DualB)
 _TWO_PI = 2.0 * math.pi
 
 LawOutput = namedtuple("LawOutput", [
@@ -38,6 +40,9 @@ LawOutput.__doc__ = """Result of one evaluation of the law at one instant (docs/
 ``n_prop`` are the fin allocation's commands (section 19.3), 0 from :func:`evaluate` (the controller allocates)."""
 
 _NO_RATES = (0.0,) * 13
+#: (parameters, their gains_H()) of the last adaptation_rates call: the 13 gains read once per parameter set
+#: (ControllerParams is frozen, so the same object has the same gains).
+_GAINS = [None, None]
 
 
 def approach_angle(z_F, k0, eps):
@@ -75,7 +80,7 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
     chi = atan2(gz, gx)                                        # course relative to the path (E6)
     delta, ddelta = approach_angle(z_F, cp.k0, cp.eps)        # eq 8 corrected (E4)
     e = chi - delta
-    ev = e.v if isinstance(e, Dual) else e
+    ev = e.v if isinstance(e, _DUALS) else e
     if ev > _PI:                                               # representative nearest delta
         e = e - _TWO_PI
     elif ev <= -_PI:
@@ -84,22 +89,22 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
     zf_dot = gz + c_c * s_dot * x_F                            # z_F_dot at u = u_d (eq 7)
     a, b = heave_terms(u_d, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)   # w_dot = a + b q at u_d (E8)
     if B_minus_W is not None:                                  # the estimated net buoyancy in heave (26.2)
-        a = a + buoyancy_force(phi - theta_F, B_minus_W)[1] / cp.m_w
+        a = a + buoyancy_heave(phi - theta_F, B_minus_W) / cp.m_w
     elif cp.B_minus_W_known != 0.0:                            # the known net buoyancy in heave (19.4)
-        a = a + buoyancy_force(phi - theta_F, cp.B_minus_W_known)[1] / cp.m_w
+        a = a + buoyancy_heave(phi - theta_F, cp.B_minus_W_known) / cp.m_w
     chi_w = (gx * cph + gz * sph) / u2                         # d chi / d w
     chi_phi = (gx * wx + gz * wz) / u2                         # d chi / d phi
     sigma = chi_phi + chi_w * b                                # gain of q in chi_dot (E8)
     dd = cos(delta + 0.5 * e) * sinc(0.5 * e)                  # (sin chi - sin delta)/(chi - delta) (E6)
     z_x = z_F
     if z_clip is not None:                                     # a mission's transient (23.5): a constant beyond it
-        zv = z_F.v if isinstance(z_F, Dual) else z_F
+        zv = z_F.v if isinstance(z_F, _DUALS) else z_F
         if zv > z_clip:
             z_x = z_clip
         elif zv < -z_clip:
             z_x = -z_clip
     num = -(1.0 / cp.k1) * z_x * U * dd - cp.k3 * e - c_c * s_dot - chi_w * a + ddelta * zf_dot
-    sv = sigma.v if isinstance(sigma, Dual) else sigma
+    sv = sigma.v if isinstance(sigma, _DUALS) else sigma
     q_d = num / (sigma if sv >= cp.sigma_min else cp.sigma_min)   # eq 12 corrected, explicit
     return q_d, e, sigma, U, chi, delta, s_dot
 
@@ -175,8 +180,14 @@ def buoyancy_force(theta, B_minus_W):
     ``(-(B - W) sin theta, -(B - W) cos theta)``, the 3-DOF plant's terms (section 3, B_minus_W).  Floats or
     Duals (the kinematic design evaluates it along the vector field).
     """
-    r = restoring(sin(theta), 0.0, cos(theta), 0.0, B_minus_W, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    r = restoring_force(sin(theta), 0.0, cos(theta), 0.0, B_minus_W)
     return r[0], r[2]
+
+
+def buoyancy_heave(theta, B_minus_W):
+    """The heave force of :func:`buoyancy_force` alone, -(B - W) cos theta (N), the same value: the z component of
+    :func:`auvcore.model.restoring_force`, which needs no sin theta (floats or Duals)."""
+    return restoring_force(0.0, 0.0, cos(theta), 0.0, B_minus_W)[2]
 
 
 def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, theta=0.0):
@@ -193,13 +204,16 @@ def pitch_torque(m_q_hat, q_ref_dot, d_q_hat, k1, sigma, e, k5, z2, W_zG=0.0, th
     return M
 
 
-def kinematic_duals(meas, s, cp, path, current=None, z_clip=None, B_minus_W=None):
+def kinematic_duals(meas, s, cp, path, current=None, z_clip=None, B_minus_W=None, rate=True):
     """The kinematic design (section 5) at one instant, on dual numbers seeded with the closed loop.
 
     The two tangent directions (docs/EQUATIONS.md section 5.4): ``a`` is the
     vector field with the measured u and q, ``b`` its derivative in u.  Shared
     by the paper design (:func:`evaluate`) and the sampled design
-    (:mod:`fmu_controller.sampled_design`).
+    (:mod:`fmu_controller.sampled_design`).  ``rate=False`` (the sampled design, which uses no time
+    derivative of q_d): direction b alone, on :class:`auvcore.dual.DualB` numbers, whose values and b
+    parts are the two-direction run's bit for bit (the seeds of a and the heave at the measured u are
+    not formed).
 
     Returns ``(x_F, z_F, theta_F, c_c, phi, cos phi, sin phi, s_dot, z1, q_d, e, sigma, U, chi, delta, G_x,
     x_p, z_p)``: floats up to ``z1``, Duals from ``q_d`` to ``delta``, then the floats G_x (the
@@ -222,23 +236,31 @@ def kinematic_duals(meas, s, cp, path, current=None, z_clip=None, B_minus_W=None
     gx = u_d * cph - w * sph + V_c * math.cos(th_cf)           # nominal ground velocity G in {F} (E6)
     gz = u_d * sph + w * cph + V_c * math.sin(th_cf)
     s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5)
-    a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
-    if B_minus_W is not None:                                  # the estimated net buoyancy in heave (26.2)
-        a_u = a_u + buoyancy_force(theta, B_minus_W)[1] / cp.m_w
-    elif cp.B_minus_W_known != 0.0:                            # the known net buoyancy in heave (19.4)
-        a_u = a_u + buoyancy_force(theta, cp.B_minus_W_known)[1] / cp.m_w
     # heave is affine in u: d(w_dot)/du = [a(1, w) - a(0, w)] + [b(1) - b(0)] q
     a_1, b_1 = heave_terms(1.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     a_0, b_0 = heave_terms(0.0, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
     a_1, b_1 = a_1 - a_0, b_1 - b_0
-    # direction a: eqs 6-7 in {F} (the ground velocity at the measured u is G + z1 (cos phi, sin phi)),
-    # heave of eq 3, theta_F_dot = c_c s_dot and c_c_dot = g_c s_dot (eq 4); direction b: d/du of each
-    d_xF = Dual(x_F, gx + z1 * cph - s_dot * (1.0 + c_c * z_F), cph)
-    d_zF = Dual(z_F, gz + z1 * sph + c_c * s_dot * x_F, sph)
-    d_phi = Dual(phi, q + c_c * s_dot, 0.0)
-    d_w = Dual(w, a_u + b_u * q, a_1 + b_1 * q)
-    d_thf = Dual(th_f, c_c * s_dot, 0.0)
-    d_cc = Dual(c_c, g_c * s_dot, 0.0)
+    if rate:
+        a_u, b_u = heave_terms(u, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)
+        if B_minus_W is not None:                              # the estimated net buoyancy in heave (26.2)
+            a_u = a_u + buoyancy_heave(theta, B_minus_W) / cp.m_w
+        elif cp.B_minus_W_known != 0.0:                        # the known net buoyancy in heave (19.4)
+            a_u = a_u + buoyancy_heave(theta, cp.B_minus_W_known) / cp.m_w
+        # direction a: eqs 6-7 in {F} (the ground velocity at the measured u is G + z1 (cos phi, sin phi)),
+        # heave of eq 3, theta_F_dot = c_c s_dot and c_c_dot = g_c s_dot (eq 4); direction b: d/du of each
+        d_xF = Dual(x_F, gx + z1 * cph - s_dot * (1.0 + c_c * z_F), cph)
+        d_zF = Dual(z_F, gz + z1 * sph + c_c * s_dot * x_F, sph)
+        d_phi = Dual(phi, q + c_c * s_dot, 0.0)
+        d_w = Dual(w, a_u + b_u * q, a_1 + b_1 * q)
+        d_thf = Dual(th_f, c_c * s_dot, 0.0)
+        d_cc = Dual(c_c, g_c * s_dot, 0.0)
+    else:                                                      # direction b alone: the same b seeds
+        d_xF = DualB(x_F, cph)
+        d_zF = DualB(z_F, sph)
+        d_phi = DualB(phi, 0.0)
+        d_w = DualB(w, a_1 + b_1 * q)
+        d_thf = DualB(th_f, 0.0)
+        d_cc = DualB(c_c, 0.0)
     qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c, z_clip,
                                                 B_minus_W)
     return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp
@@ -253,14 +275,20 @@ def adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_ref_dot):
     """
     if not cp.adapt:
         return _NO_RATES
+    last = _GAINS
+    if last[0] is not cp:                                      # the gains of this parameter set, read once
+        last[:] = cp, cp.gains_H()
+    H0, H1, H2, H3, H4, H5, H6, H7, H8, H9, H10, H11, H12 = last[1]
     au, aw, aq = abs(u), abs(w), abs(q)
-    reg = (-cp.u_d_dot * z1, -q_ref_dot * z2, w * q * z1, u * w * z2, u * aw * z2, w * w * z2,
-           w * aw * z2, u * q * z2, w * aq * z2, q * aq * z2, u * au * z1, w * w * z1, q * q * z1)
-    rates = [h * g for h, g in zip(cp.gains_H(), reg)]
-    for i in (0, 1):                                           # projection of m_u, m_q (E13)
-        if theta_hat[i] <= cp.m_min and rates[i] < 0.0:
-            rates[i] = 0.0
-    return tuple(rates)
+    r0, r1 = H0 * (-cp.u_d_dot * z1), H1 * (-q_ref_dot * z2)   # H_i Gamma_i, Gamma in the order above
+    m_min = cp.m_min
+    if theta_hat[0] <= m_min and r0 < 0.0:                     # projection of m_u, m_q (E13)
+        r0 = 0.0
+    if theta_hat[1] <= m_min and r1 < 0.0:
+        r1 = 0.0
+    return (r0, r1, H2 * (w * q * z1), H3 * (u * w * z2), H4 * (u * aw * z2), H5 * (w * w * z2),
+            H6 * (w * aw * z2), H7 * (u * q * z2), H8 * (w * aq * z2), H9 * (q * aq * z2), H10 * (u * au * z1),
+            H11 * (w * w * z1), H12 * (q * q * z1))
 
 
 def lyapunov_kinematic(x_F, z_F, e, k1):

@@ -104,10 +104,12 @@ def _model_rates_hidden(y, X, M, th, cp, V_c, theta_c, hidden):
 
 def predict(y, tau, X, M, th, cp, V_c, theta_c, hidden=None):
     """The measured state ``y`` carried forward by ``tau`` (s) with X, M held: one midpoint (RK2) step."""
-    k1 = _model_rates(y, X, M, th, cp, V_c, theta_c, hidden)
-    ym = tuple(a + 0.5 * tau * b for a, b in zip(y, k1))
-    k2 = _model_rates(ym, X, M, th, cp, V_c, theta_c, hidden)
-    return tuple(a + tau * b for a, b in zip(y, k2))
+    y0, y1, y2, y3, y4, y5 = y                 # written out per state (the same operations in the same order)
+    k0, k1, k2, k3, k4, k5 = _model_rates(y, X, M, th, cp, V_c, theta_c, hidden)
+    ht = 0.5 * tau
+    k0, k1, k2, k3, k4, k5 = _model_rates((y0 + ht * k0, y1 + ht * k1, y2 + ht * k2, y3 + ht * k3, y4 + ht * k4,
+                                           y5 + ht * k5), X, M, th, cp, V_c, theta_c, hidden)
+    return (y0 + tau * k0, y1 + tau * k1, y2 + tau * k2, y3 + tau * k3, y4 + tau * k4, y5 + tau * k5)
 
 
 def command_filter_rates(q_c, r_c, q_cmd, cp, r_max=None):
@@ -194,7 +196,7 @@ class SampledDesign:
             y, s_p, q_c_p, s_rate = tuple(meas), s, q_c, 0.0
         B_hat = hidden[1] if ext and cp.adapt_buoyancy else None
         (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp) = kinematic_duals(
-            y, s_p, cp, path, current, self.z_clip, B_hat)
+            y, s_p, cp, path, current, self.z_clip, B_hat, False)
         u, w, q = y[3], y[4], y[5]
         q_d0, ev, sig = qd.v, e.v, sigma.v
         e_bar = ev - xi_e
@@ -307,22 +309,25 @@ class SampledDesign:
         dM = (out.M_a - out.M) / m_q_hat
         k3, a1, a2 = cp.k3, cp.k4 / m_u_hat, cp.k5 / m_q_hat
 
-        def rates(st):
-            q_c, r_c, xi_e, xi_1, xi_2 = st
+        def rates(q_c, r_c, xi_e, xi_1, xi_2):
             dq, dr = command_filter_rates(q_c, r_c, q_f, cp, r_max)
-            return (dq, dr, -k3 * xi_e + sig * (q_c - q_d0 + xi_2), -a1 * xi_1 + dX, -a2 * xi_2 + dM)
+            return dq, dr, -k3 * xi_e + sig * (q_c - q_d0 + xi_2), -a1 * xi_1 + dX, -a2 * xi_2 + dM
 
         n = self.substeps(h, m_u_hat, m_q_hat)
         dt = h / n
-        st = tuple(self.f)
-        for _ in range(n):
-            k1 = rates(st)
-            k2_ = rates(tuple(a + 0.5 * dt * b for a, b in zip(st, k1)))
-            k3_ = rates(tuple(a + 0.5 * dt * b for a, b in zip(st, k2_)))
-            k4 = rates(tuple(a + dt * b for a, b in zip(st, k3_)))
-            st = tuple(a + dt / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                       for a, b1, b2, b3, b4 in zip(st, k1, k2_, k3_, k4))
-        self.f = list(st)
+        hd, d6 = 0.5 * dt, dt / 6.0          # the factors of a + 0.5 dt b and a + dt / 6 (...), formed once
+        q, r, e, x1, x2 = self.f
+        for _ in range(n):                   # RK4, written out per state (the same operations in the same order)
+            aq, ar, ae, a1_, a2_ = rates(q, r, e, x1, x2)
+            bq, br, be, b1_, b2_ = rates(q + hd * aq, r + hd * ar, e + hd * ae, x1 + hd * a1_, x2 + hd * a2_)
+            cq, cr, ce, c1_, c2_ = rates(q + hd * bq, r + hd * br, e + hd * be, x1 + hd * b1_, x2 + hd * b2_)
+            dq, dr, de, d1_, d2_ = rates(q + dt * cq, r + dt * cr, e + dt * ce, x1 + dt * c1_, x2 + dt * c2_)
+            q = q + d6 * (aq + 2.0 * bq + 2.0 * cq + dq)
+            r = r + d6 * (ar + 2.0 * br + 2.0 * cr + dr)
+            e = e + d6 * (ae + 2.0 * be + 2.0 * ce + de)
+            x1 = x1 + d6 * (a1_ + 2.0 * b1_ + 2.0 * c1_ + d1_)
+            x2 = x2 + d6 * (a2_ + 2.0 * b2_ + 2.0 * c2_ + d2_)
+        self.f = [q, r, e, x1, x2]
         self.held = (out.X_a, out.M_a)
         self.h = h
         return s_new

@@ -236,3 +236,61 @@ def test_composite_chain_rule():
         r = f(X, Y, dual)
         np.testing.assert_allclose(r.v, f(x, y, F), rtol=1e-14, atol=1e-15)
         np.testing.assert_allclose((r.a, r.b), directional_fd(lambda s, t: f(s, t, F), x, y), **FD_TOL)
+
+
+# --------------------------------------------------------------------------- DualB: a Dual without direction a
+def _random_program(rng, n_ops):
+    """A random expression program over the operations the law uses: list of (op, i, j, const)."""
+    ops = ["add", "sub", "mul", "div", "radd", "rsub", "rmul", "rdiv", "neg", "abs", "sin", "cos", "atan",
+           "sqrt", "sinc", "atan2", "atan2f"]
+    return [(ops[rng.integers(len(ops))], int(rng.integers(k + 2)), int(rng.integers(k + 2)),
+             float(rng.uniform(-3.0, 3.0))) for k in range(n_ops)]
+
+
+def _run(prog, xs):
+    vals = list(xs)
+    for op, i, j, c in prog:
+        x, y = vals[i], vals[j]
+        try:
+            r = _op(op, x, y, c)
+        except (ZeroDivisionError, ValueError, OverflowError) as exc:   # the same in both runs (checked)
+            r = type(exc).__name__
+            vals.append(r)
+            continue
+        if abs(dual.value(r)) > 1e6:             # keep the program's values bounded
+            r = r * 1e-6
+        vals.append(r)
+    return vals
+
+
+def _op(op, x, y, c):
+    """One operation of a program; an operand that is an error's name (an earlier step raised) is skipped."""
+    if isinstance(x, str) or isinstance(y, str):
+        return y if isinstance(x, str) and not isinstance(y, str) else x if not isinstance(x, str) else 1.0
+    binary = {"add": lambda: x + y, "sub": lambda: x - y, "mul": lambda: x * y, "div": lambda: x / y,
+              "radd": lambda: c + x, "rsub": lambda: c - x, "rmul": lambda: c * x, "rdiv": lambda: c / x,
+              "neg": lambda: -x, "abs": lambda: abs(x), "sqrt": lambda: dual.sqrt(abs(x) + 0.5),
+              "atan2": lambda: dual.atan2(x, y), "atan2f": lambda: dual.atan2(c, x)}
+    if op in binary:
+        return binary[op]()
+    return getattr(dual, op)(x)
+
+
+def test_dualb_is_dual_without_a_bit_for_bit():
+    """DualB's v and b are a Dual's v and b to the last bit, on 300 random programs of 40 operations (every
+    operation and function the law uses, numbers on either side): the sampled design runs on DualB."""
+    rng = np.random.default_rng(26)
+    for _ in range(300):
+        prog = _random_program(rng, 40)
+        xs = rng.uniform(-2.0, 2.0, size=(2, 3))
+        full = _run(prog, [Dual(*map(float, x)) for x in xs])
+        half = _run(prog, [dual.DualB(float(x[0]), float(x[2])) for x in xs])
+        for f, b in zip(full, half):
+            if isinstance(f, str) or isinstance(b, str):
+                assert f == b                    # the same error in both runs
+                continue
+            assert isinstance(b, dual.DualB) or not isinstance(f, Dual)
+            if isinstance(f, Dual):
+                assert (f.v, f.b) == (b.v, b.b) or (f.v != f.v and b.v != b.v)
+            else:
+                assert f == b

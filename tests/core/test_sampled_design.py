@@ -129,3 +129,31 @@ def test_design_and_actuators_are_checked_naming_the_value():
     assert "'fast'" in str(exc.value) and "sampled" in str(exc.value)
     with pytest.raises(ParameterError, match="actuators"):
         check(dataclasses.replace(ControllerParams(), actuators="planes"))
+
+
+def test_kinematic_duals_direction_b_alone_is_bit_for_bit():
+    """law.kinematic_duals(rate=False), the sampled design's call on DualB numbers, gives the two-direction
+    run's floats, values and b parts bit for bit (slope-6dof's controller, 2000 random states near its path)."""
+    import math
+    import random
+    from harness.scenario import load_scenario
+    from fmu_controller import law
+    from fmu_controller.discrete import DiscreteController
+    cp = load_scenario("slope-6dof").controller
+    path = DiscreteController(cp).path
+    rnd = random.Random(26)
+    for k in range(2000):
+        s = rnd.uniform(-5.0, path.length + 5.0)
+        xp, zp = path.point(s)
+        meas = (xp + rnd.gauss(0.0, 2.0), zp + rnd.gauss(0.0, 2.0), rnd.uniform(-1.2, 1.2), rnd.uniform(0.0, 2.0),
+                rnd.gauss(0.0, 0.3), rnd.gauss(0.0, 0.3))
+        B = None if k % 3 == 0 else rnd.uniform(-40.0, 40.0)
+        z_clip = None if k % 2 else 2.0
+        full = law.kinematic_duals(meas, s, cp, path, None, z_clip, B)
+        half = law.kinematic_duals(meas, s, cp, path, None, z_clip, B, False)
+        for f, h in zip(full, half):
+            if hasattr(f, "b"):
+                assert (f.v, f.b) == (h.v, h.b)
+            else:
+                assert f == h or (math.isnan(f) and math.isnan(h))
+    assert law.buoyancy_heave(0.3, 12.5) == law.buoyancy_force(0.3, 12.5)[1]
