@@ -14,7 +14,7 @@ values and the sensitivity to u: it runs the same kinematic design on DualB numb
 """
 import math
 
-__all__ = ["Dual", "DualB", "sin", "cos", "atan", "atan2", "sqrt", "sinc", "value"]
+__all__ = ["Dual", "DualB", "sin", "cos", "atan", "atan2", "sqrt", "sinc", "value", "div"]
 
 
 _new = object.__new__
@@ -264,6 +264,15 @@ class DualB:
 def value(x):
     """The real part of a Dual or a DualB, or x itself."""
     return x.v if isinstance(x, (Dual, DualB)) else x
+
+
+def div(x, y):
+    """x / y as a Dual divides: on two floats x * (1 / y), the value a Dual's division forms (Dual and DualB
+    divide by their reciprocal), so a formula written with div gives the same value bit for bit on floats as
+    on duals; with a dual on either side, the dual's own division."""
+    if isinstance(x, float) and isinstance(y, float):
+        return x * (1.0 / y)
+    return x / y
 
 
 def sin(x):

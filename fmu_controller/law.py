@@ -20,7 +20,7 @@ Each equation is written once: :func:`evaluate` calls :func:`approach_angle`,
 import math
 from collections import namedtuple
 
-from auvcore.dual import Dual, DualB, atan, atan2, cos, sin, sinc, sqrt
+from auvcore.dual import Dual, DualB, atan, atan2, cos, div, sin, sinc, sqrt, value
 from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, restoring, restoring_force, surge_damping
 
@@ -45,19 +45,23 @@ _NO_RATES = (0.0,) * 13
 _GAINS = [None, None]
 
 
-def approach_angle(z_F, k0, eps):
+def approach_angle(z_F, k0, eps, slope_derivatives=True):
     """Eq (8) corrected (E4): delta = atan(-k0 z_F / (z_F^2 + eps)) (rad) and d delta / d z_F (rad/m).
 
     Defined for every z_F, |delta| <= atan(k0 / (2 sqrt(eps))), and
     z_F sin(delta) < 0 for z_F != 0.  Accepts floats or Duals; returns
-    ``(delta, ddelta_dz_F)``.
+    ``(delta, ddelta_dz_F)``.  With ``slope_derivatives=False`` the slope is formed on the values alone
+    (a float, the Dual slope's value bit for bit: the divisions by :func:`auvcore.dual.div`).
     """
     zz = z_F * z_F + eps
     r = -k0 * z_F / zz
-    return atan(r), (-k0 * (eps - z_F * z_F) / (zz * zz)) / (1.0 + r * r)
+    delta = atan(r)
+    if not slope_derivatives:
+        z_F, zz, r = value(z_F), value(zz), value(r)
+    return delta, div(div(-k0 * (eps - z_F * z_F), zz * zz), 1.0 + r * r)
 
 
-def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_clip=None, B_minus_W=None):
+def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_clip=None, B_minus_W=None, rate=True):
     """The kinematic design of section 5 (E6, E8), on floats or Duals.
 
     Returns (q_d, e, sigma, U, chi, delta, s_dot).  phi = theta + theta_F is the
@@ -66,6 +70,10 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
     ``z_clip`` (None: none; a mission outside following, docs/EQUATIONS.md 23.5): z_F in the cross term
     -(1/k1) z_F U dd of q_d is bounded by it, so a large depth error turns the course at most
     z_clip U / (k1 k3) beyond the approach angle.
+
+    ``rate=False`` (the sampled design, on :class:`auvcore.dual.DualB`: it uses the derivatives of e alone):
+    e, chi and delta come as duals, everything after them is formed on their values (q_d, sigma, U and s_dot
+    floats), each division by :func:`auvcore.dual.div`, so every value is the dual run's bit for bit.
     """
     u_d = cp.u_d
     cph, sph = cos(phi), sin(phi)
@@ -75,27 +83,31 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
     wz = u_d * sph + w * cph
     gx = wx + V_c * cos(th_cf)                                 # nominal ground velocity in {F}
     gz = wz + V_c * sin(th_cf)
-    u2 = gx * gx + gz * gz
-    U = sqrt(u2)
     chi = atan2(gz, gx)                                        # course relative to the path (E6)
-    delta, ddelta = approach_angle(z_F, cp.k0, cp.eps)        # eq 8 corrected (E4)
+    delta, ddelta = approach_angle(z_F, cp.k0, cp.eps, rate)  # eq 8 corrected (E4)
     e = chi - delta
     ev = e.v if isinstance(e, _DUALS) else e
     if ev > _PI:                                               # representative nearest delta
         e = e - _TWO_PI
     elif ev <= -_PI:
         e = e + _TWO_PI
+    dd = cos(delta + 0.5 * e) * sinc(0.5 * e)                  # (sin chi - sin delta)/(chi - delta) (E6)
+    a, b = heave_terms(u_d, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)   # w_dot = a + b q at u_d (E8)
+    e_out = e
+    if not rate:                                               # from here on the values alone
+        x_F, z_F, phi, theta_F, c_c = x_F.v, z_F.v, phi.v, theta_F.v, c_c.v
+        cph, sph, wx, wz, gx, gz, e, dd, a = cph.v, sph.v, wx.v, wz.v, gx.v, gz.v, e.v, dd.v, a.v
+    u2 = gx * gx + gz * gz
+    U = sqrt(u2)
     s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5): U cos chi + k2 x_F
     zf_dot = gz + c_c * s_dot * x_F                            # z_F_dot at u = u_d (eq 7)
-    a, b = heave_terms(u_d, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)   # w_dot = a + b q at u_d (E8)
     if B_minus_W is not None:                                  # the estimated net buoyancy in heave (26.2)
-        a = a + buoyancy_heave(phi - theta_F, B_minus_W) / cp.m_w
+        a = a + div(buoyancy_heave(phi - theta_F, B_minus_W), cp.m_w)
     elif cp.B_minus_W_known != 0.0:                            # the known net buoyancy in heave (19.4)
-        a = a + buoyancy_heave(phi - theta_F, cp.B_minus_W_known) / cp.m_w
-    chi_w = (gx * cph + gz * sph) / u2                         # d chi / d w
-    chi_phi = (gx * wx + gz * wz) / u2                         # d chi / d phi
+        a = a + div(buoyancy_heave(phi - theta_F, cp.B_minus_W_known), cp.m_w)
+    chi_w = div(gx * cph + gz * sph, u2)                       # d chi / d w
+    chi_phi = div(gx * wx + gz * wz, u2)                       # d chi / d phi
     sigma = chi_phi + chi_w * b                                # gain of q in chi_dot (E8)
-    dd = cos(delta + 0.5 * e) * sinc(0.5 * e)                  # (sin chi - sin delta)/(chi - delta) (E6)
     z_x = z_F
     if z_clip is not None:                                     # a mission's transient (23.5): a constant beyond it
         zv = z_F.v if isinstance(z_F, _DUALS) else z_F
@@ -105,8 +117,8 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
             z_x = -z_clip
     num = -(1.0 / cp.k1) * z_x * U * dd - cp.k3 * e - c_c * s_dot - chi_w * a + ddelta * zf_dot
     sv = sigma.v if isinstance(sigma, _DUALS) else sigma
-    q_d = num / (sigma if sv >= cp.sigma_min else cp.sigma_min)   # eq 12 corrected, explicit
-    return q_d, e, sigma, U, chi, delta, s_dot
+    q_d = div(num, sigma if sv >= cp.sigma_min else cp.sigma_min)   # eq 12 corrected, explicit
+    return q_d, e_out, sigma, U, chi, delta, s_dot
 
 
 def evaluate(meas, s, theta_hat, cp, path, current=None):
@@ -211,9 +223,10 @@ def kinematic_duals(meas, s, cp, path, current=None, z_clip=None, B_minus_W=None
     vector field with the measured u and q, ``b`` its derivative in u.  Shared
     by the paper design (:func:`evaluate`) and the sampled design
     (:mod:`fmu_controller.sampled_design`).  ``rate=False`` (the sampled design, which uses no time
-    derivative of q_d): direction b alone, on :class:`auvcore.dual.DualB` numbers, whose values and b
-    parts are the two-direction run's bit for bit (the seeds of a and the heave at the measured u are
-    not formed).
+    derivative of q_d and no derivative but e's): direction b alone, on :class:`auvcore.dual.DualB`
+    numbers, whose values and b parts are the two-direction run's bit for bit (the seeds of a and the
+    heave at the measured u are not formed), and q_d, sigma, U as floats, the duals' values bit for bit
+    (:func:`_kinematic`).
 
     Returns ``(x_F, z_F, theta_F, c_c, phi, cos phi, sin phi, s_dot, z1, q_d, e, sigma, U, chi, delta, G_x,
     x_p, z_p)``: floats up to ``z1``, Duals from ``q_d`` to ``delta``, then the floats G_x (the
@@ -262,7 +275,7 @@ def kinematic_duals(meas, s, cp, path, current=None, z_clip=None, B_minus_W=None
         d_thf = DualB(th_f, 0.0)
         d_cc = DualB(c_c, 0.0)
     qd, e, sigma, U, chi, delta, _ = _kinematic(d_xF, d_zF, d_phi, d_w, d_thf, d_cc, cp, V_c, theta_c, z_clip,
-                                                B_minus_W)
+                                                B_minus_W, rate)
     return x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp
 
 

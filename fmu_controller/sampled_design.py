@@ -198,7 +198,7 @@ class SampledDesign:
         (x_F, z_F, th_f, c_c, phi, cph, sph, s_dot, z1, qd, e, sigma, U, chi, delta, gx, xp, zp) = kinematic_duals(
             y, s_p, cp, path, current, self.z_clip, B_hat, False)
         u, w, q = y[3], y[4], y[5]
-        q_d0, ev, sig = qd.v, e.v, sigma.v
+        q_d0, ev, sig = qd, e.v, sigma                        # floats (rate=False); e a DualB
         e_bar = ev - xi_e
         lim = self.e_limit
         if lim is None:                                        # the bounded cross term (26.8; None: off)
@@ -229,7 +229,7 @@ class SampledDesign:
         if ext:                                                # the extended law's estimates (26.3)
             chi_w = course_w(phi, w, th_f, cp, V_c, theta_c)
             if self._r3:
-                hidden_dot = self._hidden_bounded(hidden, y[2], x_F, z_F, z1b, z2b, e_bar, chi_w, chi.v, delta.v, U.v)
+                hidden_dot = self._hidden_bounded(hidden, y[2], x_F, z_F, z1b, z2b, e_bar, chi_w, chi.v, delta.v, U)
             else:
                 hidden_dot = hidden_rates(cp, hidden, y[2], z1b, z2b, e_bar, chi_w)
         else:
@@ -251,7 +251,7 @@ class SampledDesign:
         if s_p != s:                                       # the target's point is reported at s, not s_p
             xp, zp = path.point(s)
         return SampledOutput(X, M, s_dot, rates, x_F, z_F, th_f, c_c, delta.v, chi.v, ev, phi, q_c_p, r_c,
-                             sig, z1, z2, U.v, V, 1.0 if s >= path.length else 0.0, xp, zp, delta_s, n_prop,
+                             sig, z1, z2, U, V, 1.0 if s >= path.length else 0.0, xp, zp, delta_s, n_prop,
                              T1, T2, X_a, M_a, aux, hidden_dot, M_avail)
 
     def _hidden_bounded(self, hidden, theta, x_F, z_F, z1b, z2b, e_bar, chi_w, chi, delta, U):

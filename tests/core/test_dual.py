@@ -294,3 +294,17 @@ def test_dualb_is_dual_without_a_bit_for_bit():
                 assert (f.v, f.b) == (b.v, b.b) or (f.v != f.v and b.v != b.v)
             else:
                 assert f == b
+
+
+def test_div_on_floats_is_the_dual_divisions_value():
+    """dual.div on two floats gives the value a Dual's division gives (x * (1 / y)), bit for bit, on 20000 random
+    pairs over many magnitudes; on duals it is their division."""
+    rng = np.random.default_rng(27)
+    xs = rng.standard_normal(20000) * 10.0 ** rng.integers(-8, 9, 20000)
+    ys = rng.standard_normal(20000) * 10.0 ** rng.integers(-8, 9, 20000)
+    for x, y in zip(xs.tolist(), ys.tolist()):
+        d = dual.div(x, y)
+        assert d == (Dual(x) / Dual(y)).v == (dual.DualB(x) / y).v == (x / Dual(y, 1.0)).v
+    r = dual.div(Dual(1.5, 1.0, 2.0), Dual(0.5, -1.0, 0.25))
+    q = Dual(1.5, 1.0, 2.0) / Dual(0.5, -1.0, 0.25)
+    assert (r.v, r.a, r.b) == (q.v, q.a, q.b)

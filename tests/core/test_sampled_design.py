@@ -133,7 +133,7 @@ def test_design_and_actuators_are_checked_naming_the_value():
 
 def test_kinematic_duals_direction_b_alone_is_bit_for_bit():
     """law.kinematic_duals(rate=False), the sampled design's call on DualB numbers, gives the two-direction
-    run's floats, values and b parts bit for bit (slope-6dof's controller, 2000 random states near its path)."""
+    run's floats, values and the b parts of e, chi, delta bit for bit (slope-6dof's controller, 2000 random states near its path)."""
     import math
     import random
     from harness.scenario import load_scenario
@@ -151,9 +151,11 @@ def test_kinematic_duals_direction_b_alone_is_bit_for_bit():
         z_clip = None if k % 2 else 2.0
         full = law.kinematic_duals(meas, s, cp, path, None, z_clip, B)
         half = law.kinematic_duals(meas, s, cp, path, None, z_clip, B, False)
-        for f, h in zip(full, half):
-            if hasattr(f, "b"):
+        for i, (f, h) in enumerate(zip(full, half)):
+            if i in (10, 13, 14):                          # e, chi, delta: values and b
                 assert (f.v, f.b) == (h.v, h.b)
+            elif hasattr(f, "b"):                          # q_d, sigma, U: floats, the values
+                assert isinstance(h, float) and f.v == h
             else:
                 assert f == h or (math.isnan(f) and math.isnan(h))
     assert law.buoyancy_heave(0.3, 12.5) == law.buoyancy_force(0.3, 12.5)[1]
