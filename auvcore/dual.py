@@ -377,14 +377,15 @@ def atan2(y, x):
 _SINC_SERIES = 1e-3
 
 
-def sinc(x):
+def sinc(x, divide=None):
     """sin(x)/x with sinc(0) = 1, smooth through 0 (Taylor series for |x| < 1e-3).
 
     Used for the divided difference of ERRATA E6: (sin a - sin b)/(a - b)
-    = cos((a+b)/2) sinc((a-b)/2), which is finite as a -> b.
+    = cos((a+b)/2) sinc((a-b)/2), which is finite as a -> b.  ``divide`` (None: ``/``) forms sin(x)/x: with
+    :func:`div` a float gives the value a dual gives.
     """
     xv = value(x)
     if abs(xv) >= _SINC_SERIES:
-        return sin(x) / x
+        return sin(x) / x if divide is None else divide(sin(x), x)
     x2 = x * x
     return 1.0 - x2 * (1.0 / 6.0) + x2 * x2 * (1.0 / 120.0)

@@ -138,8 +138,11 @@ class DiscreteController:
                 self.design.advance_hidden(out, h)         # the extended law's estimates (EQUATIONS 26.3)
         else:
             self.s += h * out.s_dot
-        th = self.theta_hat
-        th[:] = [a + h * r for a, r in zip(th, out.theta_hat_dot)]    # in place: same list object
+        th = self.theta_hat                    # in place (the same list object), written out per estimate
+        t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12 = th
+        r0, r1, r2, r3, r4, r5, r6, r7, r8, r9, r10, r11, r12 = out.theta_hat_dot
+        th[:] = (t0 + h * r0, t1 + h * r1, t2 + h * r2, t3 + h * r3, t4 + h * r4, t5 + h * r5, t6 + h * r6,
+                 t7 + h * r7, t8 + h * r8, t9 + h * r9, t10 + h * r10, t11 + h * r11, t12 + h * r12)
         m_min = self.cp.m_min
         if th[0] < m_min:                      # projection keeps the mass estimates >= m_min (E13)
             th[0] = m_min
@@ -208,7 +211,7 @@ class DiscreteController:
         """The internal state, for :meth:`rollback` after a refused step."""
         obs, des, ter, mis = self.observer, self.design, self.terrain, self.mission
         return (self.s, list(self.theta_hat), None if obs is None else (obs.state(), obs.rates),
-                None if des is None else des.state(), None if ter is None else ter.state(),
+                None if des is None else des.snapshot(), None if ter is None else ter.state(),
                 None if mis is None else mis.state())
 
     def rollback(self, snap):
@@ -223,7 +226,7 @@ class DiscreteController:
             self.observer.restore(obs[0])
             self.observer.rates = obs[1]
         if des is not None:
-            self.design.restore(des)
+            self.design.rollback(des)
 
     def state(self):
         """Internal state as a dict (saved and restored with the FMU state)."""

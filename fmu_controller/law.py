@@ -91,12 +91,12 @@ def _kinematic(x_F, z_F, phi, w, theta_F, c_c, cp, V_c=None, theta_c=None, z_cli
         e = e - _TWO_PI
     elif ev <= -_PI:
         e = e + _TWO_PI
-    dd = cos(delta + 0.5 * e) * sinc(0.5 * e)                  # (sin chi - sin delta)/(chi - delta) (E6)
     a, b = heave_terms(u_d, w, cp.m_w, cp.m_uq, cp.Z_uw, cp.Z_wabsw)   # w_dot = a + b q at u_d (E8)
-    e_out = e
+    e_out, delta_v = e, delta
     if not rate:                                               # from here on the values alone
         x_F, z_F, phi, theta_F, c_c = x_F.v, z_F.v, phi.v, theta_F.v, c_c.v
-        cph, sph, wx, wz, gx, gz, e, dd, a = cph.v, sph.v, wx.v, wz.v, gx.v, gz.v, e.v, dd.v, a.v
+        cph, sph, wx, wz, gx, gz, e, delta_v, a = cph.v, sph.v, wx.v, wz.v, gx.v, gz.v, e.v, delta.v, a.v
+    dd = cos(delta_v + 0.5 * e) * sinc(0.5 * e, div)          # (sin chi - sin delta)/(chi - delta) (E6)
     u2 = gx * gx + gz * gz
     U = sqrt(u2)
     s_dot = gx + cp.k2 * x_F                                   # eq 9 corrected (E5): U cos chi + k2 x_F

@@ -345,6 +345,17 @@ class SampledDesign:
         T_hat = -lim if T_hat < -lim else lim if T_hat > lim else T_hat
         self.hidden = [W_hat, B_hat, T_hat]
 
+    def snapshot(self):
+        """The state for :meth:`rollback` (the controller's snapshot before every step): :meth:`state`'s values as a
+        tuple, without the dict."""
+        return list(self.f), self.held, self.h, self.s_rate, list(self.hidden)
+
+    def rollback(self, snap):
+        """Put back the state of :meth:`snapshot` (as :meth:`restore` of :meth:`state` would)."""
+        f, self.held, self.h, self.s_rate, hidden = snap
+        self.f = list(f)
+        self.hidden = list(hidden)
+
     def state(self):
         d = {"f": list(self.f), "held": list(self.held), "h": self.h, "s_rate": self.s_rate}
         if self._ext:

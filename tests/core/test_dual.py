@@ -305,6 +305,8 @@ def test_div_on_floats_is_the_dual_divisions_value():
     for x, y in zip(xs.tolist(), ys.tolist()):
         d = dual.div(x, y)
         assert d == (Dual(x) / Dual(y)).v == (dual.DualB(x) / y).v == (x / Dual(y, 1.0)).v
+    for x in (xs[:2000] * 1e-5).tolist() + xs[:2000].tolist():     # sinc with div: a dual's value, both branches
+        assert dual.sinc(x, dual.div) == dual.sinc(Dual(x, 1.0, 0.0)).v == dual.sinc(dual.DualB(x), dual.div).v
     r = dual.div(Dual(1.5, 1.0, 2.0), Dual(0.5, -1.0, 0.25))
     q = Dual(1.5, 1.0, 2.0) / Dual(0.5, -1.0, 0.25)
     assert (r.v, r.a, r.b) == (q.v, q.a, q.b)
