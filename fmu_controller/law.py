@@ -42,7 +42,7 @@ LawOutput.__doc__ = """Result of one evaluation of the law at one instant (docs/
 _NO_RATES = (0.0,) * 13
 #: (parameters, their gains_H()) of the last adaptation_rates call: the 13 gains read once per parameter set
 #: (ControllerParams is frozen, so the same object has the same gains).
-_GAINS = [None, None]
+_GAINS = (None, None)
 
 
 def approach_angle(z_F, k0, eps, slope_derivatives=True):
@@ -288,10 +288,12 @@ def adaptation_rates(theta_hat, cp, u, w, q, z1, z2, q_ref_dot):
     """
     if not cp.adapt:
         return _NO_RATES
-    last = _GAINS
-    if last[0] is not cp:                                      # the gains of this parameter set, read once
-        last[:] = cp, cp.gains_H()
-    H0, H1, H2, H3, H4, H5, H6, H7, H8, H9, H10, H11, H12 = last[1]
+    global _GAINS
+    last, gains = _GAINS                                       # one read: another thread may replace the pair
+    if last is not cp:                                         # the gains of this parameter set, read once
+        gains = cp.gains_H()
+        _GAINS = (cp, gains)
+    H0, H1, H2, H3, H4, H5, H6, H7, H8, H9, H10, H11, H12 = gains
     au, aw, aq = abs(u), abs(w), abs(q)
     r0, r1 = H0 * (-cp.u_d_dot * z1), H1 * (-q_ref_dot * z2)   # H_i Gamma_i, Gamma in the order above
     m_min = cp.m_min

@@ -159,3 +159,20 @@ def test_kinematic_duals_direction_b_alone_is_bit_for_bit():
             else:
                 assert f == h or (math.isnan(f) and math.isnan(h))
     assert law.buoyancy_heave(0.3, 12.5) == law.buoyancy_force(0.3, 12.5)[1]
+
+
+def test_adaptation_rates_follow_the_parameter_set_of_each_call():
+    """adaptation_rates keeps the gains of the last parameter set it saw: calls alternating between two sets (other
+    gains) each get their own set's rates, H_i Gamma_i, bit for bit."""
+    import dataclasses
+    from fmu_controller import law
+    cp_a = load_scenario("slope-6dof").controller
+    cp_b = dataclasses.replace(cp_a, H_m_u=7.0, H_M_uq=3.5, H_X_qq=0.25)
+    th = list(cp_a.theta_hat0())
+    args = (1.1, 0.07, -0.03, 0.02, -0.01, 0.005)
+    for cp in (cp_a, cp_b, cp_a, cp_b, cp_b, cp_a):
+        u, w, q, z1, z2, r = args
+        reg = (-cp.u_d_dot * z1, -r * z2, w * q * z1, u * w * z2, u * abs(w) * z2, w * w * z2, w * abs(w) * z2,
+               u * q * z2, w * abs(q) * z2, q * abs(q) * z2, u * abs(u) * z1, w * w * z1, q * q * z1)
+        want = tuple(hg * g for hg, g in zip(cp.gains_H(), reg))
+        assert law.adaptation_rates(th, cp, u, w, q, z1, z2, r) == want
