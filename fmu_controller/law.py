@@ -25,7 +25,8 @@ from auvcore.frame import errors_in_frame
 from auvcore.model import heave_terms, pitch_damping, restoring, restoring_force, surge_damping
 
 __all__ = ["approach_angle", "LawOutput", "evaluate", "kinematic_duals", "adaptation_rates", "lyapunov_kinematic",
-           "pitch_torque", "restoring_moment", "buoyancy_force", "buoyancy_heave", "available_moment", "hidden_rates", "course_w"]
+           "pitch_torque", "restoring_moment", "buoyancy_force", "buoyancy_heave", "available_moment", "hidden_rates",
+           "course_w"]
 
 _PI = math.pi
 #: The dual number types the kinematic design runs on (both directions, or u's alone: auvcore.dual).

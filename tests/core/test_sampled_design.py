@@ -133,7 +133,8 @@ def test_design_and_actuators_are_checked_naming_the_value():
 
 def test_kinematic_duals_direction_b_alone_is_bit_for_bit():
     """law.kinematic_duals(rate=False), the sampled design's call on DualB numbers, gives the two-direction
-    run's floats, values and the b parts of e, chi, delta bit for bit (slope-6dof's controller, 2000 random states near its path)."""
+    run's floats, values and the b parts of e, chi, delta bit for bit (slope-6dof's controller, 2000 random states
+    near its path)."""
     import math
     import random
     from harness.scenario import load_scenario
