@@ -2,7 +2,8 @@
 """How the extended law's gains and keys for slope-6dof and sine-6dof were chosen, and what the vehicle allows
 (issue 27, docs/EQUATIONS.md 26.8-26.9): every number of docs/law_tuning.md.
 
-    python docs/law_tuning.py [--out docs] [--parts feasibility,search] [--tune-runs N] [--redo]
+    python docs/law_tuning.py [--out docs] [--parts feasibility,search,margin] [--tune-runs N] [--redo]
+                              [--no-fly]
 
 Parts (kept in ``law_tuning.json`` as each is done):
 
@@ -19,7 +20,16 @@ Parts (kept in ``law_tuning.json`` as each is done):
    fixed tuning set that is NOT the reported campaigns: the
    shipped starts of both paths and the first ``--tune-runs`` realistic draws of seed 2 (the reported campaigns are
    seed 1).  Score: most converged (harness.campaigns.sweep.convergence, EQUATIONS 10.1), then the smallest mean
-   settle time (a run not converged counts as 300 s).  The winner is what the shipped scenarios use.
+   settle time (a run not converged counts as 300 s).  The winner was what round 3 shipped.
+3. ``margin`` (round 4, issue 27): the search of part 2 with the stability margin in the objective.  Each
+   candidate of :data:`MARGIN_CANDIDATES` (round 3's winner with H_M_trim, H_B_minus_W, k0 and the other keys
+   moved around it) is first put through the truth loop's linear analysis on slope-6dof and sine-6dof
+   (:func:`margin_figures`: the level trim, the loop broken at M, the step limits under the Gauss-Seidel and the
+   Jacobi master; the functions ``auvbf stability NAME --no-mission`` calls, EQUATIONS 25.3, 25.7, 25.9).  The
+   constraint (:data:`MARGIN_CONSTRAINT`): on both paths the Jacobi step limit >= 2 x the shipped step (0.1 s)
+   and the phase margin at M >= 20 deg.  A candidate that fails it is listed with its margins and not flown
+   (``--no-fly`` stops after the analysis); one that meets it is flown on part 2's tuning set (seed 2) and scored
+   as part 2 scores.  The winner: the best score among those that meet the constraint.
 
 Every run is the plain-Python loop (harness.engines.sampled.run_sampled, Gauss-Seidel, the scenario's step), bit
 for bit the FMUs' (tests/crosscheck).
@@ -187,12 +197,54 @@ def write_md(res, path):
             L.append(f"| {k} | `{json.dumps(row['settings'], sort_keys=True)}` | {row['converged']} | {row['of']} | "
                      f"{row['mean_settle']:.1f} | {cell(sh['slope-6dof'])} | {cell(sh['sine-6dof'])} | "
                      f"{row['wall_s']:.0f} |")
-        L += ["", f"Chosen: row {s['best']} (`{json.dumps(s['rows'][s['best']]['settings'], sort_keys=True)}`).", ""]
+        L += ["", f"Chosen in round 3: row {s['best']} "
+              f"(`{json.dumps(s['rows'][s['best']]['settings'], sort_keys=True)}`); section 3 retunes it.", ""]
+    if "margin" in res:
+        s = res["margin"]
+        c = s["constraint"]
+        L += ["## 3. The search with the stability margin in the objective (round 4)", "",
+              f"Constraint, on both slope-6dof and sine-6dof: the Jacobi step limit >= {c['jacobi_step_limit_s']:g} s "
+              f"(2 x the shipped 0.05 s step) and the phase margin at M >= {c['phase_margin_deg']:g} deg (the truth "
+              "loop at its level trim, h = 0.05 s, the loop broken at the pitch moment M; step limits under the "
+              "Gauss-Seidel and the Jacobi master: `margin_figures`, the functions `auvbf stability NAME --no-mission` "
+              "calls, EQUATIONS 25.3, 25.7, 25.9). Within it, section 2's score on the same tuning set (the shipped "
+              "starts and realistic draws 0.."
+              f"{s['tune_runs'] - 1} of seed 2 on each path). A candidate that fails the constraint is listed and not "
+              "flown ('-'); 'search' marks a row whose settings section 2 flew (the same runs). The margins of "
+              "slope-6dof and sine-6dof at the level trim came out equal to the digits shown on every row (the "
+              "paths differ only away from the level track), so one set of margin columns is shown; the json "
+              "holds both.", "",
+              "| # | settings (over law_tuning.BASE) | phase margin at M (deg) | at (rad/s) | min \\|1 + L\\| "
+              "| stable command gains | step limit Gauss-Seidel (s) | step limit Jacobi (s) | meets | converged "
+              "| of | mean settle* (s) | slope-6dof shipped: settle (s) / max M_ratio | sine-6dof shipped |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for k, row in enumerate(s["rows"]):
+            a, b = row["stability"]["slope-6dof"], row["stability"]["sine-6dof"]
+            keys = ("phase_margin_deg", "stability_margin", "step_limit_gs_s", "step_limit_jacobi_s")
+            same = all(_f(a[q], "{:.4g}") == _f(b[q], "{:.4g}") for q in keys)
+            pm = _f(a["phase_margin_deg"], "{:.1f}") + ("" if same else f" (sine {_f(b['phase_margin_deg'], '{:.1f}')})")
+            jl = _f(a["step_limit_jacobi_s"], "{:.4g}") + ("" if same else f" (sine {_f(b['step_limit_jacobi_s'], '{:.4g}')})")
+            lo, hi = a["gain_interval"]
+            gains = f"{'< 0.001' if lo is None else f'{lo:.3f}'} to {'> 1000' if hi is None else f'{hi:.2f}'}"
+            if "converged" in row:
+                sh = {r["scenario"]: r for r in row["runs"] if r["run"] is None}
+                cell = lambda r: (f"{r['settle']:.2f} / {r['mr']:.2f}" if r.get("converged") else  # noqa: E731
+                                  f"not converged / {_f(r.get('mr'))}")
+                fly = (f"{row['converged']}{' (search)' if row.get('flown_in') else ''} | {row['of']} | "
+                       f"{row['mean_settle']:.1f} | {cell(sh['slope-6dof'])} | {cell(sh['sine-6dof'])}")
+            else:
+                fly = "- | - | - | - | -"
+            L.append(f"| {k} | `{json.dumps(row['settings'], sort_keys=True)}` | {pm} "
+                     f"| {_f(a['gain_crossover_rad_s'], '{:.3f}')} | {_f(a['stability_margin'], '{:.3f}')} | {gains} "
+                     f"| {_f(a['step_limit_gs_s'], '{:.4g}')} | {jl} | {'yes' if row['meets'] else 'no'} | {fly} |")
+        if "best" in s:
+            L += ["", f"Chosen: row {s['best']} (`{json.dumps(s['rows'][s['best']]['settings'], sort_keys=True)}`), "
+                  "what slope-6dof and sine-6dof ship.", ""]
     path.write_text("\n".join(L) + "\n")
 
 
-def _f(v):
-    return "-" if v is None else f"{v:.2f}"
+def _f(v, fmt="{:.2f}"):
+    return "-" if v is None else fmt.format(v)
 
 
 def tune_run(job):
@@ -351,6 +403,138 @@ CANDIDATES = [
 ]
 
 
+#: Round 3's winner (part 2's row 31, what slope-6dof and sine-6dof shipped in round 3), as keys over BASE.
+ROUND3 = {"H_B_minus_W": 800.0, "H_M_trim": 1200.0, "angle_error_max": 0.6, "hidden_z1_sat": 0.01, "k0": 8.0}
+#: The margin the tuned loop must keep (round 4, issue 27), on both paths: (Jacobi step limit >= this, s; phase
+#: margin at M >= this, deg).  0.1 s is twice the shipped 0.05 s step.
+MARGIN_CONSTRAINT = {"jacobi_step_limit_s": 0.1, "phase_margin_deg": 20.0}
+
+
+def _r3(**kw):
+    return {**ROUND3, **kw}
+
+
+#: Part 3's candidates (label, keys over BASE): H_M_trim in {300, 450, 600, 800} (round 3's 1200 beside), then
+#: H_B_minus_W, k0, H_W_zG, angle_error_max and hidden_z1_sat moved around round 3's values at those H_M_trim.
+MARGIN_CANDIDATES = [
+    ("R3 (HT1200)", _r3()),
+    ("R3 HT800", _r3(H_M_trim=800.0)),
+    ("R3 HT600", _r3(H_M_trim=600.0)),
+    ("R3 HT450", _r3(H_M_trim=450.0)),
+    ("R3 HT300", _r3(H_M_trim=300.0)),
+    ("R3 HT600 HB400", _r3(H_M_trim=600.0, H_B_minus_W=400.0)),
+    ("R3 HT600 HB1600", _r3(H_M_trim=600.0, H_B_minus_W=1600.0)),
+    ("R3 HT600 k0=6", _r3(H_M_trim=600.0, k0=6.0)),
+    ("R3 HT600 k0=10", _r3(H_M_trim=600.0, k0=10.0)),
+    ("R3 HT600 HW1600", _r3(H_M_trim=600.0, H_W_zG=1600.0)),
+    ("R3 HT600 ae.4", _r3(H_M_trim=600.0, angle_error_max=0.4)),
+    ("R3 HT600 z1s.02", _r3(H_M_trim=600.0, hidden_z1_sat=0.02)),
+    ("R3 HT450 HB400", _r3(H_M_trim=450.0, H_B_minus_W=400.0)),
+    ("R3 HT450 HB1600", _r3(H_M_trim=450.0, H_B_minus_W=1600.0)),
+    ("R3 HT450 k0=6", _r3(H_M_trim=450.0, k0=6.0)),
+    ("R3 HT450 k0=10", _r3(H_M_trim=450.0, k0=10.0)),
+    ("R3 HT450 HW1600", _r3(H_M_trim=450.0, H_W_zG=1600.0)),
+    ("R3 HT800 HB400", _r3(H_M_trim=800.0, H_B_minus_W=400.0)),
+    ("R3 HT800 k0=6", _r3(H_M_trim=800.0, k0=6.0)),
+    ("R3 HT800 HW1600", _r3(H_M_trim=800.0, H_W_zG=1600.0)),
+    ("R3 HT300 HB400", _r3(H_M_trim=300.0, H_B_minus_W=400.0)),
+    ("R3 HT300 k0=6", _r3(H_M_trim=300.0, k0=6.0)),
+    ("R3 HT300 HW1600", _r3(H_M_trim=300.0, H_W_zG=1600.0)),
+]
+
+
+def margin_figures(name, settings):
+    """The truth loop's margins for scenario ``name`` with the [controller] table BASE + ``settings``: at the level
+    trim (h = the scenario's step, Gauss-Seidel) the loop broken at M (phase margin, its crossover, min |1 + L|, the
+    stable command gains), and the step limits under the Gauss-Seidel and the Jacobi master (the calls of
+    ``auvbf stability NAME --no-mission``: harness.stability.truth_report.run_truth_stability)."""
+    from harness.scenario import load_scenario
+    from harness.stability.truth import jacobi_guess, loop_linearize, loop_system, loop_trim
+    from harness.stability.truth_modes import channel_margins, loop_step_limit
+    t0 = time.perf_counter()
+    sc = load_scenario(name).replace(controller={**BASE, **settings})
+    lp = loop_system(sc)
+    tr = loop_trim(lp)
+    lin = loop_linearize(lp, tr["x"])
+    m = channel_margins(lin)["M"]
+    out = {"stable": bool(lin.stable), "rho_decaying": float(lin.rho_decaying),
+           "phase_margin_deg": m["phase_margin_deg"], "gain_crossover_rad_s": m["gain_crossover_rad_s"],
+           "stability_margin": m["stability_margin"], "gain_interval": m["gain_interval"]}
+    sg = loop_step_limit(sc, 0.0, tr["x"], sc.step_s)
+    lj = loop_system(sc, master="jacobi")
+    trj = loop_trim(lj, guess=jacobi_guess(lj, lp, tr["x"]))
+    sj = loop_step_limit(sc, 0.0, trj["x"], sc.step_s, master="jacobi")
+    out.update(step_limit_gs_s=sg["limit_s"], step_limit_gs_status=sg["status"], step_limit_jacobi_s=sj["limit_s"],
+               step_limit_jacobi_status=sj["status"], wall_s=time.perf_counter() - t0)
+    return out
+
+
+def meets_margin(stab):
+    """True when every path's figures meet :data:`MARGIN_CONSTRAINT` (a missing figure fails)."""
+    c = MARGIN_CONSTRAINT
+    return all(f.get("stable") and f.get("step_limit_jacobi_s") is not None and f.get("phase_margin_deg") is not None
+               and f["step_limit_jacobi_s"] >= c["jacobi_step_limit_s"] and f["phase_margin_deg"] >= c["phase_margin_deg"]
+               for f in stab.values())
+
+
+def margin_search(candidates, tune_runs, res, save, pool, fly=True):
+    """Part 3: the margins of every candidate, then the tuning runs of those that meet the constraint (a row of
+    part 2 with the same settings is reused: the same runs)."""
+    s = res.setdefault("margin", {"tune_runs": tune_runs, "seed": TUNE_SEED, "constraint": MARGIN_CONSTRAINT,
+                                  "rows": []})
+    rows = {json.dumps(r["settings"], sort_keys=True): r for r in s["rows"]}
+    for label, settings in candidates:
+        key = json.dumps(settings, sort_keys=True)
+        if key not in rows:
+            row = {"label": label, "settings": settings,
+                   "stability": {n: margin_figures(n, settings) for n in STRETCHES}}
+            row["meets"] = meets_margin(row["stability"])
+            s["rows"].append(row)
+            rows[key] = row
+            save()
+            f = row["stability"]["slope-6dof"]
+            print(f"{label:24s} PM {_f(f['phase_margin_deg'])} deg, |1+L| {_f(f['stability_margin'])}, "
+                  f"Jacobi {_f(f['step_limit_jacobi_s'])} s, GS {_f(f['step_limit_gs_s'])} s: "
+                  f"{'meets' if row['meets'] else 'fails'} [{f['wall_s']:.0f} s]", flush=True)
+    if not fly:
+        return
+    flown = {json.dumps(r["settings"], sort_keys=True): r for r in res.get("search", {}).get("rows", [])}
+    # a coordinate search: first H_M_trim alone (round 3's other keys kept), then the other keys moved at the best
+    # H_M_trim of the first stage; a candidate at another H_M_trim is listed with its margins and not flown
+    alone = [(lab, st) for lab, st in candidates if set(st) == set(ROUND3)
+             and all(st[k] == ROUND3[k] for k in ROUND3 if k != "H_M_trim")]
+    best_ht = None
+    for stage in (alone, candidates):
+        for label, settings in stage:
+            key = json.dumps(settings, sort_keys=True)
+            row = rows[key]
+            if not row["meets"] or "converged" in row or (best_ht is not None and settings["H_M_trim"] != best_ht):
+                continue
+            _fly(row, key, flown, tune_runs, pool)
+            ok = [k for k, r in enumerate(s["rows"]) if r["meets"] and "converged" in r]
+            s["best"] = max(ok, key=lambda k: (s["rows"][k]["converged"], -s["rows"][k]["mean_settle"]))
+            save()
+            print(f"{label:24s} {row['converged']}/{row['of']} mean settle* {row['mean_settle']:.1f} s", flush=True)
+        if "best" in s:
+            best_ht = s["rows"][s["best"]]["settings"]["H_M_trim"]
+            s["stage1_best_H_M_trim"] = best_ht
+
+
+def _fly(row, key, flown, tune_runs, pool):
+    """Part 2's tuning runs and score for a part-3 row (those part 2 flew with the same settings reused)."""
+    if key in flown:                                          # part 2 flew these settings: the same 22 runs
+        old = flown[key]
+        row.update(converged=old["converged"], of=old["of"], mean_settle=old["mean_settle"], runs=old["runs"],
+                   wall_s=old["wall_s"], flown_in="search")
+        return
+    t0 = time.perf_counter()
+    jobs = [(n, i, row["settings"]) for n in STRETCHES for i in [None] + list(range(tune_runs))]
+    runs = pool.map(tune_run, jobs, chunksize=1)
+    row.update(converged=sum(1 for r in runs if r["converged"]), of=len(runs), runs=runs,
+               mean_settle=sum(r["settle"] if r["converged"] else 300.0 for r in runs) / len(runs),
+               wall_s=time.perf_counter() - t0)
+
+
 def main(argv=None):
     from multiprocessing import Pool
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -360,6 +544,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--candidates", default=None, help="a JSON file of [label, settings] pairs (default CANDIDATES)")
     ap.add_argument("--redo", action="store_true")
+    ap.add_argument("--no-fly", action="store_true", help="part margin: the linear analysis only, no tuning runs")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     jf = out / "law_tuning.json"
@@ -378,6 +563,10 @@ def main(argv=None):
         cands = CANDIDATES if args.candidates is None else json.loads(pathlib.Path(args.candidates).read_text())
         with Pool(args.workers) as pool:
             search(cands, args.tune_runs, res, save, pool)
+    if "margin" in parts:
+        cands = MARGIN_CANDIDATES if args.candidates is None else json.loads(pathlib.Path(args.candidates).read_text())
+        with Pool(args.workers) as pool:
+            margin_search(cands, args.tune_runs, res, save, pool, fly=not args.no_fly)
     save()
     print(f"wrote {out / 'law_tuning.md'} and law_tuning.json")
     return 0
