@@ -39,6 +39,12 @@ BEFORE = {"adapt_restoring": False, "adapt_buoyancy": False, "adapt_trim": False
 #: shipped slope-6dof and sine-6dof [controller] tables changed, at their values before.
 ROUND2 = {"H_B_minus_W": 100.0, "H_M_trim": 300.0, "H_W_zG": 400.0, "k0": 4.0, "hidden_z1_sat": 0.0,
           "angle_error_max": 0.0}
+#: The extended law as shipped in round 3 (docs/law_tuning.py ROUND3 over ROUND2: H_B_minus_W 800, H_M_trim 1200,
+#: k0 8, hidden_z1_sat 0.01, angle_error_max 0.6), before round 4 retuned it with the stability margin (26.8).
+ROUND3 = {**ROUND2, "H_B_minus_W": 800.0, "H_M_trim": 1200.0, "angle_error_max": 0.6, "hidden_z1_sat": 0.01,
+          "k0": 8.0}
+#: This script's json as it stood with round 3's tuning shipped (the 'before' of section 0).
+ROUND3_JSON = ROOT / "docs" / "adaptive_truth_round3.json"
 TOLD_WZG = {"slope-6dof": 53.4663, "sine-6dof": 53.4663, "bottom-measured-6dof": 5.86057}
 BINS = ((0.0, 3.0), (3.0, 9.0), (9.0, 18.0))
 PATHS = ("slope-6dof", "sine-6dof")
@@ -89,6 +95,8 @@ def shipped_job(job):
         sc = sc.replace(controller={**BEFORE, **ROUND2, "W_zG_known": TOLD_WZG[name]})
     elif variant == "round2":
         sc = sc.replace(controller=ROUND2)
+    elif variant == "round3":
+        sc = sc.replace(controller=ROUND3)
     t0 = time.perf_counter()
     r = _run(sc)
     return {"scenario": name, "variant": variant, "truth": _truth(sc), "wall_s": time.perf_counter() - t0,
@@ -170,6 +178,73 @@ def _fmt(v, f="{:.3g}"):
     return "-" if v is None else f.format(v)
 
 
+def _round4(res):
+    """Section 0: round 3 as shipped (docs/adaptive_truth_round3.json) -> as shipped now, and the margins of both
+    (docs/law_tuning.json, part margin)."""
+    if not ROUND3_JSON.exists():
+        return []
+    old = json.loads(ROUND3_JSON.read_text())
+    L = ["## 0. Round 4: the law retuned with the stability margin (before: round 3 as shipped -> after: as shipped)",
+         "", "The before column is this script's output with round 3's tuning shipped (docs/adaptive_truth_round3.json, "
+         "the same commands, seed 1); the margins are docs/law_tuning.md section 3's (`python docs/law_tuning.py "
+         "--parts margin`; the truth loop at its level trim, equal on both paths).", "",
+         "| figure | slope-6dof before | slope-6dof after | sine-6dof before | sine-6dof after |", "|---|---|---|---|---|"]
+    tun = ROOT / "docs" / "law_tuning.json"
+    mg = json.loads(tun.read_text()).get("margin") if tun.exists() else None
+    if mg and "best" in mg:
+        by = {json.dumps(r["settings"], sort_keys=True): r for r in mg["rows"]}
+        r3 = by.get(json.dumps({k: ROUND3[k] for k in ("H_B_minus_W", "H_M_trim", "angle_error_max", "hidden_z1_sat",
+                                                       "k0")}, sort_keys=True))
+        now = mg["rows"][mg["best"]]
+        for lab, k, f in (("phase margin at M (deg)", "phase_margin_deg", "{:.1f}"),
+                          ("min \\|1 + L\\| at M", "stability_margin", "{:.3f}"),
+                          ("step limit, Gauss-Seidel (s)", "step_limit_gs_s", "{:.4g}"),
+                          ("step limit, Jacobi (s)", "step_limit_jacobi_s", "{:.4g}")):
+            cells = [_fmt(r["stability"][n][k], f) if r else "-" for n in PATHS for r in (r3, now)]
+            L.append(f"| {lab} | " + " | ".join(cells) + " |")
+        for lab, f in (("stable command gains at M", None),):
+            cells = []
+            for n in PATHS:
+                for r in (r3, now):
+                    lo, hi = r["stability"][n]["gain_interval"] if r else (None, None)
+                    cells.append(f"{_fmt(lo, '{:.2f}')}-{_fmt(hi, '{:.2f}')}")
+            L.append(f"| {lab} | " + " | ".join(cells) + " |")
+
+    def shipped(d, n):
+        return next((r for r in d.get("shipped", []) if r["scenario"] == n and r["variant"] == "shipped"), {})
+
+    for lab, k, f in (("shipped run: settle (s)", "settle_s", "{:.2f}"), ("shipped run: largest M_ratio", "max_M_ratio",
+                                                                           "{:.2f}"),
+                      ("shipped run: time M_ratio > 1.5 (s)", "s_M_ratio_over_1_5", "{:.2f}")):
+        cells = []
+        for n in PATHS:
+            for d in (old, res):
+                r = shipped(d, n)
+                cells.append(("" if r.get("converged", True) else "not converged, ") + _fmt(r.get(k), f))
+        L.append(f"| {lab} | " + " | ".join(cells) + " |")
+    for camp in ("realistic", "stress"):
+        for lab in ("converged", "|B-W| 0-3 / 3-9 / 9-18 N", "median settle (s)"):
+            cells = []
+            for n in PATHS:
+                for d in (old, res):
+                    rows = d.get("campaigns", {}).get(f"{n}/{camp}")
+                    if not rows:
+                        cells.append("-")
+                        continue
+                    sm = _summary(rows)
+                    cells.append(f"{sm['converged']} of {sm['runs']} ({sm['converged_pct']:.1f} %)" if lab == "converged"
+                                 else _fmt(sm["settle_median_s"], "{:.1f}") if lab.startswith("median") else
+                                 " / ".join(_fmt(b["pct"], "{:.0f}") + " %" for b in sm["bins"]))
+            L.append(f"| {camp} campaign (seed 1): {lab.replace('|', chr(92) + '|')} | " + " | ".join(cells) + " |")
+    cells = []
+    for n in PATHS:
+        for d in (old, res):
+            rows = d.get("roa", {}).get(n)
+            cells.append(f"{sum(1 for r in rows if r.get('converged'))} of {len(rows)}" if rows else "-")
+    L += [f"| regions of attraction (63 starts) | " + " | ".join(cells) + " |", ""]
+    return L
+
+
 def write_md(res, path, args):
     L = ["# The extended law on the truth plant (issue 27)", "",
          "Made by `python docs/adaptive_truth.py` (numbers in `docs/adaptive_truth.json`); the law is EQUATIONS 26 "
@@ -179,12 +254,14 @@ def write_md(res, path, args):
          "`harness.campaigns.sweep.convergence` (the 0.1 m tube kept after the first entry, last quarter within "
          "0.05 m, |u - u_d| < 0.01 m/s). M_ratio is the controller's output |M| / M_available (EQUATIONS 26.5; "
          "thrusters 22.5 N.m).", ""]
+    L += _round4(res)
     if "shipped" in res:
         L += ["## 1. The shipped scenarios", "",
               "`before`: the law before issue 27 (W_zG_known told, the extended terms off, k0 4); `round2`: the extended law "
               "as shipped before round 3's tuning (adaptive_truth.ROUND2: H_B_minus_W 100, H_M_trim 300, H_W_zG 400, "
-              "k0 4, no hidden_z1_sat, no angle_error_max); `shipped`: the scenario as committed (nothing told; "
-              "EQUATIONS 26.8). The issue's targets: converged, settle <= 50 s, max M_ratio <= 1.5.", "",
+              "k0 4, no hidden_z1_sat, no angle_error_max); `round3`: as shipped in round 3 (adaptive_truth.ROUND3: "
+              "H_B_minus_W 800, H_M_trim 1200, k0 8, hidden_z1_sat 0.01, angle_error_max 0.6); `shipped`: the "
+              "scenario as committed (nothing told; round 4's tuning, EQUATIONS 26.8). The issue's targets: converged, settle <= 50 s, max M_ratio <= 1.5.", "",
               "| scenario | law | converged | settle (s) | max M_ratio | after 10 s | time M_ratio > 1.5 (s) | "
               "W z_G^ / true (N.m) | (B-W)^ / true (N) | M_trim^ (N.m) | least altitude (m) | rms altitude error (m) |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -299,7 +376,7 @@ def main(argv=None):
     parts = args.parts.split(",")
     with Pool(args.workers) as pool:
         if "shipped" in parts and ("shipped" not in res or args.redo):
-            jobs = [(n, v) for n in PATHS for v in ("before", "round2", "shipped")]
+            jobs = [(n, v) for n in PATHS for v in ("before", "round2", "round3", "shipped")]
             res["shipped"] = pool.map(shipped_job, jobs, chunksize=1)
             save()
             print("shipped done", flush=True)

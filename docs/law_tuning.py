@@ -440,6 +440,28 @@ MARGIN_CANDIDATES = [
     ("R3 HT300 HB400", _r3(H_M_trim=300.0, H_B_minus_W=400.0)),
     ("R3 HT300 k0=6", _r3(H_M_trim=300.0, k0=6.0)),
     ("R3 HT300 HW1600", _r3(H_M_trim=300.0, H_W_zG=1600.0)),
+    # around the best of the rows above (HT600 k0=6): one key at a time, then H_M_trim between 600 and 800
+    ("R3 HT600 k0=5", _r3(H_M_trim=600.0, k0=5.0)),
+    ("R3 HT600 k0=4", _r3(H_M_trim=600.0, k0=4.0)),
+    ("R3 HT600 k0=7", _r3(H_M_trim=600.0, k0=7.0)),
+    ("R3 HT600 k0=6 HB600", _r3(H_M_trim=600.0, k0=6.0, H_B_minus_W=600.0)),
+    ("R3 HT600 k0=6 HB1200", _r3(H_M_trim=600.0, k0=6.0, H_B_minus_W=1200.0)),
+    ("R3 HT600 k0=6 HW800", _r3(H_M_trim=600.0, k0=6.0, H_W_zG=800.0)),
+    ("R3 HT600 k0=6 HW200", _r3(H_M_trim=600.0, k0=6.0, H_W_zG=200.0)),
+    ("R3 HT600 k0=6 ae.4", _r3(H_M_trim=600.0, k0=6.0, angle_error_max=0.4)),
+    ("R3 HT600 k0=6 ae.8", _r3(H_M_trim=600.0, k0=6.0, angle_error_max=0.8)),
+    ("R3 HT600 k0=6 z1s.005", _r3(H_M_trim=600.0, k0=6.0, hidden_z1_sat=0.005)),
+    ("R3 HT600 k0=6 z1s.02", _r3(H_M_trim=600.0, k0=6.0, hidden_z1_sat=0.02)),
+    ("R3 HT650 k0=6", _r3(H_M_trim=650.0, k0=6.0)),
+    ("R3 HT700 k0=6", _r3(H_M_trim=700.0, k0=6.0)),
+    ("R3 HT700 k0=5", _r3(H_M_trim=700.0, k0=5.0)),
+    ("R3 HT700 k0=4", _r3(H_M_trim=700.0, k0=4.0)),
+    # around the best of the rows above (HT600 k0=6 z1s.005)
+    ("R3 HT600 k0=6 z1s.0025", _r3(H_M_trim=600.0, k0=6.0, hidden_z1_sat=0.0025)),
+    ("R3 HT600 k0=7 z1s.005", _r3(H_M_trim=600.0, k0=7.0, hidden_z1_sat=0.005)),
+    ("R3 HT600 k0=5 z1s.005", _r3(H_M_trim=600.0, k0=5.0, hidden_z1_sat=0.005)),
+    ("R3 HT600 k0=6 z1s.005 HB1200", _r3(H_M_trim=600.0, k0=6.0, hidden_z1_sat=0.005, H_B_minus_W=1200.0)),
+    ("R3 HT450 k0=6 z1s.005", _r3(H_M_trim=450.0, k0=6.0, hidden_z1_sat=0.005)),
 ]
 
 
@@ -449,10 +471,14 @@ def margin_figures(name, settings):
     stable command gains), and the step limits under the Gauss-Seidel and the Jacobi master (the calls of
     ``auvbf stability NAME --no-mission``: harness.stability.truth_report.run_truth_stability)."""
     from harness.scenario import load_scenario
+    return scenario_margins(load_scenario(name).replace(controller={**BASE, **settings}))
+
+
+def scenario_margins(sc, step_limits=True):
+    """:func:`margin_figures` of a scenario as given (``step_limits`` False: the level trim's margins only)."""
     from harness.stability.truth import jacobi_guess, loop_linearize, loop_system, loop_trim
     from harness.stability.truth_modes import channel_margins, loop_step_limit
     t0 = time.perf_counter()
-    sc = load_scenario(name).replace(controller={**BASE, **settings})
     lp = loop_system(sc)
     tr = loop_trim(lp)
     lin = loop_linearize(lp, tr["x"])
@@ -460,6 +486,8 @@ def margin_figures(name, settings):
     out = {"stable": bool(lin.stable), "rho_decaying": float(lin.rho_decaying),
            "phase_margin_deg": m["phase_margin_deg"], "gain_crossover_rad_s": m["gain_crossover_rad_s"],
            "stability_margin": m["stability_margin"], "gain_interval": m["gain_interval"]}
+    if not step_limits:
+        return out
     sg = loop_step_limit(sc, 0.0, tr["x"], sc.step_s)
     lj = loop_system(sc, master="jacobi")
     trj = loop_trim(lj, guess=jacobi_guess(lj, lp, tr["x"]))
@@ -499,25 +527,19 @@ def margin_search(candidates, tune_runs, res, save, pool, fly=True):
     if not fly:
         return
     flown = {json.dumps(r["settings"], sort_keys=True): r for r in res.get("search", {}).get("rows", [])}
-    # a coordinate search: first H_M_trim alone (round 3's other keys kept), then the other keys moved at the best
-    # H_M_trim of the first stage; a candidate at another H_M_trim is listed with its margins and not flown
+    # every candidate that meets the constraint is flown (H_M_trim alone first, round 3's other keys kept)
     alone = [(lab, st) for lab, st in candidates if set(st) == set(ROUND3)
              and all(st[k] == ROUND3[k] for k in ROUND3 if k != "H_M_trim")]
-    best_ht = None
-    for stage in (alone, candidates):
-        for label, settings in stage:
-            key = json.dumps(settings, sort_keys=True)
-            row = rows[key]
-            if not row["meets"] or "converged" in row or (best_ht is not None and settings["H_M_trim"] != best_ht):
-                continue
-            _fly(row, key, flown, tune_runs, pool)
-            ok = [k for k, r in enumerate(s["rows"]) if r["meets"] and "converged" in r]
-            s["best"] = max(ok, key=lambda k: (s["rows"][k]["converged"], -s["rows"][k]["mean_settle"]))
-            save()
-            print(f"{label:24s} {row['converged']}/{row['of']} mean settle* {row['mean_settle']:.1f} s", flush=True)
-        if "best" in s:
-            best_ht = s["rows"][s["best"]]["settings"]["H_M_trim"]
-            s["stage1_best_H_M_trim"] = best_ht
+    for label, settings in alone + [c for c in candidates if c not in alone]:
+        key = json.dumps(settings, sort_keys=True)
+        row = rows[key]
+        if not row["meets"] or "converged" in row:
+            continue
+        _fly(row, key, flown, tune_runs, pool)
+        ok = [k for k, r in enumerate(s["rows"]) if r["meets"] and "converged" in r]
+        s["best"] = max(ok, key=lambda k: (s["rows"][k]["converged"], -s["rows"][k]["mean_settle"]))
+        save()
+        print(f"{label:24s} {row['converged']}/{row['of']} mean settle* {row['mean_settle']:.1f} s", flush=True)
 
 
 def _fly(row, key, flown, tune_runs, pool):

@@ -235,3 +235,22 @@ def test_gain_interval_leaves_neutral_modes_out():
     assert _gain_interval(Aol, BC) == (None, None)            # counted, the neutral mode fails k = 1 itself
     lo, hi = _gain_interval(Aol, BC, n_neutral=1)
     assert lo is None and hi == pytest.approx(5.0, rel=1e-3)
+
+
+def test_shipped_slope6dof_is_stable_under_a_jacobi_master_at_twice_its_step():
+    """Round 4's margin constraint (docs/law_tuning.md section 3, EQUATIONS 26.8): the shipped slope-6dof's loop,
+    at its level trim under the Jacobi master (every FMU on the values of t_n, 25.7), is linearly stable at 2 x the
+    shipped step, i.e. its Jacobi step limit is >= 0.1 s (0.1173 s measured, 0.04904 s with round 3's tuning, whose
+    loop failed here).  The scan continues the trim from 0.05 s to 0.1 s."""
+    from harness.stability.truth import jacobi_guess
+    sc = load_scenario("slope-6dof")
+    lg = loop_system(sc)
+    lj = loop_system(sc, master="jacobi")
+    trj = loop_trim(lj, guess=jacobi_guess(lj, lg, loop_trim(lg)["x"]))
+    sl = loop_step_limit(sc, 0.0, trj["x"], sc.step_s, h_lo=sc.step_s, h_hi=2.0 * sc.step_s, n_scan=2,
+                         master="jacobi")
+    rho = {round(p["h_s"], 9): p["rho"] for p in sl["scan"]}
+    assert set(rho) == {0.05, 0.1}, sl["scan"]
+    assert rho[0.1] is not None and rho[0.1] < 1.0, sl          # a trim at 0.1 s, every decaying mode inside
+    assert rho[0.05] < rho[0.1]                                  # the margin shrinks toward the limit
+    assert sl["status"] == "stable over the scan" and sl["limit_s"] == pytest.approx(0.1, rel=1e-12)
