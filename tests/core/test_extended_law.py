@@ -90,7 +90,7 @@ def test_on_the_truth_plant_the_weights_moment_estimate_moves_from_0_toward_the_
     W = np.asarray(r.columns["W_zG_hat"])
     true = 160.0 * 9.81 * 0.0196 * (160.0 / 30.48) ** (1.0 / 3.0)      # auv160's W z_G, 53.47 N.m
     t = np.asarray(r.columns["time"])
-    late = W[t >= 10.0]                                              # as shipped (round 3): 33-37 N.m from 5 s on
+    late = W[t >= 10.0]                                              # as shipped (round 4): 31-37 N.m from 5 to 30 s
     assert W[0] == 0.0 and np.all(late > 0.5 * true) and np.all(late < 1.2 * true)
     for k, lim in (("B_minus_W_hat", 47.0), ("M_trim_hat", 36.0)):
         assert np.max(np.abs(r.columns[k])) <= lim                    # bounded by the projection
@@ -155,14 +155,14 @@ def test_as_shipped_the_start_asks_less_than_the_available_moment_at_t0(slope6):
     for name in ("slope-6dof", "sine-6dof"):
         sc = slope6 if name == "slope-6dof" else load_scenario(name)
         cp = sc.params("controller")
-        assert (cp.angle_error_max, cp.hidden_z1_sat, cp.k0) == (0.6, 0.01, 8.0)
+        assert (cp.angle_error_max, cp.hidden_z1_sat, cp.k0) == (0.6, 0.005, 6.0)   # round 4 (EQUATIONS 26.8)
         p = sc.plant
         c = DiscreteController(cp)
         c.evaluate((p.x0, p.z0, p.theta0, p.u0, 0.0, 0.0))
         ratio = c.outputs()[OUT.index("M_ratio")]
         free = DiscreteController(_with(cp, angle_error_max=0.0))
         free.evaluate((p.x0, p.z0, p.theta0, p.u0, 0.0, 0.0))
-        assert ratio < 1.0                                               # 0.82 and 0.51 (1.98, 0.81 unbounded)
+        assert ratio < 1.0                                               # 0.82 and 0.65 (2.20, 0.65 unbounded; round 4)
         assert ratio <= free.outputs()[OUT.index("M_ratio")]
     for k in ("hidden_band", "hidden_e_sat", "hidden_e_course", "hidden_z2_sat", "hidden_z1_sat", "angle_error_max"):
         assert getattr(ControllerParams(), k) in (0.0, False)          # every round-3 key is off by default

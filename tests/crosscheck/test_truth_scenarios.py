@@ -114,8 +114,9 @@ def test_6dof_scenarios_load_and_run(name):
 
 # issue 25 (Prestero's lateral drag, the psi fix, the heading autopilot's attitude fade): 94.50, 61.85 s before;
 # 94.10, 61.55 s with W z_G told; issue 27 (the extended law, nothing told: docs/adaptive_truth.md): 127.70, 57.40 s;
-# issue 27 round 3 (the law tuned by docs/law_tuning.py, EQUATIONS 26.8): 95.05, 58.00 s
-@pytest.mark.parametrize("name, settle_s", [("slope-6dof", 95.05), ("sine-6dof", 58.00)])
+# issue 27 round 3 (the law tuned by docs/law_tuning.py, EQUATIONS 26.8): 95.05, 58.00 s; round 4 (retuned with the
+# stability margin in the objective, docs/law_tuning.md section 3): 93.70, 59.25 s
+@pytest.mark.parametrize("name, settle_s", [("slope-6dof", 93.70), ("sine-6dof", 59.25)])
 def test_the_6dof_scenarios_meet_the_issue_numbers_over_the_whole_mission(name, settle_s):
     """Issue 19's figures for the shipped 6-DOF scenarios, the whole mission at 20 Hz: converged
     (harness.campaigns.sweep.convergence), last-quarter |z_F| <= 0.05 m, last-quarter cross-track

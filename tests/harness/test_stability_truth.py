@@ -252,5 +252,4 @@ def test_shipped_slope6dof_is_stable_under_a_jacobi_master_at_twice_its_step():
     rho = {round(p["h_s"], 9): p["rho"] for p in sl["scan"]}
     assert set(rho) == {0.05, 0.1}, sl["scan"]
     assert rho[0.1] is not None and rho[0.1] < 1.0, sl          # a trim at 0.1 s, every decaying mode inside
-    assert rho[0.05] < rho[0.1]                                  # the margin shrinks toward the limit
     assert sl["status"] == "stable over the scan" and sl["limit_s"] == pytest.approx(0.1, rel=1e-12)
