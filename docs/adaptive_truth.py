@@ -8,7 +8,8 @@ Parts (each kept in ``adaptive_truth.json`` as it is done, so a stopped run take
 ``--parts`` runs only those named, ``--redo`` runs them again):
 
 1. ``shipped``: slope-6dof, sine-6dof and bottom-measured-6dof as shipped (the extended law, nothing told) and
-   as before issue 27 (the law told W z_G, ``W_zG_known``; the extended terms off): convergence
+   as before issue 27 (the law told W z_G, ``W_zG_known``; the extended terms off), as round 2 and round 3
+   shipped it (``ROUND2``, ``ROUND3``): convergence
    (harness.campaigns.sweep.convergence), settle time, the largest commanded over available pitch moment
    (output ``M_ratio``), the estimates at the end against the plant's values;
 2. ``campaigns``: slope-6dof and sine-6dof, ``--runs`` runs each (seed 1), the realistic draws and the stress
@@ -18,6 +19,9 @@ Parts (each kept in ``adaptive_truth.json`` as it is done, so a stopped run take
 4. ``fins``: bottom-measured-6dof (REMUS 100, fins), ``--fins-runs`` runs of the realistic draws (coefficients
    +-30 %, B - W +-3.3 N on top of its own +3.34 N): the least true altitude over the run and the rms altitude
    error from the first entry into the 1 m band.
+
+Section 0 of the md sets round 3 as shipped (``docs/adaptive_truth_round3.json``, this script's json then) beside
+the figures now, with the margins of docs/law_tuning.json (part ``margin``).
 
 Every run is the plain-Python loop of the co-simulation (harness.engines.sampled.run_sampled, Gauss-Seidel, the
 scenario's step), which is bit for bit the FMUs' result (tests/crosscheck); the draws are those ``auvbf sweep
@@ -236,6 +240,13 @@ def _round4(res):
                                  else _fmt(sm["settle_median_s"], "{:.1f}") if lab.startswith("median") else
                                  " / ".join(_fmt(b["pct"], "{:.0f}") + " %" for b in sm["bins"]))
             L.append(f"| {camp} campaign (seed 1): {lab.replace('|', chr(92) + '|')} | " + " | ".join(cells) + " |")
+    for camp in ("realistic", "stress"):                  # like for like where the two campaigns' lengths differ
+        lens = [len(d.get("campaigns", {}).get(f"{n}/{camp}", [])) for n in PATHS for d in (old, res)]
+        k = min(lens)
+        if k and len(set(lens)) > 1:
+            cells = [f"{sum(1 for r in d['campaigns'][f'{n}/{camp}'][:k] if r.get('converged'))} of {k}"
+                     for n in PATHS for d in (old, res)]
+            L.append(f"| {camp} campaign (seed 1): converged in runs 0-{k - 1} (both) | " + " | ".join(cells) + " |")
     cells = []
     for n in PATHS:
         for d in (old, res):
