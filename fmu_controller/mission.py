@@ -99,7 +99,7 @@ class Mission:
             return out
         out = out._replace(theta_hat_dot=(0.0,) * len(out.theta_hat_dot))
         cp = self.cp
-        if ph <= ACQUIRE and u is not None and u < cp.spinup_u and out.n_prop < cp.spinup_n:
+        if cp.spinup_n > 0.0 and ph <= ACQUIRE and u is not None and u < cp.spinup_u and out.n_prop < cp.spinup_n:
             out = out._replace(n_prop=cp.spinup_n)
             if sampled:                                # what the floor gives, by the follower's own model (19.3)
                 keep = 1.0 - cp.thrust_deduction

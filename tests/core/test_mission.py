@@ -208,3 +208,14 @@ def test_the_start_up_floor_is_refused_where_it_would_do_nothing_or_exceed_n_max
     with pytest.raises(ParameterError, match=r"spinup_n.*<= n_max"):
         check(dataclasses.replace(CP, actuators="fins", spinup_n=40.0, spinup_u=1.35, n_max=25.0))
     assert ControllerParams().spinup_n == 0.0                                        # off by default
+
+
+def test_the_start_up_floor_off_leaves_a_reverse_command_of_a_vehicle_going_astern_alone():
+    """spinup_n = 0 (the default) is off whatever spinup_u says: a law asking the propeller astern (n_prop < 0) of a
+    vehicle moving astern (u < 0 < spinup_u) keeps its command (EQUATIONS 23.9)."""
+    from fmu_controller.law import LawOutput
+    m = Mission(dataclasses.replace(CP, actuators="fins", spinup_n=0.0, spinup_u=1.35))
+    out = LawOutput(*([0.0] * len(LawOutput._fields)))._replace(n_prop=-5.0, theta_hat_dot=(0.0,) * 13)
+    assert m.shape(out, False, -0.2).n_prop == -5.0
+    on = Mission(dataclasses.replace(CP, actuators="fins", spinup_n=25.0, spinup_u=1.35))
+    assert on.shape(out, False, -0.2).n_prop == 25.0
