@@ -24,26 +24,16 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from harness.campaigns.starts import _after_acquisition, draw_start, start_scenario  # noqa: E402
-from harness.cli import target_altitude  # noqa: E402
+from harness.cli import apply_sets, target_altitude  # noqa: E402
 from harness.engines.cosim import run_cosim  # noqa: E402
 from harness.scenario import load_scenario  # noqa: E402
-
-
-def _value(v):
-    return v.lower() == "true" if v.lower() in ("true", "false") else float(v)
 
 
 def one(scenario, run, sets, fmu_dir):
     sc = load_scenario(scenario)
     if run >= 0:
         sc = start_scenario(sc, draw_start(25, run))
-    over = {}
-    for item in sets:
-        k, _, v = item.partition("=")
-        role, _, key = k.partition(".")
-        over.setdefault(role, {})[key] = _value(v)
-    if over:
-        sc = sc.replace(**over)
+    sc = apply_sets(sc, sets)                        # auvbf's --set, checked
     t0 = time.perf_counter()
     r = run_cosim(sc, fmu_dir=fmu_dir)
     c = {k: np.asarray(v, dtype=float) for k, v in r.columns.items() if np.asarray(v).dtype.kind in "fiub"}

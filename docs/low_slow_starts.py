@@ -11,7 +11,6 @@ M_uuds u^2 delta_s (6.15 kg/rad) and the weight's W z_G sin(theta) (5.86 N.m), e
 to OUT.json (keyed by tag and run), rewrites OUT.md.
 """
 import argparse
-import dataclasses
 import json
 import math
 import pathlib
@@ -22,7 +21,8 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.campaigns.starts import _with_envelope, draw_start, start_scenario  # noqa: E402
+from harness.campaigns.starts import draw_start, start_scenario  # noqa: E402
+from harness.cli import apply_sets  # noqa: E402
 from harness.engines.cosim import run_cosim  # noqa: E402
 from harness.engines.status import first_contact  # noqa: E402
 from harness.scenario import load_scenario  # noqa: E402
@@ -33,17 +33,7 @@ M_UW, M_UUDS, W_ZG = 24.0, 6.15, 5.86057        # Prestero's REMUS 100 (the plan
 def one(run, sets, fmu_dir, t_end):
     d = draw_start(25, run)
     sc = start_scenario(load_scenario("survey-mission"), d)
-    over = {}
-    for item in sets:
-        k, _, v = item.partition("=")
-        role, _, key = k.partition(".")
-        over.setdefault(role, {})[key] = (v.lower() == "true") if v.lower() in ("true", "false") else float(v)
-    env = over.pop("envelope", None)
-    if over:
-        sc = sc.replace(**over)
-    if env:                                          # the scenario's envelope parameters with these changed
-        ep = sc.params("envelope")
-        sc = _with_envelope(sc, {**{f.name: getattr(ep, f.name) for f in dataclasses.fields(ep)}, **env})
+    sc = apply_sets(sc, sets)                        # auvbf's --set: any role's key, the envelope's too, checked
     r = run_cosim(sc, fmu_dir=fmu_dir, t_end=t_end)
     c = {k: np.asarray(v, dtype=float) for k, v in r.columns.items() if np.asarray(v).dtype.kind in "fiub"}
     hit = first_contact(r.columns)
